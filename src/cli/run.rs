@@ -1,0 +1,216 @@
+//! `sphview run`: simulate headless, optionally write states, print a summary.
+
+use super::load_scene;
+use crate::io::state_file::{self, Format};
+use crate::sim::cpu::CpuSolver;
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::init;
+use crate::sim::params::Params;
+use crate::sim::solver::Solver;
+use anyhow::{Context, bail};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum Backend {
+    #[default]
+    Cpu,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum Precision {
+    #[default]
+    F32,
+    F64,
+}
+
+#[derive(Args, Debug, Default)]
+pub struct RunArgs {
+    /// Scene file (TOML); the built-in default scene when left out.
+    pub scene: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t)]
+    pub backend: Backend,
+    /// Precision of the CPU backend.
+    #[arg(long, value_enum, default_value_t)]
+    pub precision: Precision,
+    /// Simulate until this time, s (default: the scene's duration).
+    #[arg(long, conflicts_with = "steps")]
+    pub until: Option<f64>,
+    /// Simulate this many steps.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Write states into this folder at the scene's output rate.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t)]
+    pub format: Format,
+    /// Worker threads of the CPU backend (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print a line of diagnostics every this many simulated seconds.
+    #[arg(long)]
+    pub log_every: Option<f64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(a: &RunArgs) -> anyhow::Result<()> {
+    let scene = load_scene(a.scene.as_ref())?;
+    let params = Params::new(&scene);
+    let steps = match (a.steps, a.until) {
+        (Some(n), _) => n,
+        (None, Some(t)) if t.is_finite() && t >= 0.0 => params.steps_for(t),
+        (None, Some(t)) => bail!("--until must be a time ≥ 0, got {t}"),
+        (None, None) => params.steps_for(params.duration),
+    };
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        if t == 0 {
+            bail!("--threads must be ≥ 1");
+        }
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().context("cannot start worker threads")?;
+    pool.install(|| {
+        let points = init::lattice_points(&scene);
+        let mut solver: Box<dyn Solver> = match (a.backend, a.precision) {
+            (Backend::Cpu, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
+            (Backend::Cpu, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
+        };
+        println!(
+            "scene      {}",
+            if scene.title.is_empty() {
+                "(untitled)"
+            } else {
+                &scene.title
+            }
+        );
+        println!("backend    {}", solver.describe());
+        simulate(solver.as_mut(), steps, a)
+    })
+}
+
+/// Steps the solver, writing states at the output rate, then prints the summary.
+fn simulate(solver: &mut dyn Solver, steps: u64, a: &RunArgs) -> anyhow::Result<()> {
+    let p = solver.params().clone();
+    let interval = p.steps_for(1.0 / p.output_rate).max(1);
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(steps)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
+            .expect("a valid progress template"),
+    );
+    let log_every = match a.log_every {
+        Some(t) if t.is_finite() && t > 0.0 => {
+            Some(p.steps_for(t).max(1).div_ceil(interval) * interval)
+        }
+        Some(t) => bail!("--log-every must be a time > 0, got {t}"),
+        None => None,
+    };
+    let mut written = 0;
+    let mut write = |solver: &mut dyn Solver| -> anyhow::Result<()> {
+        if let Some(dir) = &a.out {
+            write_state(solver, dir, written, a.format)?;
+            written += 1;
+        }
+        Ok(())
+    };
+    write(solver)?;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < steps {
+        let n = interval.min(steps - done);
+        solver.advance(n)?;
+        done += n;
+        if done % interval == 0 {
+            write(solver)?;
+        }
+        if let Some(every) = log_every
+            && (done % every == 0 || done == steps)
+        {
+            bar.suspend(|| log_line(solver))?;
+        }
+        bar.set_position(done);
+        bar.set_message(format!("{:.3} s", solver.time()));
+    }
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let d = solver.diagnostics()?;
+    print_summary(&d, steps, wall, solver.time());
+    if let Some(dir) = &a.out {
+        println!("states     {written} written to {}", dir.display());
+    }
+    if d.outside > 0 || d.non_finite > 0 {
+        bail!(
+            "{} particles outside the container, {} non-finite",
+            d.outside,
+            d.non_finite
+        );
+    }
+    Ok(())
+}
+
+fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
+    let d = solver.diagnostics()?;
+    let c = d.centre_of_mass;
+    println!(
+        "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  ρerr max {:.2} % mean {:.2} %  vmax {:.3}  out {}",
+        d.time,
+        d.kinetic_energy,
+        d.potential_energy,
+        c[0],
+        c[1],
+        c[2],
+        d.radius_of_gyration,
+        100.0 * d.max_density_error,
+        100.0 * d.mean_density_error,
+        d.max_speed,
+        d.outside
+    );
+    Ok(())
+}
+
+fn write_state(
+    solver: &mut dyn Solver,
+    dir: &Path,
+    index: usize,
+    format: Format,
+) -> anyhow::Result<()> {
+    let state = solver.state()?;
+    state_file::write(
+        &state_file::numbered_path(dir, index, format),
+        &state,
+        format,
+    )
+}
+
+fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
+    let per_s = |x: f64| if wall > 0.0 { x / wall } else { f64::INFINITY };
+    println!("particles  {}", d.particles);
+    println!("steps      {steps} ({time:.4} s simulated)");
+    println!("wall time  {wall:.3} s");
+    println!("steps/s    {:.1}", per_s(steps as f64));
+    println!(
+        "particle-steps/s  {:.4e}",
+        per_s(steps as f64 * d.particles as f64)
+    );
+    println!("simulated s per wall s  {:.4}", per_s(time));
+    println!(
+        "density error  max {:.3} %, mean {:.3} %",
+        100.0 * d.max_density_error,
+        100.0 * d.mean_density_error
+    );
+    println!("max speed  {:.4} m/s", d.max_speed);
+    println!("kinetic energy    {:.6e} J", d.kinetic_energy);
+    println!("potential energy  {:.6e} J", d.potential_energy);
+    println!("outside container {}", d.outside);
+}

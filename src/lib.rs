@@ -1,0 +1,7 @@
+//! sphview: SPH fluid simulation with a CPU reference solver and GPU compute passes,
+//! surface extraction and offline rendering. See README.md and SPEC.md.
+
+pub mod cli;
+pub mod io;
+pub mod scene;
+pub mod sim;

@@ -1,0 +1,429 @@
+//! Scene files: the TOML format, its defaults, validation with file/line/field-precise
+//! messages, and the built-in default scene.
+//!
+//! Units are SI throughout: metres, seconds, kilograms, newtons, degrees for angles.
+//! The format is documented field by field in README.md; every field's default is here.
+
+mod validate;
+
+use crate::sim::kernels::KernelSet;
+use serde::{Deserialize, Deserializer, Serialize};
+use std::fmt;
+use std::path::Path;
+
+/// The built-in default scene (the thesis experiment with 20 000+ particles).
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
+/// The name the built-in scene is reported under.
+pub const DEFAULT_SCENE_NAME: &str = "<built-in default.toml>";
+
+/// A whole scene file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free text shown in reports.
+    #[serde(default)]
+    pub title: String,
+    /// 2 or 3.
+    pub dimension: u32,
+    /// Simulated time to run, s.
+    pub duration: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// States written per simulated second (default 24).
+    #[serde(default = "default_output_rate")]
+    pub output_rate: f64,
+    /// Artificial terminal velocity, m/s, or `"off"` (default 10, SPEC §2.6).
+    #[serde(default)]
+    pub v_max: VMax,
+    pub container: Container,
+    pub fluid: Fluid,
+    pub sph: Sph,
+    #[serde(default)]
+    pub wall: Wall,
+    #[serde(default)]
+    pub timeline: Timeline,
+}
+
+fn default_output_rate() -> f64 {
+    24.0
+}
+
+/// The speed cap: a number in m/s, or the string `"off"`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum VMax {
+    Off,
+    Limit(f64),
+}
+
+impl Default for VMax {
+    fn default() -> Self {
+        VMax::Limit(10.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for VMax {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = VMax;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a speed in m/s or the string \"off\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<VMax, E> {
+                Ok(VMax::Limit(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<VMax, E> {
+                Ok(VMax::Limit(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<VMax, E> {
+                Ok(VMax::Limit(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<VMax, E> {
+                match v {
+                    "off" => Ok(VMax::Off),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The rounded box, given by its outer corners.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Container {
+    /// Lower corner, m (2 or 3 numbers, as `dimension`).
+    pub min: Vec<f64>,
+    /// Upper corner, m.
+    pub max: Vec<f64>,
+    /// Edge and corner radius, m; 0 < r ≤ half the shortest side.
+    pub corner_radius: f64,
+}
+
+/// The initial fluid: shapes filled on a regular lattice.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// Lattice spacing, m.
+    pub spacing: f64,
+    /// Random offset of each particle, as a fraction of the spacing, in [0, 0.5).
+    #[serde(default)]
+    pub jitter: f64,
+    /// Seed of the jitter.
+    #[serde(default)]
+    pub seed: u64,
+    /// Mass of each particle, kg. Give this or `rest_density` (or both).
+    pub particle_mass: Option<f64>,
+    /// Rest density ρ0, kg/m³ (kg/m² in 2D). Without it, ρ0 is the SPH density of a
+    /// particle inside the lattice.
+    pub rest_density: Option<f64>,
+    /// Balls of fluid.
+    #[serde(default)]
+    pub ball: Vec<Ball>,
+    /// Boxes of fluid.
+    #[serde(default)]
+    pub block: Vec<Block>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ball {
+    pub centre: Vec<f64>,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+}
+
+/// SPH method parameters.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sph {
+    /// Smoothing length h, m: the support of Müller's kernels, half the B-spline's.
+    pub h: f64,
+    /// `"muller"` (default) or `"bspline"`.
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelSet,
+    pub eos: Eos,
+    /// `"clamp"` (default): pressures below zero are set to zero; `"keep"`: the equation
+    /// of state's negative pressures act as attraction. Free-surface particles have too
+    /// few neighbours, so their density is low and, kept, their negative pressure pulls
+    /// the surface inward at ≈ c²/h: a block of fluid at rest implodes within a few
+    /// hundredths of a second (thesis-3d: kinetic energy 1.1e4 J after 0.04 s).
+    #[serde(default)]
+    pub negative_pressure: NegativePressure,
+    #[serde(default)]
+    pub viscosity: Viscosity,
+}
+
+/// What the equation of state does below rest density.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum NegativePressure {
+    #[default]
+    Clamp,
+    Keep,
+}
+
+fn default_kernel() -> KernelSet {
+    KernelSet::Muller
+}
+
+/// Equation of state.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Eos {
+    /// Müller's p = k (ρ − ρ0); k in m²/s² (k = c²).
+    Linear { k: f64 },
+    /// Tait: p = B ((ρ/ρ0)^γ − 1), B in Pa; γ default 7.
+    Tait {
+        b: f64,
+        #[serde(default = "default_gamma")]
+        gamma: f64,
+    },
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+/// Viscosity model.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Viscosity {
+    /// Müller: f = μ Σ m (v_j − v_i)/ρ_j ∇²W; μ in Pa·s.
+    Laplacian { mu: f64 },
+    /// Monaghan artificial viscosity with α, β (β default 0) and η² = eta2 · h²
+    /// (eta2 default 0.01).
+    Monaghan {
+        alpha: f64,
+        #[serde(default)]
+        beta: f64,
+        #[serde(default = "default_eta2")]
+        eta2: f64,
+    },
+}
+
+fn default_eta2() -> f64 {
+    0.01
+}
+
+impl Default for Viscosity {
+    fn default() -> Self {
+        Viscosity::Laplacian { mu: 0.001 }
+    }
+}
+
+/// The wall's damped spring (SPEC §2.8).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// Spring stiffness K, N/m (default 500 000). Sets the contact time, not the bounce.
+    #[serde(default = "default_stiffness")]
+    pub stiffness: f64,
+    /// Damping ratio ξ ∈ [0, 1) (default 0.2): the normal speed is scaled by
+    /// e^(−πξ/√(1−ξ²)).
+    #[serde(default = "default_damping_ratio")]
+    pub damping_ratio: f64,
+}
+
+fn default_stiffness() -> f64 {
+    500_000.0
+}
+fn default_damping_ratio() -> f64 {
+    0.2
+}
+
+impl Default for Wall {
+    fn default() -> Self {
+        Self {
+            stiffness: default_stiffness(),
+            damping_ratio: default_damping_ratio(),
+        }
+    }
+}
+
+/// What changes with time: gravity, the box's angle, the central force.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timeline {
+    /// Keyframes `[t, g]` (s, m/s²), linearly interpolated, held before the first and
+    /// after the last. Two keyframes at one time make a jump. Default: 9.81 always.
+    #[serde(default = "default_gravity")]
+    pub gravity: Vec<[f64; 2]>,
+    /// Keyframes `[t, angle]` (s, degrees) of the box's turn about Z. Default: 0.
+    #[serde(default = "default_angle")]
+    pub box_angle: Vec<[f64; 2]>,
+    /// Intervals where the central force is on.
+    #[serde(default)]
+    pub central_force: Vec<CentralForce>,
+}
+
+fn default_gravity() -> Vec<[f64; 2]> {
+    vec![[0.0, 9.81]]
+}
+fn default_angle() -> Vec<[f64; 2]> {
+    vec![[0.0, 0.0]]
+}
+
+impl Default for Timeline {
+    fn default() -> Self {
+        Self {
+            gravity: default_gravity(),
+            box_angle: default_angle(),
+            central_force: Vec::new(),
+        }
+    }
+}
+
+/// The central force of SPEC §2.9, on during [start, end).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CentralForce {
+    pub start: f64,
+    pub end: f64,
+    /// F, newtons on each particle (the acceleration is F/m).
+    pub force: f64,
+    /// R, m: particles farther than this from the centre feel no force.
+    pub radius: f64,
+    /// The point the force pulls towards, m.
+    pub centre: Vec<f64>,
+    /// μ_f: while on, v ← (1 − μ_f) v each step for particles within R (default 0).
+    #[serde(default)]
+    pub friction: f64,
+}
+
+/// Where in a scene file an error is: a path of keys and array indices.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Seg {
+    Key(&'static str),
+    Index(usize),
+}
+
+/// Why a scene could not be loaded. Each is one line naming file, line and field.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{file}: cannot read scene: {message}")]
+    Read { file: String, message: String },
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}:{line}: {field}: {message}")]
+    Invalid {
+        file: String,
+        line: usize,
+        field: String,
+        message: String,
+    },
+}
+
+impl Scene {
+    /// Loads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Scene::parse(&text, &file)
+    }
+
+    /// The built-in default scene.
+    pub fn builtin_default() -> Scene {
+        Scene::parse(DEFAULT_SCENE, DEFAULT_SCENE_NAME)
+            .expect("the built-in default scene is valid")
+    }
+
+    /// Parses and validates scene text; `file` names it in messages.
+    pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            SceneError::Parse {
+                file: file.to_string(),
+                line,
+                column,
+                message: one_line(e.message()),
+            }
+        })?;
+        if let Err((path, message)) = validate::validate(&scene) {
+            return Err(SceneError::Invalid {
+                file: file.to_string(),
+                line: locate(text, &path),
+                field: field_name(&path),
+                message,
+            });
+        }
+        Ok(scene)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// `fluid.ball[0].radius` for a path.
+pub fn field_name(path: &[Seg]) -> String {
+    let mut s = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// The line of the deepest part of `path` present in the file (line 1 if none is).
+fn locate(text: &str, path: &[Seg]) -> usize {
+    use toml::de::{DeTable, DeValue};
+    let Ok(root) = DeTable::parse(text) else {
+        return 1;
+    };
+    let mut offset = None;
+    let mut table: Option<&DeTable> = Some(root.get_ref());
+    let mut value: Option<&DeValue> = None;
+    for seg in path {
+        match (seg, table, value) {
+            (Seg::Key(k), Some(t), _) => {
+                let Some((key, v)) = t.get_key_value(*k) else {
+                    break;
+                };
+                offset = Some(key.span().start);
+                table = v.get_ref().as_table();
+                value = Some(v.get_ref());
+            }
+            (Seg::Index(i), _, Some(v)) => {
+                let Some(item) = v.as_array().and_then(|a| a.get(*i)) else {
+                    break;
+                };
+                offset = Some(item.span().start);
+                table = item.get_ref().as_table();
+                value = Some(item.get_ref());
+            }
+            _ => break,
+        }
+    }
+    offset.map_or(1, |o| line_col(text, o).0)
+}

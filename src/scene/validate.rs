@@ -1,0 +1,273 @@
+//! Scene validation: every value is finite and in range, vectors match the dimension,
+//! shapes lie inside the container and hold particles. Errors carry the field's path so
+//! the loader can name its line.
+
+use super::{Scene, Seg, VMax};
+use crate::scene::{Eos, Viscosity};
+use crate::sim::init;
+
+type Fail = (Vec<Seg>, String);
+type Check = Result<(), Fail>;
+
+fn fail(path: &[Seg], message: impl Into<String>) -> Fail {
+    (path.to_vec(), message.into())
+}
+
+fn join(path: &[Seg], seg: Seg) -> Vec<Seg> {
+    let mut p = path.to_vec();
+    p.push(seg);
+    p
+}
+
+use Seg::{Index as I, Key as K};
+
+fn finite(path: &[Seg], v: f64) -> Check {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be a finite number, got {v}")))
+    }
+}
+
+fn positive(path: &[Seg], v: f64) -> Check {
+    finite(path, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(path: &[Seg], v: f64) -> Check {
+    finite(path, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be ≥ 0, got {v}")))
+    }
+}
+
+/// lo ≤ v < hi.
+fn half_open(path: &[Seg], v: f64, lo: f64, hi: f64) -> Check {
+    finite(path, v)?;
+    if (lo..hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be in [{lo}, {hi}), got {v}")))
+    }
+}
+
+/// A point of the scene's dimension, padded with z = 0 in 2D.
+pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail> {
+    if v.len() != dim as usize {
+        return Err(fail(
+            path,
+            format!(
+                "must have {dim} components (dimension = {dim}), got {}",
+                v.len()
+            ),
+        ));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        finite(&join(path, I(i)), x)?;
+    }
+    Ok([v[0], v[1], if dim == 3 { v[2] } else { 0.0 }])
+}
+
+/// The largest particle count a scene may ask for (memory, not physics, is the limit).
+pub const MAX_PARTICLES: u64 = 50_000_000;
+
+pub(super) fn validate(s: &Scene) -> Check {
+    if s.dimension != 2 && s.dimension != 3 {
+        return Err(fail(
+            &[K("dimension")],
+            format!("must be 2 or 3, got {}", s.dimension),
+        ));
+    }
+    let dim = s.dimension;
+    positive(&[K("duration")], s.duration)?;
+    positive(&[K("dt")], s.dt)?;
+    if s.dt > s.duration {
+        return Err(fail(
+            &[K("dt")],
+            format!("{} s is longer than the duration {} s", s.dt, s.duration),
+        ));
+    }
+    positive(&[K("output_rate")], s.output_rate)?;
+    if let VMax::Limit(v) = s.v_max {
+        positive(&[K("v_max")], v)?;
+    }
+
+    let c = &s.container;
+    let cp = [K("container")];
+    let lo = point(&join(&cp, K("min")), &c.min, dim)?;
+    let hi = point(&join(&cp, K("max")), &c.max, dim)?;
+    for k in 0..dim as usize {
+        if hi[k] <= lo[k] {
+            return Err(fail(
+                &join(&cp, K("max")),
+                format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k]),
+            ));
+        }
+    }
+    positive(&join(&cp, K("corner_radius")), c.corner_radius)?;
+    let shortest_half = (0..dim as usize)
+        .map(|k| 0.5 * (hi[k] - lo[k]))
+        .fold(f64::INFINITY, f64::min);
+    if c.corner_radius > shortest_half {
+        return Err(fail(
+            &join(&cp, K("corner_radius")),
+            format!(
+                "{} exceeds half the shortest side ({shortest_half})",
+                c.corner_radius
+            ),
+        ));
+    }
+
+    let sph = [K("sph")];
+    positive(&join(&sph, K("h")), s.sph.h)?;
+    let eos = join(&sph, K("eos"));
+    match s.sph.eos {
+        Eos::Linear { k } => positive(&join(&eos, K("k")), k)?,
+        Eos::Tait { b, gamma } => {
+            positive(&join(&eos, K("b")), b)?;
+            finite(&join(&eos, K("gamma")), gamma)?;
+            if gamma < 1.0 {
+                return Err(fail(
+                    &join(&eos, K("gamma")),
+                    format!("must be ≥ 1, got {gamma}"),
+                ));
+            }
+        }
+    }
+    let visc = join(&sph, K("viscosity"));
+    match s.sph.viscosity {
+        Viscosity::Laplacian { mu } => non_negative(&join(&visc, K("mu")), mu)?,
+        Viscosity::Monaghan { alpha, beta, eta2 } => {
+            non_negative(&join(&visc, K("alpha")), alpha)?;
+            non_negative(&join(&visc, K("beta")), beta)?;
+            positive(&join(&visc, K("eta2")), eta2)?;
+        }
+    }
+
+    positive(&[K("wall"), K("stiffness")], s.wall.stiffness)?;
+    half_open(
+        &[K("wall"), K("damping_ratio")],
+        s.wall.damping_ratio,
+        0.0,
+        1.0,
+    )?;
+
+    validate_timeline(s, dim)?;
+    validate_fluid(s, dim, (lo, hi))
+}
+
+fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {
+    if frames.is_empty() {
+        return Err(fail(
+            path,
+            format!("needs at least one [time, {what}] keyframe"),
+        ));
+    }
+    let mut last = f64::NEG_INFINITY;
+    for (i, [t, v]) in frames.iter().copied().enumerate() {
+        let p = join(path, I(i));
+        finite(&p, t)?;
+        finite(&p, v)?;
+        if t < last {
+            return Err(fail(
+                &p,
+                format!("keyframe time {t} comes before the previous one ({last})"),
+            ));
+        }
+        last = t;
+    }
+    Ok(())
+}
+
+fn validate_timeline(s: &Scene, dim: u32) -> Check {
+    let tl = [K("timeline")];
+    keyframes(&join(&tl, K("gravity")), &s.timeline.gravity, "m/s²")?;
+    keyframes(&join(&tl, K("box_angle")), &s.timeline.box_angle, "degrees")?;
+    for (i, cf) in s.timeline.central_force.iter().enumerate() {
+        let p = join(&join(&tl, K("central_force")), I(i));
+        finite(&join(&p, K("start")), cf.start)?;
+        finite(&join(&p, K("end")), cf.end)?;
+        if cf.end <= cf.start {
+            return Err(fail(
+                &join(&p, K("end")),
+                format!("{} must be after start ({})", cf.end, cf.start),
+            ));
+        }
+        finite(&join(&p, K("force")), cf.force)?;
+        positive(&join(&p, K("radius")), cf.radius)?;
+        point(&join(&p, K("centre")), &cf.centre, dim)?;
+        half_open(&join(&p, K("friction")), cf.friction, 0.0, 1.0)?;
+    }
+    Ok(())
+}
+
+fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Check {
+    let f = &s.fluid;
+    let fp = [K("fluid")];
+    positive(&join(&fp, K("spacing")), f.spacing)?;
+    half_open(&join(&fp, K("jitter")), f.jitter, 0.0, 0.5)?;
+    if let Some(m) = f.particle_mass {
+        positive(&join(&fp, K("particle_mass")), m)?;
+    }
+    if let Some(rho) = f.rest_density {
+        positive(&join(&fp, K("rest_density")), rho)?;
+    }
+    if f.particle_mass.is_none() && f.rest_density.is_none() {
+        return Err(fail(&fp, "give particle_mass or rest_density (or both)"));
+    }
+    if f.ball.is_empty() && f.block.is_empty() {
+        return Err(fail(
+            &fp,
+            "no particles: add a [[fluid.ball]] or [[fluid.block]]",
+        ));
+    }
+    // Shapes must fit the container's bounding box; the lattice filter then leaves out
+    // points in the rounded edges and corners (a dam-break column may touch the walls).
+    let within = |lo: [f64; 3], hi: [f64; 3]| {
+        (0..dim as usize).all(|k| lo[k] >= cmin[k] && hi[k] <= cmax[k])
+    };
+    for (i, b) in f.ball.iter().enumerate() {
+        let p = join(&join(&fp, K("ball")), I(i));
+        let c = point(&join(&p, K("centre")), &b.centre, dim)?;
+        positive(&join(&p, K("radius")), b.radius)?;
+        if !within(c.map(|x| x - b.radius), c.map(|x| x + b.radius)) {
+            return Err(fail(&p, "the ball reaches outside the container"));
+        }
+    }
+    for (i, b) in f.block.iter().enumerate() {
+        let p = join(&join(&fp, K("block")), I(i));
+        let lo = point(&join(&p, K("min")), &b.min, dim)?;
+        let hi = point(&join(&p, K("max")), &b.max, dim)?;
+        for k in 0..dim as usize {
+            if hi[k] <= lo[k] {
+                return Err(fail(
+                    &join(&p, K("max")),
+                    format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k]),
+                ));
+            }
+        }
+        if !within(lo, hi) {
+            return Err(fail(&p, "the block reaches outside the container"));
+        }
+    }
+    let estimate = init::lattice_bound(s);
+    if estimate > MAX_PARTICLES {
+        return Err(fail(
+            &join(&fp, K("spacing")),
+            format!("would make up to {estimate} particles, over the limit of {MAX_PARTICLES}"),
+        ));
+    }
+    if init::particle_count(s) == 0 {
+        return Err(fail(
+            &fp,
+            "no particles: the shapes hold no lattice point at this spacing",
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,50 @@
+//! Stage `integrate`: the leapfrog update (SPEC §2.5), the terminal-velocity cap
+//! (§2.6), the central force's friction (§2.9), and the move with exact collision
+//! against the container and the damped-spring response (§2.7, §2.8).
+
+use super::Consts;
+use crate::sim::real::{Real, Vec3};
+use crate::sim::timeline::Environment;
+use rayon::prelude::*;
+
+/// `first`: this is the first step, so v(−dt/2) is not known yet and the velocity gets
+/// a half Euler step v(dt/2) = v(0) + a dt/2 (SPEC §2.5).
+pub fn run<R: Real>(
+    k: &Consts<R>,
+    env: &Environment,
+    accel: &[Vec3<R>],
+    pos: &mut [Vec3<R>],
+    vel: &mut [Vec3<R>],
+    first: bool,
+) {
+    let kick = if first { k.dt * R::c(0.5) } else { k.dt };
+    let friction = env.central.and_then(|c| {
+        (c.friction > 0.0).then(|| {
+            (
+                Vec3::<R>::from_f64(c.centre),
+                R::c(c.radius),
+                R::one() - R::c(c.friction),
+            )
+        })
+    });
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(accel.par_iter())
+        .for_each(|((x, v), a)| {
+            let mut nv = *v + *a * kick;
+            if let Some(vmax) = k.v_max {
+                let s2 = nv.norm2();
+                if s2 > vmax * vmax {
+                    nv = nv * (vmax / s2.sqrt());
+                }
+            }
+            if let Some((c, radius, keep)) = friction
+                && (*x - c).norm2() <= radius * radius
+            {
+                nv = nv * keep;
+            }
+            let (nx, nv) = k.container.advance(&k.wall, *x, nv, k.dt);
+            *x = nx;
+            *v = nv;
+        });
+}

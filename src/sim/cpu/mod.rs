@@ -1,0 +1,196 @@
+//! The CPU reference solver: the same stages the GPU runs, in the same order, with the
+//! same names — `grid`, `density`, `forces`, `integrate` (which collides) — generic over
+//! `f32` and `f64`, multithreaded with rayon and deterministic: every particle's sums
+//! run over its neighbours in one fixed order, so 1 or N threads give the same bits.
+
+pub mod density;
+pub mod forces;
+pub mod grid;
+pub mod integrate;
+
+use crate::scene;
+use crate::sim::container::{RoundedBox, WallResponse};
+use crate::sim::kernels::Kernels;
+use crate::sim::params::Params;
+use crate::sim::real::{Real, Vec3};
+use crate::sim::state::State;
+use crate::sim::timeline::Environment;
+use grid::Grid;
+
+/// Equation of state in precision R.
+#[derive(Clone, Copy, Debug)]
+pub enum Eos<R> {
+    Linear { k: R },
+    Tait { b: R, gamma: R },
+}
+
+/// Viscosity model in precision R; `eta2` is η² = eta2 · h² already multiplied out.
+#[derive(Clone, Copy, Debug)]
+pub enum Visc<R> {
+    Laplacian { mu: R },
+    Monaghan { alpha: R, beta: R, eta2: R },
+}
+
+/// The per-step constants of every stage, in precision R.
+#[derive(Clone, Copy, Debug)]
+pub struct Consts<R> {
+    pub kernels: Kernels<R>,
+    pub support2: R,
+    pub mass: R,
+    pub rest_density: R,
+    pub speed_of_sound: R,
+    pub eos: Eos<R>,
+    /// Set negative pressures to zero.
+    pub clamp_negative: bool,
+    pub visc: Visc<R>,
+    pub dt: R,
+    pub v_max: Option<R>,
+    pub container: RoundedBox<R>,
+    pub wall: WallResponse<R>,
+}
+
+impl<R: Real> Consts<R> {
+    pub fn new(p: &Params) -> Self {
+        let kernels = Kernels::new(p.kernel, p.dim, p.h);
+        Self {
+            kernels,
+            support2: R::c(p.support * p.support),
+            mass: R::c(p.mass),
+            rest_density: R::c(p.rest_density),
+            speed_of_sound: R::c(p.speed_of_sound),
+            eos: match p.eos {
+                scene::Eos::Linear { k } => Eos::Linear { k: R::c(k) },
+                scene::Eos::Tait { b, gamma } => Eos::Tait {
+                    b: R::c(b),
+                    gamma: R::c(gamma),
+                },
+            },
+            clamp_negative: p.negative_pressure == scene::NegativePressure::Clamp,
+            visc: match p.viscosity {
+                scene::Viscosity::Laplacian { mu } => Visc::Laplacian { mu: R::c(mu) },
+                scene::Viscosity::Monaghan { alpha, beta, eta2 } => Visc::Monaghan {
+                    alpha: R::c(alpha),
+                    beta: R::c(beta),
+                    eta2: R::c(eta2 * p.h * p.h),
+                },
+            },
+            dt: R::c(p.dt),
+            v_max: p.v_max.map(R::c),
+            container: p.container.cast(),
+            wall: WallResponse::new(p.wall_damping_ratio),
+        }
+    }
+}
+
+/// Particle arrays, kept in cell order after each `grid` stage; `id` maps back.
+#[derive(Clone, Debug, Default)]
+pub struct Particles<R> {
+    pub pos: Vec<Vec3<R>>,
+    /// Half-step velocities v(t − dt/2) (v(0) before the first step).
+    pub vel: Vec<Vec3<R>>,
+    pub density: Vec<R>,
+    pub pressure: Vec<R>,
+    pub accel: Vec<Vec3<R>>,
+    pub id: Vec<u32>,
+}
+
+impl<R: Real> Particles<R> {
+    pub fn new(points: &[[f64; 3]]) -> Self {
+        let n = points.len();
+        Self {
+            pos: points.iter().map(|&p| Vec3::from_f64(p)).collect(),
+            vel: vec![Vec3::zero(); n],
+            density: vec![R::zero(); n],
+            pressure: vec![R::zero(); n],
+            accel: vec![Vec3::zero(); n],
+            id: (0..n as u32).collect(),
+        }
+    }
+}
+
+/// The CPU solver: parameters, constants, the particles and the grid.
+pub struct CpuSolver<R> {
+    pub params: Params,
+    pub consts: Consts<R>,
+    pub particles: Particles<R>,
+    pub grid: Grid,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+}
+
+impl<R: Real> CpuSolver<R> {
+    pub fn new(params: Params, points: &[[f64; 3]]) -> Self {
+        let consts = Consts::new(&params);
+        let grid = Grid::new(&params);
+        Self {
+            consts,
+            grid,
+            particles: Particles::new(points),
+            params,
+            time: 0.0,
+            step: 0,
+        }
+    }
+
+    /// The timeline's values at the current time.
+    pub fn environment(&self) -> Environment {
+        self.params.timeline.at(self.time)
+    }
+
+    /// One time step: the named stages in order.
+    pub fn step(&mut self) {
+        let env = self.environment();
+        let p = &mut self.particles;
+        grid::build(&mut self.grid, p);
+        density::compute(
+            &self.grid,
+            &p.pos,
+            &self.consts,
+            &mut p.density,
+            &mut p.pressure,
+        );
+        let inputs = forces::Inputs {
+            pos: &p.pos,
+            vel: &p.vel,
+            density: &p.density,
+            pressure: &p.pressure,
+        };
+        forces::compute(&self.grid, &inputs, &self.consts, &env, &mut p.accel);
+        integrate::run(
+            &self.consts,
+            &env,
+            &p.accel,
+            &mut p.pos,
+            &mut p.vel,
+            self.step == 0,
+        );
+        self.step += 1;
+        self.time = self.step as f64 * self.params.dt;
+    }
+
+    /// The particles in id order, as f32.
+    pub fn state(&self) -> State {
+        let p = &self.particles;
+        let n = p.pos.len();
+        let mut s = State {
+            dim: self.params.dim,
+            time: self.time,
+            step: self.step,
+            pos: vec![[0.0; 3]; n],
+            vel: vec![[0.0; 3]; n],
+            density: vec![0.0; n],
+            pressure: vec![0.0; n],
+        };
+        let f = |v: Vec3<R>| v.to_f64().map(|x| x as f32);
+        for (i, &id) in p.id.iter().enumerate() {
+            let id = id as usize;
+            s.pos[id] = f(p.pos[i]);
+            s.vel[id] = f(p.vel[i]);
+            s.density[id] = p.density[i].f64() as f32;
+            s.pressure[id] = p.pressure[i].f64() as f32;
+        }
+        s
+    }
+}

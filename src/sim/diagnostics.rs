@@ -1,0 +1,97 @@
+//! Integral quantities and health checks of a particle state, computed in the solver's
+//! own precision (so "outside the container" is judged on the numbers the solver
+//! holds, not on a rounded copy).
+
+use crate::sim::params::Params;
+use crate::sim::real::{Real, Vec3};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Diagnostics {
+    pub particles: usize,
+    pub time: f64,
+    /// Σ m, kg.
+    pub mass: f64,
+    /// max and mean of |ρ − ρ0|/ρ0 from the last density pass.
+    pub max_density_error: f64,
+    pub mean_density_error: f64,
+    pub max_speed: f64,
+    /// ½ m Σ |v|², J.
+    pub kinetic_energy: f64,
+    /// −m Σ g·x in the box's frame, J (zero level at the origin).
+    pub potential_energy: f64,
+    pub centre_of_mass: [f64; 3],
+    /// m Σ v.
+    pub momentum: [f64; 3],
+    /// √(mean |x − x̄|²), m.
+    pub radius_of_gyration: f64,
+    /// Particles with sdf > 0.
+    pub outside: usize,
+    /// Particles with a non-finite position or velocity.
+    pub non_finite: usize,
+}
+
+impl Diagnostics {
+    /// `density` may be empty (no density pass yet): the density errors are then 0.
+    pub fn of<R: Real>(
+        p: &Params,
+        time: f64,
+        pos: &[Vec3<R>],
+        vel: &[Vec3<R>],
+        density: &[R],
+    ) -> Self {
+        let n = pos.len();
+        let m = p.mass;
+        let g = p.timeline.at(time).gravity;
+        let container = p.container.cast::<R>();
+        let mut d = Diagnostics {
+            particles: n,
+            time,
+            mass: m * n as f64,
+            ..Default::default()
+        };
+        let mut com = [0.0; 3];
+        for (x, v) in pos.iter().zip(vel) {
+            if !x.is_finite() || !v.is_finite() {
+                d.non_finite += 1;
+                continue;
+            }
+            if container.sdf(*x) > R::zero() {
+                d.outside += 1;
+            }
+            let (xf, vf) = (x.to_f64(), v.to_f64());
+            let s2: f64 = vf.iter().map(|c| c * c).sum();
+            d.max_speed = d.max_speed.max(s2.sqrt());
+            d.kinetic_energy += 0.5 * m * s2;
+            d.potential_energy -= m * (0..3).map(|k| g[k] * xf[k]).sum::<f64>();
+            for k in 0..3 {
+                com[k] += xf[k];
+                d.momentum[k] += m * vf[k];
+            }
+        }
+        let finite = (n - d.non_finite).max(1) as f64;
+        d.centre_of_mass = com.map(|c| c / finite);
+        d.radius_of_gyration = (pos
+            .iter()
+            .filter(|x| x.is_finite())
+            .map(|x| {
+                let xf = x.to_f64();
+                (0..3)
+                    .map(|k| (xf[k] - d.centre_of_mass[k]).powi(2))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            / finite)
+            .sqrt();
+        let rho0 = p.rest_density;
+        let mut sum = 0.0;
+        for &rho in density {
+            let e = (rho.f64() - rho0).abs() / rho0;
+            d.max_density_error = d.max_density_error.max(e);
+            sum += e;
+        }
+        if !density.is_empty() {
+            d.mean_density_error = sum / density.len() as f64;
+        }
+        d
+    }
+}

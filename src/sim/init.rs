@@ -1,0 +1,188 @@
+//! The initial particles: fluid shapes filled on a regular lattice, optionally jittered.
+//!
+//! One lattice for the whole scene, anchored half a spacing inside the container's
+//! lower corner, so a block that starts at a wall gets its first layer s/2 from it and
+//! overlapping shapes never put two particles at one place.
+
+use crate::scene::Scene;
+use crate::sim::container::RoundedBox;
+use crate::sim::real::Vec3;
+use rand::{Rng, SeedableRng};
+
+/// A shape of fluid, resolved to 3-vectors (z = 0 in 2D).
+#[derive(Clone, Copy, Debug)]
+enum Shape {
+    Ball { centre: [f64; 3], radius: f64 },
+    Block { min: [f64; 3], max: [f64; 3] },
+}
+
+fn pad(v: &[f64]) -> [f64; 3] {
+    [v[0], v[1], v.get(2).copied().unwrap_or(0.0)]
+}
+
+fn shapes(s: &Scene) -> Vec<Shape> {
+    let balls = s.fluid.ball.iter().map(|b| Shape::Ball {
+        centre: pad(&b.centre),
+        radius: b.radius,
+    });
+    let blocks = s.fluid.block.iter().map(|b| Shape::Block {
+        min: pad(&b.min),
+        max: pad(&b.max),
+    });
+    balls.chain(blocks).collect()
+}
+
+impl Shape {
+    fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        match *self {
+            Shape::Ball {
+                centre: c,
+                radius: r,
+            } => (
+                [c[0] - r, c[1] - r, c[2] - r],
+                [c[0] + r, c[1] + r, c[2] + r],
+            ),
+            Shape::Block { min, max } => (min, max),
+        }
+    }
+    fn contains(&self, p: [f64; 3], tol: f64) -> bool {
+        match *self {
+            Shape::Ball {
+                centre: c,
+                radius: r,
+            } => {
+                let d2: f64 = (0..3).map(|k| (p[k] - c[k]).powi(2)).sum();
+                d2 <= (r + tol) * (r + tol)
+            }
+            Shape::Block { min, max } => {
+                (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol)
+            }
+        }
+    }
+}
+
+/// The range of lattice indices along `axis` covering [lo, hi].
+fn index_range(anchor: f64, s: f64, lo: f64, hi: f64) -> std::ops::RangeInclusive<i64> {
+    let tol = 1e-9;
+    ((lo - anchor) / s - tol).ceil() as i64..=((hi - anchor) / s + tol).floor() as i64
+}
+
+/// An upper bound on the particle count, cheap to compute before filling anything.
+pub fn lattice_bound(s: &Scene) -> u64 {
+    let sp = s.fluid.spacing;
+    let axes = s.dimension as usize;
+    shapes(s)
+        .iter()
+        .map(|sh| {
+            let (lo, hi) = sh.bounds();
+            (0..axes)
+                .map(|k| ((hi[k] - lo[k]) / sp).floor() + 1.0)
+                .product::<f64>()
+        })
+        .sum::<f64>()
+        .min(u64::MAX as f64) as u64
+}
+
+/// The number of particles the scene starts with.
+pub fn particle_count(s: &Scene) -> usize {
+    lattice_points(s).len()
+}
+
+/// Lattice points inside the union of the shapes and at least half a spacing inside
+/// the container, in z, y, x order; jittered by `jitter · spacing` per axis when asked.
+pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
+    let dim = s.dimension;
+    let sp = s.fluid.spacing;
+    let c = &s.container;
+    let (cmin, cmax) = (pad(&c.min), pad(&c.max));
+    let container = RoundedBox::<f64>::new(dim, cmin, cmax, c.corner_radius);
+    let shapes = shapes(s);
+    let anchor = [
+        cmin[0] + 0.5 * sp,
+        cmin[1] + 0.5 * sp,
+        if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 },
+    ];
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for sh in &shapes {
+        let (a, b) = sh.bounds();
+        for k in 0..3 {
+            lo[k] = lo[k].min(a[k]).max(cmin[k]);
+            hi[k] = hi[k].max(b[k]).min(cmax[k]);
+        }
+    }
+    let range = |k: usize| {
+        if k == 2 && dim == 2 {
+            0..=0
+        } else {
+            index_range(anchor[k], sp, lo[k], hi[k])
+        }
+    };
+    let tol = 1e-9 * sp;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(s.fluid.seed);
+    let jitter = s.fluid.jitter * sp;
+    let mut out = Vec::new();
+    for iz in range(2) {
+        for iy in range(1) {
+            for ix in range(0) {
+                let p = [
+                    anchor[0] + ix as f64 * sp,
+                    anchor[1] + iy as f64 * sp,
+                    if dim == 3 {
+                        anchor[2] + iz as f64 * sp
+                    } else {
+                        0.0
+                    },
+                ];
+                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp
+                    || !shapes.iter().any(|sh| sh.contains(p, tol))
+                {
+                    continue;
+                }
+                out.push(if jitter > 0.0 {
+                    jittered(p, jitter, dim, &mut rng, &container)
+                } else {
+                    p
+                });
+            }
+        }
+    }
+    out
+}
+
+/// `p` moved by a random offset in [−j, j] per axis, unless that would put it within a
+/// hundredth of `j` of the wall.
+fn jittered(
+    p: [f64; 3],
+    j: f64,
+    dim: u32,
+    rng: &mut impl Rng,
+    container: &RoundedBox<f64>,
+) -> [f64; 3] {
+    let mut q = p;
+    for x in q.iter_mut().take(dim as usize) {
+        *x += rng.random_range(-j..=j);
+    }
+    if container.sdf(Vec3::from_f64(q)) > -0.01 * j {
+        p
+    } else {
+        q
+    }
+}
+
+/// Σ W over an infinite lattice of the given spacing, centred on a lattice point:
+/// the SPH density per unit mass of a particle deep inside the initial fluid.
+pub fn lattice_kernel_sum(kernels: &crate::sim::kernels::Kernels<f64>, spacing: f64) -> f64 {
+    let reach = (kernels.support / spacing).ceil() as i64;
+    let zr = if kernels.dim == 3 { reach } else { 0 };
+    let mut sum = 0.0;
+    for k in -zr..=zr {
+        for j in -reach..=reach {
+            for i in -reach..=reach {
+                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
+                sum += kernels.density(r2);
+            }
+        }
+    }
+    sum
+}

@@ -1,0 +1,209 @@
+//! SPH smoothing kernels (SPEC §2.2), in 2D and 3D.
+//!
+//! Müller's kernels have support `h`; the cubic B-spline has smoothing length `h` and
+//! support `2h`. In B-spline mode the Müller viscosity Laplacian (used when Laplacian
+//! viscosity is chosen) and poly6 (used for interpolation) take the support `2h`, so
+//! every kernel of a scene reaches exactly the same neighbours.
+//!
+//! 2D viscosity Laplacian: the exact Laplacian of the 2D viscosity kernel has a term
+//! `h/(2r³)` that is singular at r → 0, so near-coincident particles would get an
+//! unbounded viscous coupling and the explicit step would blow up. We use
+//! `∇²W = 40/(π h⁵)(h − r)`: the same positive, decreasing `(h − r)` shape as the 3D
+//! `45/(π h⁶)(h − r)`, with the constant that makes both satisfy the second-moment
+//! condition `∫ r² ∇²W dV = 2·dim` — the condition under which the SPH Laplacian
+//! estimate is exact for quadratic fields. The tests check that condition in 2D and 3D.
+
+use super::real::{Real, Vec3};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The kernel family of a scene (SPEC §3.1 modes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KernelSet {
+    /// poly6 density, spiky pressure gradient, viscosity-kernel Laplacian.
+    Muller,
+    /// Monaghan–Lattanzio cubic B-spline for density and pressure gradient.
+    Bspline,
+}
+
+/// Kernel constants for one dimension, smoothing length and kernel family.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernels<R> {
+    pub set: KernelSet,
+    pub dim: u32,
+    /// Smoothing length h (the scene's `sph.h`).
+    pub h: R,
+    /// Support radius: h (Müller) or 2h (B-spline); also the grid cell side.
+    pub support: R,
+    support2: R,
+    poly6_c: R,
+    spiky_c: R,
+    visc_c: R,
+    visc_lap_c: R,
+    bspline_c: R,
+}
+
+/// The kernel constants as `f64`, for `dim` ∈ {2, 3} and Müller support `s`
+/// (poly6, spiky, viscosity, viscosity Laplacian).
+pub fn muller_constants(dim: u32, s: f64) -> [f64; 4] {
+    if dim == 2 {
+        [
+            4.0 / (PI * s.powi(8)),
+            10.0 / (PI * s.powi(5)),
+            10.0 / (3.0 * PI * s.powi(2)),
+            40.0 / (PI * s.powi(5)),
+        ]
+    } else {
+        [
+            315.0 / (64.0 * PI * s.powi(9)),
+            15.0 / (PI * s.powi(6)),
+            15.0 / (2.0 * PI * s.powi(3)),
+            45.0 / (PI * s.powi(6)),
+        ]
+    }
+}
+
+/// The cubic B-spline normalisation for smoothing length `h` (SPEC §2.2; 2D with the π).
+pub fn bspline_constant(dim: u32, h: f64) -> f64 {
+    match dim {
+        1 => 2.0 / (3.0 * h),
+        2 => 10.0 / (7.0 * PI * h * h),
+        _ => 1.0 / (PI * h * h * h),
+    }
+}
+
+impl<R: Real> Kernels<R> {
+    pub fn new(set: KernelSet, dim: u32, h: f64) -> Self {
+        let support = match set {
+            KernelSet::Muller => h,
+            KernelSet::Bspline => 2.0 * h,
+        };
+        let [p6, sp, vi, vl] = muller_constants(dim, support);
+        Self {
+            set,
+            dim,
+            h: R::c(h),
+            support: R::c(support),
+            support2: R::c(support * support),
+            poly6_c: R::c(p6),
+            spiky_c: R::c(sp),
+            visc_c: R::c(vi),
+            visc_lap_c: R::c(vl),
+            bspline_c: R::c(bspline_constant(dim, h)),
+        }
+    }
+
+    /// The density kernel of the set, from the squared distance.
+    #[inline]
+    pub fn density(&self, r2: R) -> R {
+        match self.set {
+            KernelSet::Muller => self.poly6(r2),
+            KernelSet::Bspline => self.bspline(r2.sqrt()),
+        }
+    }
+
+    /// The pressure-gradient kernel of the set, at offset `d = r_i − r_j`, `r = |d|`.
+    #[inline]
+    pub fn grad(&self, d: Vec3<R>, r: R) -> Vec3<R> {
+        match self.set {
+            KernelSet::Muller => self.spiky_grad(d, r),
+            KernelSet::Bspline => self.bspline_grad(d, r),
+        }
+    }
+
+    /// poly6: C (s² − r²)³.
+    #[inline]
+    pub fn poly6(&self, r2: R) -> R {
+        if r2 >= self.support2 {
+            return R::zero();
+        }
+        let d = self.support2 - r2;
+        self.poly6_c * d * d * d
+    }
+
+    /// ∇ poly6 at offset `d` (used by the colour field's normal).
+    #[inline]
+    pub fn poly6_grad(&self, d: Vec3<R>, r2: R) -> Vec3<R> {
+        if r2 >= self.support2 {
+            return Vec3::zero();
+        }
+        let w = self.support2 - r2;
+        d * (R::c(-6.0) * self.poly6_c * w * w)
+    }
+
+    /// spiky: C (s − r)³.
+    #[inline]
+    pub fn spiky(&self, r: R) -> R {
+        if r >= self.support {
+            return R::zero();
+        }
+        let d = self.support - r;
+        self.spiky_c * d * d * d
+    }
+
+    /// ∇ spiky = −3C (s − r)² r̂; zero at r = 0 where r̂ is undefined.
+    #[inline]
+    pub fn spiky_grad(&self, d: Vec3<R>, r: R) -> Vec3<R> {
+        if r >= self.support || r <= R::zero() {
+            return Vec3::zero();
+        }
+        let w = self.support - r;
+        d * (R::c(-3.0) * self.spiky_c * w * w / r)
+    }
+
+    /// The viscosity kernel C(−r³/(2s³) + r²/s² + s/(2r) − 1) (only its Laplacian is
+    /// used by the solver; the kernel itself is here to be tested).
+    pub fn viscosity(&self, r: R) -> R {
+        if r >= self.support || r <= R::zero() {
+            return R::zero();
+        }
+        let s = self.support;
+        let two = R::c(2.0);
+        self.visc_c
+            * (-(r * r * r) / (two * s * s * s) + r * r / (s * s) + s / (two * r) - R::one())
+    }
+
+    /// ∇² of the viscosity kernel, L (s − r) (see the module note for 2D).
+    #[inline]
+    pub fn visc_laplacian(&self, r: R) -> R {
+        if r >= self.support {
+            return R::zero();
+        }
+        self.visc_lap_c * (self.support - r)
+    }
+
+    /// Cubic B-spline W(r, h), support 2h.
+    #[inline]
+    pub fn bspline(&self, r: R) -> R {
+        let q = r / self.h;
+        let c = self.bspline_c;
+        if q < R::one() {
+            c * (R::one() - R::c(1.5) * q * q + R::c(0.75) * q * q * q)
+        } else if q < R::c(2.0) {
+            let t = R::c(2.0) - q;
+            c * R::c(0.25) * t * t * t
+        } else {
+            R::zero()
+        }
+    }
+
+    /// ∇ of the cubic B-spline at offset `d`, `r = |d|`.
+    #[inline]
+    pub fn bspline_grad(&self, d: Vec3<R>, r: R) -> Vec3<R> {
+        if r <= R::zero() {
+            return Vec3::zero();
+        }
+        let q = r / self.h;
+        let c = self.bspline_c;
+        let dwdq = if q < R::one() {
+            c * (R::c(-3.0) * q + R::c(2.25) * q * q)
+        } else if q < R::c(2.0) {
+            let t = R::c(2.0) - q;
+            c * R::c(-0.75) * t * t
+        } else {
+            return Vec3::zero();
+        };
+        d * (dwdq / (self.h * r))
+    }
+}

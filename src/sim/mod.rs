@@ -1,0 +1,13 @@
+//! The simulation: kernels, parameters, the container, the timeline, and the CPU
+//! reference stages.
+
+pub mod container;
+pub mod cpu;
+pub mod diagnostics;
+pub mod init;
+pub mod kernels;
+pub mod params;
+pub mod real;
+pub mod solver;
+pub mod state;
+pub mod timeline;

@@ -1,0 +1,94 @@
+//! The resolved simulation parameters of a scene: everything the solvers need, derived
+//! once, with the derivations documented.
+
+use crate::scene::{Eos, NegativePressure, Scene, VMax, Viscosity};
+use crate::sim::container::{RoundedBox, restitution};
+use crate::sim::init;
+use crate::sim::kernels::{KernelSet, Kernels};
+use crate::sim::timeline::Timeline;
+
+/// Parameters in `f64`; each solver converts them to its own precision.
+#[derive(Clone, Debug)]
+pub struct Params {
+    pub dim: u32,
+    pub kernel: KernelSet,
+    /// Smoothing length h.
+    pub h: f64,
+    /// Kernel support (h or 2h) and grid cell side.
+    pub support: f64,
+    /// Particle mass m, kg.
+    pub mass: f64,
+    /// Rest density ρ0.
+    pub rest_density: f64,
+    pub eos: Eos,
+    pub negative_pressure: NegativePressure,
+    /// Speed of sound c: √k (linear) or √(Bγ/ρ0) (Tait, at rest).
+    pub speed_of_sound: f64,
+    pub viscosity: Viscosity,
+    pub dt: f64,
+    pub duration: f64,
+    pub output_rate: f64,
+    pub v_max: Option<f64>,
+    pub container: RoundedBox<f64>,
+    pub wall_stiffness: f64,
+    pub wall_damping_ratio: f64,
+    /// e^(−πξ/√(1−ξ²)), the fraction of normal speed a wall gives back.
+    pub wall_factor: f64,
+    pub timeline: Timeline,
+    /// Initial lattice spacing.
+    pub spacing: f64,
+}
+
+impl Params {
+    /// Resolves a validated scene. ρ0 and m: when only the mass is given, ρ0 is the SPH
+    /// density of a particle deep inside the initial lattice, so the fluid starts at
+    /// rest density; when only ρ0 is given, m is chosen so that it does; both may be
+    /// given explicitly.
+    pub fn new(s: &Scene) -> Self {
+        let dim = s.dimension;
+        let kernels = Kernels::<f64>::new(s.sph.kernel, dim, s.sph.h);
+        let lattice = init::lattice_kernel_sum(&kernels, s.fluid.spacing);
+        let (mass, rest_density) = match (s.fluid.particle_mass, s.fluid.rest_density) {
+            (Some(m), Some(rho)) => (m, rho),
+            (Some(m), None) => (m, m * lattice),
+            (None, Some(rho)) => (rho / lattice, rho),
+            (None, None) => unreachable!("validation requires particle_mass or rest_density"),
+        };
+        let speed_of_sound = match s.sph.eos {
+            Eos::Linear { k } => k.sqrt(),
+            Eos::Tait { b, gamma } => (b * gamma / rest_density).sqrt(),
+        };
+        let c = &s.container;
+        let pad = |v: &[f64]| [v[0], v[1], v.get(2).copied().unwrap_or(0.0)];
+        Self {
+            dim,
+            kernel: s.sph.kernel,
+            h: s.sph.h,
+            support: kernels.support,
+            mass,
+            rest_density,
+            eos: s.sph.eos.clone(),
+            negative_pressure: s.sph.negative_pressure,
+            speed_of_sound,
+            viscosity: s.sph.viscosity.clone(),
+            dt: s.dt,
+            duration: s.duration,
+            output_rate: s.output_rate,
+            v_max: match s.v_max {
+                VMax::Off => None,
+                VMax::Limit(v) => Some(v),
+            },
+            container: RoundedBox::new(dim, pad(&c.min), pad(&c.max), c.corner_radius),
+            wall_stiffness: s.wall.stiffness,
+            wall_damping_ratio: s.wall.damping_ratio,
+            wall_factor: restitution(s.wall.damping_ratio),
+            timeline: Timeline::new(&s.timeline, mass),
+            spacing: s.fluid.spacing,
+        }
+    }
+
+    /// Number of steps to cover `seconds` of simulated time.
+    pub fn steps_for(&self, seconds: f64) -> u64 {
+        (seconds / self.dt - 1e-9).ceil().max(0.0) as u64
+    }
+}

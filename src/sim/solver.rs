@@ -1,0 +1,62 @@
+//! What the CLI and the studies drive: any backend that steps a scene.
+
+use crate::sim::cpu::CpuSolver;
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::params::Params;
+use crate::sim::real::Real;
+use crate::sim::state::State;
+
+/// A backend that advances the particles and reports on them.
+pub trait Solver {
+    /// Advances `n` time steps.
+    fn advance(&mut self, n: u64) -> anyhow::Result<()>;
+    /// Simulated time, s.
+    fn time(&self) -> f64;
+    /// Steps taken so far.
+    fn steps(&self) -> u64;
+    /// The particles in id order (reads back from the device where there is one).
+    fn state(&mut self) -> anyhow::Result<State>;
+    /// Integral quantities of the current state.
+    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics>;
+    /// One line naming the backend, precision and device.
+    fn describe(&self) -> String;
+    fn params(&self) -> &Params;
+}
+
+impl<R: Real> Solver for CpuSolver<R> {
+    fn advance(&mut self, n: u64) -> anyhow::Result<()> {
+        for _ in 0..n {
+            self.step();
+        }
+        Ok(())
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn steps(&self) -> u64 {
+        self.step
+    }
+    fn state(&mut self) -> anyhow::Result<State> {
+        Ok(CpuSolver::state(self))
+    }
+    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
+        let p = &self.particles;
+        Ok(Diagnostics::of(
+            &self.params,
+            self.time,
+            &p.pos,
+            &p.vel,
+            if self.step == 0 { &[] } else { &p.density },
+        ))
+    }
+    fn describe(&self) -> String {
+        format!(
+            "cpu ({}, {} threads)",
+            R::NAME,
+            rayon::current_num_threads()
+        )
+    }
+    fn params(&self) -> &Params {
+        &self.params
+    }
+}

@@ -1,0 +1,101 @@
+//! The scene's timeline sampled at a time: gravity in the box's frame, the box's
+//! angle, and the central force when it is on (SPEC §2.9, §2.10).
+
+use crate::scene;
+
+/// A central force interval, resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CentralForce {
+    pub start: f64,
+    pub end: f64,
+    /// F/m, m/s².
+    pub accel: f64,
+    pub radius: f64,
+    pub centre: [f64; 3],
+    pub friction: f64,
+}
+
+/// Everything that varies with time, in the box's frame.
+#[derive(Clone, Debug)]
+pub struct Timeline {
+    gravity: Vec<[f64; 2]>,
+    angle: Vec<[f64; 2]>,
+    central: Vec<CentralForce>,
+}
+
+/// The timeline's values at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Environment {
+    /// Gravity in the box's frame, m/s².
+    pub gravity: [f64; 3],
+    /// The box's angle about Z, degrees (the viewer turns the scene by this much).
+    pub angle_deg: f64,
+    /// The central force, when on (gravity is then off).
+    pub central: Option<CentralForce>,
+}
+
+/// Linear interpolation in keyframes sorted by time; held outside them. At a time
+/// shared by two keyframes (a jump) the later one wins.
+pub fn interpolate(frames: &[[f64; 2]], t: f64) -> f64 {
+    let after = frames.partition_point(|k| k[0] <= t);
+    match after {
+        0 => frames[0][1],
+        n if n == frames.len() => frames[n - 1][1],
+        n => {
+            let ([t0, v0], [t1, v1]) = (frames[n - 1], frames[n]);
+            v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+        }
+    }
+}
+
+impl Timeline {
+    pub fn new(t: &scene::Timeline, mass: f64) -> Self {
+        let central = t
+            .central_force
+            .iter()
+            .map(|c| CentralForce {
+                start: c.start,
+                end: c.end,
+                accel: c.force / mass,
+                radius: c.radius,
+                centre: [
+                    c.centre[0],
+                    c.centre[1],
+                    c.centre.get(2).copied().unwrap_or(0.0),
+                ],
+                friction: c.friction,
+            })
+            .collect();
+        Self {
+            gravity: t.gravity.clone(),
+            angle: t.box_angle.clone(),
+            central,
+        }
+    }
+
+    pub fn at(&self, t: f64) -> Environment {
+        let angle_deg = interpolate(&self.angle, t);
+        let central = self
+            .central
+            .iter()
+            .copied()
+            .find(|c| c.start <= t && t < c.end);
+        let g = if central.is_some() {
+            0.0
+        } else {
+            interpolate(&self.gravity, t)
+        };
+        // World gravity (0, −g) seen from a box turned by θ about Z: rotate by −θ.
+        let th = angle_deg.to_radians();
+        Environment {
+            gravity: [-g * th.sin(), -g * th.cos(), 0.0],
+            angle_deg,
+            central,
+        }
+    }
+
+    /// The central force intervals.
+    pub fn central_forces(&self) -> &[CentralForce] {
+        &self.central
+    }
+}
