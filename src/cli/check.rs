@@ -1,6 +1,7 @@
 //! `sphview check`: validate a scene and show what it resolves to.
 
 use crate::scene::{Eos, Viscosity};
+use crate::sim::kernels::KernelSet;
 use crate::sim::cpu::grid::Grid;
 use crate::sim::init;
 use crate::sim::params::Params;
@@ -73,18 +74,12 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         (p.duration * p.output_rate).floor() as u64 + 1,
         p.output_rate
     );
-    println!(
-        "time step      dt = {} s against the limits of SPEC §2.5:",
-        p.dt
-    );
+    println!("time step      dt = {} s against the limits of SPEC §2.5:", p.dt);
     let mut exceeded = false;
     for (name, limit) in dt_limits(&p) {
         let ok = p.dt <= limit;
         exceeded |= !ok;
-        println!(
-            "  {name:<44} {limit:.4e} s  {}",
-            if ok { "ok" } else { "EXCEEDED" }
-        );
+        println!("  {name:<44} {limit:.4e} s  {}", if ok { "ok" } else { "EXCEEDED" });
     }
     if exceeded {
         println!("  warning: dt exceeds a stability limit; the run may blow up");
@@ -103,12 +98,7 @@ fn contact_time(p: &Params) -> f64 {
 /// The largest speed and acceleration the scene can expect: the speed of a fall across
 /// the box (capped by v_max); the strongest body force.
 fn expected_extremes(p: &Params) -> (f64, f64) {
-    let height = 2.0
-        * p.container
-            .half
-            .to_f64()
-            .iter()
-            .fold(0.0f64, |a, &b| a.max(b));
+    let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
     let g_max = (0..=100)
         .map(|i| {
             p.timeline
@@ -131,34 +121,24 @@ fn expected_extremes(p: &Params) -> (f64, f64) {
     (v, g_max.max(central))
 }
 
-/// (name, dt bound) for the CFL, force and viscous limits.
+/// (name, dt bound) for the CFL, force and viscous limits. `h` in these bounds is the
+/// smoothing length: the B-spline's h, or half the support of Müller's kernels (their
+/// support h plays the role of the B-spline's 2h).
 pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
     let (v, a) = expected_extremes(p);
+    let h = match p.kernel {
+        KernelSet::Muller => 0.5 * p.support,
+        KernelSet::Bspline => p.h,
+    };
     let mut out = vec![
-        (
-            format!("0.25 h/(c + |v|max), |v|max = {v:.3}"),
-            0.25 * p.h / (p.speed_of_sound + v),
-        ),
-        (
-            format!("0.25 √(h/|a|max), |a|max = {a:.3}"),
-            if a > 0.0 {
-                0.25 * (p.h / a).sqrt()
-            } else {
-                f64::INFINITY
-            },
-        ),
+        (format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)),
+        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY }),
     ];
     let nu = match p.viscosity {
         Viscosity::Laplacian { mu } => mu / p.rest_density,
-        Viscosity::Monaghan { alpha, .. } => {
-            alpha * p.h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0))
-        }
+        Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
     };
-    let visc = if nu > 0.0 {
-        0.125 * p.h * p.h / nu
-    } else {
-        f64::INFINITY
-    };
+    let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
     out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
     out
 }

@@ -110,9 +110,7 @@ fn simulate(solver: &mut dyn Solver, steps: u64, a: &RunArgs) -> anyhow::Result<
             .expect("a valid progress template"),
     );
     let log_every = match a.log_every {
-        Some(t) if t.is_finite() && t > 0.0 => {
-            Some(p.steps_for(t).max(1).div_ceil(interval) * interval)
-        }
+        Some(t) if t.is_finite() && t > 0.0 => Some(p.steps_for(t).max(1).div_ceil(interval) * interval),
         Some(t) => bail!("--log-every must be a time > 0, got {t}"),
         None => None,
     };
@@ -179,18 +177,9 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_state(
-    solver: &mut dyn Solver,
-    dir: &Path,
-    index: usize,
-    format: Format,
-) -> anyhow::Result<()> {
+fn write_state(solver: &mut dyn Solver, dir: &Path, index: usize, format: Format) -> anyhow::Result<()> {
     let state = solver.state()?;
-    state_file::write(
-        &state_file::numbered_path(dir, index, format),
-        &state,
-        format,
-    )
+    state_file::write(&state_file::numbered_path(dir, index, format), &state, format)
 }
 
 fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
@@ -199,10 +188,7 @@ fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
     println!("steps      {steps} ({time:.4} s simulated)");
     println!("wall time  {wall:.3} s");
     println!("steps/s    {:.1}", per_s(steps as f64));
-    println!(
-        "particle-steps/s  {:.4e}",
-        per_s(steps as f64 * d.particles as f64)
-    );
+    println!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64));
     println!("simulated s per wall s  {:.4}", per_s(time));
     println!(
         "density error  max {:.3} %, mean {:.3} %",

@@ -339,20 +339,19 @@ impl Scene {
 
     /// The built-in default scene.
     pub fn builtin_default() -> Scene {
-        Scene::parse(DEFAULT_SCENE, DEFAULT_SCENE_NAME)
-            .expect("the built-in default scene is valid")
+        Scene::parse(DEFAULT_SCENE, DEFAULT_SCENE_NAME).expect("the built-in default scene is valid")
     }
 
     /// Parses and validates scene text; `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-            SceneError::Parse {
-                file: file.to_string(),
-                line,
-                column,
-                message: one_line(e.message()),
-            }
+            let offset = e.span().map_or(0, |s| s.start);
+            let (line, column) = line_col(text, offset);
+            let message = match field_at(text, offset) {
+                Some(field) => format!("{field}: {}", one_line(e.message())),
+                None => one_line(e.message()),
+            };
+            SceneError::Parse { file: file.to_string(), line, column, message }
         })?;
         if let Err((path, message)) = validate::validate(&scene) {
             return Err(SceneError::Invalid {
@@ -393,6 +392,38 @@ pub fn field_name(path: &[Seg]) -> String {
         }
     }
     s
+}
+
+/// The dotted name of the deepest value whose text contains `offset`, so that a type
+/// error ("invalid value") can name its field. None when the text does not parse.
+fn field_at(text: &str, offset: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    fn walk(v: &DeValue, offset: usize, name: &mut String) {
+        // (name segment, where it starts: the key for tables, the item for arrays; the item)
+        let children: Vec<(String, usize, &toml::Spanned<DeValue>)> = match v {
+            DeValue::Table(t) => t
+                .iter()
+                .map(|(k, v)| (format!(".{}", k.get_ref()), k.span().start, v))
+                .collect(),
+            DeValue::Array(a) => a
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (format!("[{i}]"), v.span().start.saturating_sub(1), v))
+                .collect(),
+            _ => return,
+        };
+        for (seg, start, child) in children {
+            if (start..=child.span().end).contains(&offset) {
+                name.push_str(&seg);
+                walk(child.get_ref(), offset, name);
+                return;
+            }
+        }
+    }
+    let root = DeTable::parse(text).ok()?;
+    let mut name = String::new();
+    walk(&DeValue::Table(root.into_inner()), offset, &mut name);
+    (!name.is_empty()).then(|| name.trim_start_matches('.').to_string())
 }
 
 /// The line of the deepest part of `path` present in the file (line 1 if none is).

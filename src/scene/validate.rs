@@ -62,10 +62,7 @@ pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail>
     if v.len() != dim as usize {
         return Err(fail(
             path,
-            format!(
-                "must have {dim} components (dimension = {dim}), got {}",
-                v.len()
-            ),
+            format!("must have {dim} components (dimension = {dim}), got {}", v.len()),
         ));
     }
     for (i, &x) in v.iter().enumerate() {
@@ -79,10 +76,7 @@ pub const MAX_PARTICLES: u64 = 50_000_000;
 
 pub(super) fn validate(s: &Scene) -> Check {
     if s.dimension != 2 && s.dimension != 3 {
-        return Err(fail(
-            &[K("dimension")],
-            format!("must be 2 or 3, got {}", s.dimension),
-        ));
+        return Err(fail(&[K("dimension")], format!("must be 2 or 3, got {}", s.dimension)));
     }
     let dim = s.dimension;
     positive(&[K("duration")], s.duration)?;
@@ -117,10 +111,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     if c.corner_radius > shortest_half {
         return Err(fail(
             &join(&cp, K("corner_radius")),
-            format!(
-                "{} exceeds half the shortest side ({shortest_half})",
-                c.corner_radius
-            ),
+            format!("{} exceeds half the shortest side ({shortest_half})", c.corner_radius),
         ));
     }
 
@@ -133,10 +124,7 @@ pub(super) fn validate(s: &Scene) -> Check {
             positive(&join(&eos, K("b")), b)?;
             finite(&join(&eos, K("gamma")), gamma)?;
             if gamma < 1.0 {
-                return Err(fail(
-                    &join(&eos, K("gamma")),
-                    format!("must be ≥ 1, got {gamma}"),
-                ));
+                return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {gamma}")));
             }
         }
     }
@@ -151,12 +139,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     }
 
     positive(&[K("wall"), K("stiffness")], s.wall.stiffness)?;
-    half_open(
-        &[K("wall"), K("damping_ratio")],
-        s.wall.damping_ratio,
-        0.0,
-        1.0,
-    )?;
+    half_open(&[K("wall"), K("damping_ratio")], s.wall.damping_ratio, 0.0, 1.0)?;
 
     validate_timeline(s, dim)?;
     validate_fluid(s, dim, (lo, hi))
@@ -164,10 +147,7 @@ pub(super) fn validate(s: &Scene) -> Check {
 
 fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {
     if frames.is_empty() {
-        return Err(fail(
-            path,
-            format!("needs at least one [time, {what}] keyframe"),
-        ));
+        return Err(fail(path, format!("needs at least one [time, {what}] keyframe")));
     }
     let mut last = f64::NEG_INFINITY;
     for (i, [t, v]) in frames.iter().copied().enumerate() {
@@ -222,16 +202,11 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         return Err(fail(&fp, "give particle_mass or rest_density (or both)"));
     }
     if f.ball.is_empty() && f.block.is_empty() {
-        return Err(fail(
-            &fp,
-            "no particles: add a [[fluid.ball]] or [[fluid.block]]",
-        ));
+        return Err(fail(&fp, "no particles: add a [[fluid.ball]] or [[fluid.block]]"));
     }
     // Shapes must fit the container's bounding box; the lattice filter then leaves out
     // points in the rounded edges and corners (a dam-break column may touch the walls).
-    let within = |lo: [f64; 3], hi: [f64; 3]| {
-        (0..dim as usize).all(|k| lo[k] >= cmin[k] && hi[k] <= cmax[k])
-    };
+    let within = |lo: [f64; 3], hi: [f64; 3]| (0..dim as usize).all(|k| lo[k] >= cmin[k] && hi[k] <= cmax[k]);
     for (i, b) in f.ball.iter().enumerate() {
         let p = join(&join(&fp, K("ball")), I(i));
         let c = point(&join(&p, K("centre")), &b.centre, dim)?;

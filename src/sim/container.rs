@@ -95,11 +95,7 @@ impl<R: Real> RoundedBox<R> {
         let q = self.q(p);
         let rel = (p - self.centre).to_array();
         let sign = |k: usize| {
-            if rel[k] < R::zero() {
-                -R::one()
-            } else {
-                R::one()
-            }
+            if rel[k] < R::zero() { -R::one() } else { R::one() }
         };
         let mut g = [R::zero(); 3];
         let mut len2 = R::zero();
@@ -183,13 +179,7 @@ impl<R: Real> RoundedBox<R> {
 
 /// The parameter interval where a + t d lies in the centred box |x_k| ≤ ext_k, over the
 /// axes selected by `use_axis`. `None` when empty.
-fn box_interval<R: Real>(
-    n: usize,
-    a: &[R; 3],
-    d: &[R; 3],
-    ext: &[R; 3],
-    use_axis: &[bool; 3],
-) -> Option<(R, R)> {
+fn box_interval<R: Real>(n: usize, a: &[R; 3], d: &[R; 3], ext: &[R; 3], use_axis: &[bool; 3]) -> Option<(R, R)> {
     let (mut lo, mut hi) = (R::neg_infinity(), R::infinity());
     for k in (0..n).filter(|&k| use_axis[k]) {
         if d[k] == R::zero() {
@@ -273,20 +263,11 @@ impl<R: Real> RoundedBox<R> {
     /// Moves a particle from `a` by the step velocity `v` over `dt`, colliding with the
     /// wall: returns the new position and velocity.
     #[inline]
-    pub fn advance(
-        &self,
-        wall: &WallResponse<R>,
-        a: Vec3<R>,
-        v: Vec3<R>,
-        dt: R,
-    ) -> (Vec3<R>, Vec3<R>) {
+    pub fn advance(&self, wall: &WallResponse<R>, a: Vec3<R>, v: Vec3<R>, dt: R) -> (Vec3<R>, Vec3<R>) {
         let b = a + v * dt;
         match self.intersect(a, b) {
             None => (b, v),
-            Some(c) => (
-                c.point - c.normal * self.pushback,
-                wall.respond(v, c.normal),
-            ),
+            Some(c) => (c.point - c.normal * self.pushback, wall.respond(v, c.normal)),
         }
     }
 }

@@ -32,13 +32,7 @@ pub struct Diagnostics {
 
 impl Diagnostics {
     /// `density` may be empty (no density pass yet): the density errors are then 0.
-    pub fn of<R: Real>(
-        p: &Params,
-        time: f64,
-        pos: &[Vec3<R>],
-        vel: &[Vec3<R>],
-        density: &[R],
-    ) -> Self {
+    pub fn of<R: Real>(p: &Params, time: f64, pos: &[Vec3<R>], vel: &[Vec3<R>], density: &[R]) -> Self {
         let n = pos.len();
         let m = p.mass;
         let g = p.timeline.at(time).gravity;
@@ -75,9 +69,7 @@ impl Diagnostics {
             .filter(|x| x.is_finite())
             .map(|x| {
                 let xf = x.to_f64();
-                (0..3)
-                    .map(|k| (xf[k] - d.centre_of_mass[k]).powi(2))
-                    .sum::<f64>()
+                (0..3).map(|k| (xf[k] - d.centre_of_mass[k]).powi(2)).sum::<f64>()
             })
             .sum::<f64>()
             / finite)

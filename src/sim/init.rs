@@ -35,28 +35,17 @@ fn shapes(s: &Scene) -> Vec<Shape> {
 impl Shape {
     fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match *self {
-            Shape::Ball {
-                centre: c,
-                radius: r,
-            } => (
-                [c[0] - r, c[1] - r, c[2] - r],
-                [c[0] + r, c[1] + r, c[2] + r],
-            ),
+            Shape::Ball { centre: c, radius: r } => ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r]),
             Shape::Block { min, max } => (min, max),
         }
     }
     fn contains(&self, p: [f64; 3], tol: f64) -> bool {
         match *self {
-            Shape::Ball {
-                centre: c,
-                radius: r,
-            } => {
+            Shape::Ball { centre: c, radius: r } => {
                 let d2: f64 = (0..3).map(|k| (p[k] - c[k]).powi(2)).sum();
                 d2 <= (r + tol) * (r + tol)
             }
-            Shape::Block { min, max } => {
-                (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol)
-            }
+            Shape::Block { min, max } => (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol),
         }
     }
 }
@@ -75,9 +64,7 @@ pub fn lattice_bound(s: &Scene) -> u64 {
         .iter()
         .map(|sh| {
             let (lo, hi) = sh.bounds();
-            (0..axes)
-                .map(|k| ((hi[k] - lo[k]) / sp).floor() + 1.0)
-                .product::<f64>()
+            (0..axes).map(|k| ((hi[k] - lo[k]) / sp).floor() + 1.0).product::<f64>()
         })
         .sum::<f64>()
         .min(u64::MAX as f64) as u64
@@ -128,15 +115,9 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
                 let p = [
                     anchor[0] + ix as f64 * sp,
                     anchor[1] + iy as f64 * sp,
-                    if dim == 3 {
-                        anchor[2] + iz as f64 * sp
-                    } else {
-                        0.0
-                    },
+                    if dim == 3 { anchor[2] + iz as f64 * sp } else { 0.0 },
                 ];
-                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp
-                    || !shapes.iter().any(|sh| sh.contains(p, tol))
-                {
+                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp || !shapes.iter().any(|sh| sh.contains(p, tol)) {
                     continue;
                 }
                 out.push(if jitter > 0.0 {
@@ -152,13 +133,7 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
 
 /// `p` moved by a random offset in [−j, j] per axis, unless that would put it within a
 /// hundredth of `j` of the wall.
-fn jittered(
-    p: [f64; 3],
-    j: f64,
-    dim: u32,
-    rng: &mut impl Rng,
-    container: &RoundedBox<f64>,
-) -> [f64; 3] {
+fn jittered(p: [f64; 3], j: f64, dim: u32, rng: &mut impl Rng, container: &RoundedBox<f64>) -> [f64; 3] {
     let mut q = p;
     for x in q.iter_mut().take(dim as usize) {
         *x += rng.random_range(-j..=j);

@@ -160,8 +160,7 @@ impl<R: Real> Kernels<R> {
         }
         let s = self.support;
         let two = R::c(2.0);
-        self.visc_c
-            * (-(r * r * r) / (two * s * s * s) + r * r / (s * s) + s / (two * r) - R::one())
+        self.visc_c * (-(r * r * r) / (two * s * s * s) + r * r / (s * s) + s / (two * r) - R::one())
     }
 
     /// ∇² of the viscosity kernel, L (s − r) (see the module note for 2D).

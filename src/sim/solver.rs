@@ -50,11 +50,7 @@ impl<R: Real> Solver for CpuSolver<R> {
         ))
     }
     fn describe(&self) -> String {
-        format!(
-            "cpu ({}, {} threads)",
-            R::NAME,
-            rayon::current_num_threads()
-        )
+        format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())
     }
     fn params(&self) -> &Params {
         &self.params

@@ -58,11 +58,7 @@ impl Timeline {
                 end: c.end,
                 accel: c.force / mass,
                 radius: c.radius,
-                centre: [
-                    c.centre[0],
-                    c.centre[1],
-                    c.centre.get(2).copied().unwrap_or(0.0),
-                ],
+                centre: [c.centre[0], c.centre[1], c.centre.get(2).copied().unwrap_or(0.0)],
                 friction: c.friction,
             })
             .collect();
@@ -75,11 +71,7 @@ impl Timeline {
 
     pub fn at(&self, t: f64) -> Environment {
         let angle_deg = interpolate(&self.angle, t);
-        let central = self
-            .central
-            .iter()
-            .copied()
-            .find(|c| c.start <= t && t < c.end);
+        let central = self.central.iter().copied().find(|c| c.start <= t && t < c.end);
         let g = if central.is_some() {
             0.0
         } else {

@@ -6,13 +6,7 @@ use crate::sim::cpu::grid::Grid;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
-pub fn compute<R: Real>(
-    grid: &Grid,
-    pos: &[Vec3<R>],
-    k: &Consts<R>,
-    density: &mut [R],
-    pressure: &mut [R],
-) {
+pub fn compute<R: Real>(grid: &Grid, pos: &[Vec3<R>], k: &Consts<R>, density: &mut [R], pressure: &mut [R]) {
     density
         .par_iter_mut()
         .zip(pressure.par_iter_mut())
@@ -38,10 +32,6 @@ impl<R: Real> Consts<R> {
             Eos::Linear { k } => k * (rho - self.rest_density),
             Eos::Tait { b, gamma } => b * ((rho / self.rest_density).powf(gamma) - R::one()),
         };
-        if self.clamp_negative {
-            p.max(R::zero())
-        } else {
-            p
-        }
+        if self.clamp_negative { p.max(R::zero()) } else { p }
     }
 }

@@ -15,13 +15,7 @@ pub struct Inputs<'a, R> {
     pub pressure: &'a [R],
 }
 
-pub fn compute<R: Real>(
-    grid: &Grid,
-    inp: &Inputs<R>,
-    k: &Consts<R>,
-    env: &Environment,
-    accel: &mut [Vec3<R>],
-) {
+pub fn compute<R: Real>(grid: &Grid, inp: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
     let gravity = Vec3::<R>::from_f64(env.gravity);
     let central = env
         .central

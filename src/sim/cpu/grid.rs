@@ -79,11 +79,7 @@ impl Grid {
 /// Sorts the particles into cell order (stable, so deterministic) and fills the cell
 /// ranges.
 pub fn build<R: Real>(grid: &mut Grid, p: &mut Particles<R>) {
-    let cells: Vec<u32> = p
-        .pos
-        .par_iter()
-        .map(|&x| grid.linear(grid.coords(x)))
-        .collect();
+    let cells: Vec<u32> = p.pos.par_iter().map(|&x| grid.linear(grid.coords(x))).collect();
     let start = &mut grid.cell_start;
     start.iter_mut().for_each(|s| *s = 0);
     for &c in &cells {

@@ -144,13 +144,7 @@ impl<R: Real> CpuSolver<R> {
         let env = self.environment();
         let p = &mut self.particles;
         grid::build(&mut self.grid, p);
-        density::compute(
-            &self.grid,
-            &p.pos,
-            &self.consts,
-            &mut p.density,
-            &mut p.pressure,
-        );
+        density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure);
         let inputs = forces::Inputs {
             pos: &p.pos,
             vel: &p.vel,
@@ -158,14 +152,7 @@ impl<R: Real> CpuSolver<R> {
             pressure: &p.pressure,
         };
         forces::compute(&self.grid, &inputs, &self.consts, &env, &mut p.accel);
-        integrate::run(
-            &self.consts,
-            &env,
-            &p.accel,
-            &mut p.pos,
-            &mut p.vel,
-            self.step == 0,
-        );
+        integrate::run(&self.consts, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
         self.step += 1;
         self.time = self.step as f64 * self.params.dt;
     }

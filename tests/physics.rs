@@ -1,0 +1,189 @@
+//! Physics properties of the CPU reference: determinism across thread counts, f32 vs
+//! f64, conservation of momentum in a free fluid, and the thesis experiment's story
+//! (the ball forms, falls, and follows gravity as the box turns) with no particle ever
+//! leaving the container.
+
+use sphview::scene::Scene;
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::diagnostics::Diagnostics;
+use sphview::sim::init;
+use sphview::sim::params::Params;
+use sphview::sim::real::Real;
+use std::path::Path;
+
+fn scene(name: &str) -> Scene {
+    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).expect("a shipped scene")
+}
+
+fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
+    CpuSolver::new(Params::new(s), &init::lattice_points(s))
+}
+
+fn diag<R: Real>(s: &CpuSolver<R>) -> Diagnostics {
+    let p = &s.particles;
+    Diagnostics::of(&s.params, s.time, &p.pos, &p.vel, &p.density)
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
+}
+
+#[test]
+fn bit_identical_with_one_or_many_threads() {
+    for (name, steps) in [("dam-break-2d.toml", 300), ("thesis-3d.toml", 300)] {
+        let s = scene(name);
+        let run = |threads| {
+            in_pool(threads, || {
+                let mut sv = solver::<f32>(&s);
+                (0..steps).for_each(|_| sv.step());
+                sv.state()
+            })
+        };
+        let (one, three) = (run(1), run(3));
+        assert!(one == three, "{name}: states differ between 1 and 3 threads");
+    }
+}
+
+#[test]
+fn f32_and_f64_agree_after_one_step() {
+    // Tolerances: positions to 2e-7 of the box (a few f32 ulps of coordinates near 1 m),
+    // densities to 1e-5 relative (sums of ~30 terms in f32), velocities to 1e-5 m/s.
+    for name in ["dam-break.toml", "dam-break-2d.toml", "thesis-3d.toml"] {
+        let s = scene(name);
+        let (mut a, mut b) = (solver::<f32>(&s), solver::<f64>(&s));
+        a.step();
+        b.step();
+        let (sa, sb) = (a.state(), b.state());
+        let rho0 = b.params.rest_density;
+        for i in 0..sa.len() {
+            for k in 0..3 {
+                assert!((sa.pos[i][k] - sb.pos[i][k]).abs() <= 2e-7, "{name}: position {i}");
+                assert!((sa.vel[i][k] - sb.vel[i][k]).abs() <= 1e-5, "{name}: velocity {i}");
+            }
+            assert!((sa.density[i] - sb.density[i]).abs() as f64 <= 1e-5 * rho0, "{name}: density {i}");
+        }
+    }
+}
+
+#[test]
+fn momentum_is_conserved_in_a_free_fluid() {
+    // A jittered ball, compressed (ρ0 below its lattice density) so that it expands,
+    // in zero gravity and away from the walls: internal forces cancel in pairs.
+    for (kernel, viscosity) in [
+        ("muller", r#"{ kind = "laplacian", mu = 1.0 }"#),
+        ("bspline", r#"{ kind = "monaghan", alpha = 0.1, beta = 0.2 }"#),
+    ] {
+        let text = format!(
+            r#"
+dimension = 3
+duration = 1.0
+dt = 0.0001
+v_max = "off"
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+corner_radius = 0.1
+[fluid]
+spacing = 0.02
+jitter = 0.2
+seed = 7
+particle_mass = 0.008
+rest_density = 800.0
+[[fluid.ball]]
+centre = [0.5, 0.5, 0.5]
+radius = 0.15
+[sph]
+h = {h}
+kernel = "{kernel}"
+eos = {{ kind = "linear", k = 100.0 }}
+viscosity = {viscosity}
+[timeline]
+gravity = [[0.0, 0.0]]
+"#,
+            h = if kernel == "muller" { 0.04 } else { 0.02 }
+        );
+        let s = Scene::parse(&text, "free-ball").expect("valid");
+        let mut sv = solver::<f64>(&s);
+        let mut scale = 0.0f64;
+        for _ in 0..100 {
+            sv.step();
+            let d = diag(&sv);
+            scale = scale.max(sv.particles.vel.iter().map(|v| v.norm()).sum::<f64>() * sv.params.mass);
+            assert_eq!(d.outside, 0);
+        }
+        let d = diag(&sv);
+        let p = d.momentum.iter().map(|c| c * c).sum::<f64>().sqrt();
+        assert!(scale > 1e-3, "{kernel}: the ball did not move ({scale})");
+        assert!(p <= 1e-10 * scale, "{kernel}: momentum {p} against Σ m|v| = {scale}");
+    }
+}
+
+/// Steps to `t` checking at every output interval that every particle is finite and
+/// inside; returns the diagnostics at `t`.
+fn run_to<R: Real>(sv: &mut CpuSolver<R>, t: f64, n: usize) -> Diagnostics {
+    let every = sv.params.steps_for(1.0 / sv.params.output_rate).max(1);
+    while sv.time < t - 1e-9 {
+        for _ in 0..every {
+            sv.step();
+        }
+        let d = diag(sv);
+        assert_eq!(d.non_finite, 0, "non-finite particle at t = {}", sv.time);
+        assert_eq!(d.outside, 0, "particle outside the container at t = {}", sv.time);
+        assert_eq!(d.particles, n, "particles lost");
+    }
+    let mut ids = sv.particles.id.clone();
+    ids.sort_unstable();
+    assert!(ids.iter().enumerate().all(|(i, &id)| id as usize == i), "ids are not a permutation");
+    diag(sv)
+}
+
+/// The thesis story: the ball forms in [0, 10) s and falls after 10 s.
+fn ball_forms_then_falls<R: Real>(sv: &mut CpuSolver<R>) -> (Diagnostics, Diagnostics) {
+    let n = sv.particles.pos.len();
+    let start = diag(sv);
+    let at10 = run_to(sv, 10.0, n);
+    assert!(
+        at10.radius_of_gyration < start.radius_of_gyration - 0.01,
+        "no ball: radius of gyration {} → {}",
+        start.radius_of_gyration,
+        at10.radius_of_gyration
+    );
+    let at12 = run_to(sv, 12.0, n);
+    assert!(
+        at12.centre_of_mass[1] < at10.centre_of_mass[1] - 0.2,
+        "the ball did not fall: centre of mass y {} → {}",
+        at10.centre_of_mass[1],
+        at12.centre_of_mass[1]
+    );
+    assert_eq!(at12.mass, start.mass);
+    (at10, at12)
+}
+
+#[test]
+fn thesis_3d_forms_falls_and_follows_the_turning_box() {
+    let s = scene("thesis-3d.toml");
+    let mut sv = solver::<f32>(&s);
+    let n = sv.particles.pos.len();
+    ball_forms_then_falls(&mut sv);
+    // Box-frame gravity is (−g sin θ, −g cos θ): turned by 45°/90° it pulls towards −x,
+    // by 180° towards +y.
+    let before = run_to(&mut sv, 20.0, n);
+    let at45 = run_to(&mut sv, 30.0, n);
+    assert!(at45.centre_of_mass[0] < before.centre_of_mass[0] - 0.1, "45°: x {before:?} → {at45:?}");
+    let back = run_to(&mut sv, 40.0, n);
+    assert!(back.centre_of_mass[0] > at45.centre_of_mass[0] + 0.1, "back to 0°");
+    let at90 = run_to(&mut sv, 50.0, n);
+    assert!(at90.centre_of_mass[0] < 0.25, "90°: centre of mass x {}", at90.centre_of_mass[0]);
+    let end = run_to(&mut sv, 90.0, n);
+    assert!(end.centre_of_mass[1] > 0.75, "180°: centre of mass y {}", end.centre_of_mass[1]);
+}
+
+#[test]
+fn default_scene_forms_a_ball_and_drops_it() {
+    let s = scene("default.toml");
+    assert!(init::particle_count(&s) >= 20_000);
+    let mut sv = solver::<f32>(&s);
+    let (at10, at12) = ball_forms_then_falls(&mut sv);
+    assert!(at10.mean_density_error < 0.03, "ball density error {}", at10.mean_density_error);
+    assert!(at12.max_speed <= 10.0 + 1e-4);
+}

@@ -1,0 +1,188 @@
+//! Bad scene input: each case is a one-line error naming the problem (file, line,
+//! field) and a non-zero exit, never a panic.
+
+use std::path::Path;
+use std::process::Command;
+
+const GOOD: &str = r#"
+dimension = 2
+duration = 1.0
+dt = 0.001
+
+[container]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+corner_radius = 0.05
+
+[fluid]
+spacing = 0.05
+particle_mass = 1.0
+
+[[fluid.block]]
+min = [0.2, 0.2]
+max = [0.6, 0.6]
+
+[sph]
+h = 0.1
+eos = { kind = "linear", k = 100.0 }
+"#;
+
+fn check(text: &str) -> (bool, String, String) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("scene.toml");
+    std::fs::write(&path, text).expect("write scene");
+    run(&["check", path.to_str().expect("utf-8 path")])
+}
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sphview"))
+        .args(args)
+        .output()
+        .expect("run sphview");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// Asserts a clean one-line failure that contains every `needle`.
+fn assert_error(text: &str, needles: &[&str]) {
+    let (ok, _, err) = check(text);
+    assert!(!ok, "accepted: {text}");
+    assert!(!err.contains("panicked"), "panicked: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    for n in needles {
+        assert!(err.contains(n), "error {err:?} does not mention {n:?}");
+    }
+}
+
+fn replace(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "{from}");
+    GOOD.replacen(from, to, 1)
+}
+
+#[test]
+fn the_good_scene_is_valid() {
+    let (ok, out, err) = check(GOOD);
+    assert!(ok, "{err}");
+    assert!(out.contains("valid") && out.contains("passes"));
+}
+
+#[test]
+fn missing_file() {
+    let (ok, _, err) = run(&["check", "no/such/scene.toml"]);
+    assert!(!ok);
+    assert!(
+        err.contains("no/such/scene.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1);
+}
+
+#[test]
+fn malformed_toml_names_line_and_column() {
+    assert_error(&replace("dt = 0.001", "dt = = 0.001"), &["scene.toml:4:"]);
+}
+
+#[test]
+fn unknown_field_names_the_field_and_line() {
+    assert_error(
+        &replace("dt = 0.001", "dt = 0.001\nviscosty = 3"),
+        &["scene.toml:5:", "viscosty"],
+    );
+    assert_error(
+        &replace("corner_radius = 0.05", "corner_radius = 0.05\ncolour = 1"),
+        &["colour"],
+    );
+}
+
+#[test]
+fn non_positive_h() {
+    assert_error(&replace("h = 0.1", "h = 0.0"), &["scene.toml:20:", "sph.h", "> 0"]);
+    assert_error(&replace("h = 0.1", "h = -1.0"), &["sph.h"]);
+}
+
+#[test]
+fn zero_dt() {
+    assert_error(&replace("dt = 0.001", "dt = 0.0"), &["scene.toml:4:", "dt", "> 0"]);
+}
+
+#[test]
+fn nan_values() {
+    assert_error(&replace("k = 100.0", "k = nan"), &["sph.eos.k", "finite"]);
+    assert_error(
+        &replace("min = [0.2, 0.2]", "min = [nan, 0.2]"),
+        &["fluid.block[0].min[0]", "finite"],
+    );
+    assert_error(&replace("duration = 1.0", "duration = inf"), &["duration", "finite"]);
+}
+
+#[test]
+fn no_particles() {
+    let no_shapes = GOOD
+        .split("[[fluid.block]]")
+        .collect::<Vec<_>>()
+        .join("[sph_placeholder]");
+    let text = no_shapes.replace("[sph_placeholder]\nmin = [0.2, 0.2]\nmax = [0.6, 0.6]\n", "");
+    assert_error(&text, &["fluid", "no particles"]);
+    // A shape too thin to hold a lattice point.
+    assert_error(&replace("max = [0.6, 0.6]", "max = [0.201, 0.201]"), &["no particles"]);
+}
+
+#[test]
+fn shape_outside_the_container() {
+    assert_error(
+        &replace("max = [0.6, 0.6]", "max = [1.6, 0.6]"),
+        &["fluid.block[0]", "outside"],
+    );
+    let ball = replace(
+        "[[fluid.block]]\nmin = [0.2, 0.2]\nmax = [0.6, 0.6]",
+        "[[fluid.ball]]\ncentre = [0.9, 0.5]\nradius = 0.3",
+    );
+    assert_error(&ball, &["fluid.ball[0]", "outside"]);
+}
+
+#[test]
+fn out_of_range_values() {
+    assert_error(
+        &replace("corner_radius = 0.05", "corner_radius = 0.9"),
+        &["container.corner_radius"],
+    );
+    assert_error(&replace("dimension = 2", "dimension = 4"), &["dimension", "2 or 3"]);
+    assert_error(
+        &replace("min = [0.0, 0.0]", "min = [0.0, 0.0, 0.0]"),
+        &["container.min", "2 components"],
+    );
+    assert_error(
+        &replace("k = 100.0 }", "k = 100.0 }\n[wall]\ndamping_ratio = 1.0"),
+        &["wall.damping_ratio"],
+    );
+    assert_error(
+        &(GOOD.to_string() + "\n[timeline]\ngravity = [[1.0, 9.81], [0.5, 0.0]]\n"),
+        &["timeline.gravity[1]"],
+    );
+    assert_error(&replace("dt = 0.001", "dt = 0.001\nv_max = \"fast\""), &["v_max"]);
+}
+
+#[test]
+fn shipped_scenes_are_valid_and_sized_as_promised() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for (name, min, max) in [
+        ("thesis-3d.toml", 500, 500),
+        ("thesis-2d.toml", 300, 300),
+        ("default.toml", 20_000, usize::MAX),
+        ("dam-break.toml", 20_000, usize::MAX),
+        ("dam-break-2d.toml", 1, usize::MAX),
+    ] {
+        let (ok, out, err) = run(&["check", scenes.join(name).to_str().expect("utf-8")]);
+        assert!(ok, "{name}: {err}");
+        assert!(!out.contains("EXCEEDED"), "{name} exceeds a time-step limit:\n{out}");
+        let n: usize = out
+            .lines()
+            .find_map(|l| l.strip_prefix("particles"))
+            .and_then(|v| v.trim().parse().ok())
+            .expect("a particle count");
+        assert!((min..=max).contains(&n), "{name}: {n} particles");
+    }
+}
