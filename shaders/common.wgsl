@@ -1,0 +1,86 @@
+// Shared by every stage: the specialisation constants, the uniform structs (mirrored
+// in src/gpu/params.rs, with size/offset asserts) and the split-dispatch index.
+
+// 2 or 3; 2D scenes keep z = 0 everywhere, as the CPU reference does.
+override DIM: u32 = 3u;
+// 0: Müller kernels, 1: cubic B-spline.
+override KERNEL: u32 = 0u;
+// 0: Laplacian viscosity, 1: Monaghan artificial viscosity.
+override VISC: u32 = 0u;
+// 0: linear p = k (ρ − ρ0), 1: Tait p = B ((ρ/ρ0)^γ − 1).
+override EOS: u32 = 0u;
+
+const WG: u32 = 256u;
+// Stands in for ±∞ in the interval arithmetic (WGSL has no infinity literal).
+const BIG: f32 = 3.0e38;
+
+struct Sim {
+    // xyz: grid origin (the container's lower corner); w: cell side.
+    origin: vec4<f32>,
+    // xyz: cells per axis; w: cell count.
+    dims: vec4<u32>,
+    // xyz: container centre; w: corner radius.
+    box_centre: vec4<f32>,
+    // xyz: inner box half extents (half − r); w: pushback after a contact.
+    box_inner: vec4<f32>,
+    n: u32,
+    clamp_negative: u32,
+    pad0: u32,
+    pad1: u32,
+    h: f32,
+    support: f32,
+    support2: f32,
+    mass: f32,
+    poly6_c: f32,
+    spiky_c: f32,
+    visc_lap_c: f32,
+    bspline_c: f32,
+    rest_density: f32,
+    eos_k: f32,
+    eos_gamma: f32,
+    speed_of_sound: f32,
+    mu: f32,
+    alpha: f32,
+    beta: f32,
+    eta2: f32,
+    dt: f32,
+    // Negative when there is no terminal velocity.
+    v_max: f32,
+    wall_factor: f32,
+    central_eps: f32,
+}
+
+// The timeline's values for one step, evaluated on the CPU (one entry per step of a
+// submission, selected by a dynamic offset).
+struct Step {
+    // xyz: gravity in the box's frame; w: the velocity kick (dt, or dt/2 on step 0).
+    gravity: vec4<f32>,
+    // xyz: central force centre; w: its radius.
+    central: vec4<f32>,
+    central_accel: f32,
+    friction_keep: f32,
+    central_on: u32,
+    friction_on: u32,
+}
+
+// Dispatches beyond 65 535 workgroups are split over y; this is the flat index.
+fn flat_group(wid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return wid.x + wid.y * nwg.x;
+}
+
+// Integer cell coordinates, clamped to the grid (as Grid::coords).
+fn cell_coords(sim: Sim, p: vec3<f32>) -> vec3<u32> {
+    let f = floor((p - sim.origin.xyz) / sim.origin.w);
+    let hi = vec3<f32>(sim.dims.xyz) - vec3<f32>(1.0);
+    return vec3<u32>(clamp(f, vec3<f32>(0.0), hi));
+}
+
+fn cell_linear(sim: Sim, c: vec3<u32>) -> u32 {
+    return c.x + sim.dims.x * (c.y + sim.dims.y * c.z);
+}
+
+fn cell_unlinear(sim: Sim, l: u32) -> vec3<u32> {
+    let x = l % sim.dims.x;
+    let yz = l / sim.dims.x;
+    return vec3<u32>(x, yz % sim.dims.y, yz / sim.dims.y);
+}

@@ -1,0 +1,126 @@
+//! The wgpu instance, adapter, device and queue, chosen from the environment
+//! (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`, through wgpu's helpers),
+//! headless.
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found{0}: install a Vulkan driver (for a CPU software adapter: \
+         `apt install mesa-vulkan-drivers`, Mesa's lavapipe), or use --backend cpu"
+    )]
+    NoAdapter(String),
+    #[error("cannot open the device of adapter {adapter}: {source}")]
+    Device {
+        adapter: String,
+        source: wgpu::RequestDeviceError,
+    },
+    #[error("the scene needs {needed} bytes for {what}, beyond the device limit {limit} = {max}")]
+    Limit {
+        what: String,
+        needed: u64,
+        limit: &'static str,
+        max: u64,
+    },
+    #[error("GPU error: {0}")]
+    Wgpu(String),
+}
+
+/// One headless device.
+pub struct Context {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Timestamp queries inside compute passes are available.
+    pub timestamps: bool,
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+fn env_note() -> String {
+    let vars: Vec<String> = ["WGPU_BACKEND", "WGPU_ADAPTER_NAME"]
+        .iter()
+        .filter_map(|v| std::env::var(v).ok().map(|x| format!("{v}={x}")))
+        .collect();
+    if vars.is_empty() {
+        String::new()
+    } else {
+        format!(" (with {})", vars.join(", "))
+    }
+}
+
+impl Context {
+    /// The adapter the environment picks, with its own limits and timestamp queries
+    /// when it has them.
+    pub fn new() -> Result<Self, GpuError> {
+        let instance = instance();
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
+            .map_err(|_| GpuError::NoAdapter(env_note()))?;
+        let info = adapter.get_info();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let required_features = if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("sphview device"),
+            required_features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|source| GpuError::Device {
+            adapter: info.name.clone(),
+            source,
+        })?;
+        Ok(Self {
+            adapter,
+            device,
+            queue,
+            info,
+            timestamps,
+        })
+    }
+
+    /// "name (backend, device type)".
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({:?}, {:?})",
+            self.info.name, self.info.backend, self.info.device_type
+        )
+    }
+
+    /// Fails, naming the limit, when a storage buffer of `bytes` does not fit.
+    pub fn check_storage(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
+        let l = self.device.limits();
+        let over = |limit: &'static str, max: u64| GpuError::Limit {
+            what: what.to_string(),
+            needed: bytes,
+            limit,
+            max,
+        };
+        if bytes > l.max_storage_buffer_binding_size {
+            return Err(over(
+                "max_storage_buffer_binding_size",
+                l.max_storage_buffer_binding_size,
+            ));
+        }
+        if bytes > l.max_buffer_size {
+            return Err(over("max_buffer_size", l.max_buffer_size));
+        }
+        Ok(())
+    }
+}
+
+/// Every adapter the environment's backends offer.
+pub fn adapters() -> Vec<wgpu::AdapterInfo> {
+    let instance = instance();
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+        .iter()
+        .map(|a| a.get_info())
+        .collect()
+}

@@ -1,0 +1,45 @@
+//! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
+
+use super::solver::Buffers;
+use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "density.wgsl",
+    includes: &["kernels.wgsl"],
+    body: include_str!("../../shaders/density.wgsl"),
+};
+
+pub struct DensityPass {
+    pipe: wgpu::ComputePipeline,
+    bg: wgpu::BindGroup,
+    n: u32,
+}
+
+impl DensityPass {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+        use Bind::*;
+        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite]);
+        let bg = bind_group(
+            ctx,
+            "density",
+            &bgl,
+            &[
+                (&b.sim, None),
+                (&b.count, None),
+                (&b.cell_s, None),
+                (&b.pos_s, None),
+                (&b.density, None),
+                (&b.pressure, None),
+            ],
+        );
+        Self {
+            pipe: pipeline(ctx, &SHADER, "main", spec, &bgl),
+            bg,
+            n: b.n,
+        }
+    }
+
+    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
+        dispatch(pass, &self.pipe, &self.bg, &[], self.n);
+    }
+}

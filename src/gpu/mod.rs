@@ -1,0 +1,211 @@
+//! The GPU compute path (wgpu/WGSL): the same stages as the CPU reference — `grid`
+//! (cell index + count, `prefix_sum`, `scatter`), `density`, `forces`, `integrate` —
+//! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
+//! constants, many steps per submission.
+
+pub mod context;
+pub mod density;
+pub mod forces;
+pub mod grid;
+pub mod integrate;
+pub mod params;
+pub mod prefix_sum;
+pub mod scatter;
+pub mod solver;
+
+pub use context::Context;
+pub use solver::GpuSolver;
+
+/// Threads per workgroup in every pass (WG in common.wgsl).
+pub const WORKGROUP: u32 = 256;
+/// Most workgroups per dispatch dimension (WebGPU's limit).
+pub const MAX_GROUPS: u32 = 65_535;
+
+const COMMON: &str = include_str!("../../shaders/common.wgsl");
+const KERNELS: &str = include_str!("../../shaders/kernels.wgsl");
+const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
+
+/// A stage's shader: the file it is written in and the shared files it needs.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderSource {
+    pub name: &'static str,
+    pub includes: &'static [&'static str],
+    pub body: &'static str,
+}
+
+impl ShaderSource {
+    /// The module text: the shared files, then the stage's own.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        for inc in self.includes {
+            s.push_str(match *inc {
+                "kernels.wgsl" => KERNELS,
+                "container.wgsl" => CONTAINER,
+                _ => "",
+            });
+            s.push('\n');
+        }
+        s.push_str(self.body);
+        format!("{COMMON}\n{s}")
+    }
+}
+
+/// Every stage's shader, for the passes and for the validation tests.
+pub const SHADERS: [ShaderSource; 6] = [
+    grid::SHADER,
+    prefix_sum::SHADER,
+    scatter::SHADER,
+    density::SHADER,
+    forces::SHADER,
+    integrate::SHADER,
+];
+
+/// The specialisation of a scene: override constants shared by every pipeline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Specialisation {
+    pub dim: u32,
+    pub bspline: bool,
+    pub monaghan: bool,
+    pub tait: bool,
+}
+
+impl Specialisation {
+    pub fn of(p: &crate::sim::params::Params) -> Self {
+        Self {
+            dim: p.dim,
+            bspline: p.kernel == crate::sim::kernels::KernelSet::Bspline,
+            monaghan: matches!(p.viscosity, crate::scene::Viscosity::Monaghan { .. }),
+            tait: matches!(p.eos, crate::scene::Eos::Tait { .. }),
+        }
+    }
+
+    /// The overrides the module `src` declares (naga rejects unknown names).
+    fn constants(&self, src: &str) -> Vec<(&'static str, f64)> {
+        let all = [
+            ("DIM", self.dim as f64),
+            ("KERNEL", f64::from(u8::from(self.bspline))),
+            ("VISC", f64::from(u8::from(self.monaghan))),
+            ("EOS", f64::from(u8::from(self.tait))),
+        ];
+        all.into_iter()
+            .filter(|(name, _)| src.contains(&format!("override {name}")))
+            .collect()
+    }
+}
+
+/// How a binding is used.
+#[derive(Clone, Copy, Debug)]
+pub enum Bind {
+    Uniform,
+    /// A uniform read at a per-step dynamic offset.
+    StepUniform,
+    Read,
+    ReadWrite,
+}
+
+/// A bind group layout of buffers, bindings numbered in order.
+pub fn layout(ctx: &Context, label: &str, binds: &[Bind]) -> wgpu::BindGroupLayout {
+    let entries: Vec<_> = binds
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match b {
+                    Bind::Uniform | Bind::StepUniform => wgpu::BufferBindingType::Uniform,
+                    Bind::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                    Bind::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: matches!(b, Bind::StepUniform),
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
+}
+
+/// Builds the compute pipeline of one entry point of a stage's shader.
+pub fn pipeline(
+    ctx: &Context,
+    src: &ShaderSource,
+    entry: &str,
+    spec: Specialisation,
+    bgl: &wgpu::BindGroupLayout,
+) -> wgpu::ComputePipeline {
+    let label = format!("{}:{entry}", src.name);
+    let layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(&label),
+        bind_group_layouts: &[Some(bgl)],
+        immediate_size: 0,
+    });
+    let text = src.text();
+    let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(src.name),
+        source: wgpu::ShaderSource::Wgsl(text.as_str().into()),
+    });
+    let constants = spec.constants(&text);
+    ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(&label),
+        layout: Some(&layout),
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        },
+        cache: None,
+    })
+}
+
+/// A bind group over whole buffers, in binding order; a `(buffer, size)` entry binds
+/// only the first `size` bytes (the per-step uniform).
+pub fn bind_group(
+    ctx: &Context,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[(&wgpu::Buffer, Option<u64>)],
+) -> wgpu::BindGroup {
+    let entries: Vec<_> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, (b, size))| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: b,
+                offset: 0,
+                size: size.and_then(std::num::NonZeroU64::new),
+            }),
+        })
+        .collect();
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
+/// Workgroups for `n` threads, split over y beyond 65 535 (see `flat_group`).
+pub fn groups(n: u32) -> (u32, u32) {
+    let g = n.div_ceil(WORKGROUP).max(1);
+    let x = g.min(MAX_GROUPS);
+    (x, g.div_ceil(x))
+}
+
+/// Records one dispatch of `pipe` over `n` threads.
+pub fn dispatch(
+    pass: &mut wgpu::ComputePass<'_>,
+    pipe: &wgpu::ComputePipeline,
+    bg: &wgpu::BindGroup,
+    offsets: &[u32],
+    n: u32,
+) {
+    let (x, y) = groups(n);
+    pass.set_pipeline(pipe);
+    pass.set_bind_group(0, bg, offsets);
+    pass.dispatch_workgroups(x, y, 1);
+}

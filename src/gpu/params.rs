@@ -1,0 +1,173 @@
+//! The uniform structs shared with WGSL (`shaders/common.wgsl`, `prefix_sum.wgsl`):
+//! `#[repr(C)]` + bytemuck, with compile-time size and offset asserts that mirror the
+//! WGSL layout rules (tests/gpu_shaders.rs checks them against naga's layouts too).
+
+use crate::scene::{self, Eos};
+use crate::sim::kernels::Kernels;
+use crate::sim::params::Params;
+use crate::sim::timeline::Environment;
+use bytemuck::{Pod, Zeroable};
+use std::mem::{offset_of, size_of};
+
+/// `struct Sim` in common.wgsl: the constants of every pass.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Sim {
+    pub origin: [f32; 4],
+    pub dims: [u32; 4],
+    pub box_centre: [f32; 4],
+    pub box_inner: [f32; 4],
+    pub n: u32,
+    pub clamp_negative: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub h: f32,
+    pub support: f32,
+    pub support2: f32,
+    pub mass: f32,
+    pub poly6_c: f32,
+    pub spiky_c: f32,
+    pub visc_lap_c: f32,
+    pub bspline_c: f32,
+    pub rest_density: f32,
+    pub eos_k: f32,
+    pub eos_gamma: f32,
+    pub speed_of_sound: f32,
+    pub mu: f32,
+    pub alpha: f32,
+    pub beta: f32,
+    pub eta2: f32,
+    pub dt: f32,
+    pub v_max: f32,
+    pub wall_factor: f32,
+    pub central_eps: f32,
+}
+
+const _: () = {
+    assert!(size_of::<Sim>() == 160);
+    assert!(offset_of!(Sim, dims) == 16);
+    assert!(offset_of!(Sim, box_centre) == 32);
+    assert!(offset_of!(Sim, box_inner) == 48);
+    assert!(offset_of!(Sim, n) == 64);
+    assert!(offset_of!(Sim, h) == 80);
+    assert!(offset_of!(Sim, poly6_c) == 96);
+    assert!(offset_of!(Sim, rest_density) == 112);
+    assert!(offset_of!(Sim, mu) == 128);
+    assert!(offset_of!(Sim, dt) == 144);
+    assert!(offset_of!(Sim, central_eps) == 156);
+};
+
+/// `struct Step` in common.wgsl: the timeline's values for one step.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Step {
+    pub gravity: [f32; 4],
+    pub central: [f32; 4],
+    pub central_accel: f32,
+    pub friction_keep: f32,
+    pub central_on: u32,
+    pub friction_on: u32,
+}
+
+const _: () = {
+    assert!(size_of::<Step>() == 48);
+    assert!(offset_of!(Step, central) == 16);
+    assert!(offset_of!(Step, central_accel) == 32);
+    assert!(offset_of!(Step, friction_on) == 44);
+};
+
+/// `struct Level` in prefix_sum.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Level {
+    pub n: u32,
+    pub pad: [u32; 3],
+}
+
+const _: () = assert!(size_of::<Level>() == 16);
+
+/// The grid geometry, as `sim::cpu::grid::Grid::new` derives it.
+pub fn grid_dims(p: &Params) -> ([f64; 3], [u32; 3]) {
+    let c = &p.container;
+    let lo = (c.centre - c.half).to_f64();
+    let ext = (c.half * 2.0).to_f64();
+    let n = |k: usize| ((ext[k] / p.support).ceil() as u32).max(1);
+    (lo, [n(0), n(1), if p.dim == 3 { n(2) } else { 1 }])
+}
+
+impl Sim {
+    /// The constants of a scene with `n` particles, rounded to f32 as `Consts<f32>` does.
+    pub fn new(p: &Params, n: u32) -> Self {
+        let k = Kernels::<f64>::new(p.kernel, p.dim, p.h);
+        let [poly6_c, spiky_c, _, visc_lap_c] = crate::sim::kernels::muller_constants(p.dim, k.support);
+        let (origin, dims) = grid_dims(p);
+        let c = p.container.cast::<f32>();
+        let inner = c.half.map(|v| (v - c.radius).max(0.0));
+        // The CPU's f32 pushback: a few ulps of the largest coordinate.
+        let scale = (c.centre.abs() + c.half).max_elem().max(1.0);
+        let (eos_k, eos_gamma) = match p.eos {
+            Eos::Linear { k } => (k, 1.0),
+            Eos::Tait { b, gamma } => (b, gamma),
+        };
+        let (mu, alpha, beta, eta2) = match p.viscosity {
+            scene::Viscosity::Laplacian { mu } => (mu, 0.0, 0.0, 0.0),
+            scene::Viscosity::Monaghan { alpha, beta, eta2 } => (0.0, alpha, beta, eta2 * p.h * p.h),
+        };
+        let cells = dims.iter().product::<u32>();
+        Self {
+            origin: [origin[0] as f32, origin[1] as f32, origin[2] as f32, p.support as f32],
+            dims: [dims[0], dims[1], dims[2], cells],
+            box_centre: [c.centre.x, c.centre.y, c.centre.z, c.radius],
+            box_inner: [inner.x, inner.y, inner.z, f32::EPSILON * 16.0 * scale],
+            n,
+            clamp_negative: u32::from(p.negative_pressure == scene::NegativePressure::Clamp),
+            pad0: 0,
+            pad1: 0,
+            h: p.h as f32,
+            support: p.support as f32,
+            support2: (p.support * p.support) as f32,
+            mass: p.mass as f32,
+            poly6_c: poly6_c as f32,
+            spiky_c: spiky_c as f32,
+            visc_lap_c: visc_lap_c as f32,
+            bspline_c: crate::sim::kernels::bspline_constant(p.dim, p.h) as f32,
+            rest_density: p.rest_density as f32,
+            eos_k: eos_k as f32,
+            eos_gamma: eos_gamma as f32,
+            speed_of_sound: p.speed_of_sound as f32,
+            mu: mu as f32,
+            alpha: alpha as f32,
+            beta: beta as f32,
+            eta2: eta2 as f32,
+            dt: p.dt as f32,
+            v_max: p.v_max.map_or(-1.0, |v| v as f32),
+            wall_factor: p.wall_factor as f32,
+            central_eps: (p.h as f32) * 1e-3,
+        }
+    }
+}
+
+impl Step {
+    /// The timeline at one step; `first` gives the half kick of the leapfrog's start.
+    pub fn new(p: &Params, env: &Environment, first: bool) -> Self {
+        let g = env.gravity;
+        let kick = if first { p.dt * 0.5 } else { p.dt };
+        let mut s = Step {
+            gravity: [g[0] as f32, g[1] as f32, g[2] as f32, kick as f32],
+            ..Default::default()
+        };
+        if let Some(c) = env.central {
+            s.central = [
+                c.centre[0] as f32,
+                c.centre[1] as f32,
+                c.centre[2] as f32,
+                c.radius as f32,
+            ];
+            s.central_accel = c.accel as f32;
+            s.central_on = 1;
+            s.friction_on = u32::from(c.friction > 0.0);
+            s.friction_keep = 1.0 - c.friction as f32;
+        }
+        s
+    }
+}

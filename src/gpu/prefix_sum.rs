@@ -1,0 +1,90 @@
+//! Exclusive prefix sum in place over a `u32` buffer (shaders/prefix_sum.wgsl),
+//! multi-level: blocks of 256 are scanned and their totals scanned at the next level
+//! until one block remains, then the block offsets are added back down. Three levels
+//! cover 16.7M entries, each further level 256× more; dispatches split beyond 65 535.
+
+use super::params::Level;
+use super::{Bind, Context, ShaderSource, WORKGROUP, bind_group, dispatch, layout, pipeline};
+use wgpu::util::DeviceExt;
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "prefix_sum.wgsl",
+    includes: &[],
+    body: include_str!("../../shaders/prefix_sum.wgsl"),
+};
+
+pub struct PrefixSum {
+    scan: wgpu::ComputePipeline,
+    add: wgpu::ComputePipeline,
+    /// Per level: its length and the bind group (data = this level, sums = the next).
+    levels: Vec<(u32, wgpu::BindGroup)>,
+    /// Keeps the block-sum buffers and level uniforms alive.
+    _buffers: Vec<wgpu::Buffer>,
+}
+
+impl PrefixSum {
+    /// Scans the first `n` entries of `data`.
+    pub fn new(ctx: &Context, data: &wgpu::Buffer, n: u32) -> Self {
+        use Bind::*;
+        let bgl = layout(ctx, "prefix_sum", &[Uniform, ReadWrite, ReadWrite]);
+        let spec = super::Specialisation {
+            dim: 3,
+            bspline: false,
+            monaghan: false,
+            tait: false,
+        };
+        let mut buffers = Vec::new();
+        let mut lens = vec![n];
+        while let Some(&last) = lens.last()
+            && last > WORKGROUP
+        {
+            lens.push(last.div_ceil(WORKGROUP));
+        }
+        // One sums buffer per level; the top level's receives the grand total.
+        let sums: Vec<wgpu::Buffer> = lens
+            .iter()
+            .enumerate()
+            .map(|(k, &len)| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(&format!("prefix_sum block sums {k}")),
+                    size: 4 * u64::from(len.div_ceil(WORKGROUP)),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
+        let mut levels = Vec::new();
+        for (k, &len) in lens.iter().enumerate() {
+            let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&format!("prefix_sum level {k}")),
+                contents: bytemuck::bytes_of(&Level { n: len, pad: [0; 3] }),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let this = if k == 0 { data } else { &sums[k - 1] };
+            let bg = bind_group(
+                ctx,
+                &format!("prefix_sum level {k}"),
+                &bgl,
+                &[(&uniform, None), (this, None), (&sums[k], None)],
+            );
+            levels.push((len, bg));
+            buffers.push(uniform);
+        }
+        buffers.extend(sums);
+        Self {
+            scan: pipeline(ctx, &SHADER, "scan_blocks", spec, &bgl),
+            add: pipeline(ctx, &SHADER, "add_sums", spec, &bgl),
+            levels,
+            _buffers: buffers,
+        }
+    }
+
+    pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
+        for (len, bg) in &self.levels {
+            dispatch(pass, &self.scan, bg, &[], *len);
+        }
+        for (len, bg) in self.levels.iter().rev().skip(1) {
+            dispatch(pass, &self.add, bg, &[], *len);
+        }
+    }
+}

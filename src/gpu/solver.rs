@@ -1,0 +1,459 @@
+//! `GpuSolver`: the scene's buffers, the stage passes, and `Solver` for the CLI. Steps
+//! are encoded many per submission; the timeline's values of each step sit in one
+//! uniform buffer, one entry per step at a dynamic offset, so nothing is read back
+//! between steps.
+
+use super::context::GpuError;
+use super::density::DensityPass;
+use super::forces::ForcesPass;
+use super::grid::GridPass;
+use super::integrate::IntegratePass;
+use super::params::{Sim, Step};
+use super::prefix_sum::PrefixSum;
+use super::scatter::ScatterPass;
+use super::{Context, Specialisation};
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::params::Params;
+use crate::sim::real::Vec3;
+use crate::sim::solver::Solver;
+use crate::sim::state::State;
+use std::sync::Arc;
+use wgpu::util::DeviceExt;
+
+/// Steps encoded in one submission at most (entries in the step uniform).
+pub const BATCH: u32 = 128;
+
+/// The names of the timed passes, in order.
+pub const PASSES: [&str; 6] = ["grid", "prefix_sum", "scatter", "density", "forces", "integrate"];
+
+/// Every buffer of a scene, sized from its particle and cell counts.
+pub struct Buffers {
+    pub n: u32,
+    pub cells: u32,
+    pub sim: wgpu::Buffer,
+    pub steps: wgpu::Buffer,
+    /// Bytes between step entries (the uniform offset alignment).
+    pub step_stride: u64,
+    pub step_size: u64,
+    pub pos: wgpu::Buffer,
+    pub vel: wgpu::Buffer,
+    pub id: wgpu::Buffer,
+    pub cell: wgpu::Buffer,
+    pub rank: wgpu::Buffer,
+    /// Per-cell counts, scanned in place into the cell starts (cells + 1 entries).
+    pub count: wgpu::Buffer,
+    pub pos_s: wgpu::Buffer,
+    pub vel_s: wgpu::Buffer,
+    pub id_s: wgpu::Buffer,
+    pub cell_s: wgpu::Buffer,
+    pub density: wgpu::Buffer,
+    pub pressure: wgpu::Buffer,
+    pub accel: wgpu::Buffer,
+}
+
+const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_SRC)
+    .union(wgpu::BufferUsages::COPY_DST);
+
+impl Buffers {
+    fn new(ctx: &Context, p: &Params, points: &[[f64; 3]]) -> Result<Self, GpuError> {
+        let n = u32::try_from(points.len()).map_err(|_| GpuError::Limit {
+            what: "the particle count".into(),
+            needed: points.len() as u64,
+            limit: "u32 particle index",
+            max: u64::from(u32::MAX),
+        })?;
+        let sim = Sim::new(p, n);
+        let cells = sim.dims[3];
+        let vec4 = 16 * u64::from(n.max(1));
+        let word = 4 * u64::from(n.max(1));
+        for (what, bytes) in [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1))] {
+            ctx.check_storage(what, bytes)?;
+        }
+        let d = &ctx.device;
+        let storage = |label: &str, size: u64| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        let init = |label: &str, contents: &[u8]| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: STORAGE,
+            })
+        };
+        let mut pos4: Vec<[f32; 4]> = points
+            .iter()
+            .map(|q| [q[0] as f32, q[1] as f32, q[2] as f32, 0.0])
+            .collect();
+        if pos4.is_empty() {
+            pos4.push([0.0; 4]);
+        }
+        let ids: Vec<u32> = (0..n.max(1)).collect();
+        let align = u64::from(d.limits().min_uniform_buffer_offset_alignment);
+        let step_size = std::mem::size_of::<Step>() as u64;
+        let step_stride = step_size.div_ceil(align) * align;
+        Ok(Self {
+            n,
+            cells,
+            sim: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("sim constants"),
+                contents: bytemuck::bytes_of(&sim),
+                usage: wgpu::BufferUsages::UNIFORM,
+            }),
+            steps: d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("per-step timeline"),
+                size: step_stride * u64::from(BATCH),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            step_stride,
+            step_size,
+            pos: init("pos", bytemuck::cast_slice(&pos4)),
+            vel: storage("vel", vec4),
+            id: init("id", bytemuck::cast_slice(&ids)),
+            cell: storage("cell", word),
+            rank: storage("rank", word),
+            count: storage("cell counts / starts", 4 * (u64::from(cells) + 1)),
+            pos_s: storage("pos sorted", vec4),
+            vel_s: storage("vel sorted", vec4),
+            id_s: storage("id sorted", word),
+            cell_s: storage("cell sorted", word),
+            density: storage("density", word),
+            pressure: storage("pressure", word),
+            accel: storage("accel", vec4),
+        })
+    }
+}
+
+/// Timestamp queries around each pass.
+struct Timer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+}
+
+/// The fields after the last step, by particle id, as the verify command and the
+/// parity tests compare them.
+#[derive(Clone, Debug, Default)]
+pub struct Fields {
+    pub pos: Vec<[f32; 3]>,
+    pub vel: Vec<[f32; 3]>,
+    pub density: Vec<f32>,
+    pub pressure: Vec<f32>,
+    pub accel: Vec<[f32; 3]>,
+}
+
+/// The sorted grid after the last step's `grid` stage.
+#[derive(Clone, Debug, Default)]
+pub struct SortedGrid {
+    /// cells + 1 starts.
+    pub cell_start: Vec<u32>,
+    /// Cell of each sorted particle.
+    pub cell_of: Vec<u32>,
+    /// Id of each sorted particle.
+    pub id: Vec<u32>,
+    /// Sorted positions.
+    pub pos: Vec<[f32; 3]>,
+}
+
+pub struct GpuSolver {
+    ctx: Arc<Context>,
+    params: Params,
+    buffers: Buffers,
+    grid: GridPass,
+    scan: PrefixSum,
+    scatter: ScatterPass,
+    density: DensityPass,
+    forces: ForcesPass,
+    integrate: IntegratePass,
+    timer: Option<Timer>,
+    time: f64,
+    step: u64,
+}
+
+impl GpuSolver {
+    pub fn new(ctx: Arc<Context>, params: Params, points: &[[f64; 3]]) -> anyhow::Result<Self> {
+        let spec = Specialisation::of(&params);
+        let buffers = Buffers::new(&ctx, &params, points)?;
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let grid = GridPass::new(&ctx, spec, &buffers);
+        let scan = PrefixSum::new(&ctx, &buffers.count, buffers.cells + 1);
+        let scatter = ScatterPass::new(&ctx, spec, &buffers);
+        let density = DensityPass::new(&ctx, spec, &buffers);
+        let forces = ForcesPass::new(&ctx, spec, &buffers);
+        let integrate = IntegratePass::new(&ctx, spec, &buffers);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Wgpu(e.to_string()).into());
+        }
+        let timer = ctx.timestamps.then(|| {
+            let count = 2 * PASSES.len() as u32;
+            Timer {
+                set: ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count,
+                }),
+                resolve: ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("pass timestamps resolved"),
+                    size: 8 * u64::from(count),
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+            }
+        });
+        Ok(Self {
+            ctx,
+            params,
+            buffers,
+            grid,
+            scan,
+            scatter,
+            density,
+            forces,
+            integrate,
+            timer,
+            time: 0.0,
+            step: 0,
+        })
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    /// Encodes steps `self.step .. self.step + k` (k ≤ BATCH), with timestamps when
+    /// `timed` (then k must be 1).
+    fn encode(&self, k: u32, timed: bool) -> wgpu::CommandBuffer {
+        let b = &self.buffers;
+        let entries: Vec<u8> = (0..u64::from(k))
+            .flat_map(|s| {
+                let step = self.step + s;
+                let env = self.params.timeline.at(step as f64 * self.params.dt);
+                let mut e = bytemuck::bytes_of(&Step::new(&self.params, &env, step == 0)).to_vec();
+                e.resize(b.step_stride as usize, 0);
+                e
+            })
+            .collect();
+        self.ctx.queue.write_buffer(&b.steps, 0, &entries);
+        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("sph steps"),
+        });
+        for s in 0..k {
+            let offset = (u64::from(s) * b.step_stride) as u32;
+            for (p, name) in PASSES.iter().enumerate() {
+                let timestamp_writes =
+                    self.timer
+                        .as_ref()
+                        .filter(|_| timed)
+                        .map(|t| wgpu::ComputePassTimestampWrites {
+                            query_set: &t.set,
+                            beginning_of_pass_write_index: Some(2 * p as u32),
+                            end_of_pass_write_index: Some(2 * p as u32 + 1),
+                        });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(name),
+                    timestamp_writes,
+                });
+                match p {
+                    0 => self.grid.encode(&mut pass),
+                    1 => self.scan.encode(&mut pass),
+                    2 => self.scatter.encode(&mut pass),
+                    3 => self.density.encode(&mut pass),
+                    4 => self.forces.encode(&mut pass, offset),
+                    _ => self.integrate.encode(&mut pass, offset),
+                }
+            }
+        }
+        if let (Some(t), true) = (&self.timer, timed) {
+            enc.resolve_query_set(&t.set, 0..2 * PASSES.len() as u32, &t.resolve, 0);
+        }
+        enc.finish()
+    }
+
+    fn advance_steps(&mut self, n: u64) -> anyhow::Result<()> {
+        let mut left = n;
+        while left > 0 {
+            let k = left.min(u64::from(BATCH)) as u32;
+            let cmd = self.encode(k, false);
+            self.ctx.queue.submit([cmd]);
+            self.step += u64::from(k);
+            left -= u64::from(k);
+            // Bounds the queue so the per-step entries are not rewritten too far ahead.
+            self.wait()?;
+        }
+        self.time = self.step as f64 * self.params.dt;
+        Ok(())
+    }
+
+    fn wait(&self) -> anyhow::Result<()> {
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        Ok(())
+    }
+
+    /// One step with a timestamp around each pass: seconds per pass, in `PASSES`
+    /// order; `None` when the adapter has no timestamp queries.
+    pub fn timed_step(&mut self) -> anyhow::Result<Option<Vec<f64>>> {
+        if self.timer.is_none() {
+            self.advance_steps(1)?;
+            return Ok(None);
+        }
+        let cmd = self.encode(1, true);
+        self.ctx.queue.submit([cmd]);
+        self.step += 1;
+        self.time = self.step as f64 * self.params.dt;
+        let Some(t) = &self.timer else {
+            return Ok(None);
+        };
+        let raw = self.read(&t.resolve, 0, t.resolve.size())?;
+        let ticks: &[u64] = bytemuck::cast_slice(&raw);
+        let period = f64::from(self.ctx.queue.get_timestamp_period()) * 1e-9;
+        Ok(Some(
+            ticks
+                .chunks(2)
+                .map(|c| c[1].saturating_sub(c[0]) as f64 * period)
+                .collect(),
+        ))
+    }
+
+    /// Copies `size` bytes of `buf` from `offset` to the host.
+    fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> anyhow::Result<Vec<u8>> {
+        let d = &self.ctx.device;
+        let staging = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+        enc.copy_buffer_to_buffer(buf, offset, &staging, 0, size);
+        self.ctx.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|e| GpuError::Wgpu(e.to_string()))?
+            .map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        let out = staging
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Wgpu(format!("{e:?}")))?
+            .to_vec();
+        staging.unmap();
+        Ok(out)
+    }
+
+    fn read_vec4(&self, buf: &wgpu::Buffer) -> anyhow::Result<Vec<[f32; 3]>> {
+        let n = u64::from(self.buffers.n);
+        let raw = self.read(buf, 0, 16 * n)?;
+        Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw)
+            .iter()
+            .map(|v| [v[0], v[1], v[2]])
+            .collect())
+    }
+
+    fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> anyhow::Result<Vec<T>> {
+        let raw = self.read(buf, 0, 4 * n)?;
+        Ok(bytemuck::cast_slice(&raw).to_vec())
+    }
+
+    /// Positions, velocities, densities, pressures and accelerations, by id. Density,
+    /// pressure and acceleration are those of the last step (computed at its start).
+    pub fn fields(&self) -> anyhow::Result<Fields> {
+        let n = u64::from(self.buffers.n);
+        if n == 0 {
+            return Ok(Fields::default());
+        }
+        let b = &self.buffers;
+        let id: Vec<u32> = self.read_words(&b.id, n)?;
+        let (pos, vel, acc) = (
+            self.read_vec4(&b.pos)?,
+            self.read_vec4(&b.vel)?,
+            self.read_vec4(&b.accel)?,
+        );
+        let (rho, p): (Vec<f32>, Vec<f32>) = (self.read_words(&b.density, n)?, self.read_words(&b.pressure, n)?);
+        let len = n as usize;
+        let mut f = Fields {
+            pos: vec![[0.0; 3]; len],
+            vel: vec![[0.0; 3]; len],
+            density: vec![0.0; len],
+            pressure: vec![0.0; len],
+            accel: vec![[0.0; 3]; len],
+        };
+        for (i, &k) in id.iter().enumerate() {
+            let k = k as usize;
+            if k >= len {
+                return Err(GpuError::Wgpu(format!("particle id {k} out of range")).into());
+            }
+            f.pos[k] = pos[i];
+            f.vel[k] = vel[i];
+            f.density[k] = rho[i];
+            f.pressure[k] = p[i];
+            f.accel[k] = acc[i];
+        }
+        Ok(f)
+    }
+
+    /// The sorted grid of the last step.
+    pub fn sorted_grid(&self) -> anyhow::Result<SortedGrid> {
+        let b = &self.buffers;
+        let n = u64::from(b.n);
+        Ok(SortedGrid {
+            cell_start: self.read_words(&b.count, u64::from(b.cells) + 1)?,
+            cell_of: self.read_words(&b.cell_s, n)?,
+            id: self.read_words(&b.id_s, n)?,
+            pos: self.read_vec4(&b.pos_s)?,
+        })
+    }
+}
+
+impl Solver for GpuSolver {
+    fn advance(&mut self, n: u64) -> anyhow::Result<()> {
+        self.advance_steps(n)
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn steps(&self) -> u64 {
+        self.step
+    }
+    fn state(&mut self) -> anyhow::Result<State> {
+        let f = self.fields()?;
+        Ok(State {
+            dim: self.params.dim,
+            time: self.time,
+            step: self.step,
+            pos: f.pos,
+            vel: f.vel,
+            density: f.density,
+            pressure: f.pressure,
+        })
+    }
+    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
+        let f = self.fields()?;
+        let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
+        let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
+        Ok(Diagnostics::of(
+            &self.params,
+            self.time,
+            &v(&f.pos),
+            &v(&f.vel),
+            density,
+        ))
+    }
+    fn describe(&self) -> String {
+        format!("gpu (f32, {})", self.ctx.describe())
+    }
+    fn params(&self) -> &Params {
+        &self.params
+    }
+}
