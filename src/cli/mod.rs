@@ -1,9 +1,17 @@
-//! The command line: `sphview run`, `sphview check`.
+//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`.
 
+mod adapters;
+mod bench;
 mod check;
+mod export;
+mod pov;
+mod render;
+mod replay;
 mod run;
+mod verify;
 
 use crate::scene::Scene;
+use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -24,6 +32,20 @@ enum Command {
     Run(run::RunArgs),
     /// Validate a scene and print its resolved parameters, time-step limits and passes.
     Check(check::CheckArgs),
+    /// List the GPU adapters and the one the environment (WGPU_BACKEND, WGPU_ADAPTER_NAME) picks.
+    Adapters(adapters::AdaptersArgs),
+    /// Compare the GPU with the CPU reference (f64): per pass after one step, integrals after N.
+    Verify(verify::VerifyArgs),
+    /// Steps/s of the CPU and GPU backends at several sizes, with per-pass GPU times.
+    Bench(bench::BenchArgs),
+    /// Read a stored run back and print its states' diagnostics.
+    Replay(replay::ReplayArgs),
+    /// Write one POV-Ray scene per state of a stored run or a live simulation.
+    Pov(pov::PovArgs),
+    /// Render POV-Ray frames to images in parallel (resumable) and assemble a video.
+    Render(render::RenderArgs),
+    /// Export a stored run's states as VTK, VTU, PLY or CSV files.
+    Export(export::ExportArgs),
 }
 
 /// Loads the scene at `path`, or the built-in default when there is none.
@@ -34,12 +56,29 @@ pub fn load_scene(path: Option<&PathBuf>) -> anyhow::Result<Scene> {
     })
 }
 
+/// Loads the scene at `path` (or the built-in default) and the text it was read from.
+pub fn load_scene_text(path: Option<&PathBuf>) -> anyhow::Result<(Scene, String)> {
+    let scene = load_scene(path)?;
+    let text = match path {
+        Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+        None => crate::scene::DEFAULT_SCENE.to_string(),
+    };
+    Ok((scene, text))
+}
+
 /// Runs the program; the error, if any, is printed by `main` on one line.
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Check(a)) => check::check(&a),
+        Some(Command::Adapters(a)) => adapters::adapters(&a),
+        Some(Command::Verify(a)) => verify::verify(&a),
+        Some(Command::Bench(a)) => bench::bench(&a),
+        Some(Command::Replay(a)) => replay::replay(&a),
+        Some(Command::Pov(a)) => pov::pov(&a),
+        Some(Command::Render(a)) => render::render(&a),
+        Some(Command::Export(a)) => export::export(&a),
         None => run::run(&run::RunArgs::default()),
     }
 }

@@ -1,6 +1,11 @@
-//! `sphview run`: simulate headless, optionally write states, print a summary.
+//! `sphview run`: simulate headless, optionally store the run, print a summary.
+//!
+//! With `--out DIR` the states go into the stored run `DIR/run.sphrun` (see
+//! [`crate::io::run_file`]), which `replay`, `pov`, `render` and `export` read; with
+//! `--format` each state is also written as its own file.
 
-use super::load_scene;
+use super::load_scene_text;
+use crate::io::run_file::{self, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
@@ -10,13 +15,14 @@ use crate::sim::solver::Solver;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
 pub enum Backend {
     #[default]
     Cpu,
+    Gpu,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
@@ -30,8 +36,9 @@ pub enum Precision {
 pub struct RunArgs {
     /// Scene file (TOML); the built-in default scene when left out.
     pub scene: Option<PathBuf>,
-    #[arg(long, value_enum, default_value_t)]
-    pub backend: Backend,
+    /// Backend (default: gpu when an adapter exists, else cpu with a note).
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
     /// Precision of the CPU backend.
     #[arg(long, value_enum, default_value_t)]
     pub precision: Precision,
@@ -41,11 +48,12 @@ pub struct RunArgs {
     /// Simulate this many steps.
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Write states into this folder at the scene's output rate.
+    /// Store the run in this folder (run.sphrun) at the scene's output rate.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    #[arg(long, value_enum, default_value_t)]
-    pub format: Format,
+    /// Also write each state as its own file in this format (state_NNNNNN.EXT).
+    #[arg(long, value_enum, requires = "out")]
+    pub format: Option<Format>,
     /// Worker threads of the CPU backend (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -58,7 +66,7 @@ pub struct RunArgs {
 }
 
 pub fn run(a: &RunArgs) -> anyhow::Result<()> {
-    let scene = load_scene(a.scene.as_ref())?;
+    let (scene, text) = load_scene_text(a.scene.as_ref())?;
     let params = Params::new(&scene);
     let steps = match (a.steps, a.until) {
         (Some(n), _) => n,
@@ -79,9 +87,20 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let pool = builder.build().context("cannot start worker threads")?;
     pool.install(|| {
         let points = init::lattice_points(&scene);
-        let mut solver: Box<dyn Solver> = match (a.backend, a.precision) {
-            (Backend::Cpu, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
-            (Backend::Cpu, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
+        let mut stored = match &a.out {
+            Some(dir) => Some(RunWriter::create(
+                &dir.join(run_file::FILE_NAME),
+                &text,
+                scene.dimension,
+                points.len(),
+            )?),
+            None => None,
+        };
+        let gpu = super::adapters::gpu_for_run(a.backend, a.precision == Precision::F64, &params, &points)?;
+        let mut solver: Box<dyn Solver> = match (gpu, a.precision) {
+            (Some(g), _) => Box::new(g),
+            (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
+            (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
         };
         println!(
             "scene      {}",
@@ -92,12 +111,17 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             }
         );
         println!("backend    {}", solver.describe());
-        simulate(solver.as_mut(), steps, a)
+        simulate(solver.as_mut(), steps, a, stored.as_mut())
     })
 }
 
 /// Steps the solver, writing states at the output rate, then prints the summary.
-fn simulate(solver: &mut dyn Solver, steps: u64, a: &RunArgs) -> anyhow::Result<()> {
+fn simulate(
+    solver: &mut dyn Solver,
+    steps: u64,
+    a: &RunArgs,
+    mut stored: Option<&mut RunWriter>,
+) -> anyhow::Result<()> {
     let p = solver.params().clone();
     let interval = p.steps_for(1.0 / p.output_rate).max(1);
     let bar = if a.quiet {
@@ -116,8 +140,12 @@ fn simulate(solver: &mut dyn Solver, steps: u64, a: &RunArgs) -> anyhow::Result<
     };
     let mut written = 0;
     let mut write = |solver: &mut dyn Solver| -> anyhow::Result<()> {
-        if let Some(dir) = &a.out {
-            write_state(solver, dir, written, a.format)?;
+        if let Some(run) = stored.as_deref_mut() {
+            let state = solver.state()?;
+            run.append(&state)?;
+            if let (Some(dir), Some(format)) = (&a.out, a.format) {
+                state_file::write(&state_file::numbered_path(dir, written, format), &state, format)?;
+            }
             written += 1;
         }
         Ok(())
@@ -145,7 +173,13 @@ fn simulate(solver: &mut dyn Solver, steps: u64, a: &RunArgs) -> anyhow::Result<
     let d = solver.diagnostics()?;
     print_summary(&d, steps, wall, solver.time());
     if let Some(dir) = &a.out {
-        println!("states     {written} written to {}", dir.display());
+        println!(
+            "states     {written} stored in {}",
+            dir.join(run_file::FILE_NAME).display()
+        );
+        if let Some(format) = a.format {
+            println!("           and as state_NNNNNN.{} files", format.extension());
+        }
     }
     if d.outside > 0 || d.non_finite > 0 {
         bail!(
@@ -175,11 +209,6 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
         d.outside
     );
     Ok(())
-}
-
-fn write_state(solver: &mut dyn Solver, dir: &Path, index: usize, format: Format) -> anyhow::Result<()> {
-    let state = solver.state()?;
-    state_file::write(&state_file::numbered_path(dir, index, format), &state, format)
 }
 
 fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {

@@ -1,5 +1,10 @@
-//! Files: particle states (binary, VTK, CSV), written atomically.
+//! Files: particle states (binary, VTK, CSV), stored runs, exports, POV-Ray scenes and
+//! their rendering, written atomically.
 
+pub mod export;
+pub mod pov;
+pub mod render;
+pub mod run_file;
 pub mod state_file;
 
 use anyhow::Context;

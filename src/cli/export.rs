@@ -1,0 +1,59 @@
+//! `sphview export`: a stored run's states as VTK, VTU, PLY or CSV files.
+
+use super::pov::{Source, for_each_state};
+use crate::io::export::{self, ExportFormat};
+use anyhow::{Context, bail};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A stored run: its folder or its run.sphrun file.
+    pub run: PathBuf,
+    #[arg(long, value_enum)]
+    pub format: ExportFormat,
+    /// Folder for the files (default: a folder named after the format in the run's
+    /// folder, e.g. RUN_DIR/vtk).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Export every K-th state only.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub every: usize,
+}
+
+pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
+    let source = Source::of(&a.run);
+    let Source::Run(file) = &source else {
+        bail!(
+            "{}: not a stored run (give its folder or its .sphrun file)",
+            a.run.display()
+        );
+    };
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => file
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), PathBuf::from)
+            .join(a.format.extension()),
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut entries = Vec::new();
+    let count = for_each_state(&source, a.every, None, true, |i, _, s| {
+        let path = export::state_path(&out, i, a.format);
+        export::write_state(&path, s, a.format)?;
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        entries.push((name.into_owned(), s.time));
+        Ok(())
+    })?;
+    let index = export::write_index(&out, a.format, &entries)?;
+    println!(
+        "exported   {count} states as {} to {}",
+        a.format.extension(),
+        out.display()
+    );
+    if let Some(index) = index {
+        println!("index      {} (open it in ParaView)", index.display());
+    }
+    Ok(())
+}

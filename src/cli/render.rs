@@ -1,0 +1,111 @@
+//! `sphview render`: POV-Ray frames to PNG images (in parallel, resumable), then a video.
+
+use super::pov::{FrameArgs, Source, write_frames};
+use crate::io::pov;
+use crate::io::render::{self, RenderOptions};
+use anyhow::{Context, bail};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A stored run (its folder or its run.sphrun file), a scene file (TOML) to simulate
+    /// live, or a folder of frame_NNNNNN.pov files written by `sphview pov`.
+    pub input: PathBuf,
+    /// Folder for the .pov files and images (default: the input, when it is a folder of
+    /// .pov files).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// POV-Ray processes at once (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Assemble the images into this video file (H.264; .mp4, .mkv, …).
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Video frame rate (default: the scene's output rate over --every; 24 for a folder
+    /// of .pov files).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Render every frame again, even those whose image is current.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub frames: FrameArgs,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let err = || format!("expected WIDTHxHEIGHT such as 640x480, got {s:?}");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(err)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| err())?, h.parse().map_err(|_| err())?);
+    if w == 0 || h == 0 {
+        return Err(err());
+    }
+    Ok((w, h))
+}
+
+/// The numbered .pov files already in a folder, in order; empty when there are none.
+fn existing_frames(dir: &Path) -> Vec<PathBuf> {
+    (0..)
+        .map(|i| pov::frame_path(dir, i))
+        .take_while(|p| p.is_file())
+        .collect()
+}
+
+pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
+    let pov_dir = a.input.is_dir() && !a.input.join(crate::io::run_file::FILE_NAME).exists();
+    let (dir, paths, fps) = if pov_dir {
+        let frames = existing_frames(&a.input);
+        if frames.is_empty() {
+            bail!(
+                "{}: no run.sphrun and no frame_000000.pov: not a stored run nor a folder of frames",
+                a.input.display()
+            );
+        }
+        if a.out.as_ref().is_some_and(|o| o != &a.input) {
+            bail!("a folder of .pov files renders in place: leave out --out");
+        }
+        (a.input.clone(), frames, 24.0)
+    } else {
+        let Some(out) = &a.out else {
+            bail!("--out DIR is needed for the frames of a run or a scene");
+        };
+        let f = write_frames(&Source::of(&a.input), out, &a.frames)?;
+        (out.clone(), f.paths, f.fps)
+    };
+    let fps = a.fps.unwrap_or(fps);
+    let jobs = match a.jobs {
+        Some(0) => bail!("--jobs must be ≥ 1"),
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    if a.video.is_some() {
+        render::require_tool("ffmpeg", "-version", "ffmpeg")?;
+    }
+    let options = RenderOptions {
+        width: a.size.0,
+        height: a.size.1,
+        jobs,
+        force: a.force,
+        quiet: a.frames.quiet,
+    };
+    let report = render::render_frames(&paths, &options)?;
+    println!(
+        "images     {} rendered, {} already current, {}x{} in {}",
+        report.rendered,
+        report.skipped,
+        a.size.0,
+        a.size.1,
+        dir.display()
+    );
+    if let Some(video) = &a.video {
+        if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        }
+        render::assemble_video(&dir, paths.len(), fps, video)?;
+        println!("video      {} ({} frames at {fps} fps)", video.display(), paths.len());
+    }
+    Ok(())
+}

@@ -1,0 +1,211 @@
+//! Rendering POV-Ray frames to PNG images in parallel, and assembling them into a video.
+//!
+//! Each `frame_NNNNNN.pov` renders to `frame_NNNNNN.png` beside it, through a temporary
+//! `.frame_NNNNNN.partial.png` renamed when POV-Ray has finished, so an image that exists
+//! is complete. A frame whose image exists, is not older than its .pov file and has the
+//! requested size is skipped: a render that was interrupted resumes where it stopped.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How to render.
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub width: u32,
+    pub height: u32,
+    /// POV-Ray processes at once.
+    pub jobs: usize,
+    /// Render every frame, even those whose image is current.
+    pub force: bool,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// What a render did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderReport {
+    pub rendered: usize,
+    pub skipped: usize,
+}
+
+/// The image a frame renders to.
+pub fn image_path(pov: &Path) -> PathBuf {
+    pov.with_extension("png")
+}
+
+fn partial_path(pov: &Path) -> PathBuf {
+    let stem = pov.file_stem().unwrap_or_default().to_string_lossy();
+    pov.with_file_name(format!(".{stem}.partial.png"))
+}
+
+/// Fails with the Debian package to install when `program` cannot be run; `probe` is an
+/// argument that makes it print its version and exit.
+pub fn require_tool(program: &str, probe: &str, package: &str) -> anyhow::Result<()> {
+    match Command::new(program).arg(probe).output() {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            bail!("{program} is not installed (on Debian or Ubuntu: apt-get install {package})")
+        }
+        Err(e) => bail!("cannot run {program}: {e}"),
+    }
+}
+
+/// Whether the frame's image is complete, current and of the requested size.
+fn is_current(pov: &Path, width: u32, height: u32) -> bool {
+    let png = image_path(pov);
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let (Some(img), Some(src)) = (modified(&png), modified(pov)) else {
+        return false;
+    };
+    img >= src && png_size(&png) == Some((width, height))
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(path: &Path) -> Option<(u32, u32)> {
+    let mut head = [0u8; 24];
+    std::fs::File::open(path).ok()?.read_exact(&mut head).ok()?;
+    if &head[..8] != b"\x89PNG\r\n\x1a\n" || &head[12..16] != b"IHDR" {
+        return None;
+    }
+    let be = |o: usize| u32::from_be_bytes(head[o..o + 4].try_into().expect("4 bytes"));
+    Some((be(16), be(20)))
+}
+
+/// Renders the frames (each a .pov path) that are not current.
+pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<RenderReport> {
+    if o.width == 0 || o.height == 0 {
+        bail!("the image size must be at least 1×1");
+    }
+    let todo: Vec<&PathBuf> = frames
+        .iter()
+        .filter(|p| o.force || !is_current(p, o.width, o.height))
+        .collect();
+    let skipped = frames.len() - todo.len();
+    if todo.is_empty() {
+        return Ok(RenderReport { rendered: 0, skipped });
+    }
+    require_tool("povray", "--version", "povray")?;
+    let jobs = o.jobs.max(1);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = (cores / jobs).max(1);
+    let bar = if o.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(todo.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} frames  {elapsed_precise} elapsed  eta {eta_precise}  {msg}",
+        )
+        .expect("a valid progress template"),
+    );
+    if skipped > 0 {
+        bar.set_message(format!("({skipped} already rendered)"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("cannot start render threads")?;
+    let done = AtomicUsize::new(0);
+    pool.install(|| {
+        todo.par_iter().try_for_each(|pov| {
+            render_one(pov, o, threads)?;
+            done.fetch_add(1, Ordering::Relaxed);
+            bar.inc(1);
+            anyhow::Ok(())
+        })
+    })?;
+    bar.finish_and_clear();
+    Ok(RenderReport {
+        rendered: done.into_inner(),
+        skipped,
+    })
+}
+
+fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<()> {
+    let dir = pov
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = pov.file_name().context("a frame path has a file name")?;
+    let partial = partial_path(pov);
+    let partial_name = partial.file_name().context("a file name")?;
+    let out = Command::new("povray")
+        .current_dir(dir)
+        .arg(format!("+I{}", name.to_string_lossy()))
+        .arg(format!("+O{}", partial_name.to_string_lossy()))
+        .arg(format!("+W{}", o.width))
+        .arg(format!("+H{}", o.height))
+        .args(["+FN", "-D", "-V", "-GA", "+A0.3", "+AM2"])
+        .arg(format!("+WT{threads}"))
+        .output()
+        .context("cannot run povray")?;
+    if !out.status.success() || png_size(&partial) != Some((o.width, o.height)) {
+        let _ = std::fs::remove_file(&partial);
+        let err = String::from_utf8_lossy(&out.stderr);
+        let why = err
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.contains("povray.conf"))
+            .find(|l| l.contains("Error"))
+            .or_else(|| err.lines().rev().map(str::trim).find(|l| !l.is_empty()))
+            .unwrap_or("no message");
+        bail!("povray failed on {}: {why}", pov.display());
+    }
+    let png = image_path(pov);
+    std::fs::rename(&partial, &png).with_context(|| format!("cannot write {}", png.display()))
+}
+
+/// Assembles `dir/frame_%06d.png` (frames 0 .. count) into a video at `fps` with ffmpeg
+/// (H.264 in the container the extension of `out` names), written atomically.
+pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow::Result<()> {
+    if count == 0 {
+        bail!("no frames to make a video of");
+    }
+    if !(fps.is_finite() && fps > 0.0) {
+        bail!("the video frame rate must be > 0, got {fps}");
+    }
+    require_tool("ffmpeg", "-version", "ffmpeg")?;
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "mp4".into());
+    let stem = out.file_stem().unwrap_or_default().to_string_lossy();
+    let partial = out.with_file_name(format!(".{stem}.partial.{ext}"));
+    let result = Command::new("ffmpeg")
+        .args(["-y", "-loglevel", "error", "-framerate"])
+        .arg(format!("{fps}"))
+        .arg("-i")
+        .arg(dir.join("frame_%06d.png"))
+        .arg("-frames:v")
+        .arg(count.to_string())
+        .args([
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-r",
+        ])
+        .arg(format!("{fps}"))
+        .arg(&partial)
+        .output()
+        .context("cannot run ffmpeg")?;
+    if !result.status.success() {
+        let _ = std::fs::remove_file(&partial);
+        let err = String::from_utf8_lossy(&result.stderr);
+        let why = err.lines().map(str::trim).find(|l| !l.is_empty());
+        bail!(
+            "ffmpeg failed to write {}: {}",
+            out.display(),
+            why.unwrap_or("no message")
+        );
+    }
+    std::fs::rename(&partial, out).with_context(|| format!("cannot write {}", out.display()))
+}
