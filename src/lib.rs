@@ -2,6 +2,7 @@
 //! surface extraction and offline rendering. See README.md and SPEC.md.
 
 pub mod cli;
+pub mod gpu;
 pub mod io;
 pub mod scene;
 pub mod sim;

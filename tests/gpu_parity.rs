@@ -3,7 +3,8 @@
 //! models; and the sort: a permutation with every cell range right.
 //!
 //! Bounds (measured values in the report, far below them): density 1e-5 of ρ, pressure
-//! and acceleration 1e-3 of their largest magnitude, positions 1e-6 m and velocities
+//! and acceleration 1e-3 of their largest magnitude (for pressure at least that
+//! of a 1 % compression, c² ρ0 / 100), positions 1e-6 m and velocities
 //! 1e-4 of the largest speed. f32 has a relative epsilon of 6e-8; a density sum over
 //! ~30–60 neighbours loses a few ulps, and p = k(ρ − ρ0) cancels most of ρ, so its
 //! error relative to max |p| is ρ's error times ρ0/max|ρ − ρ0| (≈ 10–100).
@@ -77,6 +78,7 @@ fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, steps: u
     let (pos, vel, rho, pr, acc) = cpu_fields(&params, &points, steps);
     let (e_rho, _) = max_abs1(&g.density, &rho);
     let (e_p, s_p) = max_abs1(&g.pressure, &pr);
+    let s_p = s_p.max(0.01 * params.speed_of_sound.powi(2) * params.rest_density);
     let (e_a, s_a) = max_abs(&g.accel, &acc);
     let (e_x, _) = max_abs(&g.pos, &pos);
     let (e_v, s_v) = max_abs(&g.vel, &vel);

@@ -10,6 +10,8 @@ mod replay;
 mod run;
 mod verify;
 
+pub use bench::bench_scene;
+
 use crate::scene::Scene;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
