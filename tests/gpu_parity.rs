@@ -33,12 +33,11 @@ fn max_abs1(a: &[f32], b: &[f64]) -> (f64, f64) {
     (err, b.iter().map(|y| y.abs()).fold(0.0, f64::max))
 }
 
-/// The CPU f64 fields after one step, by id.
-fn cpu_fields(
-    params: &Params,
-    points: &[[f64; 3]],
-    steps: u64,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
+/// pos, vel, density, pressure, accel by id.
+type CpuFields = (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<f64>, Vec<f64>, Vec<[f64; 3]>);
+
+/// The CPU f64 fields after `steps` steps, by id.
+fn cpu_fields(params: &Params, points: &[[f64; 3]], steps: u64) -> CpuFields {
     let mut cpu = CpuSolver::<f64>::new(params.clone(), points);
     for _ in 0..steps {
         cpu.step();
