@@ -32,6 +32,10 @@ pub struct RenderArgs {
     /// Render every frame again, even those whose image is current.
     #[arg(long)]
     pub force: bool,
+    /// Anti-aliasing threshold (POV-Ray's +A; smaller is smoother and slower); 0 turns
+    /// it off, for quick drafts.
+    #[arg(long, default_value_t = 0.3, value_name = "THRESHOLD")]
+    pub antialias: f64,
     #[command(flatten)]
     pub frames: FrameArgs,
 }
@@ -89,6 +93,7 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         height: a.size.1,
         jobs,
         force: a.force,
+        antialias: a.antialias,
         quiet: a.frames.quiet,
     };
     let report = render::render_frames(&paths, &options)?;

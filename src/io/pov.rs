@@ -5,7 +5,9 @@
 //! `f_rounded_box` isosurfaces in glass, the fluid as the intersection of the inner
 //! rounded box with a blob of one `sphere { p, h, 1 }` per particle (threshold 0.9,
 //! scaled by 0.99 so that its surface does not coincide with the glass), optionally each
-//! particle as a green sphere of radius 0.2 h, and `max_trace_level 15`.
+//! particle as a green sphere of radius 0.2 h, and `max_trace_level 15`. The
+//! isosurfaces are `contained_by` a box just larger than the glass rather than a sphere:
+//! the same surfaces, found faster (much faster for the thin box of a 2D scene).
 //!
 //! Coordinates: the scene is centred on the box's centre, and z is negated (sphview's
 //! frame is right-handed, POV-Ray's left-handed), so the camera on POV-Ray's −z side
@@ -138,7 +140,7 @@ pub fn write_frame(
     caption: &str,
 ) -> std::io::Result<()> {
     let outer = view.outer_half();
-    let bound = 1.01 * norm(outer);
+    let bound = vec(outer.map(|v| 1.01 * v));
     let cam = view.camera.location;
     let distance = norm(cam);
     writeln!(w, "// {caption}")?;
@@ -174,12 +176,11 @@ pub fn write_frame(
     let iso = |w: &mut dyn Write, name: &str, r: f64, half: [f64; 3]| {
         writeln!(
             w,
-            "#declare {name} = isosurface {{ function {{ f_rounded_box(x, y, z, {}, {}, {}, {}) }} max_gradient 1 contained_by {{ sphere {{ 0, {} }} }} }}",
+            "#declare {name} = isosurface {{ function {{ f_rounded_box(x, y, z, {}, {}, {}, {}) }} max_gradient 1 contained_by {{ box {{ -{bound}, {bound} }} }} }}",
             num(r),
             num(half[0]),
             num(half[1]),
             num(half[2]),
-            num(bound)
         )
     };
     iso(w, "SphInnerBox", view.radius, view.half)?;

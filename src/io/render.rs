@@ -22,6 +22,8 @@ pub struct RenderOptions {
     pub jobs: usize,
     /// Render every frame, even those whose image is current.
     pub force: bool,
+    /// POV-Ray's adaptive anti-aliasing threshold (`+A`); 0 turns it off.
+    pub antialias: f64,
     /// No progress bar.
     pub quiet: bool,
 }
@@ -80,6 +82,9 @@ fn png_size(path: &Path) -> Option<(u32, u32)> {
 pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<RenderReport> {
     if o.width == 0 || o.height == 0 {
         bail!("the image size must be at least 1×1");
+    }
+    if !(o.antialias.is_finite() && o.antialias >= 0.0) {
+        bail!("the anti-aliasing threshold must be ≥ 0, got {}", o.antialias);
     }
     let todo: Vec<&PathBuf> = frames
         .iter()
@@ -141,7 +146,12 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<(
         .arg(format!("+O{}", partial_name.to_string_lossy()))
         .arg(format!("+W{}", o.width))
         .arg(format!("+H{}", o.height))
-        .args(["+FN", "-D", "-V", "-GA", "+A0.3", "+AM2"])
+        .args(["+FN", "-D", "-V", "-GA"])
+        .arg(if o.antialias > 0.0 {
+            format!("+A{}", o.antialias)
+        } else {
+            "-A".into()
+        })
         .arg(format!("+WT{threads}"))
         .output()
         .context("cannot run povray")?;
