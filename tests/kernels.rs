@@ -30,7 +30,8 @@ fn every_kernel_integrates_to_one_in_2d_and_3d() {
     for dim in [2, 3] {
         let m = kernels(KernelSet::Muller, dim);
         let b = kernels(KernelSet::Bspline, dim);
-        let cases: [(&str, f64, Box<dyn Fn(f64) -> f64>); 4] = [
+        type Radial<'a> = Box<dyn Fn(f64) -> f64 + 'a>;
+        let cases: [(&str, f64, Radial); 4] = [
             ("poly6", m.support, Box::new(|r| m.poly6(r * r))),
             ("spiky", m.support, Box::new(|r| m.spiky(r))),
             ("viscosity", m.support, Box::new(|r| m.viscosity(r))),

@@ -37,9 +37,19 @@ pub struct Context {
     pub timestamps: bool,
 }
 
-fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+/// The instance for `backends`, unless `WGPU_BACKEND` names others. The default tries
+/// the primary backends (Vulkan, Metal, DX12) before GL: GL's EGL probes a display
+/// server, which headless prints errors about, and is the last resort anyway.
+fn instance(backends: wgpu::Backends) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        desc.backends = backends;
+    }
+    wgpu::Instance::new(desc)
 }
+
+/// The primary backends, then GL.
+const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
 
 fn env_note() -> String {
     let vars: Vec<String> = ["WGPU_BACKEND", "WGPU_ADAPTER_NAME"]
@@ -57,9 +67,12 @@ impl Context {
     /// The adapter the environment picks, with its own limits and timestamp queries
     /// when it has them.
     pub fn new() -> Result<Self, GpuError> {
-        let instance = instance();
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
-            .map_err(|_| GpuError::NoAdapter(env_note()))?;
+        let adapter = BACKEND_ORDER
+            .iter()
+            .find_map(|&b| {
+                pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance(b), None)).ok()
+            })
+            .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps {
@@ -116,11 +129,16 @@ impl Context {
     }
 }
 
-/// Every adapter the environment's backends offer.
+/// Every adapter the environment's backends offer (GL's only when no primary one).
 pub fn adapters() -> Vec<wgpu::AdapterInfo> {
-    let instance = instance();
-    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
-        .iter()
-        .map(|a| a.get_info())
-        .collect()
+    for b in BACKEND_ORDER {
+        let found: Vec<wgpu::AdapterInfo> = pollster::block_on(instance(b).enumerate_adapters(wgpu::Backends::all()))
+            .iter()
+            .map(|a| a.get_info())
+            .collect();
+        if !found.is_empty() {
+            return found;
+        }
+    }
+    Vec::new()
 }

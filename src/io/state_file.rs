@@ -99,10 +99,7 @@ pub fn read_bin(bytes: &[u8]) -> anyhow::Result<State> {
         .and_then(|b| b.checked_add(HEADER))
         .context("particle count too large")?;
     if bytes.len() != need {
-        bail!(
-            "state file holds {} bytes, {n} particles need {need}",
-            bytes.len()
-        );
+        bail!("state file holds {} bytes, {n} particles need {need}", bytes.len());
     }
     let floats: Vec<f32> = bytes[HEADER..]
         .chunks_exact(4)
@@ -110,13 +107,7 @@ pub fn read_bin(bytes: &[u8]) -> anyhow::Result<State> {
         .collect();
     let vec3 = |o: usize| {
         (0..n)
-            .map(|i| {
-                [
-                    floats[o + 3 * i],
-                    floats[o + 3 * i + 1],
-                    floats[o + 3 * i + 2],
-                ]
-            })
+            .map(|i| [floats[o + 3 * i], floats[o + 3 * i + 1], floats[o + 3 * i + 2]])
             .collect()
     };
     Ok(State {

@@ -78,7 +78,8 @@ impl<R: Real> RoundedBox<R> {
         let mut outside = R::zero();
         let mut max_q = R::neg_infinity();
         for &qk in &q[..self.axes()] {
-            outside = outside + qk.max(R::zero()).powi(2);
+            let o = qk.max(R::zero());
+            outside = outside + o * o;
             max_q = max_q.max(qk);
         }
         outside.sqrt() + max_q.min(R::zero()) - self.radius

@@ -42,7 +42,7 @@ impl Shape {
     fn contains(&self, p: [f64; 3], tol: f64) -> bool {
         match *self {
             Shape::Ball { centre: c, radius: r } => {
-                let d2: f64 = (0..3).map(|k| (p[k] - c[k]).powi(2)).sum();
+                let d2: f64 = (0..3).map(|k| (p[k] - c[k]) * (p[k] - c[k])).sum();
                 d2 <= (r + tol) * (r + tol)
             }
             Shape::Block { min, max } => (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol),

@@ -47,19 +47,26 @@ pub struct Kernels<R> {
 /// The kernel constants as `f64`, for `dim` ∈ {2, 3} and Müller support `s`
 /// (poly6, spiky, viscosity, viscosity Laplacian).
 pub fn muller_constants(dim: u32, s: f64) -> [f64; 4] {
+    // Explicit products, not powi: LLVM may fold powi differently in different crates,
+    // and the solver promises the same bits wherever it is compiled.
+    let s2 = s * s;
+    let s3 = s2 * s;
+    let s5 = s3 * s2;
+    let s6 = s3 * s3;
+    let s8 = s6 * s2;
     if dim == 2 {
         [
-            4.0 / (PI * s.powi(8)),
-            10.0 / (PI * s.powi(5)),
-            10.0 / (3.0 * PI * s.powi(2)),
-            40.0 / (PI * s.powi(5)),
+            4.0 / (PI * s8),
+            10.0 / (PI * s5),
+            10.0 / (3.0 * PI * s2),
+            40.0 / (PI * s5),
         ]
     } else {
         [
-            315.0 / (64.0 * PI * s.powi(9)),
-            15.0 / (PI * s.powi(6)),
-            15.0 / (2.0 * PI * s.powi(3)),
-            45.0 / (PI * s.powi(6)),
+            315.0 / (64.0 * PI * s8 * s),
+            15.0 / (PI * s6),
+            15.0 / (2.0 * PI * s3),
+            45.0 / (PI * s6),
         ]
     }
 }
@@ -115,10 +122,8 @@ impl<R: Real> Kernels<R> {
     /// poly6: C (s² − r²)³.
     #[inline]
     pub fn poly6(&self, r2: R) -> R {
-        if r2 >= self.support2 {
-            return R::zero();
-        }
-        let d = self.support2 - r2;
+        // Branch-free so the neighbour loop vectorises: d = 0 outside the support.
+        let d = (self.support2 - r2).max(R::zero());
         self.poly6_c * d * d * d
     }
 
