@@ -1,27 +1,107 @@
 //! Stage `density`: ρ_i = Σ_j m W(r_ij) over the neighbour cells (the particle itself
-//! included), then the pressure from the equation of state.
+//! included), then the pressure from the equation of state. While it scans the cells it
+//! also records each particle's neighbours (within the support, itself excluded, in cell
+//! order) for the `forces` stage, which then needs no second scan of the cells.
 
 use super::{Consts, Eos};
 use crate::sim::cpu::grid::Grid;
+use crate::sim::kernels::KernelSet;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
-pub fn compute<R: Real>(grid: &Grid, pos: &[Vec3<R>], k: &Consts<R>, density: &mut [R], pressure: &mut [R]) {
-    density
-        .par_iter_mut()
-        .zip(pressure.par_iter_mut())
+/// Particles per unit of parallel work; each unit keeps its own neighbour lists.
+pub const CHUNK: usize = 256;
+
+/// The neighbour lists of one chunk of sorted particles.
+#[derive(Clone, Debug, Default)]
+pub struct Chunk {
+    /// `list[offsets[l]..offsets[l + 1]]` are the neighbours of particle `first + l`.
+    pub offsets: Vec<u32>,
+    pub list: Vec<u32>,
+}
+
+/// Every particle's neighbours, chunk by chunk (chunk c starts at particle c · CHUNK).
+#[derive(Clone, Debug, Default)]
+pub struct Neighbours {
+    pub chunks: Vec<Chunk>,
+}
+
+impl Neighbours {
+    /// The neighbours of sorted particle `i`.
+    pub fn of(&self, i: usize) -> &[u32] {
+        let c = &self.chunks[i / CHUNK];
+        let l = i % CHUNK;
+        &c.list[c.offsets[l] as usize..c.offsets[l + 1] as usize]
+    }
+}
+
+/// Partial sums per particle: one running sum would make every candidate wait for the
+/// previous addition; four keep the adder busy, in a fixed order.
+const LANES: usize = 4;
+
+pub fn compute<R: Real>(
+    grid: &Grid,
+    pos: &[Vec3<R>],
+    k: &Consts<R>,
+    density: &mut [R],
+    pressure: &mut [R],
+) -> Neighbours {
+    let kern = k.kernels;
+    match kern.set {
+        KernelSet::Muller => scan(grid, pos, k, density, pressure, |r2| kern.poly6(r2)),
+        KernelSet::Bspline => scan(grid, pos, k, density, pressure, |r2| kern.bspline(r2.sqrt())),
+    }
+}
+
+/// The density sum and neighbour lists with the kernel `w(r²)` fixed at compile time.
+fn scan<R: Real>(
+    grid: &Grid,
+    pos: &[Vec3<R>],
+    k: &Consts<R>,
+    density: &mut [R],
+    pressure: &mut [R],
+    w: impl Fn(R) -> R + Sync,
+) -> Neighbours {
+    // Coordinates by axis, so that consecutive candidates load as one vector.
+    let axis = |a: fn(&Vec3<R>) -> R| pos.par_iter().map(a).collect::<Vec<R>>();
+    let (xs, ys, zs) = (axis(|p| p.x), axis(|p| p.y), axis(|p| p.z));
+    let support2 = k.support2;
+    let chunks = density
+        .par_chunks_mut(CHUNK)
+        .zip(pressure.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(i, (rho, p))| {
-            let xi = pos[i];
-            let mut sum = R::zero();
-            grid.for_each_neighbour_run(grid.coords(xi), |run| {
-                for xj in &pos[run] {
-                    sum = sum + k.kernels.density((xi - *xj).norm2());
-                }
-            });
-            *rho = sum * k.mass;
-            *p = k.pressure(*rho);
-        });
+        .map(|(c, (rho_c, p_c))| {
+            let mut chunk = Chunk { offsets: Vec::with_capacity(rho_c.len() + 1), list: Vec::new() };
+            chunk.offsets.push(0);
+            for (l, (rho, p)) in rho_c.iter_mut().zip(p_c.iter_mut()).enumerate() {
+                let i = c * CHUNK + l;
+                let xi = pos[i];
+                let mut sum = [R::zero(); LANES];
+                let mut len = chunk.list.len();
+                grid.for_each_neighbour_run(xi, |run| {
+                    // Room for the whole run, then a branch-free append: neighbours are a
+                    // small, unpredictable fraction of the candidates.
+                    chunk.list.resize(len + run.len(), 0);
+                    let (x, y, z) = (&xs[run.clone()], &ys[run.clone()], &zs[run.clone()]);
+                    for (t, ((&xj, &yj), &zj)) in x.iter().zip(y).zip(z).enumerate() {
+                        let (dx, dy, dz) = (xi.x - xj, xi.y - yj, xi.z - zj);
+                        let r2 = dx * dx + dy * dy + dz * dz;
+                        sum[t % LANES] = sum[t % LANES] + w(r2);
+                        let j = run.start + t;
+                        chunk.list[len] = j as u32;
+                        len += usize::from((r2 < support2) & (j != i));
+                    }
+                });
+                chunk.list.truncate(len);
+                chunk.offsets.push(len as u32);
+                let sum = (sum[0] + sum[1]) + (sum[2] + sum[3]);
+                *rho = sum * k.mass;
+                *p = k.pressure(*rho);
+            }
+            chunk
+        })
+        .collect();
+    Neighbours { chunks }
 }
 
 impl<R: Real> Consts<R> {

@@ -1,8 +1,9 @@
 //! Stage `forces`: the acceleration of each particle (SPEC §2.3): Müller's symmetric
 //! pressure force, Laplacian or Monaghan viscosity, gravity, and the central force.
+//! It walks the neighbour lists the `density` stage recorded (same cell order).
 
 use super::{Consts, Visc};
-use crate::sim::cpu::grid::Grid;
+use crate::sim::cpu::density::{CHUNK, Neighbours};
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use rayon::prelude::*;
@@ -15,43 +16,37 @@ pub struct Inputs<'a, R> {
     pub pressure: &'a [R],
 }
 
-pub fn compute<R: Real>(grid: &Grid, inp: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
+pub fn compute<R: Real>(nb: &Neighbours, inp: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
     let gravity = Vec3::<R>::from_f64(env.gravity);
-    let central = env
-        .central
-        .map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
+    let central = env.central.map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
     let eps = k.kernels.h * R::c(1e-3);
-    accel.par_iter_mut().enumerate().for_each(|(i, a)| {
+    let accel_of = |i: usize, neighbours: &[u32]| {
         let (xi, vi, rhoi, pi) = (inp.pos[i], inp.vel[i], inp.density[i], inp.pressure[i]);
         let mut f = Vec3::zero();
         let mut a_visc = Vec3::zero();
-        grid.for_each_neighbour_run(grid.coords(xi), |run| {
-            for j in run {
-                let d = xi - inp.pos[j];
-                let r2 = d.norm2();
-                if r2 >= k.support2 || j == i {
-                    continue;
+        for &j in neighbours {
+            let j = j as usize;
+            let d = xi - inp.pos[j];
+            let r2 = d.norm2();
+            let r = r2.sqrt();
+            let grad = k.kernels.grad(d, r);
+            let rhoj = inp.density[j];
+            f -= grad * (k.mass * (pi + inp.pressure[j]) / (R::c(2.0) * rhoj));
+            match k.visc {
+                Visc::Laplacian { mu } => {
+                    f += (inp.vel[j] - vi) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
                 }
-                let r = r2.sqrt();
-                let grad = k.kernels.grad(d, r);
-                let rhoj = inp.density[j];
-                f -= grad * (k.mass * (pi + inp.pressure[j]) / (R::c(2.0) * rhoj));
-                match k.visc {
-                    Visc::Laplacian { mu } => {
-                        f += (inp.vel[j] - vi) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
-                    }
-                    Visc::Monaghan { alpha, beta, eta2 } => {
-                        let vr = (vi - inp.vel[j]).dot(d);
-                        if vr < R::zero() {
-                            let mu = k.kernels.h * vr / (r2 + eta2);
-                            let rho_bar = R::c(0.5) * (rhoi + rhoj);
-                            let pi_ij = (-alpha * k.speed_of_sound * mu + beta * mu * mu) / rho_bar;
-                            a_visc -= grad * (k.mass * pi_ij);
-                        }
+                Visc::Monaghan { alpha, beta, eta2 } => {
+                    let vr = (vi - inp.vel[j]).dot(d);
+                    if vr < R::zero() {
+                        let mu = k.kernels.h * vr / (r2 + eta2);
+                        let rho_bar = R::c(0.5) * (rhoi + rhoj);
+                        let pi_ij = (-alpha * k.speed_of_sound * mu + beta * mu * mu) / rho_bar;
+                        a_visc -= grad * (k.mass * pi_ij);
                     }
                 }
             }
-        });
+        }
         let mut acc = f / rhoi + a_visc + gravity;
         if let Some((c, fm, radius)) = central {
             let to = c - xi;
@@ -60,6 +55,12 @@ pub fn compute<R: Real>(grid: &Grid, inp: &Inputs<R>, k: &Consts<R>, env: &Envir
                 acc += to * (fm / dist);
             }
         }
-        *a = acc;
+        acc
+    };
+    accel.par_chunks_mut(CHUNK).zip(nb.chunks.par_iter()).enumerate().for_each(|(c, (acc_c, chunk))| {
+        for (l, a) in acc_c.iter_mut().enumerate() {
+            let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
+            *a = accel_of(c * CHUNK + l, &chunk.list[range]);
+        }
     });
 }

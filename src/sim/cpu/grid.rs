@@ -30,13 +30,7 @@ impl Grid {
         let n = |k: usize| ((ext[k] / p.support).ceil() as u32).max(1);
         let dims = [n(0), n(1), if p.dim == 3 { n(2) } else { 1 }];
         let cells = dims.iter().map(|&d| d as usize).product::<usize>();
-        Self {
-            origin: lo,
-            cell: p.support,
-            dims,
-            cell_start: vec![0; cells + 1],
-            cell_of: Vec::new(),
-        }
+        Self { origin: lo, cell: p.support, dims, cell_start: vec![0; cells + 1], cell_of: Vec::new() }
     }
 
     pub fn cell_count(&self) -> usize {
@@ -59,17 +53,37 @@ impl Grid {
         c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
     }
 
-    /// Calls `f` with each contiguous run of sorted particle indices that covers the
-    /// 3 × 3 (× 3) cells around cell `c`: along x the three cells are adjacent in
-    /// memory, so each (y, z) row of the block is one range.
+    /// Calls `f` with each contiguous run of sorted particle indices that can hold a
+    /// neighbour of a particle at `p` (within `support`): of the 3 × 3 (× 3) cells
+    /// around it, along x the three cells are adjacent in memory, so each (y, z) row is
+    /// one range; rows, and the end cells of rows, that lie wholly beyond the support
+    /// are left out (about a quarter of the cells in 3D). What is left out holds only
+    /// particles at distance ≥ support, whose kernel terms are exactly zero.
     #[inline]
-    pub fn for_each_neighbour_run(&self, c: [u32; 3], mut f: impl FnMut(std::ops::Range<usize>)) {
+    pub fn for_each_neighbour_run<R: Real>(&self, p: Vec3<R>, mut f: impl FnMut(std::ops::Range<usize>)) {
+        let c = self.coords(p);
+        let p = p.to_f64();
+        // A hair over the support, so rounding in R never drops a true neighbour.
+        let reach2 = self.cell * self.cell * (1.0 + 1e-6);
         let lo = |k: usize| c[k].saturating_sub(1);
         let hi = |k: usize| (c[k] + 1).min(self.dims[k] - 1);
+        // Squared distance from p to cell n's slab along axis k.
+        let gap2 = |k: usize, n: u32| {
+            let a = self.origin[k] + n as f64 * self.cell;
+            let g = (a - p[k]).max(p[k] - (a + self.cell)).max(0.0);
+            g * g
+        };
         for z in lo(2)..=hi(2) {
+            let gz = gap2(2, z);
             for y in lo(1)..=hi(1) {
-                let first = self.linear([lo(0), y, z]) as usize;
-                let last = self.linear([hi(0), y, z]) as usize;
+                let gyz = gz + gap2(1, y);
+                if gyz >= reach2 {
+                    continue;
+                }
+                let x0 = if gyz + gap2(0, lo(0)) < reach2 { lo(0) } else { c[0] };
+                let x1 = if gyz + gap2(0, hi(0)) < reach2 { hi(0) } else { c[0] };
+                let first = self.linear([x0, y, z]) as usize;
+                let last = self.linear([x1, y, z]) as usize;
                 f(self.cell_start[first] as usize..self.cell_start[last + 1] as usize);
             }
         }

@@ -19,32 +19,23 @@ pub fn run<R: Real>(
 ) {
     let kick = if first { k.dt * R::c(0.5) } else { k.dt };
     let friction = env.central.and_then(|c| {
-        (c.friction > 0.0).then(|| {
-            (
-                Vec3::<R>::from_f64(c.centre),
-                R::c(c.radius),
-                R::one() - R::c(c.friction),
-            )
-        })
+        (c.friction > 0.0).then(|| (Vec3::<R>::from_f64(c.centre), R::c(c.radius), R::one() - R::c(c.friction)))
     });
-    pos.par_iter_mut()
-        .zip(vel.par_iter_mut())
-        .zip(accel.par_iter())
-        .for_each(|((x, v), a)| {
-            let mut nv = *v + *a * kick;
-            if let Some(vmax) = k.v_max {
-                let s2 = nv.norm2();
-                if s2 > vmax * vmax {
-                    nv = nv * (vmax / s2.sqrt());
-                }
+    pos.par_iter_mut().zip(vel.par_iter_mut()).zip(accel.par_iter()).for_each(|((x, v), a)| {
+        let mut nv = *v + *a * kick;
+        if let Some(vmax) = k.v_max {
+            let s2 = nv.norm2();
+            if s2 > vmax * vmax {
+                nv = nv * (vmax / s2.sqrt());
             }
-            if let Some((c, radius, keep)) = friction
-                && (*x - c).norm2() <= radius * radius
-            {
-                nv = nv * keep;
-            }
-            let (nx, nv) = k.container.advance(&k.wall, *x, nv, k.dt);
-            *x = nx;
-            *v = nv;
-        });
+        }
+        if let Some((c, radius, keep)) = friction
+            && (*x - c).norm2() <= radius * radius
+        {
+            nv = nv * keep;
+        }
+        let (nx, nv) = k.container.advance(&k.wall, *x, nv, k.dt);
+        *x = nx;
+        *v = nv;
+    });
 }

@@ -60,19 +60,14 @@ impl<R: Real> Consts<R> {
             speed_of_sound: R::c(p.speed_of_sound),
             eos: match p.eos {
                 scene::Eos::Linear { k } => Eos::Linear { k: R::c(k) },
-                scene::Eos::Tait { b, gamma } => Eos::Tait {
-                    b: R::c(b),
-                    gamma: R::c(gamma),
-                },
+                scene::Eos::Tait { b, gamma } => Eos::Tait { b: R::c(b), gamma: R::c(gamma) },
             },
             clamp_negative: p.negative_pressure == scene::NegativePressure::Clamp,
             visc: match p.viscosity {
                 scene::Viscosity::Laplacian { mu } => Visc::Laplacian { mu: R::c(mu) },
-                scene::Viscosity::Monaghan { alpha, beta, eta2 } => Visc::Monaghan {
-                    alpha: R::c(alpha),
-                    beta: R::c(beta),
-                    eta2: R::c(eta2 * p.h * p.h),
-                },
+                scene::Viscosity::Monaghan { alpha, beta, eta2 } => {
+                    Visc::Monaghan { alpha: R::c(alpha), beta: R::c(beta), eta2: R::c(eta2 * p.h * p.h) }
+                }
             },
             dt: R::c(p.dt),
             v_max: p.v_max.map(R::c),
@@ -124,14 +119,7 @@ impl<R: Real> CpuSolver<R> {
     pub fn new(params: Params, points: &[[f64; 3]]) -> Self {
         let consts = Consts::new(&params);
         let grid = Grid::new(&params);
-        Self {
-            consts,
-            grid,
-            particles: Particles::new(points),
-            params,
-            time: 0.0,
-            step: 0,
-        }
+        Self { consts, grid, particles: Particles::new(points), params, time: 0.0, step: 0 }
     }
 
     /// The timeline's values at the current time.
@@ -144,14 +132,9 @@ impl<R: Real> CpuSolver<R> {
         let env = self.environment();
         let p = &mut self.particles;
         grid::build(&mut self.grid, p);
-        density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure);
-        let inputs = forces::Inputs {
-            pos: &p.pos,
-            vel: &p.vel,
-            density: &p.density,
-            pressure: &p.pressure,
-        };
-        forces::compute(&self.grid, &inputs, &self.consts, &env, &mut p.accel);
+        let neighbours = density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure);
+        let inputs = forces::Inputs { pos: &p.pos, vel: &p.vel, density: &p.density, pressure: &p.pressure };
+        forces::compute(&neighbours, &inputs, &self.consts, &env, &mut p.accel);
         integrate::run(&self.consts, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
         self.step += 1;
         self.time = self.step as f64 * self.params.dt;
