@@ -20,9 +20,7 @@ fn gpu_step(c: &mut Criterion) {
         let scene = sphview::cli::bench_scene(n).expect("bench scene");
         let points = init::lattice_points(&scene);
         let mut s = GpuSolver::new(ctx.clone(), Params::new(&scene), &points).expect("gpu solver");
-        c.bench_function(&format!("gpu step {} particles", points.len()), |b| {
-            b.iter(|| s.advance(1).expect("step"))
-        });
+        c.bench_function(&format!("gpu step {} particles", points.len()), |b| b.iter(|| s.advance(1).expect("step")));
     }
 }
 

@@ -11,9 +11,7 @@ fn main() {
 /// there is nothing to rank against, so the layer is switched off (unless the user set
 /// NODEVICE_SELECT themselves).
 fn quiet_headless_vulkan() {
-    let headless = ["WAYLAND_DISPLAY", "DISPLAY"]
-        .iter()
-        .all(|v| std::env::var_os(v).is_none());
+    let headless = ["WAYLAND_DISPLAY", "DISPLAY"].iter().all(|v| std::env::var_os(v).is_none());
     if headless && std::env::var_os("NODEVICE_SELECT").is_none() {
         // SAFETY: first thing in main, before any thread exists that could read the
         // environment concurrently.

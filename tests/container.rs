@@ -32,15 +32,11 @@ fn boxes() -> impl Strategy<Value = Case> {
 
 impl Case {
     fn container(&self) -> RoundedBox<f64> {
-        let shortest = (0..self.dim as usize)
-            .map(|k| self.max[k] - self.min[k])
-            .fold(f64::INFINITY, f64::min);
+        let shortest = (0..self.dim as usize).map(|k| self.max[k] - self.min[k]).fold(f64::INFINITY, f64::min);
         RoundedBox::new(self.dim, self.min, self.max, 0.5 * shortest * self.radius_frac)
     }
     fn size(&self) -> f64 {
-        (0..self.dim as usize)
-            .map(|k| self.max[k] - self.min[k])
-            .fold(0.0, f64::max)
+        (0..self.dim as usize).map(|k| self.max[k] - self.min[k]).fold(0.0, f64::max)
     }
     /// Maps unit-cube coordinates u ∈ [0, 1]³ to a point, 2D points with z = 0.
     fn at(&self, u: [f64; 3], spread: f64) -> V {
@@ -73,11 +69,7 @@ fn check_contact(case: &Case, a: V, b: V) -> Result<(), TestCaseError> {
     }
     let c = hit.ok_or_else(|| TestCaseError::fail("b outside but no contact"))?;
     prop_assert!(c.point.is_finite() && c.normal.is_finite(), "NaN contact {c:?}");
-    prop_assert!(
-        boxx.sdf(c.point).abs() <= 1e-6 * size,
-        "contact off the surface: sdf {}",
-        boxx.sdf(c.point)
-    );
+    prop_assert!(boxx.sdf(c.point).abs() <= 1e-6 * size, "contact off the surface: sdf {}", boxx.sdf(c.point));
     prop_assert!((c.normal.norm() - 1.0).abs() < 1e-9, "normal not unit");
     // Normal = normalised numerical gradient of the sdf.
     let e = 1e-7 * size;
@@ -90,27 +82,15 @@ fn check_contact(case: &Case, a: V, b: V) -> Result<(), TestCaseError> {
     }
     let g = Vec3::from_array(g);
     let g = g / g.norm();
-    prop_assert!(
-        (g - c.normal).norm() < 1e-4,
-        "normal {:?} vs sdf gradient {:?}",
-        c.normal,
-        g
-    );
+    prop_assert!((g - c.normal).norm() < 1e-4, "normal {:?} vs sdf gradient {:?}", c.normal, g);
     // The contact is on the segment, and nothing before it is outside.
     let ab = b - a;
-    let t = if ab.norm() > 0.0 {
-        (c.point - a).dot(ab) / ab.norm2()
-    } else {
-        0.0
-    };
+    let t = if ab.norm() > 0.0 { (c.point - a).dot(ab) / ab.norm2() } else { 0.0 };
     prop_assert!((-1e-9..=1.0 + 1e-9).contains(&t), "contact parameter {t}");
     prop_assert!((a + ab * t - c.point).norm() <= 1e-6 * size, "contact off the segment");
     for i in 0..64 {
         let s = t * i as f64 / 64.0;
-        prop_assert!(
-            boxx.sdf(a + ab * s) <= 1e-9 * size,
-            "crossed before the contact at s = {s}"
-        );
+        prop_assert!(boxx.sdf(a + ab * s) <= 1e-9 * size, "crossed before the contact at s = {s}");
     }
     Ok(())
 }

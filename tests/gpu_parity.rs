@@ -121,10 +121,7 @@ fn check_sort(gpu: &GpuSolver, params: &Params, n: usize) {
         }
     }
     // f32 against f64 cell arithmetic may differ only for a point on a cell face.
-    assert!(
-        off_by_rounding <= n / 1000,
-        "{off_by_rounding} particles in the wrong cell"
-    );
+    assert!(off_by_rounding <= n / 1000, "{off_by_rounding} particles in the wrong cell");
 }
 
 const LAPLACIAN: &str = "{ kind = \"laplacian\", mu = 0.5 }";

@@ -26,10 +26,7 @@ fn thesis_3d_500_steps_tracks_the_cpu_reference() {
     cpu.advance(500).expect("cpu steps");
     let g = gpu.diagnostics().expect("gpu diagnostics");
     let c = Solver::diagnostics(&mut cpu).expect("cpu diagnostics");
-    let dcom = (0..3)
-        .map(|k| (g.centre_of_mass[k] - c.centre_of_mass[k]).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let dcom = (0..3).map(|k| (g.centre_of_mass[k] - c.centre_of_mass[k]).powi(2)).sum::<f64>().sqrt();
     let dke = (g.kinetic_energy - c.kinetic_energy).abs() / c.kinetic_energy;
     println!("thesis-3d 500 steps: |Δcom| {dcom:.3e} m, ΔKE/KE {dke:.3e}");
     assert_eq!(g.mass, c.mass);

@@ -50,13 +50,7 @@ fn struct_layout(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
         if ty.name.as_deref() == Some(name)
             && let naga::TypeInner::Struct { members, span } = &ty.inner
         {
-            return (
-                *span,
-                members
-                    .iter()
-                    .map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset))
-                    .collect(),
-            );
+            return (*span, members.iter().map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset)).collect());
         }
     }
     panic!("no struct {name}");

@@ -39,10 +39,7 @@ fn every_kernel_integrates_to_one_in_2d_and_3d() {
         ];
         for (name, s, f) in cases {
             let integral = radial_integral(dim, s, f);
-            assert!(
-                (integral - 1.0).abs() < 1e-4,
-                "{name} in {dim}D integrates to {integral}"
-            );
+            assert!((integral - 1.0).abs() < 1e-4, "{name} in {dim}D integrates to {integral}");
         }
     }
 }
@@ -72,34 +69,23 @@ fn gradients_are_odd_match_finite_differences_and_vanish_at_the_edge() {
             for d in offsets(dim, k.support) {
                 let g = k.grad(d, d.norm());
                 let gm = k.grad(-d, d.norm());
-                assert!(
-                    (g + gm).norm() <= 1e-12 * g.norm().max(1.0),
-                    "{set:?} gradient not odd at {d:?}"
-                );
+                assert!((g + gm).norm() <= 1e-12 * g.norm().max(1.0), "{set:?} gradient not odd at {d:?}");
                 let e = 1e-6 * k.support;
                 let axes = [Vec3::new(e, 0.0, 0.0), Vec3::new(0.0, e, 0.0), Vec3::new(0.0, 0.0, e)];
                 for (c, ax) in axes.iter().take(dim as usize).enumerate() {
                     let fd = (w(d + *ax) - w(d - *ax)) / (2.0 * e);
                     let an = g.to_array()[c];
                     let scale = g.norm().max(1e-3 * k.grad(d * 0.5, 0.5 * d.norm()).norm());
-                    assert!(
-                        (fd - an).abs() <= 1e-5 * scale,
-                        "{set:?} {dim}D d/dx{c} at {d:?}: fd {fd} vs {an}"
-                    );
+                    assert!((fd - an).abs() <= 1e-5 * scale, "{set:?} {dim}D d/dx{c} at {d:?}: fd {fd} vs {an}");
                 }
             }
             let near = k.support * (1.0 - 1e-7);
             let edge = k.grad(Vec3::new(near, 0.0, 0.0), near).norm();
             let inner = k.grad(Vec3::new(0.5 * k.support, 0.0, 0.0), 0.5 * k.support).norm();
-            assert!(
-                edge <= 1e-10 * inner,
-                "{set:?} {dim}D gradient at the edge {edge} (inside {inner})"
-            );
+            assert!(edge <= 1e-10 * inner, "{set:?} {dim}D gradient at the edge {edge} (inside {inner})");
             let p6 = k.poly6_grad(Vec3::new(near, 0.0, 0.0), near * near).norm();
             assert!(
-                p6 <= 1e-10
-                    * k.poly6_grad(Vec3::new(0.5 * k.support, 0.0, 0.0), 0.25 * k.support * k.support)
-                        .norm()
+                p6 <= 1e-10 * k.poly6_grad(Vec3::new(0.5 * k.support, 0.0, 0.0), 0.25 * k.support * k.support).norm()
             );
         }
     }
@@ -133,11 +119,7 @@ fn viscosity_laplacian_2d_exact_form_is_singular_so_the_chosen_form_is_used() {
     for i in 1..10 {
         let r = H * i as f64 / 10.0;
         let fd = fd_laplacian(2, r, |x| k.viscosity(x));
-        assert!(
-            (fd - exact(r)).abs() <= 1e-5 * exact(r).abs(),
-            "r = {r}: fd {fd} vs exact {}",
-            exact(r)
-        );
+        assert!((fd - exact(r)).abs() <= 1e-5 * exact(r).abs(), "r = {r}: fd {fd} vs exact {}", exact(r));
     }
     // It grows without bound as r → 0; the chosen form stays bounded and positive.
     assert!(exact(1e-4 * H) > 1e6 * k.visc_laplacian(1e-4 * H));

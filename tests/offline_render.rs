@@ -22,10 +22,7 @@ fn read_png(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     let info = reader.next_frame(&mut buf).unwrap();
     let step = info.color_type.samples() * if info.bit_depth == png::BitDepth::Sixteen { 2 } else { 1 };
     let byte = if info.bit_depth == png::BitDepth::Sixteen { 2 } else { 1 };
-    let px = buf[..info.buffer_size()]
-        .chunks_exact(step)
-        .map(|c| [c[0], c[byte], c[2 * byte]])
-        .collect();
+    let px = buf[..info.buffer_size()].chunks_exact(step).map(|c| [c[0], c[byte], c[2 * byte]]).collect();
     (info.width, info.height, px)
 }
 
@@ -42,11 +39,7 @@ fn hull(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let mut h: Vec<[f64; 2]> = Vec::new();
     for pass in 0..2 {
         let start = h.len();
-        let pts: Vec<[f64; 2]> = if pass == 0 {
-            p.clone()
-        } else {
-            p.iter().rev().copied().collect()
-        };
+        let pts: Vec<[f64; 2]> = if pass == 0 { p.clone() } else { p.iter().rev().copied().collect() };
         for q in pts {
             while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], q) <= 0.0 {
                 h.pop();
@@ -102,10 +95,7 @@ fn frames_render_with_the_fluid_inside_the_box_and_make_a_video() {
         sphview_ok(&args)
     };
     let out = render(&["--video", path(&video)]);
-    assert!(
-        out.contains(&format!("images     {TINY_STATES} rendered, 0 already current")),
-        "{out}"
-    );
+    assert!(out.contains(&format!("images     {TINY_STATES} rendered, 0 already current")), "{out}");
 
     let scene = Scene::parse(TINY_SCENE, "tiny").unwrap();
     let params = Params::new(&scene);
@@ -121,10 +111,7 @@ fn frames_render_with_the_fluid_inside_the_box_and_make_a_video() {
             if is_fluid(p) {
                 fluid += 1;
                 let q = [(k as u32 % W) as f64 + 0.5, (k as u32 / W) as f64 + 0.5];
-                assert!(
-                    outside(&poly, q) < 1.0,
-                    "frame {i}: fluid colour at pixel {q:?}, outside the box"
-                );
+                assert!(outside(&poly, q) < 1.0, "frame {i}: fluid colour at pixel {q:?}, outside the box");
             }
         }
         assert!(fluid > 50, "frame {i}: only {fluid} fluid-coloured pixels");
@@ -160,29 +147,14 @@ fn live_and_stored_runs_give_the_same_scenes() {
     let run = tmp.path().join("run");
     store_run(&scene, &run, &[]);
     let (live, stored) = (tmp.path().join("live"), tmp.path().join("stored"));
-    let out = sphview_ok(&[
-        "pov",
-        path(&scene),
-        "--out",
-        path(&live),
-        "--particles",
-        "--every",
-        "2",
-        "--quiet",
-    ]);
+    let out = sphview_ok(&["pov", path(&scene), "--out", path(&live), "--particles", "--every", "2", "--quiet"]);
     assert!(out.contains("frames     2 in"), "{out}");
     sphview_ok(&["pov", path(&run), "--out", path(&stored), "--particles", "--every", "2"]);
     for i in 0..2 {
         let name = format!("frame_{i:06}.pov");
         let text = std::fs::read_to_string(live.join(&name)).unwrap();
         assert_eq!(text, std::fs::read_to_string(stored.join(&name)).unwrap());
-        for part in [
-            "max_trace_level 15",
-            "f_rounded_box",
-            "difference {",
-            "threshold 0.9",
-            "scale 0.99",
-        ] {
+        for part in ["max_trace_level 15", "f_rounded_box", "difference {", "threshold 0.9", "scale 0.99"] {
             assert!(text.contains(part), "{name} has no {part}");
         }
         // One blob component and one green sphere per particle.
@@ -196,10 +168,7 @@ fn live_and_stored_runs_give_the_same_scenes() {
     // Users' edits to the materials are kept.
     std::fs::write(live.join("sphview_materials.inc"), "// mine\n").unwrap();
     sphview_ok(&["pov", path(&scene), "--out", path(&live), "--quiet"]);
-    assert_eq!(
-        std::fs::read_to_string(live.join("sphview_materials.inc")).unwrap(),
-        "// mine\n"
-    );
+    assert_eq!(std::fs::read_to_string(live.join("sphview_materials.inc")).unwrap(), "// mine\n");
 }
 
 #[test]
@@ -215,23 +184,14 @@ fn a_missing_povray_names_the_package() {
     let scene = tiny_scene(tmp.path());
     let frames = tmp.path().join("frames");
     let out = Command::new(env!("CARGO_BIN_EXE_sphview"))
-        .args([
-            "render",
-            path(&scene),
-            "--out",
-            path(&frames),
-            "--until",
-            "0",
-            "--quiet",
-        ])
+        .args(["render", path(&scene), "--out", path(&frames), "--until", "0", "--quiet"])
         .env("PATH", tmp.path())
         .output()
         .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.lines()
-            .any(|l| l.starts_with("error: povray is not installed") && l.contains("apt-get install povray")),
+        err.lines().any(|l| l.starts_with("error: povray is not installed") && l.contains("apt-get install povray")),
         "{err}"
     );
 }

@@ -32,14 +32,7 @@ fn simulated() -> Vec<State> {
 /// Every float of both states has the same bits.
 fn assert_bitwise(a: &State, b: &State) {
     let bits = |s: &State| -> Vec<u32> {
-        s.pos
-            .iter()
-            .chain(&s.vel)
-            .flatten()
-            .chain(&s.density)
-            .chain(&s.pressure)
-            .map(|x| x.to_bits())
-            .collect()
+        s.pos.iter().chain(&s.vel).flatten().chain(&s.density).chain(&s.pressure).map(|x| x.to_bits()).collect()
     };
     assert_eq!((a.dim, a.time.to_bits(), a.step), (b.dim, b.time.to_bits(), b.step));
     assert!(bits(a) == bits(b), "states at step {} differ", a.step);
@@ -67,10 +60,7 @@ fn states_written_to_a_run_file_read_back_bit_for_bit() {
         assert_bitwise(&reader.next_state().unwrap().expect("a state"), o);
     }
     assert!(reader.next_state().unwrap().is_none());
-    let wrong = State {
-        dim: 2,
-        ..originals[0].clone()
-    };
+    let wrong = State { dim: 2, ..originals[0].clone() };
     let mut w = run_file::RunWriter::create(&file, TINY_SCENE, 3, originals[0].len()).unwrap();
     assert!(format!("{:#}", w.append(&wrong).unwrap_err()).contains("does not match"));
 }
@@ -177,11 +167,7 @@ fn floats_after(bytes: &[u8], marker: &[u8], n: usize, big_endian: bool) -> Vec<
         .chunks_exact(4)
         .map(|c| {
             let c = c.try_into().unwrap();
-            if big_endian {
-                f32::from_be_bytes(c)
-            } else {
-                f32::from_le_bytes(c)
-            }
+            if big_endian { f32::from_be_bytes(c) } else { f32::from_le_bytes(c) }
         })
         .collect()
 }
@@ -203,10 +189,7 @@ fn exports_read_back_to_the_same_positions() {
         let read = |f: &str| std::fs::read(dir.join(f).join(format!("state_{i:06}.{f}"))).unwrap();
 
         let vtk = read("vtk");
-        assert_eq!(
-            floats_after(&vtk, format!("POINTS {n} float\n").as_bytes(), 3 * n, true),
-            want
-        );
+        assert_eq!(floats_after(&vtk, format!("POINTS {n} float\n").as_bytes(), 3 * n, true), want);
 
         let vtu = read("vtu");
         let mut marker = b"<AppendedData encoding=\"raw\">\n   _".to_vec();
@@ -223,14 +206,8 @@ fn exports_read_back_to_the_same_positions() {
         let csv = String::from_utf8(read("csv")).unwrap();
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some("x,y,z,vx,vy,vz,density,pressure"));
-        let xyz: Vec<f32> = lines
-            .flat_map(|l| {
-                l.split(',')
-                    .take(3)
-                    .map(|v| v.parse::<f32>().unwrap())
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        let xyz: Vec<f32> =
+            lines.flat_map(|l| l.split(',').take(3).map(|v| v.parse::<f32>().unwrap()).collect::<Vec<_>>()).collect();
         assert_eq!(xyz, want);
     }
     let series = std::fs::read_to_string(dir.join("vtk/states.vtk.series")).unwrap();

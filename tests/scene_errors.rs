@@ -35,15 +35,8 @@ fn check(text: &str) -> (bool, String, String) {
 }
 
 fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphview"))
-        .args(args)
-        .output()
-        .expect("run sphview");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
+    let out = Command::new(env!("CARGO_BIN_EXE_sphview")).args(args).output().expect("run sphview");
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
 /// Asserts a clean one-line failure that contains every `needle`.
@@ -73,10 +66,7 @@ fn the_good_scene_is_valid() {
 fn missing_file() {
     let (ok, _, err) = run(&["check", "no/such/scene.toml"]);
     assert!(!ok);
-    assert!(
-        err.contains("no/such/scene.toml") && err.contains("cannot read"),
-        "{err}"
-    );
+    assert!(err.contains("no/such/scene.toml") && err.contains("cannot read"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1);
 }
 
@@ -87,14 +77,8 @@ fn malformed_toml_names_line_and_column() {
 
 #[test]
 fn unknown_field_names_the_field_and_line() {
-    assert_error(
-        &replace("dt = 0.001", "dt = 0.001\nviscosty = 3"),
-        &["scene.toml:5:", "viscosty"],
-    );
-    assert_error(
-        &replace("corner_radius = 0.05", "corner_radius = 0.05\ncolour = 1"),
-        &["colour"],
-    );
+    assert_error(&replace("dt = 0.001", "dt = 0.001\nviscosty = 3"), &["scene.toml:5:", "viscosty"]);
+    assert_error(&replace("corner_radius = 0.05", "corner_radius = 0.05\ncolour = 1"), &["colour"]);
 }
 
 #[test]
@@ -111,19 +95,13 @@ fn zero_dt() {
 #[test]
 fn nan_values() {
     assert_error(&replace("k = 100.0", "k = nan"), &["sph.eos.k", "finite"]);
-    assert_error(
-        &replace("min = [0.2, 0.2]", "min = [nan, 0.2]"),
-        &["fluid.block[0].min[0]", "finite"],
-    );
+    assert_error(&replace("min = [0.2, 0.2]", "min = [nan, 0.2]"), &["fluid.block[0].min[0]", "finite"]);
     assert_error(&replace("duration = 1.0", "duration = inf"), &["duration", "finite"]);
 }
 
 #[test]
 fn no_particles() {
-    let no_shapes = GOOD
-        .split("[[fluid.block]]")
-        .collect::<Vec<_>>()
-        .join("[sph_placeholder]");
+    let no_shapes = GOOD.split("[[fluid.block]]").collect::<Vec<_>>().join("[sph_placeholder]");
     let text = no_shapes.replace("[sph_placeholder]\nmin = [0.2, 0.2]\nmax = [0.6, 0.6]\n", "");
     assert_error(&text, &["fluid", "no particles"]);
     // A shape too thin to hold a lattice point.
@@ -132,10 +110,7 @@ fn no_particles() {
 
 #[test]
 fn shape_outside_the_container() {
-    assert_error(
-        &replace("max = [0.6, 0.6]", "max = [1.6, 0.6]"),
-        &["fluid.block[0]", "outside"],
-    );
+    assert_error(&replace("max = [0.6, 0.6]", "max = [1.6, 0.6]"), &["fluid.block[0]", "outside"]);
     let ball = replace(
         "[[fluid.block]]\nmin = [0.2, 0.2]\nmax = [0.6, 0.6]",
         "[[fluid.ball]]\ncentre = [0.9, 0.5]\nradius = 0.3",
@@ -145,23 +120,11 @@ fn shape_outside_the_container() {
 
 #[test]
 fn out_of_range_values() {
-    assert_error(
-        &replace("corner_radius = 0.05", "corner_radius = 0.9"),
-        &["container.corner_radius"],
-    );
+    assert_error(&replace("corner_radius = 0.05", "corner_radius = 0.9"), &["container.corner_radius"]);
     assert_error(&replace("dimension = 2", "dimension = 4"), &["dimension", "2 or 3"]);
-    assert_error(
-        &replace("min = [0.0, 0.0]", "min = [0.0, 0.0, 0.0]"),
-        &["container.min", "2 components"],
-    );
-    assert_error(
-        &replace("k = 100.0 }", "k = 100.0 }\n[wall]\ndamping_ratio = 1.0"),
-        &["wall.damping_ratio"],
-    );
-    assert_error(
-        &(GOOD.to_string() + "\n[timeline]\ngravity = [[1.0, 9.81], [0.5, 0.0]]\n"),
-        &["timeline.gravity[1]"],
-    );
+    assert_error(&replace("min = [0.0, 0.0]", "min = [0.0, 0.0, 0.0]"), &["container.min", "2 components"]);
+    assert_error(&replace("k = 100.0 }", "k = 100.0 }\n[wall]\ndamping_ratio = 1.0"), &["wall.damping_ratio"]);
+    assert_error(&(GOOD.to_string() + "\n[timeline]\ngravity = [[1.0, 9.81], [0.5, 0.0]]\n"), &["timeline.gravity[1]"]);
     assert_error(&replace("dt = 0.001", "dt = 0.001\nv_max = \"fast\""), &["v_max"]);
 }
 

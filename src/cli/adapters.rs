@@ -16,10 +16,7 @@ pub fn adapters(_: &AdaptersArgs) -> anyhow::Result<()> {
         println!("no adapters");
     }
     for a in &all {
-        println!(
-            "{} ({:?}, {:?}, driver {} {})",
-            a.name, a.backend, a.device_type, a.driver, a.driver_info
-        );
+        println!("{} ({:?}, {:?}, driver {} {})", a.name, a.backend, a.device_type, a.driver, a.driver_info);
     }
     let chosen = Context::new()?;
     println!("chosen: {}", chosen.describe());

@@ -72,17 +72,9 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     if a.backend.is_empty() || a.sizes.is_empty() {
         bail!("--backend and --sizes need at least one value each");
     }
-    let ctx = if a.backend.contains(&Backend::Gpu) {
-        Some(Arc::new(Context::new()?))
-    } else {
-        None
-    };
+    let ctx = if a.backend.contains(&Backend::Gpu) { Some(Arc::new(Context::new()?)) } else { None };
     if let Some(c) = &ctx {
-        println!(
-            "gpu: {}{}",
-            c.describe(),
-            if c.timestamps { "" } else { " (no timestamp queries)" }
-        );
+        println!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" });
     }
     println!("cpu: {} threads, f32", rayon::current_num_threads());
     println!(
@@ -140,9 +132,5 @@ fn pass_times(s: &mut GpuSolver) -> anyhow::Result<String> {
             None => return Ok("(no timestamps)".into()),
         }
     }
-    Ok(sum
-        .iter()
-        .map(|t| format!("{:.3}", 1e3 * t / runs as f64))
-        .collect::<Vec<_>>()
-        .join(" "))
+    Ok(sum.iter().map(|t| format!("{:.3}", 1e3 * t / runs as f64)).collect::<Vec<_>>().join(" "))
 }

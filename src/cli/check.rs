@@ -1,9 +1,9 @@
 //! `sphview check`: validate a scene and show what it resolves to.
 
 use crate::scene::{Eos, Viscosity};
-use crate::sim::kernels::KernelSet;
 use crate::sim::cpu::grid::Grid;
 use crate::sim::init;
+use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
 use clap::Args;
 use std::path::PathBuf;
@@ -23,10 +23,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     println!("title          {}", scene.title);
     println!("dimension      {}", p.dim);
     println!("particles      {n}");
-    println!(
-        "kernel         {:?}, h = {} m, support = {} m",
-        p.kernel, p.h, p.support
-    );
+    println!("kernel         {:?}, h = {} m, support = {} m", p.kernel, p.h, p.support);
     println!("spacing        {} m", p.spacing);
     println!("mass           {:.6e} kg", p.mass);
     println!("rest density   {:.6e}", p.rest_density);
@@ -42,12 +39,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         }
     }
     let c = &p.container;
-    println!(
-        "container      centre {:?}, half {:?}, corner radius {}",
-        c.centre.to_f64(),
-        c.half.to_f64(),
-        c.radius
-    );
+    println!("container      centre {:?}, half {:?}, corner radius {}", c.centre.to_f64(), c.half.to_f64(), c.radius);
     println!(
         "wall           K = {}, ξ = {}, normal speed kept {:.4}, contact time {:.3e} s",
         p.wall_stiffness,
@@ -63,10 +55,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         grid.cell_count(),
         grid.cell
     );
-    println!(
-        "v_max          {}",
-        p.v_max.map_or("off".to_string(), |v| format!("{v} m/s"))
-    );
+    println!("v_max          {}", p.v_max.map_or("off".to_string(), |v| format!("{v} m/s")));
     println!(
         "duration       {} s, {} steps, {} states at {} per s",
         p.duration,
@@ -100,22 +89,9 @@ fn contact_time(p: &Params) -> f64 {
 fn expected_extremes(p: &Params) -> (f64, f64) {
     let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
     let g_max = (0..=100)
-        .map(|i| {
-            p.timeline
-                .at(p.duration * i as f64 / 100.0)
-                .gravity
-                .iter()
-                .map(|g| g * g)
-                .sum::<f64>()
-                .sqrt()
-        })
+        .map(|i| p.timeline.at(p.duration * i as f64 / 100.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
-    let central = p
-        .timeline
-        .central_forces()
-        .iter()
-        .map(|c| c.accel.abs())
-        .fold(0.0, f64::max);
+    let central = p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(0.0, f64::max);
     let fall = (2.0 * g_max.max(central) * height).sqrt();
     let v = p.v_max.map_or(fall, |cap| cap.min(fall));
     (v, g_max.max(central))

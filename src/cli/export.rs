@@ -24,10 +24,7 @@ pub struct ExportArgs {
 pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
     let source = Source::of(&a.run);
     let Source::Run(file) = &source else {
-        bail!(
-            "{}: not a stored run (give its folder or its .sphrun file)",
-            a.run.display()
-        );
+        bail!("{}: not a stored run (give its folder or its .sphrun file)", a.run.display());
     };
     let out = match &a.out {
         Some(o) => o.clone(),
@@ -47,11 +44,7 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
         Ok(())
     })?;
     let index = export::write_index(&out, a.format, &entries)?;
-    println!(
-        "exported   {count} states as {} to {}",
-        a.format.extension(),
-        out.display()
-    );
+    println!("exported   {count} states as {} to {}", a.format.extension(), out.display());
     if let Some(index) = index {
         println!("index      {} (open it in ParaView)", index.display());
     }

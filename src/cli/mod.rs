@@ -18,11 +18,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(
-    name = "sphview",
-    version,
-    about = "SPH fluids on the GPU and CPU: simulate, check, store"
-)]
+#[command(name = "sphview", version, about = "SPH fluids on the GPU and CPU: simulate, check, store")]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -68,12 +68,7 @@ pub fn run_params(path: &Path, header: &RunHeader) -> anyhow::Result<(Scene, Par
     let scene = Scene::parse(&header.scene, &name)?;
     let params = Params::new(&scene);
     if params.dim != header.dim {
-        bail!(
-            "{}: the header says {}D, its scene {}D",
-            path.display(),
-            header.dim,
-            params.dim
-        );
+        bail!("{}: the header says {}D, its scene {}D", path.display(), header.dim, params.dim);
     }
     Ok((scene, params))
 }
@@ -145,11 +140,7 @@ pub fn simulate(
     };
     let interval = params.steps_for(1.0 / params.output_rate).max(1);
     let mut solver = CpuSolver::<f32>::new(params.clone(), &init::lattice_points(scene));
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(steps)
-    };
+    let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  eta {eta}").expect("a valid progress template"),
     );
@@ -188,11 +179,7 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
         fps = params.output_rate / a.every as f64;
         let angle = params.timeline.at(s.time).angle_deg;
         let path = pov::frame_path(out, i);
-        let caption = format!(
-            "sphview {}: frame {i} (state {})",
-            env!("CARGO_PKG_VERSION"),
-            i * a.every
-        );
+        let caption = format!("sphview {}: frame {i} (state {})", env!("CARGO_PKG_VERSION"), i * a.every);
         if pov::write_frame_file(&path, view, s, angle, a.particles, &caption)? {
             changed += 1;
         }

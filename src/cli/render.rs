@@ -52,10 +52,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// The numbered .pov files already in a folder, in order; empty when there are none.
 fn existing_frames(dir: &Path) -> Vec<PathBuf> {
-    (0..)
-        .map(|i| pov::frame_path(dir, i))
-        .take_while(|p| p.is_file())
-        .collect()
+    (0..).map(|i| pov::frame_path(dir, i)).take_while(|p| p.is_file()).collect()
 }
 
 pub fn render(a: &RenderArgs) -> anyhow::Result<()> {

@@ -32,14 +32,7 @@ pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
     let (scene, params) = run_params(&path, &h)?;
     println!("run        {}", path.display());
     println!("written by sphview {}", h.program_version);
-    println!(
-        "scene      {}",
-        if scene.title.is_empty() {
-            "(untitled)"
-        } else {
-            &scene.title
-        }
-    );
+    println!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title });
     println!("particles  {} ({}D)", h.particles, h.dim);
     let mut count = 0;
     let mut next_log = 0.0;

@@ -88,12 +88,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     pool.install(|| {
         let points = init::lattice_points(&scene);
         let mut stored = match &a.out {
-            Some(dir) => Some(RunWriter::create(
-                &dir.join(run_file::FILE_NAME),
-                &text,
-                scene.dimension,
-                points.len(),
-            )?),
+            Some(dir) => Some(RunWriter::create(&dir.join(run_file::FILE_NAME), &text, scene.dimension, points.len())?),
             None => None,
         };
         let gpu = super::adapters::gpu_for_run(a.backend, a.precision == Precision::F64, &params, &points)?;
@@ -102,14 +97,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
             (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
         };
-        println!(
-            "scene      {}",
-            if scene.title.is_empty() {
-                "(untitled)"
-            } else {
-                &scene.title
-            }
-        );
+        println!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title });
         println!("backend    {}", solver.describe());
         simulate(solver.as_mut(), steps, a, stored.as_mut())
     })
@@ -124,11 +112,7 @@ fn simulate(
 ) -> anyhow::Result<()> {
     let p = solver.params().clone();
     let interval = p.steps_for(1.0 / p.output_rate).max(1);
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(steps)
-    };
+    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
             .expect("a valid progress template"),
@@ -173,20 +157,13 @@ fn simulate(
     let d = solver.diagnostics()?;
     print_summary(&d, steps, wall, solver.time());
     if let Some(dir) = &a.out {
-        println!(
-            "states     {written} stored in {}",
-            dir.join(run_file::FILE_NAME).display()
-        );
+        println!("states     {written} stored in {}", dir.join(run_file::FILE_NAME).display());
         if let Some(format) = a.format {
             println!("           and as state_NNNNNN.{} files", format.extension());
         }
     }
     if d.outside > 0 || d.non_finite > 0 {
-        bail!(
-            "{} particles outside the container, {} non-finite",
-            d.outside,
-            d.non_finite
-        );
+        bail!("{} particles outside the container, {} non-finite", d.outside, d.non_finite);
     }
     Ok(())
 }
@@ -219,11 +196,7 @@ fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
     println!("steps/s    {:.1}", per_s(steps as f64));
     println!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64));
     println!("simulated s per wall s  {:.4}", per_s(time));
-    println!(
-        "density error  max {:.3} %, mean {:.3} %",
-        100.0 * d.max_density_error,
-        100.0 * d.mean_density_error
-    );
+    println!("density error  max {:.3} %, mean {:.3} %", 100.0 * d.max_density_error, 100.0 * d.mean_density_error);
     println!("max speed  {:.4} m/s", d.max_speed);
     println!("kinetic energy    {:.6e} J", d.kinetic_energy);
     println!("potential energy  {:.6e} J", d.potential_energy);

@@ -41,9 +41,7 @@ fn vec_err(a: &[[f32; 3]], b: &[[f64; 3]]) -> (f64, f64) {
 }
 
 fn scalar_err(a: &[f32], b: &[f64]) -> (f64, f64) {
-    a.iter().zip(b).fold((0.0, 0.0), |(e, s), (x, y)| {
-        (f64::max(e, (*x as f64 - y).abs()), f64::max(s, y.abs()))
-    })
+    a.iter().zip(b).fold((0.0, 0.0), |(e, s), (x, y)| (f64::max(e, (*x as f64 - y).abs()), f64::max(s, y.abs())))
 }
 
 /// The CPU's fields of the last step by id: pos, vel, density, pressure, accel.
@@ -52,13 +50,7 @@ type CpuFields = (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<f64>, Vec<f64>, Vec<[f64; 3]
 fn cpu_fields(cpu: &CpuSolver<f64>) -> CpuFields {
     let p = &cpu.particles;
     let n = p.pos.len();
-    let mut f: CpuFields = (
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![[0.0; 3]; n],
-    );
+    let mut f: CpuFields = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![0.0; n], vec![0.0; n], vec![[0.0; 3]; n]);
     for (i, &id) in p.id.iter().enumerate() {
         let k = id as usize;
         f.0[k] = p.pos[i].to_f64();
@@ -84,12 +76,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     cpu.step();
     let g = gpu.fields()?;
     let c = cpu_fields(&cpu);
-    let box_size = params
-        .container
-        .half
-        .to_f64()
-        .iter()
-        .fold(0.0, |m: f64, h| m.max(2.0 * h));
+    let box_size = params.container.half.to_f64().iter().fold(0.0, |m: f64, h| m.max(2.0 * h));
     let (e_rho, _) = scalar_err(&g.density, &c.2);
     let (e_p, s_p) = scalar_err(&g.pressure, &c.3);
     // A fluid near rest has |p| ≈ 0 (and clamped); then the pressure of 1 % compression
@@ -100,54 +87,18 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let (e_x, _) = vec_err(&g.pos, &c.0);
     // Bounds: see tests/gpu_parity.rs for why (f32 rounding over the neighbour sums).
     let rows = [
-        Row {
-            pass: "density",
-            field: "density / ρ0",
-            abs: e_rho,
-            scale: params.rest_density,
-            bound: 1e-5,
-        },
-        Row {
-            pass: "density",
-            field: "pressure / p scale",
-            abs: e_p,
-            scale: s_p,
-            bound: 1e-3,
-        },
-        Row {
-            pass: "forces",
-            field: "accel / max|a|",
-            abs: e_a,
-            scale: s_a,
-            bound: 1e-3,
-        },
-        Row {
-            pass: "integrate",
-            field: "vel / max|v|",
-            abs: e_v,
-            scale: s_v,
-            bound: 1e-4,
-        },
-        Row {
-            pass: "integrate",
-            field: "pos / box size",
-            abs: e_x,
-            scale: box_size,
-            bound: 1e-6,
-        },
+        Row { pass: "density", field: "density / ρ0", abs: e_rho, scale: params.rest_density, bound: 1e-5 },
+        Row { pass: "density", field: "pressure / p scale", abs: e_p, scale: s_p, bound: 1e-3 },
+        Row { pass: "forces", field: "accel / max|a|", abs: e_a, scale: s_a, bound: 1e-3 },
+        Row { pass: "integrate", field: "vel / max|v|", abs: e_v, scale: s_v, bound: 1e-4 },
+        Row { pass: "integrate", field: "pos / box size", abs: e_x, scale: box_size, bound: 1e-6 },
     ];
     let mut failed = Vec::new();
     println!("\nafter 1 step (GPU f32 vs CPU f64)");
-    println!(
-        "{:<10} {:<18} {:>12} {:>12} {:>10}",
-        "pass", "field", "max abs", "relative", "bound"
-    );
+    println!("{:<10} {:<18} {:>12} {:>12} {:>10}", "pass", "field", "max abs", "relative", "bound");
     for r in &rows {
         let rel = if r.scale > 0.0 { r.abs / r.scale } else { r.abs };
-        println!(
-            "{:<10} {:<18} {:>12.3e} {:>12.3e} {:>10.0e}",
-            r.pass, r.field, r.abs, rel, r.bound
-        );
+        println!("{:<10} {:<18} {:>12.3e} {:>12.3e} {:>10.0e}", r.pass, r.field, r.abs, rel, r.bound);
         if rel > r.bound || !rel.is_finite() {
             failed.push(format!("{} {}", r.pass, r.field));
         }
@@ -177,26 +128,13 @@ fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64)
     let p_scale = mass * c.particles as f64 * c.max_speed.max(1e-12);
     let rows: [(&str, f64, f64, f64); 5] = [
         ("mass", g.mass, c.mass, 0.0),
-        (
-            "centre of mass",
-            dist(g.centre_of_mass, c.centre_of_mass),
-            0.0,
-            1e-3 * box_size,
-        ),
-        (
-            "kinetic energy",
-            g.kinetic_energy,
-            c.kinetic_energy,
-            0.02 * c.kinetic_energy.abs() + 1e-9,
-        ),
+        ("centre of mass", dist(g.centre_of_mass, c.centre_of_mass), 0.0, 1e-3 * box_size),
+        ("kinetic energy", g.kinetic_energy, c.kinetic_energy, 0.02 * c.kinetic_energy.abs() + 1e-9),
         ("momentum", dist(g.momentum, c.momentum), 0.0, 0.02 * p_scale),
         ("max density error", g.max_density_error, c.max_density_error, 0.005),
     ];
     println!("\nafter {steps} steps");
-    println!(
-        "{:<18} {:>14} {:>14} {:>12} {:>10}",
-        "integral", "gpu", "cpu", "|diff|", "bound"
-    );
+    println!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound");
     let mut failed = Vec::new();
     for (name, gv, cv, bound) in rows {
         let diff = (gv - cv).abs();

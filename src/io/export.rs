@@ -69,15 +69,9 @@ pub fn write_index(dir: &Path, format: ExportFormat, entries: &[(String, f64)]) 
         }
         _ => {
             writeln!(w, "<?xml version=\"1.0\"?>")?;
-            writeln!(
-                w,
-                "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>"
-            )?;
+            writeln!(w, "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>")?;
             for (name, t) in entries {
-                writeln!(
-                    w,
-                    "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{name}\"/>"
-                )?;
+                writeln!(w, "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{name}\"/>")?;
             }
             writeln!(w, "  </Collection>\n</VTKFile>")
         }

@@ -104,9 +104,7 @@ impl View {
             radius,
             wall,
             h: p.h,
-            camera: Camera {
-                location: [0.0, distance * e.sin(), -distance * e.cos()],
-            },
+            camera: Camera { location: [0.0, distance * e.sin(), -distance * e.cos()] },
         }
     }
 
@@ -144,13 +142,7 @@ pub fn write_frame(
     let cam = view.camera.location;
     let distance = norm(cam);
     writeln!(w, "// {caption}")?;
-    writeln!(
-        w,
-        "// t = {} s, step {}, {} particles, box angle {angle_deg} deg",
-        s.time,
-        s.step,
-        s.len()
-    )?;
+    writeln!(w, "// t = {} s, step {}, {} particles, box angle {angle_deg} deg", s.time, s.step, s.len())?;
     writeln!(w, "#version 3.7;")?;
     writeln!(w, "#include \"functions.inc\"")?;
     writeln!(w, "#include \"{MATERIALS_FILE}\"")?;
@@ -200,10 +192,7 @@ pub fn write_frame(
             writeln!(w, "      sphere {{ {}, {h}, 1 }}", vec(q))?;
         }
         writeln!(w, "    }}")?;
-        writeln!(
-            w,
-            "    scale 0.99 texture {{ SphFluidTexture }} interior {{ SphFluidInterior }}"
-        )?;
+        writeln!(w, "    scale 0.99 texture {{ SphFluidTexture }} interior {{ SphFluidInterior }}")?;
         writeln!(w, "  }}")?;
         if particles {
             writeln!(w, "  union {{")?;
@@ -266,11 +255,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 fn norm(a: [f64; 3]) -> f64 {

@@ -86,10 +86,7 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<Re
     if !(o.antialias.is_finite() && o.antialias >= 0.0) {
         bail!("the anti-aliasing threshold must be ≥ 0, got {}", o.antialias);
     }
-    let todo: Vec<&PathBuf> = frames
-        .iter()
-        .filter(|p| o.force || !is_current(p, o.width, o.height))
-        .collect();
+    let todo: Vec<&PathBuf> = frames.iter().filter(|p| o.force || !is_current(p, o.width, o.height)).collect();
     let skipped = frames.len() - todo.len();
     if todo.is_empty() {
         return Ok(RenderReport { rendered: 0, skipped });
@@ -98,11 +95,7 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<Re
     let jobs = o.jobs.max(1);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = (cores / jobs).max(1);
-    let bar = if o.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(todo.len() as u64)
-    };
+    let bar = if o.quiet { ProgressBar::hidden() } else { ProgressBar::new(todo.len() as u64) };
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} frames  {elapsed_precise} elapsed  eta {eta_precise}  {msg}",
@@ -112,10 +105,7 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<Re
     if skipped > 0 {
         bar.set_message(format!("({skipped} already rendered)"));
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .context("cannot start render threads")?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("cannot start render threads")?;
     let done = AtomicUsize::new(0);
     pool.install(|| {
         todo.par_iter().try_for_each(|pov| {
@@ -126,17 +116,11 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<Re
         })
     })?;
     bar.finish_and_clear();
-    Ok(RenderReport {
-        rendered: done.into_inner(),
-        skipped,
-    })
+    Ok(RenderReport { rendered: done.into_inner(), skipped })
 }
 
 fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<()> {
-    let dir = pov
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = pov.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = pov.file_name().context("a frame path has a file name")?;
     let partial = partial_path(pov);
     let partial_name = partial.file_name().context("a file name")?;
@@ -147,11 +131,7 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<(
         .arg(format!("+W{}", o.width))
         .arg(format!("+H{}", o.height))
         .args(["+FN", "-D", "-V", "-GA"])
-        .arg(if o.antialias > 0.0 {
-            format!("+A{}", o.antialias)
-        } else {
-            "-A".into()
-        })
+        .arg(if o.antialias > 0.0 { format!("+A{}", o.antialias) } else { "-A".into() })
         .arg(format!("+WT{threads}"))
         .output()
         .context("cannot run povray")?;
@@ -181,10 +161,7 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow:
         bail!("the video frame rate must be > 0, got {fps}");
     }
     require_tool("ffmpeg", "-version", "ffmpeg")?;
-    let ext = out
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "mp4".into());
+    let ext = out.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_else(|| "mp4".into());
     let stem = out.file_stem().unwrap_or_default().to_string_lossy();
     let partial = out.with_file_name(format!(".{stem}.partial.{ext}"));
     let result = Command::new("ffmpeg")
@@ -194,15 +171,7 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow:
         .arg(dir.join("frame_%06d.png"))
         .arg("-frames:v")
         .arg(count.to_string())
-        .args([
-            "-vf",
-            "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-            "-c:v",
-            "libx264",
-            "-pix_fmt",
-            "yuv420p",
-            "-r",
-        ])
+        .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-r"])
         .arg(format!("{fps}"))
         .arg(&partial)
         .output()
@@ -211,11 +180,7 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow:
         let _ = std::fs::remove_file(&partial);
         let err = String::from_utf8_lossy(&result.stderr);
         let why = err.lines().map(str::trim).find(|l| !l.is_empty());
-        bail!(
-            "ffmpeg failed to write {}: {}",
-            out.display(),
-            why.unwrap_or("no message")
-        );
+        bail!("ffmpeg failed to write {}: {}", out.display(), why.unwrap_or("no message"));
     }
     std::fs::rename(&partial, out).with_context(|| format!("cannot write {}", out.display()))
 }

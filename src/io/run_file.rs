@@ -65,11 +65,7 @@ pub struct RunHeader {
 
 /// `DIR/run.sphrun` for a folder, or the path itself when it names a file.
 pub fn locate(path: &Path) -> PathBuf {
-    if path.is_dir() {
-        path.join(FILE_NAME)
-    } else {
-        path.to_path_buf()
-    }
+    if path.is_dir() { path.join(FILE_NAME) } else { path.to_path_buf() }
 }
 
 /// Appends states to a new run file.
@@ -85,13 +81,7 @@ impl RunWriter {
     /// Creates (or replaces) the file and writes its header.
     pub fn create(path: &Path, scene: &str, dim: u32, particles: usize) -> anyhow::Result<Self> {
         let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-        let mut w = Self {
-            file: BufWriter::new(file),
-            path: path.to_path_buf(),
-            particles,
-            dim,
-            written: 0,
-        };
+        let mut w = Self { file: BufWriter::new(file), path: path.to_path_buf(), particles, dim, written: 0 };
         let header = encode_header(scene, dim, particles as u64)?;
         w.put(&header)?;
         Ok(w)
@@ -303,11 +293,7 @@ pub fn read(path: &Path) -> anyhow::Result<Run> {
             Err(e) => break Some(format!("{e:#}")),
         }
     };
-    Ok(Run {
-        header: r.header.clone(),
-        states,
-        damage,
-    })
+    Ok(Run { header: r.header.clone(), states, damage })
 }
 
 /// Fills `buf`; `false` at an end of file before it is full.

@@ -68,14 +68,7 @@ pub fn write_bin(w: &mut dyn Write, s: &State) -> std::io::Result<()> {
     w.write_all(&(s.len() as u64).to_le_bytes())?;
     w.write_all(&s.time.to_le_bytes())?;
     w.write_all(&s.step.to_le_bytes())?;
-    for v in s
-        .pos
-        .iter()
-        .chain(&s.vel)
-        .flatten()
-        .chain(&s.density)
-        .chain(&s.pressure)
-    {
+    for v in s.pos.iter().chain(&s.vel).flatten().chain(&s.density).chain(&s.pressure) {
         w.write_all(&v.to_le_bytes())?;
     }
     Ok(())
@@ -94,22 +87,13 @@ pub fn read_bin(bytes: &[u8]) -> anyhow::Result<State> {
     }
     let dim = u32_at(12);
     let n = usize::try_from(u64_at(16)).context("particle count too large")?;
-    let need = n
-        .checked_mul(32)
-        .and_then(|b| b.checked_add(HEADER))
-        .context("particle count too large")?;
+    let need = n.checked_mul(32).and_then(|b| b.checked_add(HEADER)).context("particle count too large")?;
     if bytes.len() != need {
         bail!("state file holds {} bytes, {n} particles need {need}", bytes.len());
     }
-    let floats: Vec<f32> = bytes[HEADER..]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-        .collect();
-    let vec3 = |o: usize| {
-        (0..n)
-            .map(|i| [floats[o + 3 * i], floats[o + 3 * i + 1], floats[o + 3 * i + 2]])
-            .collect()
-    };
+    let floats: Vec<f32> =
+        bytes[HEADER..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
+    let vec3 = |o: usize| (0..n).map(|i| [floats[o + 3 * i], floats[o + 3 * i + 1], floats[o + 3 * i + 2]]).collect();
     Ok(State {
         dim,
         time: f64::from_le_bytes(bytes[24..32].try_into().expect("8 bytes")),
@@ -125,11 +109,7 @@ pub fn write_csv(w: &mut dyn Write, s: &State) -> std::io::Result<()> {
     writeln!(w, "x,y,z,vx,vy,vz,density,pressure")?;
     for i in 0..s.len() {
         let (p, v) = (s.pos[i], s.vel[i]);
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{}",
-            p[0], p[1], p[2], v[0], v[1], v[2], s.density[i], s.pressure[i]
-        )?;
+        writeln!(w, "{},{},{},{},{},{},{},{}", p[0], p[1], p[2], v[0], v[1], v[2], s.density[i], s.pressure[i])?;
     }
     Ok(())
 }

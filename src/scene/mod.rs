@@ -241,10 +241,7 @@ fn default_damping_ratio() -> f64 {
 
 impl Default for Wall {
     fn default() -> Self {
-        Self {
-            stiffness: default_stiffness(),
-            damping_ratio: default_damping_ratio(),
-        }
+        Self { stiffness: default_stiffness(), damping_ratio: default_damping_ratio() }
     }
 }
 
@@ -273,11 +270,7 @@ fn default_angle() -> Vec<[f64; 2]> {
 
 impl Default for Timeline {
     fn default() -> Self {
-        Self {
-            gravity: default_gravity(),
-            box_angle: default_angle(),
-            central_force: Vec::new(),
-        }
+        Self { gravity: default_gravity(), box_angle: default_angle(), central_force: Vec::new() }
     }
 }
 
@@ -311,29 +304,17 @@ pub enum SceneError {
     #[error("{file}: cannot read scene: {message}")]
     Read { file: String, message: String },
     #[error("{file}:{line}:{column}: {message}")]
-    Parse {
-        file: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
+    Parse { file: String, line: usize, column: usize, message: String },
     #[error("{file}:{line}: {field}: {message}")]
-    Invalid {
-        file: String,
-        line: usize,
-        field: String,
-        message: String,
-    },
+    Invalid { file: String, line: usize, field: String, message: String },
 }
 
 impl Scene {
     /// Loads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::Read { file: file.clone(), message: e.to_string() })?;
         Scene::parse(&text, &file)
     }
 
@@ -401,15 +382,10 @@ fn field_at(text: &str, offset: usize) -> Option<String> {
     fn walk(v: &DeValue, offset: usize, name: &mut String) {
         // (name segment, where it starts: the key for tables, the item for arrays; the item)
         let children: Vec<(String, usize, &toml::Spanned<DeValue>)> = match v {
-            DeValue::Table(t) => t
-                .iter()
-                .map(|(k, v)| (format!(".{}", k.get_ref()), k.span().start, v))
-                .collect(),
-            DeValue::Array(a) => a
-                .iter()
-                .enumerate()
-                .map(|(i, v)| (format!("[{i}]"), v.span().start.saturating_sub(1), v))
-                .collect(),
+            DeValue::Table(t) => t.iter().map(|(k, v)| (format!(".{}", k.get_ref()), k.span().start, v)).collect(),
+            DeValue::Array(a) => {
+                a.iter().enumerate().map(|(i, v)| (format!("[{i}]"), v.span().start.saturating_sub(1), v)).collect()
+            }
             _ => return,
         };
         for (seg, start, child) in children {

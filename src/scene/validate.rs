@@ -22,48 +22,29 @@ fn join(path: &[Seg], seg: Seg) -> Vec<Seg> {
 use Seg::{Index as I, Key as K};
 
 fn finite(path: &[Seg], v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(fail(path, format!("must be a finite number, got {v}")))
-    }
+    if v.is_finite() { Ok(()) } else { Err(fail(path, format!("must be a finite number, got {v}"))) }
 }
 
 fn positive(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(fail(path, format!("must be > 0, got {v}")))
-    }
+    if v > 0.0 { Ok(()) } else { Err(fail(path, format!("must be > 0, got {v}"))) }
 }
 
 fn non_negative(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v >= 0.0 {
-        Ok(())
-    } else {
-        Err(fail(path, format!("must be ≥ 0, got {v}")))
-    }
+    if v >= 0.0 { Ok(()) } else { Err(fail(path, format!("must be ≥ 0, got {v}"))) }
 }
 
 /// lo ≤ v < hi.
 fn half_open(path: &[Seg], v: f64, lo: f64, hi: f64) -> Check {
     finite(path, v)?;
-    if (lo..hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(fail(path, format!("must be in [{lo}, {hi}), got {v}")))
-    }
+    if (lo..hi).contains(&v) { Ok(()) } else { Err(fail(path, format!("must be in [{lo}, {hi}), got {v}"))) }
 }
 
 /// A point of the scene's dimension, padded with z = 0 in 2D.
 pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail> {
     if v.len() != dim as usize {
-        return Err(fail(
-            path,
-            format!("must have {dim} components (dimension = {dim}), got {}", v.len()),
-        ));
+        return Err(fail(path, format!("must have {dim} components (dimension = {dim}), got {}", v.len())));
     }
     for (i, &x) in v.iter().enumerate() {
         finite(&join(path, I(i)), x)?;
@@ -82,10 +63,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     positive(&[K("duration")], s.duration)?;
     positive(&[K("dt")], s.dt)?;
     if s.dt > s.duration {
-        return Err(fail(
-            &[K("dt")],
-            format!("{} s is longer than the duration {} s", s.dt, s.duration),
-        ));
+        return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", s.dt, s.duration)));
     }
     positive(&[K("output_rate")], s.output_rate)?;
     if let VMax::Limit(v) = s.v_max {
@@ -98,16 +76,11 @@ pub(super) fn validate(s: &Scene) -> Check {
     let hi = point(&join(&cp, K("max")), &c.max, dim)?;
     for k in 0..dim as usize {
         if hi[k] <= lo[k] {
-            return Err(fail(
-                &join(&cp, K("max")),
-                format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k]),
-            ));
+            return Err(fail(&join(&cp, K("max")), format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k])));
         }
     }
     positive(&join(&cp, K("corner_radius")), c.corner_radius)?;
-    let shortest_half = (0..dim as usize)
-        .map(|k| 0.5 * (hi[k] - lo[k]))
-        .fold(f64::INFINITY, f64::min);
+    let shortest_half = (0..dim as usize).map(|k| 0.5 * (hi[k] - lo[k])).fold(f64::INFINITY, f64::min);
     if c.corner_radius > shortest_half {
         return Err(fail(
             &join(&cp, K("corner_radius")),
@@ -155,10 +128,7 @@ fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {
         finite(&p, t)?;
         finite(&p, v)?;
         if t < last {
-            return Err(fail(
-                &p,
-                format!("keyframe time {t} comes before the previous one ({last})"),
-            ));
+            return Err(fail(&p, format!("keyframe time {t} comes before the previous one ({last})")));
         }
         last = t;
     }
@@ -174,10 +144,7 @@ fn validate_timeline(s: &Scene, dim: u32) -> Check {
         finite(&join(&p, K("start")), cf.start)?;
         finite(&join(&p, K("end")), cf.end)?;
         if cf.end <= cf.start {
-            return Err(fail(
-                &join(&p, K("end")),
-                format!("{} must be after start ({})", cf.end, cf.start),
-            ));
+            return Err(fail(&join(&p, K("end")), format!("{} must be after start ({})", cf.end, cf.start)));
         }
         finite(&join(&p, K("force")), cf.force)?;
         positive(&join(&p, K("radius")), cf.radius)?;
@@ -239,10 +206,7 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         ));
     }
     if init::particle_count(s) == 0 {
-        return Err(fail(
-            &fp,
-            "no particles: the shapes hold no lattice point at this spacing",
-        ));
+        return Err(fail(&fp, "no particles: the shapes hold no lattice point at this spacing"));
     }
     Ok(())
 }

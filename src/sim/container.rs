@@ -44,14 +44,7 @@ impl<R: Real> RoundedBox<R> {
         let r = R::c(radius);
         let inner = half.map(|v: R| (v - r).max(R::zero()));
         let scale = (centre.abs() + half).max_elem().max(R::one());
-        Self {
-            dim,
-            centre,
-            half,
-            radius: r,
-            inner,
-            pushback: R::epsilon() * R::c(16.0) * scale,
-        }
+        Self { dim, centre, half, radius: r, inner, pushback: R::epsilon() * R::c(16.0) * scale }
     }
 
     /// Same box in another precision.
@@ -127,10 +120,7 @@ impl<R: Real> RoundedBox<R> {
             Some(t) => a + d * t.max(R::zero()).min(R::one()),
             None => b - self.normal(b) * self.sdf(b),
         };
-        Some(Contact {
-            point,
-            normal: self.normal(point),
-        })
+        Some(Contact { point, normal: self.normal(point) })
     }
 
     /// The largest t at which the line a + t d is inside one of the convex pieces.
@@ -212,11 +202,7 @@ fn round_interval<R: Real>(m: &[R], u: &[R], r: R) -> Option<(R, R)> {
     let sq = disc.sqrt();
     // Numerically stable roots of qa t² + 2 qb t + qc = 0.
     let k = -(qb + if qb < R::zero() { -sq } else { sq });
-    let (t1, t2) = if k == R::zero() {
-        (R::zero(), R::zero())
-    } else {
-        (k / qa, qc / k)
-    };
+    let (t1, t2) = if k == R::zero() { (R::zero(), R::zero()) } else { (k / qa, qc / k) };
     Some((t1.min(t2), t1.max(t2)))
 }
 
@@ -236,9 +222,7 @@ pub struct WallResponse<R> {
 impl<R: Real> WallResponse<R> {
     /// From the damping ratio ξ ∈ [0, 1).
     pub fn new(damping_ratio: f64) -> Self {
-        Self {
-            factor: R::c(restitution(damping_ratio)),
-        }
+        Self { factor: R::c(restitution(damping_ratio)) }
     }
 
     /// The velocity after the contact: the tangential part is kept, the outward normal

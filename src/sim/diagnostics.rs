@@ -37,12 +37,7 @@ impl Diagnostics {
         let m = p.mass;
         let g = p.timeline.at(time).gravity;
         let container = p.container.cast::<R>();
-        let mut d = Diagnostics {
-            particles: n,
-            time,
-            mass: m * n as f64,
-            ..Default::default()
-        };
+        let mut d = Diagnostics { particles: n, time, mass: m * n as f64, ..Default::default() };
         let mut com = [0.0; 3];
         for (x, v) in pos.iter().zip(vel) {
             if !x.is_finite() || !v.is_finite() {

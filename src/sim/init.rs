@@ -21,14 +21,8 @@ fn pad(v: &[f64]) -> [f64; 3] {
 }
 
 fn shapes(s: &Scene) -> Vec<Shape> {
-    let balls = s.fluid.ball.iter().map(|b| Shape::Ball {
-        centre: pad(&b.centre),
-        radius: b.radius,
-    });
-    let blocks = s.fluid.block.iter().map(|b| Shape::Block {
-        min: pad(&b.min),
-        max: pad(&b.max),
-    });
+    let balls = s.fluid.ball.iter().map(|b| Shape::Ball { centre: pad(&b.centre), radius: b.radius });
+    let blocks = s.fluid.block.iter().map(|b| Shape::Block { min: pad(&b.min), max: pad(&b.max) });
     balls.chain(blocks).collect()
 }
 
@@ -84,11 +78,7 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
     let (cmin, cmax) = (pad(&c.min), pad(&c.max));
     let container = RoundedBox::<f64>::new(dim, cmin, cmax, c.corner_radius);
     let shapes = shapes(s);
-    let anchor = [
-        cmin[0] + 0.5 * sp,
-        cmin[1] + 0.5 * sp,
-        if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 },
-    ];
+    let anchor = [cmin[0] + 0.5 * sp, cmin[1] + 0.5 * sp, if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 }];
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for sh in &shapes {
@@ -99,11 +89,7 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
         }
     }
     let range = |k: usize| {
-        if k == 2 && dim == 2 {
-            0..=0
-        } else {
-            index_range(anchor[k], sp, lo[k], hi[k])
-        }
+        if k == 2 && dim == 2 { 0..=0 } else { index_range(anchor[k], sp, lo[k], hi[k]) }
     };
     let tol = 1e-9 * sp;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(s.fluid.seed);
@@ -120,11 +106,7 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
                 if container.sdf(Vec3::from_f64(p)) > -0.49 * sp || !shapes.iter().any(|sh| sh.contains(p, tol)) {
                     continue;
                 }
-                out.push(if jitter > 0.0 {
-                    jittered(p, jitter, dim, &mut rng, &container)
-                } else {
-                    p
-                });
+                out.push(if jitter > 0.0 { jittered(p, jitter, dim, &mut rng, &container) } else { p });
             }
         }
     }
@@ -138,11 +120,7 @@ fn jittered(p: [f64; 3], j: f64, dim: u32, rng: &mut impl Rng, container: &Round
     for x in q.iter_mut().take(dim as usize) {
         *x += rng.random_range(-j..=j);
     }
-    if container.sdf(Vec3::from_f64(q)) > -0.01 * j {
-        p
-    } else {
-        q
-    }
+    if container.sdf(Vec3::from_f64(q)) > -0.01 * j { p } else { q }
 }
 
 /// Σ W over an infinite lattice of the given spacing, centred on a lattice point:

@@ -41,13 +41,7 @@ impl<R: Real> Solver for CpuSolver<R> {
     }
     fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
         let p = &self.particles;
-        Ok(Diagnostics::of(
-            &self.params,
-            self.time,
-            &p.pos,
-            &p.vel,
-            if self.step == 0 { &[] } else { &p.density },
-        ))
+        Ok(Diagnostics::of(&self.params, self.time, &p.pos, &p.vel, if self.step == 0 { &[] } else { &p.density }))
     }
     fn describe(&self) -> String {
         format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())

@@ -62,28 +62,16 @@ impl Timeline {
                 friction: c.friction,
             })
             .collect();
-        Self {
-            gravity: t.gravity.clone(),
-            angle: t.box_angle.clone(),
-            central,
-        }
+        Self { gravity: t.gravity.clone(), angle: t.box_angle.clone(), central }
     }
 
     pub fn at(&self, t: f64) -> Environment {
         let angle_deg = interpolate(&self.angle, t);
         let central = self.central.iter().copied().find(|c| c.start <= t && t < c.end);
-        let g = if central.is_some() {
-            0.0
-        } else {
-            interpolate(&self.gravity, t)
-        };
+        let g = if central.is_some() { 0.0 } else { interpolate(&self.gravity, t) };
         // World gravity (0, −g) seen from a box turned by θ about Z: rotate by −θ.
         let th = angle_deg.to_radians();
-        Environment {
-            gravity: [-g * th.sin(), -g * th.cos(), 0.0],
-            angle_deg,
-            central,
-        }
+        Environment { gravity: [-g * th.sin(), -g * th.cos(), 0.0], angle_deg, central }
     }
 
     /// The central force intervals.

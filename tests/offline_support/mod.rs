@@ -39,10 +39,7 @@ pub fn tiny_scene(dir: &Path) -> PathBuf {
 
 /// Runs sphview with `args`.
 pub fn sphview(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphview"))
-        .args(args)
-        .output()
-        .expect("run sphview")
+    Command::new(env!("CARGO_BIN_EXE_sphview")).args(args).output().expect("run sphview")
 }
 
 /// Runs sphview and fails the test when it fails; its stdout.
