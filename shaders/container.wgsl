@@ -70,24 +70,21 @@ fn box_interval(a: vec3<f32>, d: vec3<f32>, ext: vec3<f32>, mask: vec3<bool>) ->
 // Where |m + t u| ≤ r; unused components of m and u are zero.
 fn round_interval(m: vec3<f32>, u: vec3<f32>, r: f32) -> vec3<f32> {
     let qa = dot(u, u);
-    let qb = dot(m, u);
-    let qc = dot(m, m) - r * r;
     if qa == 0.0 {
-        return vec3<f32>(-BIG, BIG, select(0.0, 1.0, qc <= 0.0));
+        return vec3<f32>(-BIG, BIG, select(0.0, 1.0, dot(m, m) <= r * r));
     }
-    let disc = qb * qb - qa * qc;
-    if disc < 0.0 {
+    // The roots of |u|² t² + 2 (m·u) t + |m|² − r² = 0 about the line's point nearest
+    // the centre, m + tc u with tc = −m·u/|u|²: tc ± sqrt((r² − |f|²)/|u|²), f = m + tc u.
+    // In f32 the textbook discriminant (m·u)² − |u|² (|m|² − r²) cancels |m|² against
+    // (m·u)²/|u|² and loses r² when |m| ≫ r (a far from a small corner radius).
+    let tc = -dot(m, u) / qa;
+    let f = m + u * tc;
+    let h = r * r - dot(f, f);
+    if h < 0.0 {
         return vec3<f32>(0.0);
     }
-    let sq = sqrt(disc);
-    let k = -(qb + select(sq, -sq, qb < 0.0));
-    var t1 = 0.0;
-    var t2 = 0.0;
-    if k != 0.0 {
-        t1 = k / qa;
-        t2 = qc / k;
-    }
-    return vec3<f32>(min(t1, t2), max(t1, t2), 1.0);
+    let s = sqrt(h / qa);
+    return vec3<f32>(tc - s, tc + s, 1.0);
 }
 
 fn intersect_intervals(x: vec3<f32>, y: vec3<f32>) -> vec3<f32> {
@@ -175,4 +172,20 @@ fn respond(sim: Sim, v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
         return v;
     }
     return v - n * (vn * (1.0 + sim.wall_factor));
+}
+
+// The move a → a + v dt with the wall, as RoundedBox::advance: after a contact the
+// particle is put back just inside (pushback box_inner.w) and the wall responds.
+struct Moved {
+    pos: vec3<f32>,
+    vel: vec3<f32>,
+}
+
+fn advance(sim: Sim, a: vec3<f32>, v: vec3<f32>) -> Moved {
+    let b = a + v * sim.dt;
+    let c = intersect(sim, a, b);
+    if c.hit {
+        return Moved(c.point - c.normal * sim.box_inner.w, respond(sim, v, c.normal));
+    }
+    return Moved(b, v);
 }

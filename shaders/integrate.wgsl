@@ -33,14 +33,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             nv = nv * step.friction_keep;
         }
     }
-    let b = x + nv * sim.dt;
-    let c = intersect(sim, x, b);
-    if c.hit {
-        pos[i] = vec4<f32>(c.point - c.normal * sim.box_inner.w, 0.0);
-        vel[i] = vec4<f32>(respond(sim, nv, c.normal), 0.0);
-    } else {
-        pos[i] = vec4<f32>(b, 0.0);
-        vel[i] = vec4<f32>(nv, 0.0);
-    }
+    let m = advance(sim, x, nv);
+    pos[i] = vec4<f32>(m.pos, 0.0);
+    vel[i] = vec4<f32>(m.vel, 0.0);
     id[i] = id_s[i];
 }

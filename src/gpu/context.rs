@@ -12,17 +12,9 @@ pub enum GpuError {
     )]
     NoAdapter(String),
     #[error("cannot open the device of adapter {adapter}: {source}")]
-    Device {
-        adapter: String,
-        source: wgpu::RequestDeviceError,
-    },
+    Device { adapter: String, source: wgpu::RequestDeviceError },
     #[error("the scene needs {needed} bytes for {what}, beyond the device limit {limit} = {max}")]
-    Limit {
-        what: String,
-        needed: u64,
-        limit: &'static str,
-        max: u64,
-    },
+    Limit { what: String, needed: u64, limit: &'static str, max: u64 },
     #[error("GPU error: {0}")]
     Wgpu(String),
 }
@@ -56,11 +48,7 @@ fn env_note() -> String {
         .iter()
         .filter_map(|v| std::env::var(v).ok().map(|x| format!("{v}={x}")))
         .collect();
-    if vars.is_empty() {
-        String::new()
-    } else {
-        format!(" (with {})", vars.join(", "))
-    }
+    if vars.is_empty() { String::new() } else { format!(" (with {})", vars.join(", ")) }
 }
 
 impl Context {
@@ -75,52 +63,58 @@ impl Context {
             .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let required_features = if timestamps {
-            wgpu::Features::TIMESTAMP_QUERY
-        } else {
-            wgpu::Features::empty()
-        };
+        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("sphview device"),
             required_features,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
-        .map_err(|source| GpuError::Device {
-            adapter: info.name.clone(),
-            source,
-        })?;
-        Ok(Self {
-            adapter,
-            device,
-            queue,
-            info,
-            timestamps,
-        })
+        .map_err(|source| GpuError::Device { adapter: info.name.clone(), source })?;
+        Ok(Self { adapter, device, queue, info, timestamps })
     }
 
     /// "name (backend, device type)".
     pub fn describe(&self) -> String {
-        format!(
-            "{} ({:?}, {:?})",
-            self.info.name, self.info.backend, self.info.device_type
-        )
+        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    /// Copies `size` bytes of `buf` from `offset` to the host, waiting for the queue.
+    pub fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
+        let d = &self.device;
+        let staging = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        enc.copy_buffer_to_buffer(buf, offset, &staging, 0, size);
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv().map_err(|e| GpuError::Wgpu(e.to_string()))?.map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        let out = staging.get_mapped_range(..).map_err(|e| GpuError::Wgpu(format!("{e:?}")))?.to_vec();
+        staging.unmap();
+        Ok(out)
+    }
+
+    /// Waits until the submitted work is done.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        Ok(())
     }
 
     /// Fails, naming the limit, when a storage buffer of `bytes` does not fit.
     pub fn check_storage(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
         let l = self.device.limits();
-        let over = |limit: &'static str, max: u64| GpuError::Limit {
-            what: what.to_string(),
-            needed: bytes,
-            limit,
-            max,
-        };
+        let over =
+            |limit: &'static str, max: u64| GpuError::Limit { what: what.to_string(), needed: bytes, limit, max };
         if bytes > l.max_storage_buffer_binding_size {
-            return Err(over(
-                "max_storage_buffer_binding_size",
-                l.max_storage_buffer_binding_size,
-            ));
+            return Err(over("max_storage_buffer_binding_size", l.max_storage_buffer_binding_size));
         }
         if bytes > l.max_buffer_size {
             return Err(over("max_buffer_size", l.max_buffer_size));

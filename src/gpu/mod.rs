@@ -3,6 +3,7 @@
 //! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
 //! constants, many steps per submission.
 
+pub mod collide;
 pub mod context;
 pub mod density;
 pub mod forces;
@@ -50,14 +51,16 @@ impl ShaderSource {
     }
 }
 
-/// Every stage's shader, for the passes and for the validation tests.
-pub const SHADERS: [ShaderSource; 6] = [
+/// Every stage's shader (and the collision test hook's), for the passes and for the
+/// validation tests.
+pub const SHADERS: [ShaderSource; 7] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
     density::SHADER,
     forces::SHADER,
     integrate::SHADER,
+    collide::SHADER,
 ];
 
 /// The specialisation of a scene: override constants shared by every pipeline.
@@ -87,9 +90,7 @@ impl Specialisation {
             ("VISC", f64::from(u8::from(self.monaghan))),
             ("EOS", f64::from(u8::from(self.tait))),
         ];
-        all.into_iter()
-            .filter(|(name, _)| src.contains(&format!("override {name}")))
-            .collect()
+        all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
     }
 }
 
@@ -123,10 +124,7 @@ pub fn layout(ctx: &Context, label: &str, binds: &[Bind]) -> wgpu::BindGroupLayo
             count: None,
         })
         .collect();
-    ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries: &entries,
-    })
+    ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
 }
 
 /// Builds the compute pipeline of one entry point of a stage's shader.
@@ -154,10 +152,7 @@ pub fn pipeline(
         layout: Some(&layout),
         module: &module,
         entry_point: Some(entry),
-        compilation_options: wgpu::PipelineCompilationOptions {
-            constants: &constants,
-            ..Default::default()
-        },
+        compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
         cache: None,
     })
 }
@@ -182,11 +177,7 @@ pub fn bind_group(
             }),
         })
         .collect();
-    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout,
-        entries: &entries,
-    })
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
 }
 
 /// Workgroups for `n` threads, split over y beyond 65 535 (see `flat_group`).

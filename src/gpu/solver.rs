@@ -51,9 +51,8 @@ pub struct Buffers {
     pub accel: wgpu::Buffer,
 }
 
-const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
-    .union(wgpu::BufferUsages::COPY_SRC)
-    .union(wgpu::BufferUsages::COPY_DST);
+const STORAGE: wgpu::BufferUsages =
+    wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
 
 impl Buffers {
     fn new(ctx: &Context, p: &Params, points: &[[f64; 3]]) -> Result<Self, GpuError> {
@@ -80,16 +79,9 @@ impl Buffers {
             })
         };
         let init = |label: &str, contents: &[u8]| {
-            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage: STORAGE,
-            })
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage: STORAGE })
         };
-        let mut pos4: Vec<[f32; 4]> = points
-            .iter()
-            .map(|q| [q[0] as f32, q[1] as f32, q[2] as f32, 0.0])
-            .collect();
+        let mut pos4: Vec<[f32; 4]> = points.iter().map(|q| [q[0] as f32, q[1] as f32, q[2] as f32, 0.0]).collect();
         if pos4.is_empty() {
             pos4.push([0.0; 4]);
         }
@@ -205,20 +197,7 @@ impl GpuSolver {
                 }),
             }
         });
-        Ok(Self {
-            ctx,
-            params,
-            buffers,
-            grid,
-            scan,
-            scatter,
-            density,
-            forces,
-            integrate,
-            timer,
-            time: 0.0,
-            step: 0,
-        })
+        Ok(Self { ctx, params, buffers, grid, scan, scatter, density, forces, integrate, timer, time: 0.0, step: 0 })
     }
 
     pub fn context(&self) -> &Context {
@@ -239,25 +218,19 @@ impl GpuSolver {
             })
             .collect();
         self.ctx.queue.write_buffer(&b.steps, 0, &entries);
-        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("sph steps"),
-        });
+        let mut enc =
+            self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
         for s in 0..k {
             let offset = (u64::from(s) * b.step_stride) as u32;
             for (p, name) in PASSES.iter().enumerate() {
                 let timestamp_writes =
-                    self.timer
-                        .as_ref()
-                        .filter(|_| timed)
-                        .map(|t| wgpu::ComputePassTimestampWrites {
-                            query_set: &t.set,
-                            beginning_of_pass_write_index: Some(2 * p as u32),
-                            end_of_pass_write_index: Some(2 * p as u32 + 1),
-                        });
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(name),
-                    timestamp_writes,
-                });
+                    self.timer.as_ref().filter(|_| timed).map(|t| wgpu::ComputePassTimestampWrites {
+                        query_set: &t.set,
+                        beginning_of_pass_write_index: Some(2 * p as u32),
+                        end_of_pass_write_index: Some(2 * p as u32 + 1),
+                    });
+                let mut pass =
+                    enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(name), timestamp_writes });
                 match p {
                     0 => self.grid.encode(&mut pass),
                     1 => self.scan.encode(&mut pass),
@@ -290,11 +263,7 @@ impl GpuSolver {
     }
 
     fn wait(&self) -> anyhow::Result<()> {
-        self.ctx
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Wgpu(e.to_string()))?;
-        Ok(())
+        Ok(self.ctx.wait()?)
     }
 
     /// One step with a timestamp around each pass: seconds per pass, in `PASSES`
@@ -314,51 +283,17 @@ impl GpuSolver {
         let raw = self.read(&t.resolve, 0, t.resolve.size())?;
         let ticks: &[u64] = bytemuck::cast_slice(&raw);
         let period = f64::from(self.ctx.queue.get_timestamp_period()) * 1e-9;
-        Ok(Some(
-            ticks
-                .chunks(2)
-                .map(|c| c[1].saturating_sub(c[0]) as f64 * period)
-                .collect(),
-        ))
+        Ok(Some(ticks.chunks(2).map(|c| c[1].saturating_sub(c[0]) as f64 * period).collect()))
     }
 
-    /// Copies `size` bytes of `buf` from `offset` to the host.
     fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> anyhow::Result<Vec<u8>> {
-        let d = &self.ctx.device;
-        let staging = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback"),
-        });
-        enc.copy_buffer_to_buffer(buf, offset, &staging, 0, size);
-        self.ctx.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        staging.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        self.wait()?;
-        rx.recv()
-            .map_err(|e| GpuError::Wgpu(e.to_string()))?
-            .map_err(|e| GpuError::Wgpu(e.to_string()))?;
-        let out = staging
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Wgpu(format!("{e:?}")))?
-            .to_vec();
-        staging.unmap();
-        Ok(out)
+        Ok(self.ctx.read(buf, offset, size)?)
     }
 
     fn read_vec4(&self, buf: &wgpu::Buffer) -> anyhow::Result<Vec<[f32; 3]>> {
         let n = u64::from(self.buffers.n);
         let raw = self.read(buf, 0, 16 * n)?;
-        Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw)
-            .iter()
-            .map(|v| [v[0], v[1], v[2]])
-            .collect())
+        Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw).iter().map(|v| [v[0], v[1], v[2]]).collect())
     }
 
     fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> anyhow::Result<Vec<T>> {
@@ -375,11 +310,7 @@ impl GpuSolver {
         }
         let b = &self.buffers;
         let id: Vec<u32> = self.read_words(&b.id, n)?;
-        let (pos, vel, acc) = (
-            self.read_vec4(&b.pos)?,
-            self.read_vec4(&b.vel)?,
-            self.read_vec4(&b.accel)?,
-        );
+        let (pos, vel, acc) = (self.read_vec4(&b.pos)?, self.read_vec4(&b.vel)?, self.read_vec4(&b.accel)?);
         let (rho, p): (Vec<f32>, Vec<f32>) = (self.read_words(&b.density, n)?, self.read_words(&b.pressure, n)?);
         let len = n as usize;
         let mut f = Fields {
@@ -442,13 +373,7 @@ impl Solver for GpuSolver {
         let f = self.fields()?;
         let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
-        Ok(Diagnostics::of(
-            &self.params,
-            self.time,
-            &v(&f.pos),
-            &v(&f.vel),
-            density,
-        ))
+        Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
     }
     fn describe(&self) -> String {
         format!("gpu (f32, {})", self.ctx.describe())
