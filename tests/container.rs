@@ -183,6 +183,29 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// In f32 too, a step that hits the wall ends inside: the contact with a small corner
+    /// from far away must not lose r² to rounding (it once landed 6.6e-5 outside).
+    #[test]
+    fn f32_contacts_stay_inside(case in boxes(), ua in prop::array::uniform3(0.0..1.0f64), ub in prop::array::uniform3(0.0..1.0f64), spread in prop_oneof![Just(1.5), Just(3.0), Just(2000.0)], signs in prop::array::uniform3(prop::bool::ANY), corner in prop::bool::ANY) {
+        let boxx = case.container().cast::<f32>();
+        let wall = WallResponse::<f32>::new(0.2);
+        let a = case.inside(ua);
+        let b = if corner {
+            case.at([signs[0] as u8 as f64, signs[1] as u8 as f64, signs[2] as u8 as f64], spread)
+        } else {
+            case.at(ub, spread)
+        };
+        let (a, v) = (a.cast::<f32>(), (b - a).cast::<f32>());
+        prop_assume!(boxx.sdf(a) <= 0.0);
+        let (x, nv) = boxx.advance(&wall, a, v, 1.0);
+        prop_assert!(x.is_finite() && nv.is_finite());
+        prop_assert!(boxx.sdf(x) <= 0.0, "f32 step ended outside: sdf {}", boxx.sdf(x));
+    }
+}
+
 #[test]
 fn restitution_at_xi_0_2_is_0_527() {
     let e = restitution(0.2);

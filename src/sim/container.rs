@@ -190,20 +190,27 @@ fn box_interval<R: Real>(n: usize, a: &[R; 3], d: &[R; 3], ext: &[R; 3], use_axi
 /// The parameter interval where |m + t u| ≤ r (a disc, ball or cylinder cross-section).
 fn round_interval<R: Real>(m: &[R], u: &[R], r: R) -> Option<(R, R)> {
     let dot = |x: &[R], y: &[R]| x.iter().zip(y).fold(R::zero(), |s, (&p, &q)| s + p * q);
-    let (qa, qb, qc) = (dot(u, u), dot(m, u), dot(m, m) - r * r);
+    let qa = dot(u, u);
     if qa == R::zero() {
-        return (qc <= R::zero()).then_some((R::neg_infinity(), R::infinity()));
+        return (dot(m, m) <= r * r).then_some((R::neg_infinity(), R::infinity()));
     }
-    // (m·u)² − |u|²(|m|² − r²), the discriminant the thesis writes wrongly.
-    let disc = qb * qb - qa * qc;
-    if disc < R::zero() {
+    // The roots of |u|² t² + 2 (m·u) t + |m|² − r² = 0 about the line's point nearest the
+    // centre, m + tc u with tc = −m·u/|u|²: tc ± √((r² − |f|²)/|u|²), f = m + tc u. The
+    // textbook discriminant (m·u)² − |u|²(|m|² − r²) (which the thesis also writes
+    // wrongly) cancels |m|² against (m·u)²/|u|² and, in f32, loses r² when |m| ≫ r: a
+    // contact with a small corner then lands outside. The shader does the same.
+    let tc = -dot(m, u) / qa;
+    let mut f2 = R::zero();
+    for (&mk, &uk) in m.iter().zip(u) {
+        let fk = mk + uk * tc;
+        f2 = f2 + fk * fk;
+    }
+    let h = r * r - f2;
+    if h < R::zero() {
         return None;
     }
-    let sq = disc.sqrt();
-    // Numerically stable roots of qa t² + 2 qb t + qc = 0.
-    let k = -(qb + if qb < R::zero() { -sq } else { sq });
-    let (t1, t2) = if k == R::zero() { (R::zero(), R::zero()) } else { (k / qa, qc / k) };
-    Some((t1.min(t2), t1.max(t2)))
+    let s = (h / qa).sqrt();
+    Some((tc - s, tc + s))
 }
 
 fn intersect_intervals<R: Real>(x: Option<(R, R)>, y: Option<(R, R)>) -> Option<(R, R)> {
