@@ -32,11 +32,7 @@ impl DensityPass {
                 (&b.pressure, None),
             ],
         );
-        Self {
-            pipe: pipeline(ctx, &SHADER, "main", spec, &bgl),
-            bg,
-            n: b.n,
-        }
+        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {

@@ -4,11 +4,8 @@
 use super::solver::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
-pub const SHADER: ShaderSource = ShaderSource {
-    name: "forces.wgsl",
-    includes: &["kernels.wgsl"],
-    body: include_str!("../../shaders/forces.wgsl"),
-};
+pub const SHADER: ShaderSource =
+    ShaderSource { name: "forces.wgsl", includes: &["kernels.wgsl"], body: include_str!("../../shaders/forces.wgsl") };
 
 pub struct ForcesPass {
     pipe: wgpu::ComputePipeline,
@@ -39,11 +36,7 @@ impl ForcesPass {
                 (&b.accel, None),
             ],
         );
-        Self {
-            pipe: pipeline(ctx, &SHADER, "main", spec, &bgl),
-            bg,
-            n: b.n,
-        }
+        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }
 
     /// `offset`: the byte offset of this step's entry in the step uniform.

@@ -4,11 +4,8 @@
 use super::solver::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
-pub const SHADER: ShaderSource = ShaderSource {
-    name: "grid.wgsl",
-    includes: &[],
-    body: include_str!("../../shaders/grid.wgsl"),
-};
+pub const SHADER: ShaderSource =
+    ShaderSource { name: "grid.wgsl", includes: &[], body: include_str!("../../shaders/grid.wgsl") };
 
 pub struct GridPass {
     clear: wgpu::ComputePipeline,
@@ -26,13 +23,7 @@ impl GridPass {
             ctx,
             "grid",
             &bgl,
-            &[
-                (&b.sim, None),
-                (&b.pos, None),
-                (&b.cell, None),
-                (&b.rank, None),
-                (&b.count, None),
-            ],
+            &[(&b.sim, None), (&b.pos, None), (&b.cell, None), (&b.rank, None), (&b.count, None)],
         );
         Self {
             clear: pipeline(ctx, &SHADER, "clear", spec, &bgl),

@@ -39,11 +39,7 @@ impl IntegratePass {
                 (&b.id, None),
             ],
         );
-        Self {
-            pipe: pipeline(ctx, &SHADER, "main", spec, &bgl),
-            bg,
-            n: b.n,
-        }
+        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {

@@ -152,17 +152,9 @@ impl Step {
     pub fn new(p: &Params, env: &Environment, first: bool) -> Self {
         let g = env.gravity;
         let kick = if first { p.dt * 0.5 } else { p.dt };
-        let mut s = Step {
-            gravity: [g[0] as f32, g[1] as f32, g[2] as f32, kick as f32],
-            ..Default::default()
-        };
+        let mut s = Step { gravity: [g[0] as f32, g[1] as f32, g[2] as f32, kick as f32], ..Default::default() };
         if let Some(c) = env.central {
-            s.central = [
-                c.centre[0] as f32,
-                c.centre[1] as f32,
-                c.centre[2] as f32,
-                c.radius as f32,
-            ];
+            s.central = [c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.radius as f32];
             s.central_accel = c.accel as f32;
             s.central_on = 1;
             s.friction_on = u32::from(c.friction > 0.0);

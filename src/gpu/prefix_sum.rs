@@ -7,11 +7,8 @@ use super::params::Level;
 use super::{Bind, Context, ShaderSource, WORKGROUP, bind_group, dispatch, layout, pipeline};
 use wgpu::util::DeviceExt;
 
-pub const SHADER: ShaderSource = ShaderSource {
-    name: "prefix_sum.wgsl",
-    includes: &[],
-    body: include_str!("../../shaders/prefix_sum.wgsl"),
-};
+pub const SHADER: ShaderSource =
+    ShaderSource { name: "prefix_sum.wgsl", includes: &[], body: include_str!("../../shaders/prefix_sum.wgsl") };
 
 pub struct PrefixSum {
     scan: wgpu::ComputePipeline,
@@ -27,12 +24,7 @@ impl PrefixSum {
     pub fn new(ctx: &Context, data: &wgpu::Buffer, n: u32) -> Self {
         use Bind::*;
         let bgl = layout(ctx, "prefix_sum", &[Uniform, ReadWrite, ReadWrite]);
-        let spec = super::Specialisation {
-            dim: 3,
-            bspline: false,
-            monaghan: false,
-            tait: false,
-        };
+        let spec = super::Specialisation { dim: 3, bspline: false, monaghan: false, tait: false };
         let mut buffers = Vec::new();
         let mut lens = vec![n];
         while let Some(&last) = lens.last()

@@ -4,11 +4,8 @@
 use super::solver::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
-pub const SHADER: ShaderSource = ShaderSource {
-    name: "scatter.wgsl",
-    includes: &[],
-    body: include_str!("../../shaders/scatter.wgsl"),
-};
+pub const SHADER: ShaderSource =
+    ShaderSource { name: "scatter.wgsl", includes: &[], body: include_str!("../../shaders/scatter.wgsl") };
 
 pub struct ScatterPass {
     pipe: wgpu::ComputePipeline,
@@ -41,11 +38,7 @@ impl ScatterPass {
                 (&b.cell_s, None),
             ],
         );
-        Self {
-            pipe: pipeline(ctx, &SHADER, "main", spec, &bgl),
-            bg,
-            n: b.n,
-        }
+        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
