@@ -38,6 +38,8 @@ impl Neighbours {
 /// Partial sums per particle: one running sum would make every candidate wait for the
 /// previous addition; four keep the adder busy, in a fixed order.
 const LANES: usize = 4;
+/// Candidates whose distances are computed in one go.
+const BLOCK: usize = 64;
 
 pub fn compute<R: Real>(
     grid: &Grid,
@@ -78,18 +80,35 @@ fn scan<R: Real>(
                 let xi = pos[i];
                 let mut sum = [R::zero(); LANES];
                 let mut len = chunk.list.len();
+                let mut r2 = [R::zero(); BLOCK];
                 grid.for_each_neighbour_run(xi, |run| {
                     // Room for the whole run, then a branch-free append: neighbours are a
                     // small, unpredictable fraction of the candidates.
                     chunk.list.resize(len + run.len(), 0);
-                    let (x, y, z) = (&xs[run.clone()], &ys[run.clone()], &zs[run.clone()]);
-                    for (t, ((&xj, &yj), &zj)) in x.iter().zip(y).zip(z).enumerate() {
-                        let (dx, dy, dz) = (xi.x - xj, xi.y - yj, xi.z - zj);
-                        let r2 = dx * dx + dy * dy + dz * dz;
-                        sum[t % LANES] = sum[t % LANES] + w(r2);
-                        let j = run.start + t;
-                        chunk.list[len] = j as u32;
-                        len += usize::from((r2 < support2) & (j != i));
+                    for start in run.clone().step_by(BLOCK) {
+                        let n = BLOCK.min(run.end - start);
+                        let r2 = &mut r2[..n];
+                        // Distances, then kernel sums, then the append: three plain loops
+                        // the compiler can vectorise, instead of one that it cannot.
+                        let (x, y, z) = (&xs[start..start + n], &ys[start..start + n], &zs[start..start + n]);
+                        for (((r, &xj), &yj), &zj) in r2.iter_mut().zip(x).zip(y).zip(z) {
+                            let (dx, dy, dz) = (xi.x - xj, xi.y - yj, xi.z - zj);
+                            *r = dx * dx + dy * dy + dz * dz;
+                        }
+                        let mut lanes = r2.chunks_exact(LANES);
+                        for quad in &mut lanes {
+                            for t in 0..LANES {
+                                sum[t] = sum[t] + w(quad[t]);
+                            }
+                        }
+                        for (t, &r) in lanes.remainder().iter().enumerate() {
+                            sum[t] = sum[t] + w(r);
+                        }
+                        for (t, &r) in r2.iter().enumerate() {
+                            let j = start + t;
+                            chunk.list[len] = j as u32;
+                            len += usize::from((r < support2) & (j != i));
+                        }
                     }
                 });
                 chunk.list.truncate(len);
