@@ -145,7 +145,9 @@ fn live_and_stored_runs_give_the_same_scenes() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene(tmp.path());
     let run = tmp.path().join("run");
-    store_run(&scene, &run, &[]);
+    // `pov SCENE` simulates on the CPU; the GPU's sums run in another order, so the
+    // stored run must come from the CPU too for the scenes to match to the last digit.
+    store_run(&scene, &run, &["--backend", "cpu"]);
     let (live, stored) = (tmp.path().join("live"), tmp.path().join("stored"));
     let out = sphview_ok(&["pov", path(&scene), "--out", path(&live), "--particles", "--every", "2", "--quiet"]);
     assert!(out.contains("frames     2 in"), "{out}");
