@@ -15,7 +15,7 @@ pub const CHUNK: usize = 256;
 /// The neighbour lists of one chunk of sorted particles.
 #[derive(Clone, Debug, Default)]
 pub struct Chunk {
-    /// `list[offsets[l]..offsets[l + 1]]` are the neighbours of particle `first + l`.
+    /// `list[offsets[l]..offsets[l + 1]]` are the neighbours of particle c · CHUNK + l.
     pub offsets: Vec<u32>,
     pub list: Vec<u32>,
 }

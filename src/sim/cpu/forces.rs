@@ -3,7 +3,7 @@
 //! It walks the neighbour lists the `density` stage recorded (same cell order).
 
 use super::{Consts, Visc};
-use crate::sim::cpu::density::{CHUNK, Neighbours};
+use crate::sim::cpu::density::Neighbours;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use rayon::prelude::*;
@@ -57,10 +57,5 @@ pub fn compute<R: Real>(nb: &Neighbours, inp: &Inputs<R>, k: &Consts<R>, env: &E
         }
         acc
     };
-    accel.par_chunks_mut(CHUNK).zip(nb.chunks.par_iter()).enumerate().for_each(|(c, (acc_c, chunk))| {
-        for (l, a) in acc_c.iter_mut().enumerate() {
-            let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
-            *a = accel_of(c * CHUNK + l, &chunk.list[range]);
-        }
-    });
+    accel.par_iter_mut().enumerate().for_each(|(i, a)| *a = accel_of(i, nb.of(i)));
 }

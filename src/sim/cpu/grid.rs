@@ -18,8 +18,6 @@ pub struct Grid {
     pub dims: [u32; 3],
     /// `cell_start[c]..cell_start[c + 1]` are the sorted particles in cell c.
     pub cell_start: Vec<u32>,
-    /// The cell of each sorted particle.
-    pub cell_of: Vec<u32>,
 }
 
 impl Grid {
@@ -30,7 +28,7 @@ impl Grid {
         let n = |k: usize| ((ext[k] / p.support).ceil() as u32).max(1);
         let dims = [n(0), n(1), if p.dim == 3 { n(2) } else { 1 }];
         let cells = dims.iter().map(|&d| d as usize).product::<usize>();
-        Self { origin: lo, cell: p.support, dims, cell_start: vec![0; cells + 1], cell_of: Vec::new() }
+        Self { origin: lo, cell: p.support, dims, cell_start: vec![0; cells + 1] }
     }
 
     pub fn cell_count(&self) -> usize {
@@ -109,7 +107,6 @@ pub fn build<R: Real>(grid: &mut Grid, p: &mut Particles<R>) {
         source[*slot as usize] = i as u32;
         *slot += 1;
     }
-    grid.cell_of = source.par_iter().map(|&i| cells[i as usize]).collect();
     p.pos = source.par_iter().map(|&i| p.pos[i as usize]).collect();
     p.vel = source.par_iter().map(|&i| p.vel[i as usize]).collect();
     p.id = source.par_iter().map(|&i| p.id[i as usize]).collect();
