@@ -29,12 +29,11 @@
 //!   (measured: never grows); the advance's position within 1e-5 s and its velocity
 //!   within 2 |v| (1e-5 + 1e-6 s/r + 2 |Δp|/r) of the CPU f32 advance (≤ 0.37 of that).
 //!
-//! The CPU f32 code is compared only where its own contact is on the surface: its
-//! corner/edge discriminant (m·u)² − |u|²(|m|² − r²) cancels in f32 when a is far from a
-//! small corner radius (|m| ≫ r), which puts its contact up to 7e-5 off the surface
-//! (12 / 25 of these segments) and its advanced particle outside the box; this test
-//! found the same in the GPU code, whose `round_interval` now solves about the line's
-//! point nearest the centre instead.
+//! This test found that the textbook corner/edge discriminant (m·u)² − |u|²(|m|² − r²)
+//! cancels in f32 when a is far from a small corner radius (|m| ≫ r), putting contacts
+//! up to 7e-5 off the surface and advanced particles outside the box; the GPU and the
+//! CPU code now both solve about the line's point nearest the centre, and every CPU
+//! contact, f32 or f64, is required to lie on the surface.
 
 mod gpu_common;
 
@@ -225,7 +224,6 @@ struct Worst {
     ill_conditioned: usize,
     normal_own: f64,
     from_surface: usize,
-    cpu32_off_surface: usize,
     from_surface_point: f64,
     surface: f64,
     decision: f64,
@@ -309,13 +307,9 @@ fn collision_parity(dim: u32) {
                 (c64.map(|c| (c.point, c.normal)), &mut w.point64, &mut w.normal64),
             ] {
                 let Some((cp, cn)) = c else { continue };
-                // The CPU f32 code's corner/edge discriminant cancels (see
-                // container.wgsl's round_interval, which avoids it): where that put the
-                // CPU f32 contact off the surface, only the f64 comparison applies.
-                if b64.sdf(cp).abs() > 1e-6 * scale {
-                    w.cpu32_off_surface += 1;
-                    continue;
-                }
+                // The CPU contact, f32 or f64, lies on the surface too (both use the
+                // same non-cancelling corner roots as container.wgsl).
+                assert!(b64.sdf(cp).abs() <= 1e-6 * scale, "CPU contact {cp:?} off the surface, {}", ctx_msg());
                 let dp = (p - cp).norm();
                 // A segment that runs along the surface has its exit anywhere along it
                 // within rounding: then the GPU and CPU points may differ, both on the

@@ -118,6 +118,52 @@ gravity = [[0.0, 0.0]]
     }
 }
 
+#[test]
+fn viscosity_slows_two_approaching_particles() {
+    // Two particles closing head-on in zero gravity, pressure off (k tiny): each viscosity
+    // model must reduce their relative speed, and by the same amount on both.
+    for viscosity in [r#"{ kind = "laplacian", mu = 5.0 }"#, r#"{ kind = "monaghan", alpha = 1.0, beta = 1.0 }"#] {
+        let text = format!(
+            r#"
+dimension = 3
+duration = 1.0
+dt = 0.0001
+v_max = "off"
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+corner_radius = 0.1
+[fluid]
+spacing = 0.02
+particle_mass = 0.008
+[[fluid.block]]
+min = [0.49, 0.5, 0.5]
+max = [0.52, 0.52, 0.52]
+[sph]
+h = 0.04
+eos = {{ kind = "linear", k = 1e-9 }}
+viscosity = {viscosity}
+[timeline]
+gravity = [[0.0, 0.0]]
+"#
+        );
+        let s = Scene::parse(&text, "two particles").expect("valid");
+        let points = init::lattice_points(&s);
+        assert_eq!(points.len(), 2, "{points:?}");
+        let mut sv = CpuSolver::<f64>::new(Params::new(&s), &points);
+        // Particle 0 moves right at 1 m/s, particle 1 left at 1 m/s.
+        for (v, &id) in sv.particles.vel.iter_mut().zip(&sv.particles.id) {
+            v.x = if id == 0 { 1.0 } else { -1.0 };
+        }
+        sv.step();
+        let st = sv.state();
+        let closing = st.vel[0][0] - st.vel[1][0];
+        assert!(closing < 2.0 - 1e-3, "{viscosity}: closing speed {closing} not reduced");
+        assert!(closing > 0.0, "{viscosity}: viscosity reversed the motion ({closing})");
+        assert!((st.vel[0][0] + st.vel[1][0]).abs() < 1e-12, "{viscosity}: momentum changed");
+    }
+}
+
 /// Steps to `t` checking at every output interval that every particle is finite and
 /// inside; returns the diagnostics at `t`.
 fn run_to<R: Real>(sv: &mut CpuSolver<R>, t: f64, n: usize) -> Diagnostics {

@@ -129,6 +129,15 @@ fn out_of_range_values() {
 }
 
 #[test]
+fn sizes_that_would_exhaust_memory_or_time() {
+    // 1 m / 1e-5 m cells: 1e10 cells.
+    assert_error(&replace("h = 0.1", "h = 0.00001"), &["sph.h", "grid cells", "limit"]);
+    // A support of 100 spacings: every particle would neighbour thousands.
+    assert_error(&replace("h = 0.1", "h = 5.0"), &["fluid.spacing", "spacings"]);
+    assert_error(&replace("spacing = 0.05", "spacing = 0.00001"), &["fluid.spacing"]);
+}
+
+#[test]
 fn shipped_scenes_are_valid_and_sized_as_promised() {
     let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     for (name, min, max) in [

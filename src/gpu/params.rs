@@ -3,7 +3,6 @@
 //! WGSL layout rules (tests/gpu_shaders.rs checks them against naga's layouts too).
 
 use crate::scene::{self, Eos};
-use crate::sim::kernels::Kernels;
 use crate::sim::params::Params;
 use crate::sim::timeline::Environment;
 use bytemuck::{Pod, Zeroable};
@@ -86,25 +85,18 @@ pub struct Level {
 
 const _: () = assert!(size_of::<Level>() == 16);
 
-/// The grid geometry, as `sim::cpu::grid::Grid::new` derives it.
+/// The grid geometry, the CPU grid's own.
 pub fn grid_dims(p: &Params) -> ([f64; 3], [u32; 3]) {
-    let c = &p.container;
-    let lo = (c.centre - c.half).to_f64();
-    let ext = (c.half * 2.0).to_f64();
-    let n = |k: usize| ((ext[k] / p.support).ceil() as u32).max(1);
-    (lo, [n(0), n(1), if p.dim == 3 { n(2) } else { 1 }])
+    crate::sim::cpu::grid::geometry(p.dim, &p.container, p.support)
 }
 
 impl Sim {
     /// The constants of a scene with `n` particles, rounded to f32 as `Consts<f32>` does.
     pub fn new(p: &Params, n: u32) -> Self {
-        let k = Kernels::<f64>::new(p.kernel, p.dim, p.h);
-        let [poly6_c, spiky_c, _, visc_lap_c] = crate::sim::kernels::muller_constants(p.dim, k.support);
+        let [poly6_c, spiky_c, _, visc_lap_c] = crate::sim::kernels::muller_constants(p.dim, p.support);
         let (origin, dims) = grid_dims(p);
         let c = p.container.cast::<f32>();
-        let inner = c.half.map(|v| (v - c.radius).max(0.0));
-        // The CPU's f32 pushback: a few ulps of the largest coordinate.
-        let scale = (c.centre.abs() + c.half).max_elem().max(1.0);
+        let inner = c.inner();
         let (eos_k, eos_gamma) = match p.eos {
             Eos::Linear { k } => (k, 1.0),
             Eos::Tait { b, gamma } => (b, gamma),
@@ -118,7 +110,7 @@ impl Sim {
             origin: [origin[0] as f32, origin[1] as f32, origin[2] as f32, p.support as f32],
             dims: [dims[0], dims[1], dims[2], cells],
             box_centre: [c.centre.x, c.centre.y, c.centre.z, c.radius],
-            box_inner: [inner.x, inner.y, inner.z, f32::EPSILON * 16.0 * scale],
+            box_inner: [inner.x, inner.y, inner.z, c.pushback()],
             n,
             clamp_negative: u32::from(p.negative_pressure == scene::NegativePressure::Clamp),
             pad0: 0,

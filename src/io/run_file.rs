@@ -246,7 +246,15 @@ impl RunReader {
             return Err(damaged("damaged (no STAT record tag)".into()));
         }
         let len = u64::from_le_bytes(head[4..12].try_into().expect("8 bytes"));
-        let expected = 40 + 32 * self.header.particles;
+        // The particle count comes from the file: checked, so a damaged header cannot
+        // overflow the arithmetic or ask for more memory than the file holds.
+        let Some(expected) = self.header.particles.checked_mul(32).and_then(|b| b.checked_add(40)) else {
+            return Err(damaged(format!("damaged (a particle count of {})", self.header.particles)));
+        };
+        let left = self.file.get_ref().metadata().map_or(u64::MAX, |m| m.len()).saturating_sub(self.offset);
+        if len == expected && len + RECORD_HEADER as u64 > left {
+            return Err(damaged("truncated (the run was cut short)".into()));
+        }
         if len != expected {
             return Err(damaged(format!(
                 "damaged (record length {len}, {} particles need {expected})",

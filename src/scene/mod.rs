@@ -6,6 +6,8 @@
 
 mod validate;
 
+pub use validate::{MAX_CELLS, MAX_PARTICLES, MAX_SUPPORT_SPACINGS};
+
 use crate::sim::kernels::KernelSet;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;

@@ -54,6 +54,12 @@ pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail>
 
 /// The largest particle count a scene may ask for (memory, not physics, is the limit).
 pub const MAX_PARTICLES: u64 = 50_000_000;
+/// The most grid cells (of side = kernel support) over the container: 2²⁷, half a GiB
+/// of cell ranges, well inside u32 indices on the CPU and the GPU.
+pub const MAX_CELLS: u64 = 1 << 27;
+/// The largest kernel support in lattice spacings: beyond it every particle would
+/// neighbour thousands of others (the usual ratio is 2 to 4).
+pub const MAX_SUPPORT_SPACINGS: f64 = 16.0;
 
 pub(super) fn validate(s: &Scene) -> Check {
     if s.dimension != 2 && s.dimension != 3 {
@@ -90,6 +96,19 @@ pub(super) fn validate(s: &Scene) -> Check {
 
     let sph = [K("sph")];
     positive(&join(&sph, K("h")), s.sph.h)?;
+    let support = match s.sph.kernel {
+        crate::sim::kernels::KernelSet::Muller => s.sph.h,
+        crate::sim::kernels::KernelSet::Bspline => 2.0 * s.sph.h,
+    };
+    let cells: f64 = (0..dim as usize).map(|k| ((hi[k] - lo[k]) / support).ceil().max(1.0)).product();
+    if cells > MAX_CELLS as f64 {
+        return Err(fail(
+            &join(&sph, K("h")),
+            format!(
+                "a kernel support of {support} m makes {cells:.3e} grid cells over the container, over the limit of {MAX_CELLS}"
+            ),
+        ));
+    }
     let eos = join(&sph, K("eos"));
     match s.sph.eos {
         Eos::Linear { k } => positive(&join(&eos, K("k")), k)?,
@@ -158,6 +177,16 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
     let f = &s.fluid;
     let fp = [K("fluid")];
     positive(&join(&fp, K("spacing")), f.spacing)?;
+    let support = s.sph.h * if s.sph.kernel == crate::sim::kernels::KernelSet::Bspline { 2.0 } else { 1.0 };
+    if support > MAX_SUPPORT_SPACINGS * f.spacing {
+        return Err(fail(
+            &join(&fp, K("spacing")),
+            format!(
+                "the kernel support ({support} m) spans more than {MAX_SUPPORT_SPACINGS} spacings ({} m): choose h ≈ 2–4 spacings",
+                f.spacing
+            ),
+        ));
+    }
     half_open(&join(&fp, K("jitter")), f.jitter, 0.0, 0.5)?;
     if let Some(m) = f.particle_mass {
         positive(&join(&fp, K("particle_mass")), m)?;

@@ -54,6 +54,16 @@ impl<R: Real> RoundedBox<R> {
         RoundedBox::new(self.dim, lo, hi, self.radius.f64())
     }
 
+    /// Half extents of the inner (sharp) box, half − r.
+    pub fn inner(&self) -> Vec3<R> {
+        self.inner
+    }
+
+    /// How far a particle is put back inside after a contact.
+    pub fn pushback(&self) -> R {
+        self.pushback
+    }
+
     fn axes(&self) -> usize {
         self.dim as usize
     }

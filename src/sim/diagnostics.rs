@@ -61,8 +61,9 @@ impl Diagnostics {
         d.centre_of_mass = com.map(|c| c / finite);
         d.radius_of_gyration = (pos
             .iter()
-            .filter(|x| x.is_finite())
-            .map(|x| {
+            .zip(vel)
+            .filter(|(x, v)| x.is_finite() && v.is_finite())
+            .map(|(x, _)| {
                 let xf = x.to_f64();
                 (0..3).map(|k| (xf[k] - d.centre_of_mass[k]).powi(2)).sum::<f64>()
             })

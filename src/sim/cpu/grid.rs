@@ -3,6 +3,7 @@
 //! into cell order. No cap on particles per cell; O(N + cells).
 
 use super::Particles;
+use crate::sim::container::RoundedBox;
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
@@ -22,13 +23,9 @@ pub struct Grid {
 
 impl Grid {
     pub fn new(p: &Params) -> Self {
-        let c = &p.container;
-        let lo = (c.centre - c.half).to_f64();
-        let ext = (c.half * 2.0).to_f64();
-        let n = |k: usize| ((ext[k] / p.support).ceil() as u32).max(1);
-        let dims = [n(0), n(1), if p.dim == 3 { n(2) } else { 1 }];
+        let (origin, dims) = geometry(p.dim, &p.container, p.support);
         let cells = dims.iter().map(|&d| d as usize).product::<usize>();
-        Self { origin: lo, cell: p.support, dims, cell_start: vec![0; cells + 1] }
+        Self { origin, cell: p.support, dims, cell_start: vec![0; cells + 1] }
     }
 
     pub fn cell_count(&self) -> usize {
@@ -86,6 +83,16 @@ impl Grid {
             }
         }
     }
+}
+
+/// The grid over the container's bounding box with cells of side `cell`: its lower
+/// corner and the cells per axis (1 along z in 2D). Validation keeps the total under
+/// [`crate::scene::MAX_CELLS`], so the counts fit in u32 on the CPU and the GPU.
+pub fn geometry(dim: u32, c: &RoundedBox<f64>, cell: f64) -> ([f64; 3], [u32; 3]) {
+    let lo = (c.centre - c.half).to_f64();
+    let ext = (c.half * 2.0).to_f64();
+    let n = |k: usize| ((ext[k] / cell).ceil() as u32).max(1);
+    (lo, [n(0), n(1), if dim == 3 { n(2) } else { 1 }])
 }
 
 /// Sorts the particles into cell order (stable, so deterministic) and fills the cell

@@ -72,7 +72,7 @@ impl<R: Real> Consts<R> {
             dt: R::c(p.dt),
             v_max: p.v_max.map(R::c),
             container: p.container.cast(),
-            wall: WallResponse::new(p.wall_damping_ratio),
+            wall: WallResponse { factor: R::c(p.wall_factor) },
         }
     }
 }
