@@ -65,16 +65,11 @@ fn f32_and_f64_agree_after_one_step() {
     }
 }
 
-#[test]
-fn momentum_is_conserved_in_a_free_fluid() {
-    // A jittered ball, compressed (ρ0 below its lattice density) so that it expands,
-    // in zero gravity and away from the walls: internal forces cancel in pairs.
-    for (kernel, viscosity) in [
-        ("muller", r#"{ kind = "laplacian", mu = 1.0 }"#),
-        ("bspline", r#"{ kind = "monaghan", alpha = 0.1, beta = 0.2 }"#),
-    ] {
-        let text = format!(
-            r#"
+/// A unit box in zero gravity with no speed cap, particles of 0.008 kg at spacing 0.02:
+/// `fluid` adds to [fluid] (shapes, jitter, ρ0), `sph` is the [sph] table's body.
+fn free_scene(fluid: &str, sph: &str, name: &str) -> Scene {
+    let text = format!(
+        r#"
 dimension = 3
 duration = 1.0
 dt = 0.0001
@@ -83,26 +78,35 @@ v_max = "off"
 min = [0.0, 0.0, 0.0]
 max = [1.0, 1.0, 1.0]
 corner_radius = 0.1
-[fluid]
-spacing = 0.02
-jitter = 0.2
-seed = 7
-particle_mass = 0.008
-rest_density = 800.0
-[[fluid.ball]]
-centre = [0.5, 0.5, 0.5]
-radius = 0.15
-[sph]
-h = {h}
-kernel = "{kernel}"
-eos = {{ kind = "linear", k = 100.0 }}
-viscosity = {viscosity}
 [timeline]
 gravity = [[0.0, 0.0]]
-"#,
-            h = if kernel == "muller" { 0.04 } else { 0.02 }
+[fluid]
+spacing = 0.02
+particle_mass = 0.008
+{fluid}
+[sph]
+{sph}
+"#
+    );
+    Scene::parse(&text, name).expect("a valid scene")
+}
+
+#[test]
+fn momentum_is_conserved_in_a_free_fluid() {
+    // A jittered ball, compressed (ρ0 below its lattice density) so that it expands,
+    // in zero gravity and away from the walls: internal forces cancel in pairs.
+    for (kernel, viscosity) in [
+        ("muller", r#"{ kind = "laplacian", mu = 1.0 }"#),
+        ("bspline", r#"{ kind = "monaghan", alpha = 0.1, beta = 0.2 }"#),
+    ] {
+        let h = if kernel == "muller" { 0.04 } else { 0.02 };
+        let s = free_scene(
+            "jitter = 0.2\nseed = 7\nrest_density = 800.0\n[[fluid.ball]]\ncentre = [0.5, 0.5, 0.5]\nradius = 0.15",
+            &format!(
+                "h = {h}\nkernel = \"{kernel}\"\neos = {{ kind = \"linear\", k = 100.0 }}\nviscosity = {viscosity}"
+            ),
+            "free ball",
         );
-        let s = Scene::parse(&text, "free-ball").expect("valid");
         let mut sv = solver::<f64>(&s);
         let mut scale = 0.0f64;
         for _ in 0..100 {
@@ -123,31 +127,11 @@ fn viscosity_slows_two_approaching_particles() {
     // Two particles closing head-on in zero gravity, pressure off (k tiny): each viscosity
     // model must reduce their relative speed, and by the same amount on both.
     for viscosity in [r#"{ kind = "laplacian", mu = 5.0 }"#, r#"{ kind = "monaghan", alpha = 1.0, beta = 1.0 }"#] {
-        let text = format!(
-            r#"
-dimension = 3
-duration = 1.0
-dt = 0.0001
-v_max = "off"
-[container]
-min = [0.0, 0.0, 0.0]
-max = [1.0, 1.0, 1.0]
-corner_radius = 0.1
-[fluid]
-spacing = 0.02
-particle_mass = 0.008
-[[fluid.block]]
-min = [0.49, 0.5, 0.5]
-max = [0.52, 0.52, 0.52]
-[sph]
-h = 0.04
-eos = {{ kind = "linear", k = 1e-9 }}
-viscosity = {viscosity}
-[timeline]
-gravity = [[0.0, 0.0]]
-"#
+        let s = free_scene(
+            "[[fluid.block]]\nmin = [0.49, 0.5, 0.5]\nmax = [0.52, 0.52, 0.52]",
+            &format!("h = 0.04\neos = {{ kind = \"linear\", k = 1e-9 }}\nviscosity = {viscosity}"),
+            "two particles",
         );
-        let s = Scene::parse(&text, "two particles").expect("valid");
         let points = init::lattice_points(&s);
         assert_eq!(points.len(), 2, "{points:?}");
         let mut sv = CpuSolver::<f64>::new(Params::new(&s), &points);
