@@ -1,7 +1,17 @@
+use std::io::Write;
+
 fn main() {
     quiet_headless_vulkan();
     if let Err(e) = sphview::cli::main() {
-        eprintln!("error: {e:#}");
+        // A reader that went away (`sphview check … | head -1`) is not an error to
+        // report: exit as a process killed by SIGPIPE would, silently.
+        let broken_pipe = e
+            .chain()
+            .any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe));
+        if broken_pipe {
+            std::process::exit(141);
+        }
+        let _ = writeln!(std::io::stderr(), "error: {e:#}");
         std::process::exit(1);
     }
 }

@@ -134,7 +134,8 @@ fn a_corrupted_state_or_header_is_reported() {
     let file = dir.join(run_file::FILE_NAME);
     let bytes = std::fs::read(&file).unwrap();
     let record = 16 + 40 + 32 * 384;
-    let header = bytes.len() - TINY_STATES * record;
+    let end_record = 16 + 20;
+    let header = bytes.len() - TINY_STATES * record - end_record;
 
     let mut damaged = bytes.clone();
     damaged[header + 2 * record + 100] ^= 0x40;

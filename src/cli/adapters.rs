@@ -13,19 +13,20 @@ pub struct AdaptersArgs {}
 pub fn adapters(_: &AdaptersArgs) -> anyhow::Result<()> {
     let all = context::adapters();
     if all.is_empty() {
-        println!("no adapters");
+        outln!("no adapters")?;
     }
     for a in &all {
-        println!("{} ({:?}, {:?}, driver {} {})", a.name, a.backend, a.device_type, a.driver, a.driver_info);
+        outln!("{} ({:?}, {:?}, driver {} {})", a.name, a.backend, a.device_type, a.driver, a.driver_info)?;
     }
     let chosen = Context::new()?;
-    println!("chosen: {}", chosen.describe());
+    outln!("chosen: {}", chosen.describe())?;
     Ok(())
 }
 
 /// The GPU solver for `run`: required with `--backend gpu`; by default tried first,
-/// and when there is no adapter (or f64 is asked for) `None` with a note, so the CPU
-/// backend runs instead.
+/// and when there is no adapter, the environment names none, or the scene does not fit
+/// the device (or f64 is asked for), `None` with a note, so the CPU backend runs
+/// instead.
 pub fn gpu_for_run(
     backend: Option<Backend>,
     f64_precision: bool,
@@ -37,10 +38,13 @@ pub fn gpu_for_run(
         Some(Backend::Gpu) if f64_precision => anyhow::bail!("the GPU backend computes in f32 only"),
         Some(Backend::Gpu) => Ok(Some(GpuSolver::new(Arc::new(Context::new()?), params.clone(), points)?)),
         None if f64_precision => Ok(None),
-        None => match Context::new() {
-            Ok(ctx) => Ok(Some(GpuSolver::new(Arc::new(ctx), params.clone(), points)?)),
+        None => match Context::new()
+            .map_err(anyhow::Error::from)
+            .and_then(|ctx| GpuSolver::new(Arc::new(ctx), params.clone(), points))
+        {
+            Ok(g) => Ok(Some(g)),
             Err(e) => {
-                eprintln!("note: running on the CPU: {e}");
+                note!("note: running on the CPU: {e:#}");
                 Ok(None)
             }
         },

@@ -74,10 +74,10 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     }
     let ctx = if a.backend.contains(&Backend::Gpu) { Some(Arc::new(Context::new()?)) } else { None };
     if let Some(c) = &ctx {
-        println!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" });
+        outln!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" })?;
     }
-    println!("cpu: {} threads, f32", rayon::current_num_threads());
-    println!(
+    outln!("cpu: {} threads, f32", rayon::current_num_threads())?;
+    outln!(
         "{:>9} {:>8} {:>10} {:>14} {:>9}  per pass (ms): {}",
         "particles",
         "backend",
@@ -85,7 +85,7 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         "particle-st/s",
         "gpu/cpu",
         PASSES.join(" ")
-    );
+    )?;
     for &size in &a.sizes {
         let scene = bench_scene(size)?;
         let params = Params::new(&scene);
@@ -112,11 +112,11 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 (Backend::Gpu, Some(c)) => format!("{:.2}", rate / c),
                 _ => "-".into(),
             };
-            println!(
+            outln!(
                 "{n:>9} {:>8} {rate:>10.2} {:>14.4e} {ratio:>9}  {passes}",
                 format!("{b:?}").to_lowercase(),
                 rate * n as f64
-            );
+            )?;
         }
     }
     Ok(())

@@ -2,6 +2,7 @@
 
 use crate::scene::{Eos, Viscosity};
 use crate::sim::cpu::grid::Grid;
+use crate::sim::health::{Health, f32_warnings};
 use crate::sim::init;
 use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
@@ -19,61 +20,73 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     let p = Params::new(&scene);
     let n = init::particle_count(&scene);
     let grid = Grid::new(&p);
-    println!("{}: valid", a.scene.display());
-    println!("title          {}", scene.title);
-    println!("dimension      {}", p.dim);
-    println!("particles      {n}");
-    println!("kernel         {:?}, h = {} m, support = {} m", p.kernel, p.h, p.support);
-    println!("spacing        {} m", p.spacing);
-    println!("mass           {:.6e} kg", p.mass);
-    println!("rest density   {:.6e}", p.rest_density);
+    outln!("{}: valid", a.scene.display())?;
+    outln!("title          {}", scene.title)?;
+    outln!("dimension      {}", p.dim)?;
+    outln!("particles      {n}")?;
+    outln!("kernel         {:?}, h = {} m, support = {} m", p.kernel, p.h, p.support)?;
+    outln!("spacing        {} m", p.spacing)?;
+    outln!("mass           {:.6e} kg", p.mass)?;
+    outln!("rest density   {:.6e}", p.rest_density)?;
     match p.eos {
-        Eos::Linear { k } => println!("eos            linear, k = {k}"),
-        Eos::Tait { b, gamma } => println!("eos            tait, B = {b}, γ = {gamma}"),
+        Eos::Linear { k } => outln!("eos            linear, k = {k}")?,
+        Eos::Tait { b, gamma } => outln!("eos            tait, B = {b}, γ = {gamma}")?,
     }
-    println!("sound speed    {:.4} m/s", p.speed_of_sound);
+    outln!("sound speed    {:.4} m/s", p.speed_of_sound)?;
     match p.viscosity {
-        Viscosity::Laplacian { mu } => println!("viscosity      laplacian, μ = {mu}"),
+        Viscosity::Laplacian { mu } => outln!("viscosity      laplacian, μ = {mu}")?,
         Viscosity::Monaghan { alpha, beta, eta2 } => {
-            println!("viscosity      monaghan, α = {alpha}, β = {beta}, η² = {eta2} h²")
+            outln!("viscosity      monaghan, α = {alpha}, β = {beta}, η² = {eta2} h²")?
         }
     }
     let c = &p.container;
-    println!("container      centre {:?}, half {:?}, corner radius {}", c.centre.to_f64(), c.half.to_f64(), c.radius);
-    println!(
-        "wall           K = {}, ξ = {}, normal speed kept {:.4}, contact time {:.3e} s",
-        p.wall_stiffness,
+    outln!("container      centre {:?}, half {:?}, corner radius {}", c.centre.to_f64(), c.half.to_f64(), c.radius)?;
+    outln!(
+        "wall           ξ = {}, normal speed kept {:.4}; K = {} sets only the contact time {:.3e} s \
+         (the wall response is exact: K changes no result)",
         p.wall_damping_ratio,
         p.wall_factor,
+        p.wall_stiffness,
         contact_time(&p)
-    );
-    println!(
+    )?;
+    outln!(
         "grid           {} × {} × {} = {} cells of {} m",
         grid.dims[0],
         grid.dims[1],
         grid.dims[2],
         grid.cell_count(),
         grid.cell
-    );
-    println!("v_max          {}", p.v_max.map_or("off".to_string(), |v| format!("{v} m/s")));
-    println!(
-        "duration       {} s, {} steps, {} states at {} per s",
+    )?;
+    outln!("v_max          {}", p.v_max.map_or("off".to_string(), |v| format!("{v} m/s")))?;
+    let steps = p.steps_for(p.duration);
+    outln!(
+        "duration       {} s, {steps} steps, {} states stored every {} steps ({:.4} per s; the scene asks {})",
         p.duration,
-        p.steps_for(p.duration),
-        (p.duration * p.output_rate).floor() as u64 + 1,
+        p.stored_states(steps),
+        p.output_interval(),
+        p.stored_rate(),
         p.output_rate
-    );
-    println!("time step      dt = {} s against the limits of SPEC §2.5:", p.dt);
+    )?;
+    outln!("time step      dt = {} s against the limits of SPEC §2.5:", p.dt)?;
     let mut exceeded = false;
     for (name, limit) in dt_limits(&p) {
         let ok = p.dt <= limit;
         exceeded |= !ok;
-        println!("  {name:<44} {limit:.4e} s  {}", if ok { "ok" } else { "EXCEEDED" });
+        outln!("  {name:<44} {limit:.4e} s  {}", if ok { "ok" } else { "EXCEEDED" })?;
     }
     if exceeded {
-        println!("  warning: dt exceeds a stability limit; the run may blow up");
+        outln!("  warning: dt exceeds a stability limit; the run may blow up")?;
     }
-    println!("passes         {}", passes(&p).join(", "));
+    outln!("passes         {}", passes(&p).join(", "))?;
+    let health = Health::new(&p, n);
+    outln!(
+        "health check   speed ≤ {:.4e} m/s, kinetic energy ≤ {:.4e} J, every particle finite and inside",
+        health.max_speed,
+        health.max_kinetic_energy
+    )?;
+    for w in f32_warnings(&p) {
+        outln!("  warning: {w}")?;
+    }
     Ok(())
 }
 

@@ -44,9 +44,9 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
         Ok(())
     })?;
     let index = export::write_index(&out, a.format, &entries)?;
-    println!("exported   {count} states as {} to {}", a.format.extension(), out.display());
+    outln!("exported   {count} states as {} to {}", a.format.extension(), out.display())?;
     if let Some(index) = index {
-        println!("index      {} (open it in ParaView)", index.display());
+        outln!("index      {} (open it in ParaView)", index.display())?;
     }
     Ok(())
 }

@@ -1,9 +1,29 @@
 //! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`.
+//!
+//! Output goes through `outln!` (stdout: an error, not a panic, when stdout is closed or
+//! full) and `note!` (stderr: best effort, never a panic).
+
+/// `println!` that returns the write error (with `?`) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*).map_err(|e| anyhow::Error::new(e).context("cannot write to stdout"))
+    }};
+}
+
+/// `eprintln!` that ignores a closed or full stderr (there is nowhere left to say it).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 mod adapters;
 mod bench;
 mod check;
 mod export;
+pub mod interrupt;
 mod pov;
 mod render;
 mod replay;

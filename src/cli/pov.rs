@@ -2,9 +2,10 @@
 //! Also the state sources that `render`, `export` and `replay` share.
 
 use crate::io::pov::{self, View};
-use crate::io::run_file::{self, RunHeader, RunReader};
+use crate::io::run_file::{self, Ending, RunHeader, RunReader};
 use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
+use crate::sim::health::{Health, Summary};
 use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
@@ -70,13 +71,18 @@ pub fn run_params(path: &Path, header: &RunHeader) -> anyhow::Result<(Scene, Par
     if params.dim != header.dim {
         bail!("{}: the header says {}D, its scene {}D", path.display(), header.dim, params.dim);
     }
+    let n = init::particle_count(&scene) as u64;
+    if header.particles != n {
+        bail!("{}: the header says {} particles, its scene makes {n}", path.display(), header.particles);
+    }
     Ok((scene, params))
 }
 
 /// Calls `f(index, params, state)` for every `every`-th state of the source, in time
 /// order (`index` counts the states passed to `f`), and returns how many there were.
-/// A damaged stored run is reported on stderr, and the states before the damage are
-/// used.
+/// A damaged stored run, one cut short, and a state that fails the health check are
+/// reported on stderr, and the states before them are used; a live simulation that
+/// fails the health check is an error. An interrupt stops after the current file.
 pub fn for_each_state(
     source: &Source,
     every: usize,
@@ -87,8 +93,12 @@ pub fn for_each_state(
     if every == 0 {
         bail!("--every must be ≥ 1");
     }
+    super::interrupt::install();
     let mut count = 0;
     let mut take = |i: usize, p: &Params, s: &State| -> anyhow::Result<()> {
+        if super::interrupt::requested() {
+            bail!("interrupted after {count} states");
+        }
         if i.is_multiple_of(every) {
             f(count, p, s)?;
             count += 1;
@@ -102,13 +112,28 @@ pub fn for_each_state(
             }
             let mut reader = RunReader::open(path)?;
             let (_, params) = run_params(path, reader.header())?;
+            let health = Health::new(&params, reader.header().particles as usize);
             let mut i = 0;
             loop {
                 match reader.next_state() {
-                    Ok(Some(s)) => take(i, &params, &s)?,
-                    Ok(None) => break,
+                    Ok(Some(s)) => {
+                        if let Err(e) = health.check(&Summary::of_state(&params, &s)) {
+                            note!("warning: state {i} fails the health check ({e}); using the {i} states before it");
+                            break;
+                        }
+                        take(i, &params, &s)?
+                    }
+                    Ok(None) => {
+                        if let Some(why) = reader.cut_short() {
+                            note!("warning: {why}");
+                        }
+                        if let Some(end) = reader.end().filter(|e| e.ending != Ending::Planned) {
+                            note!("note: the run {}", end.describe());
+                        }
+                        break;
+                    }
                     Err(e) => {
-                        eprintln!("warning: {e:#}; using the {i} states before it");
+                        note!("warning: {e:#}; using the {i} states before it");
                         break;
                     }
                 }
@@ -125,7 +150,7 @@ pub fn for_each_state(
 
 /// Simulates a scene with the CPU backend (f32) and calls `f(index, params, state)` at
 /// the scene's output rate, from the initial state on, as `sphview run --out` stores
-/// them.
+/// them; a state that fails the health check is an error.
 pub fn simulate(
     scene: &Scene,
     until: Option<f64>,
@@ -138,8 +163,10 @@ pub fn simulate(
         Some(t) => bail!("--until must be a time ≥ 0, got {t}"),
         None => params.steps_for(params.duration),
     };
-    let interval = params.steps_for(1.0 / params.output_rate).max(1);
-    let mut solver = CpuSolver::<f32>::new(params.clone(), &init::lattice_points(scene));
+    let interval = params.output_interval();
+    let points = init::lattice_points(scene);
+    let health = Health::new(&params, points.len());
+    let mut solver = CpuSolver::<f32>::new(params.clone(), &points);
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  eta {eta}").expect("a valid progress template"),
@@ -152,13 +179,15 @@ pub fn simulate(
         done += interval;
         index += 1;
         bar.set_position(done);
+        health.check(&Solver::health(&mut solver)?).context("the simulation failed its health check")?;
         f(index, &params, &Solver::state(&mut solver)?)?;
     }
     bar.finish_and_clear();
     Ok(())
 }
 
-/// The frames written, and the frame rate that plays them in real time.
+/// The frames written, and the frame rate that plays them in real time (the states'
+/// own rate, 1 / (output interval · dt), not the scene's rounded output rate).
 pub struct Frames {
     pub paths: Vec<PathBuf>,
     pub fps: f64,
@@ -176,7 +205,7 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut view: Option<View> = None;
     for_each_state(source, a.every, a.until, a.quiet, |i, params, s| {
         let view = view.get_or_insert_with(|| View::new(params));
-        fps = params.output_rate / a.every as f64;
+        fps = params.stored_rate() / a.every as f64;
         let angle = params.timeline.at(s.time).angle_deg;
         let path = pov::frame_path(out, i);
         let caption = format!("sphview {}: frame {i} (state {})", env!("CARGO_PKG_VERSION"), i * a.every);
@@ -194,12 +223,12 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
 
 pub fn pov(a: &PovArgs) -> anyhow::Result<()> {
     let frames = write_frames(&Source::of(&a.input), &a.out, &a.frames)?;
-    println!(
+    outln!(
         "frames     {} in {} ({} new or changed, {} fps)",
         frames.paths.len(),
         a.out.display(),
         frames.changed,
         frames.fps
-    );
+    )?;
     Ok(())
 }

@@ -25,7 +25,8 @@ pub struct RenderArgs {
     /// Assemble the images into this video file (H.264; .mp4, .mkv, …).
     #[arg(long)]
     pub video: Option<PathBuf>,
-    /// Video frame rate (default: the scene's output rate over --every; 24 for a folder
+    /// Video frame rate (default: the stored states' own rate, 1 / (output interval · dt),
+    /// over --every, so the video runs in real time; 24 for a folder
     /// of .pov files).
     #[arg(long)]
     pub fps: Option<f64>,
@@ -94,20 +95,20 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         quiet: a.frames.quiet,
     };
     let report = render::render_frames(&paths, &options)?;
-    println!(
+    outln!(
         "images     {} rendered, {} already current, {}x{} in {}",
         report.rendered,
         report.skipped,
         a.size.0,
         a.size.1,
         dir.display()
-    );
+    )?;
     if let Some(video) = &a.video {
         if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
         }
         render::assemble_video(&dir, paths.len(), fps, video)?;
-        println!("video      {} ({} frames at {fps} fps)", video.display(), paths.len());
+        outln!("video      {} ({} frames at {fps} fps)", video.display(), paths.len())?;
     }
     Ok(())
 }

@@ -1,10 +1,13 @@
 //! `sphview replay`: a stored run read back and summarised state by state (the headless
-//! stand-in for the viewer replaying stored states). A damaged run is an error, after
-//! the intact states have been shown.
+//! stand-in for the viewer replaying stored states), every state put through the
+//! health check of `run`. It exits non-zero, after showing the intact states, when the
+//! run is damaged, was cut short (no end record), stopped early (its health check or an
+//! interrupt) or holds a state that fails the health check.
 
 use super::pov::run_params;
-use crate::io::run_file::{self, RunReader};
+use crate::io::run_file::{self, Ending, RunReader};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health::{Health, HealthError, Summary};
 use crate::sim::real::Vec3;
 use anyhow::bail;
 use clap::Args;
@@ -30,46 +33,69 @@ pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
     let mut reader = RunReader::open(&path)?;
     let h = reader.header().clone();
     let (scene, params) = run_params(&path, &h)?;
-    println!("run        {}", path.display());
-    println!("written by sphview {}", h.program_version);
-    println!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title });
-    println!("particles  {} ({}D)", h.particles, h.dim);
+    let health = Health::new(&params, h.particles as usize);
+    outln!("run        {}", path.display())?;
+    outln!("written by sphview {}", h.program_version)?;
+    outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
+    outln!("particles  {} ({}D)", h.particles, h.dim)?;
     let mut count = 0;
     let mut next_log = 0.0;
     let mut last = None;
+    // Over every state: the most particles outside and non-finite in one state, and
+    // the first state that fails the health check.
+    let (mut outside, mut non_finite) = (0, 0);
+    let mut unhealthy: Option<(usize, HealthError)> = None;
     let damage = loop {
         match reader.next_state() {
             Ok(Some(s)) => {
                 let vec = |v: &[[f32; 3]]| v.iter().map(|&x| Vec3::from_array(x)).collect::<Vec<_>>();
                 let density: &[f32] = if s.step == 0 { &[] } else { &s.density };
                 let d = Diagnostics::of(&params, s.time, &vec(&s.pos), &vec(&s.vel), density);
+                let summary = Summary::of_state(&params, &s);
+                outside = outside.max(summary.outside);
+                non_finite = non_finite.max(summary.non_finite);
+                if let (None, Err(e)) = (&unhealthy, health.check(&summary)) {
+                    unhealthy = Some((count, e));
+                }
                 if s.time >= next_log - 1e-9 {
-                    print_line(count, s.step, &d);
+                    print_line(count, s.step, &d)?;
                     next_log = a.log_every.map_or(f64::NEG_INFINITY, |e| s.time + e);
                 }
                 count += 1;
-                last = Some((s.step, d));
+                last = Some((s.step, s.time));
             }
             Ok(None) => break None,
             Err(e) => break Some(e),
         }
     };
     match last {
-        Some((step, d)) => println!(
-            "states     {count}, up to t = {:.4} s (step {step}); outside container {}, non-finite {}",
-            d.time, d.outside, d.non_finite
-        ),
-        None => println!("states     0"),
+        Some((step, time)) => outln!(
+            "states     {count}, up to t = {time:.4} s (step {step}); outside container {outside}, non-finite {non_finite} (most in one state)"
+        )?,
+        None => outln!("states     0")?,
+    }
+    if let Some(end) = reader.end() {
+        outln!("end        the run {}", end.describe())?;
     }
     if let Some(e) = damage {
         bail!("{e:#} ({count} intact states before it)");
     }
-    Ok(())
+    if let Some(why) = reader.cut_short() {
+        bail!("{why}");
+    }
+    if let Some((i, e)) = unhealthy {
+        bail!("state {i} fails the health check: {e}");
+    }
+    match reader.end().map(|e| &e.ending) {
+        Some(Ending::Stopped(why)) => bail!("the run was stopped by its health check: {why}"),
+        Some(Ending::Interrupted) => bail!("the run was interrupted"),
+        _ => Ok(()),
+    }
 }
 
-fn print_line(index: usize, step: u64, d: &Diagnostics) {
+fn print_line(index: usize, step: u64, d: &Diagnostics) -> anyhow::Result<()> {
     let c = d.centre_of_mass;
-    println!(
+    outln!(
         "state {index:6}  t {:9.4}  step {step:8}  KE {:.4e}  com [{:.4}, {:.4}, {:.4}]  ρerr max {:.2} %  vmax {:.3}",
         d.time,
         d.kinetic_energy,
@@ -78,5 +104,5 @@ fn print_line(index: usize, step: u64, d: &Diagnostics) {
         c[2],
         100.0 * d.max_density_error,
         d.max_speed
-    );
+    )
 }

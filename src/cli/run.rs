@@ -2,13 +2,19 @@
 //!
 //! With `--out DIR` the states go into the stored run `DIR/run.sphrun` (see
 //! [`crate::io::run_file`]), which `replay`, `pov`, `render` and `export` read; with
-//! `--format` each state is also written as its own file.
+//! `--format` each state is also written as its own file. Everything that can fail
+//! before the first step (the scene, the backend, the GPU) is tried before an earlier
+//! run in `DIR` is replaced; the folder is locked while the run writes into it.
+//!
+//! Every output interval the health check ([`crate::sim::health`]) looks at the
+//! particles; the first violation stops the run, with the states before it stored.
 
-use super::load_scene_text;
-use crate::io::run_file::{self, RunWriter};
+use super::{interrupt, load_scene_text};
+use crate::io::run_file::{Ending, RunEnd, RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health::{self, Health, HealthError};
 use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
@@ -73,9 +79,15 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         (None, Some(t)) => bail!("--until must be a time ≥ 0, got {t}"),
         (None, None) => params.steps_for(params.duration),
     };
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
+    let log_every = match a.log_every {
+        Some(t) if t.is_finite() && t > 0.0 => {
+            // Whole output intervals; beyond u64 (a huge --log-every) only the last line.
+            let interval = params.output_interval();
+            Some(params.steps_for(t).max(1).div_ceil(interval).saturating_mul(interval))
+        }
+        Some(t) => bail!("--log-every must be a time > 0, got {t}"),
+        None => None,
+    };
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
         if t == 0 {
@@ -84,46 +96,71 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         builder = builder.num_threads(t);
     }
     let pool = builder.build().context("cannot start worker threads")?;
+    let folder = a.out.as_deref().map(RunFolder::lock).transpose()?;
     pool.install(|| {
         let points = init::lattice_points(&scene);
-        let mut stored = match &a.out {
-            Some(dir) => Some(RunWriter::create(&dir.join(run_file::FILE_NAME), &text, scene.dimension, points.len())?),
-            None => None,
-        };
         let gpu = super::adapters::gpu_for_run(a.backend, a.precision == Precision::F64, &params, &points)?;
+        let f32_solver = gpu.is_some() || a.precision == Precision::F32;
         let mut solver: Box<dyn Solver> = match (gpu, a.precision) {
             (Some(g), _) => Box::new(g),
-            (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
-            (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
+            (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params.clone(), &points)),
+            (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params.clone(), &points)),
         };
-        println!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title });
-        println!("backend    {}", solver.describe());
-        simulate(solver.as_mut(), steps, a, stored.as_mut())
+        if f32_solver {
+            for w in health::f32_warnings(&params) {
+                note!("warning: {w}");
+            }
+        }
+        let mut stored = match &folder {
+            Some(f) => {
+                let w = RunWriter::create(&f.run_path(), &text, scene.dimension, points.len())?;
+                let old = f.remove_old_states()?;
+                if old > 0 {
+                    note!("note: removed {old} state files of an earlier run from {}", f.dir().display());
+                }
+                Some(w)
+            }
+            None => None,
+        };
+        outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
+        outln!("backend    {}", solver.describe())?;
+        interrupt::install();
+        let health = Health::new(&params, points.len());
+        let plan = Plan { steps, log_every, health };
+        simulate(solver.as_mut(), &plan, a, stored.as_mut())
     })
 }
 
-/// Steps the solver, writing states at the output rate, then prints the summary.
+/// What `simulate` does: steps, log lines, bounds.
+struct Plan {
+    steps: u64,
+    /// Steps between log lines, a multiple of the output interval.
+    log_every: Option<u64>,
+    health: Health,
+}
+
+/// Steps the solver, checking its health and writing states at the output rate, then
+/// writes the end record and prints the summary.
 fn simulate(
     solver: &mut dyn Solver,
-    steps: u64,
+    plan: &Plan,
     a: &RunArgs,
     mut stored: Option<&mut RunWriter>,
 ) -> anyhow::Result<()> {
-    let p = solver.params().clone();
-    let interval = p.steps_for(1.0 / p.output_rate).max(1);
+    let steps = plan.steps;
+    let interval = solver.params().output_interval();
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
             .expect("a valid progress template"),
     );
-    let log_every = match a.log_every {
-        Some(t) if t.is_finite() && t > 0.0 => Some(p.steps_for(t).max(1).div_ceil(interval) * interval),
-        Some(t) => bail!("--log-every must be a time > 0, got {t}"),
-        None => None,
-    };
     let mut written = 0;
-    let mut write = |solver: &mut dyn Solver| -> anyhow::Result<()> {
-        if let Some(run) = stored.as_deref_mut() {
+    // The health check, then the state stored: a state that fails is not stored.
+    let mut checked = |solver: &mut dyn Solver, store: bool| -> anyhow::Result<Option<HealthError>> {
+        if let Err(e) = plan.health.check(&solver.health()?) {
+            return Ok(Some(e));
+        }
+        if let (Some(run), true) = (stored.as_deref_mut(), store) {
             let state = solver.state()?;
             run.append(&state)?;
             if let (Some(dir), Some(format)) = (&a.out, a.format) {
@@ -131,19 +168,25 @@ fn simulate(
             }
             written += 1;
         }
-        Ok(())
+        Ok(None)
     };
-    write(solver)?;
     let start = Instant::now();
+    let mut ending = checked(solver, true)?.map(Stop::Health);
     let mut done = 0;
-    while done < steps {
+    while done < steps && ending.is_none() {
+        if interrupt::requested() {
+            ending = Some(Stop::Interrupted);
+            break;
+        }
         let n = interval.min(steps - done);
         solver.advance(n)?;
         done += n;
-        if done % interval == 0 {
-            write(solver)?;
+        let at_output = done % interval == 0;
+        if at_output || done == steps {
+            ending = checked(solver, at_output)?.map(Stop::Health);
         }
-        if let Some(every) = log_every
+        if let Some(every) = plan.log_every
+            && ending.is_none()
             && (done % every == 0 || done == steps)
         {
             bar.suspend(|| log_line(solver))?;
@@ -153,24 +196,44 @@ fn simulate(
     }
     let wall = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    let end = RunEnd {
+        ending: match &ending {
+            None => Ending::Planned,
+            Some(Stop::Health(e)) => Ending::Stopped(e.to_string()),
+            Some(Stop::Interrupted) => Ending::Interrupted,
+        },
+        time: solver.time(),
+        step: solver.steps(),
+    };
+    let path = stored.as_deref().map(|w| w.path().to_path_buf());
+    if let Some(run) = stored {
+        run.finish(&end)?;
+    }
     let d = solver.diagnostics()?;
-    print_summary(&d, steps, wall, solver.time());
-    if let Some(dir) = &a.out {
-        println!("states     {written} stored in {}", dir.join(run_file::FILE_NAME).display());
+    print_summary(&d, solver.steps(), wall, solver.time())?;
+    if let Some(path) = &path {
+        outln!("states     {written} stored in {}", path.display())?;
         if let Some(format) = a.format {
-            println!("           and as state_NNNNNN.{} files", format.extension());
+            outln!("           and as state_NNNNNN.{} files", format.extension())?;
         }
     }
-    if d.outside > 0 || d.non_finite > 0 {
-        bail!("{} particles outside the container, {} non-finite", d.outside, d.non_finite);
+    match ending {
+        None => Ok(()),
+        Some(Stop::Health(e)) => bail!("the run was stopped by its health check: {e}"),
+        Some(Stop::Interrupted) => bail!("interrupted at t = {:.4} s (step {})", end.time, end.step),
     }
-    Ok(())
+}
+
+/// Why a run stopped early.
+enum Stop {
+    Health(HealthError),
+    Interrupted,
 }
 
 fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
     let d = solver.diagnostics()?;
     let c = d.centre_of_mass;
-    println!(
+    outln!(
         "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  ρerr max {:.2} % mean {:.2} %  vmax {:.3}  out {}",
         d.time,
         d.kinetic_energy,
@@ -183,21 +246,28 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
         100.0 * d.mean_density_error,
         d.max_speed,
         d.outside
-    );
-    Ok(())
+    )
 }
 
-fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
+fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) -> anyhow::Result<()> {
     let per_s = |x: f64| if wall > 0.0 { x / wall } else { f64::INFINITY };
-    println!("particles  {}", d.particles);
-    println!("steps      {steps} ({time:.4} s simulated)");
-    println!("wall time  {wall:.3} s");
-    println!("steps/s    {:.1}", per_s(steps as f64));
-    println!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64));
-    println!("simulated s per wall s  {:.4}", per_s(time));
-    println!("density error  max {:.3} %, mean {:.3} %", 100.0 * d.max_density_error, 100.0 * d.mean_density_error);
-    println!("max speed  {:.4} m/s", d.max_speed);
-    println!("kinetic energy    {:.6e} J", d.kinetic_energy);
-    println!("potential energy  {:.6e} J", d.potential_energy);
-    println!("outside container {}", d.outside);
+    outln!("particles  {}", d.particles)?;
+    outln!("steps      {steps} ({time:.4} s simulated)")?;
+    outln!("wall time  {wall:.3} s")?;
+    outln!("steps/s    {:.1}", per_s(steps as f64))?;
+    outln!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64))?;
+    outln!("simulated s per wall s  {:.4}", per_s(time))?;
+    outln!("density error  max {:.3} %, mean {:.3} %", 100.0 * d.max_density_error, 100.0 * d.mean_density_error)?;
+    // Diagnostics leave non-finite particles out of the sums: say so rather than print
+    // the finite particles' figures as if they were all.
+    let of_finite = if d.non_finite > 0 {
+        format!(" (of the finite particles; {} not finite)", d.non_finite)
+    } else {
+        String::new()
+    };
+    outln!("max speed  {:.4} m/s{of_finite}", d.max_speed)?;
+    outln!("kinetic energy    {:.6e} J{of_finite}", d.kinetic_energy)?;
+    outln!("potential energy  {:.6e} J", d.potential_energy)?;
+    outln!("outside container {}", d.outside)?;
+    outln!("non-finite        {}", d.non_finite)
 }

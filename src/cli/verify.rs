@@ -67,9 +67,9 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     let ctx = Arc::new(Context::new()?);
-    println!("scene      {}", scene.title);
-    println!("particles  {}", points.len());
-    println!("gpu        {}", ctx.describe());
+    outln!("scene      {}", scene.title)?;
+    outln!("particles  {}", points.len())?;
+    outln!("gpu        {}", ctx.describe())?;
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points)?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
     gpu.advance(1)?;
@@ -94,11 +94,11 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
         Row { pass: "integrate", field: "pos / box size", abs: e_x, scale: box_size, bound: 1e-6 },
     ];
     let mut failed = Vec::new();
-    println!("\nafter 1 step (GPU f32 vs CPU f64)");
-    println!("{:<10} {:<18} {:>12} {:>12} {:>10}", "pass", "field", "max abs", "relative", "bound");
+    outln!("\nafter 1 step (GPU f32 vs CPU f64)")?;
+    outln!("{:<10} {:<18} {:>12} {:>12} {:>10}", "pass", "field", "max abs", "relative", "bound")?;
     for r in &rows {
         let rel = if r.scale > 0.0 { r.abs / r.scale } else { r.abs };
-        println!("{:<10} {:<18} {:>12.3e} {:>12.3e} {:>10.0e}", r.pass, r.field, r.abs, rel, r.bound);
+        outln!("{:<10} {:<18} {:>12.3e} {:>12.3e} {:>10.0e}", r.pass, r.field, r.abs, rel, r.bound)?;
         if rel > r.bound || !rel.is_finite() {
             failed.push(format!("{} {}", r.pass, r.field));
         }
@@ -108,9 +108,9 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     cpu.advance(more)?;
     let dg = gpu.diagnostics()?;
     let dc = Solver::diagnostics(&mut cpu)?;
-    failed.extend(drift(&dg, &dc, a.steps.max(1), box_size, params.mass));
+    failed.extend(drift(&dg, &dc, a.steps.max(1), box_size, params.mass)?);
     if failed.is_empty() {
-        println!("\nall within bounds");
+        outln!("\nall within bounds")?;
         Ok(())
     } else {
         anyhow::bail!("beyond the bounds: {}", failed.join(", "))
@@ -122,7 +122,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
 /// (+ 1e-9 J); momentum within 2 % of m·N·max speed; max density error within 0.5
 /// percentage points — f32 rounding grows along the trajectories, slowly while the
 /// flow is smooth (the 500-step thesis-3d run measures ≈ 1e-6 … 1e-4).
-fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64) -> Vec<String> {
+fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64) -> anyhow::Result<Vec<String>> {
     let dist =
         |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     let p_scale = mass * c.particles as f64 * c.max_speed.max(1e-12);
@@ -133,19 +133,19 @@ fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64)
         ("momentum", dist(g.momentum, c.momentum), 0.0, 0.02 * p_scale),
         ("max density error", g.max_density_error, c.max_density_error, 0.005),
     ];
-    println!("\nafter {steps} steps");
-    println!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound");
+    outln!("\nafter {steps} steps")?;
+    outln!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound")?;
     let mut failed = Vec::new();
     for (name, gv, cv, bound) in rows {
         let diff = (gv - cv).abs();
-        println!("{name:<18} {gv:>14.6e} {cv:>14.6e} {diff:>12.3e} {bound:>10.2e}");
+        outln!("{name:<18} {gv:>14.6e} {cv:>14.6e} {diff:>12.3e} {bound:>10.2e}")?;
         if diff > bound || !diff.is_finite() {
             failed.push(name.to_string());
         }
     }
-    println!("outside container  gpu {}  cpu {}", g.outside, c.outside);
+    outln!("outside container  gpu {}  cpu {}", g.outside, c.outside)?;
     if g.outside > 0 || g.non_finite > 0 {
         failed.push("particles outside or non-finite".into());
     }
-    failed
+    Ok(failed)
 }

@@ -1,6 +1,6 @@
 //! The wgpu instance, adapter, device and queue, chosen from the environment
-//! (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`, through wgpu's helpers),
-//! headless.
+//! (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`, as wgpu's helpers read
+//! them), headless.
 
 use thiserror::Error;
 
@@ -11,6 +11,8 @@ pub enum GpuError {
          `apt install mesa-vulkan-drivers`, Mesa's lavapipe), or use --backend cpu"
     )]
     NoAdapter(String),
+    #[error("WGPU_ADAPTER_NAME={name} names no adapter; the adapters are: {available} (unset it, or name one of them)")]
+    NoAdapterNamed { name: String, available: String },
     #[error("cannot open the device of adapter {adapter}: {source}")]
     Device { adapter: String, source: wgpu::RequestDeviceError },
     #[error("the scene needs {needed} bytes for {what}, beyond the device limit {limit} = {max}")]
@@ -51,16 +53,40 @@ fn env_note() -> String {
     if vars.is_empty() { String::new() } else { format!(" (with {})", vars.join(", ")) }
 }
 
+/// The adapter of `instance` the environment picks: the first whose name contains
+/// `WGPU_ADAPTER_NAME` (case-insensitive), else the default for `WGPU_POWER_PREF`.
+/// wgpu's own `initialize_adapter_from_env` panics when the name matches nothing; this
+/// gives `None` instead.
+fn pick(instance: &wgpu::Instance) -> Option<wgpu::Adapter> {
+    match std::env::var("WGPU_ADAPTER_NAME") {
+        Ok(name) => {
+            let name = name.to_lowercase();
+            pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+                .into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&name))
+        }
+        Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+            ..Default::default()
+        }))
+        .ok(),
+    }
+}
+
 impl Context {
     /// The adapter the environment picks, with its own limits and timestamp queries
     /// when it has them.
     pub fn new() -> Result<Self, GpuError> {
-        let adapter = BACKEND_ORDER
-            .iter()
-            .find_map(|&b| {
-                pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance(b), None)).ok()
-            })
-            .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
+        let adapter = BACKEND_ORDER.iter().find_map(|&b| pick(&instance(b))).ok_or_else(|| {
+            match std::env::var("WGPU_ADAPTER_NAME") {
+                Ok(name) => {
+                    let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
+                    let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+                    GpuError::NoAdapterNamed { name, available }
+                }
+                Err(_) => GpuError::NoAdapter(env_note()),
+            }
+        })?;
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };

@@ -8,6 +8,7 @@ pub mod context;
 pub mod density;
 pub mod forces;
 pub mod grid;
+pub mod health;
 pub mod integrate;
 pub mod params;
 pub mod prefix_sum;
@@ -53,7 +54,7 @@ impl ShaderSource {
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 7] = [
+pub const SHADERS: [ShaderSource; 8] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
@@ -61,6 +62,7 @@ pub const SHADERS: [ShaderSource; 7] = [
     forces::SHADER,
     integrate::SHADER,
     collide::SHADER,
+    health::SHADER,
 ];
 
 /// The specialisation of a scene: override constants shared by every pipeline.

@@ -7,12 +7,14 @@ use super::context::GpuError;
 use super::density::DensityPass;
 use super::forces::ForcesPass;
 use super::grid::GridPass;
+use super::health::HealthPass;
 use super::integrate::IntegratePass;
 use super::params::{Sim, Step};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health;
 use crate::sim::params::Params;
 use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
@@ -162,6 +164,7 @@ pub struct GpuSolver {
     density: DensityPass,
     forces: ForcesPass,
     integrate: IntegratePass,
+    health: HealthPass,
     timer: Option<Timer>,
     time: f64,
     step: u64,
@@ -178,6 +181,7 @@ impl GpuSolver {
         let density = DensityPass::new(&ctx, spec, &buffers);
         let forces = ForcesPass::new(&ctx, spec, &buffers);
         let integrate = IntegratePass::new(&ctx, spec, &buffers);
+        let health = HealthPass::new(&ctx, spec, &buffers);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()).into());
         }
@@ -197,7 +201,21 @@ impl GpuSolver {
                 }),
             }
         });
-        Ok(Self { ctx, params, buffers, grid, scan, scatter, density, forces, integrate, timer, time: 0.0, step: 0 })
+        Ok(Self {
+            ctx,
+            params,
+            buffers,
+            grid,
+            scan,
+            scatter,
+            density,
+            forces,
+            integrate,
+            health,
+            timer,
+            time: 0.0,
+            step: 0,
+        })
     }
 
     pub fn context(&self) -> &Context {
@@ -374,6 +392,10 @@ impl Solver for GpuSolver {
         let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
         Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
+    }
+    fn health(&mut self) -> anyhow::Result<health::Summary> {
+        let (n, m) = (self.buffers.n, self.params.mass);
+        Ok(self.health.run(&self.ctx, n, m, self.step, self.time)?)
     }
     fn describe(&self) -> String {
         format!("gpu (f32, {})", self.ctx.describe())

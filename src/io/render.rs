@@ -151,6 +151,32 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<(
     std::fs::rename(&partial, &png).with_context(|| format!("cannot write {}", png.display()))
 }
 
+/// A frame rate as ffmpeg's rational `NUM/DEN`: the closest fraction with a
+/// denominator up to 100 000 (continued fractions), so that e.g. 1/(60 · 0.0007 s) =
+/// 500/21 fps is passed exactly and the video keeps real time over its whole length.
+pub fn frame_rate_arg(fps: f64) -> String {
+    let (mut h0, mut h1, mut k0, mut k1) = (0u64, 1u64, 1u64, 0u64);
+    let mut x = fps;
+    for _ in 0..64 {
+        let a = x.floor();
+        if !(a.is_finite() && a < 1e12) {
+            break;
+        }
+        let a = a as u64;
+        let (h, k) = (a * h1 + h0, a * k1 + k0);
+        if k > 100_000 {
+            break;
+        }
+        (h0, h1, k0, k1) = (h1, h, k1, k);
+        let frac = x - a as f64;
+        if frac < 1e-9 || (h1 as f64 / k1 as f64 - fps).abs() <= 1e-12 * fps {
+            break;
+        }
+        x = 1.0 / frac;
+    }
+    if h1 == 0 || k1 == 0 { format!("{fps}") } else { format!("{h1}/{k1}") }
+}
+
 /// Assembles `dir/frame_%06d.png` (frames 0 .. count) into a video at `fps` with ffmpeg
 /// (H.264 in the container the extension of `out` names), written atomically.
 pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow::Result<()> {
@@ -166,13 +192,13 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow:
     let partial = out.with_file_name(format!(".{stem}.partial.{ext}"));
     let result = Command::new("ffmpeg")
         .args(["-y", "-loglevel", "error", "-framerate"])
-        .arg(format!("{fps}"))
+        .arg(frame_rate_arg(fps))
         .arg("-i")
         .arg(dir.join("frame_%06d.png"))
         .arg("-frames:v")
         .arg(count.to_string())
         .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-r"])
-        .arg(format!("{fps}"))
+        .arg(frame_rate_arg(fps))
         .arg(&partial)
         .output()
         .context("cannot run ffmpeg")?;

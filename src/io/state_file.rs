@@ -91,12 +91,16 @@ pub fn read_bin(bytes: &[u8]) -> anyhow::Result<State> {
     if bytes.len() != need {
         bail!("state file holds {} bytes, {n} particles need {need}", bytes.len());
     }
+    let time = f64::from_le_bytes(bytes[24..32].try_into().expect("8 bytes"));
+    if !(time.is_finite() && time >= 0.0) {
+        bail!("the state's time is {time} (not a time ≥ 0)");
+    }
     let floats: Vec<f32> =
         bytes[HEADER..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
     let vec3 = |o: usize| (0..n).map(|i| [floats[o + 3 * i], floats[o + 3 * i + 1], floats[o + 3 * i + 2]]).collect();
     Ok(State {
         dim,
-        time: f64::from_le_bytes(bytes[24..32].try_into().expect("8 bytes")),
+        time,
         step: u64_at(32),
         pos: vec3(0),
         vel: vec3(3 * n),

@@ -4,6 +4,7 @@
 pub mod container;
 pub mod cpu;
 pub mod diagnostics;
+pub mod health;
 pub mod init;
 pub mod kernels;
 pub mod params;

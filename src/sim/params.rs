@@ -91,4 +91,20 @@ impl Params {
     pub fn steps_for(&self, seconds: f64) -> u64 {
         (seconds / self.dt - 1e-9).ceil().max(0.0) as u64
     }
+
+    /// Steps between stored states: the output period rounded up to whole steps.
+    pub fn output_interval(&self) -> u64 {
+        self.steps_for(1.0 / self.output_rate).max(1)
+    }
+
+    /// The rate the stored states really have, 1 / (interval · dt) per s: the scene's
+    /// output rate rounded down to whole steps (a video plays them at this rate).
+    pub fn stored_rate(&self) -> f64 {
+        1.0 / (self.output_interval() as f64 * self.dt)
+    }
+
+    /// States a run of `steps` steps stores: the initial one and one per interval.
+    pub fn stored_states(&self, steps: u64) -> u64 {
+        1 + steps / self.output_interval()
+    }
 }

@@ -2,6 +2,7 @@
 
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health;
 use crate::sim::params::Params;
 use crate::sim::real::Real;
 use crate::sim::state::State;
@@ -18,6 +19,9 @@ pub trait Solver {
     fn state(&mut self) -> anyhow::Result<State>;
     /// Integral quantities of the current state.
     fn diagnostics(&mut self) -> anyhow::Result<Diagnostics>;
+    /// The health check's summary of the current state (on the GPU a reduction: a few
+    /// bytes read back, not the state).
+    fn health(&mut self) -> anyhow::Result<health::Summary>;
     /// One line naming the backend, precision and device.
     fn describe(&self) -> String;
     fn params(&self) -> &Params;
@@ -42,6 +46,10 @@ impl<R: Real> Solver for CpuSolver<R> {
     fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
         let p = &self.particles;
         Ok(Diagnostics::of(&self.params, self.time, &p.pos, &p.vel, if self.step == 0 { &[] } else { &p.density }))
+    }
+    fn health(&mut self) -> anyhow::Result<health::Summary> {
+        let p = &self.particles;
+        Ok(health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0))
     }
     fn describe(&self) -> String {
         format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())

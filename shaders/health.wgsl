@@ -1,0 +1,87 @@
+// Stage `health` (twin: Summary::of in src/sim/health.rs): one workgroup reduces every
+// particle to the few numbers the health check needs, so a check reads back 32 bytes,
+// not the state. Finiteness is tested on the bits: WGSL may assume floats are finite.
+
+@group(0) @binding(0) var<uniform> sim: Sim;
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> id: array<u32>;
+// non_finite, first_non_finite, outside, first_outside, fastest, bits of max |v|²,
+// bits of Σ |v|², unused.
+@group(0) @binding(4) var<storage, read_write> result: array<u32, 8>;
+
+var<workgroup> w_nf: array<u32, WG>;
+var<workgroup> w_nf_id: array<u32, WG>;
+var<workgroup> w_out: array<u32, WG>;
+var<workgroup> w_out_id: array<u32, WG>;
+var<workgroup> w_v2: array<f32, WG>;
+var<workgroup> w_fast: array<u32, WG>;
+var<workgroup> w_ke: array<f32, WG>;
+
+fn finite3(v: vec3<f32>) -> bool {
+    let e = bitcast<vec3<u32>>(v) & vec3<u32>(0x7f800000u);
+    return all(e != vec3<u32>(0x7f800000u));
+}
+
+@compute @workgroup_size(WG)
+fn main(@builtin(local_invocation_index) l: u32) {
+    var nf = 0u;
+    var nf_id = 0xffffffffu;
+    var out = 0u;
+    var out_id = 0xffffffffu;
+    var v2max = 0.0;
+    var fast = 0xffffffffu;
+    var ke = 0.0;
+    for (var i = l; i < sim.n; i += WG) {
+        let x = pos[i].xyz;
+        let v = vel[i].xyz;
+        let k = id[i];
+        if !(finite3(x) && finite3(v)) {
+            nf += 1u;
+            nf_id = min(nf_id, k);
+            continue;
+        }
+        if sdf(sim, x) > 0.0 {
+            out += 1u;
+            out_id = min(out_id, k);
+        }
+        let v2 = dot(v, v);
+        if v2 > v2max || (v2 == v2max && k < fast) {
+            v2max = v2;
+            fast = k;
+        }
+        ke += v2;
+    }
+    w_nf[l] = nf;
+    w_nf_id[l] = nf_id;
+    w_out[l] = out;
+    w_out_id[l] = out_id;
+    w_v2[l] = v2max;
+    w_fast[l] = fast;
+    w_ke[l] = ke;
+    for (var half = WG / 2u; half > 0u; half /= 2u) {
+        workgroupBarrier();
+        if l < half {
+            let o = l + half;
+            w_nf[l] += w_nf[o];
+            w_nf_id[l] = min(w_nf_id[l], w_nf_id[o]);
+            w_out[l] += w_out[o];
+            w_out_id[l] = min(w_out_id[l], w_out_id[o]);
+            if w_v2[o] > w_v2[l] || (w_v2[o] == w_v2[l] && w_fast[o] < w_fast[l]) {
+                w_v2[l] = w_v2[o];
+                w_fast[l] = w_fast[o];
+            }
+            w_ke[l] += w_ke[o];
+        }
+    }
+    if l == 0u {
+        result[0] = w_nf[0];
+        result[1] = w_nf_id[0];
+        result[2] = w_out[0];
+        result[3] = w_out_id[0];
+        result[4] = w_fast[0];
+        result[5] = bitcast<u32>(w_v2[0]);
+        result[6] = bitcast<u32>(w_ke[0]);
+        result[7] = 0u;
+    }
+}

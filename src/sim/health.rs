@@ -1,0 +1,230 @@
+//! The health check of a run: the same rules for `run` (CPU and GPU), `replay`, the
+//! viewer and a stability study. A [`Summary`] of the particles (computed on the CPU by
+//! [`Summary::of`], on the GPU by the `health` reduction pass, its twin) is checked
+//! against [`Health`]'s bounds, derived from the scene; the first violation is an error
+//! that names the step, the time, the particle and the limit. See docs/health.md.
+
+use crate::scene::Eos;
+use crate::sim::kernels::{KernelSet, bspline_constant, muller_constants};
+use crate::sim::params::Params;
+use crate::sim::real::{Real, Vec3};
+use crate::sim::state::State;
+use thiserror::Error;
+
+/// A state's speed bound is this many times the largest speed the scene can expect.
+pub const SPEED_FACTOR: f64 = 10.0;
+/// The kinetic energy bound is this many times the work the scene's body forces can do
+/// across the box (plus the energy of the fluid moving at the speed of sound).
+pub const ENERGY_FACTOR: f64 = 100.0;
+
+/// What the check needs of a state: counts, the first offending particle by id, the
+/// fastest particle and the kinetic energy (over the finite particles).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Summary {
+    pub step: u64,
+    pub time: f64,
+    pub particles: u32,
+    /// Particles with a non-finite position or velocity, and the lowest such id.
+    pub non_finite: u32,
+    pub first_non_finite: u32,
+    /// Finite particles outside the container, and the lowest such id.
+    pub outside: u32,
+    pub first_outside: u32,
+    /// The largest speed, m/s, and the lowest id that has it.
+    pub max_speed: f64,
+    pub fastest: u32,
+    /// ½ m Σ |v|², J.
+    pub kinetic_energy: f64,
+}
+
+impl Summary {
+    /// The CPU twin of the GPU `health` pass: `id[i]` is the id of the particle at `i`;
+    /// "outside" is sdf > `tolerance` (m), computed in precision R like the solver.
+    #[allow(clippy::too_many_arguments)]
+    pub fn of<R: Real>(
+        p: &Params,
+        step: u64,
+        time: f64,
+        pos: &[Vec3<R>],
+        vel: &[Vec3<R>],
+        id: &[u32],
+        tolerance: f64,
+    ) -> Self {
+        let container = p.container.cast::<R>();
+        let tol = R::c(tolerance);
+        let mut s = Summary { step, time, particles: pos.len() as u32, ..Default::default() };
+        let (mut nf_id, mut out_id, mut fast_id) = (u32::MAX, u32::MAX, u32::MAX);
+        let mut max2 = R::zero();
+        let mut ke2 = 0.0;
+        for ((x, v), &k) in pos.iter().zip(vel).zip(id) {
+            if !x.is_finite() || !v.is_finite() {
+                s.non_finite += 1;
+                nf_id = nf_id.min(k);
+                continue;
+            }
+            if container.sdf(*x) > tol {
+                s.outside += 1;
+                out_id = out_id.min(k);
+            }
+            let v2 = v.dot(*v);
+            if v2 > max2 || (v2 == max2 && k < fast_id) {
+                max2 = v2;
+                fast_id = k;
+            }
+            ke2 += v2.f64();
+        }
+        s.first_non_finite = nf_id;
+        s.first_outside = out_id;
+        s.fastest = if fast_id == u32::MAX { 0 } else { fast_id };
+        s.max_speed = max2.f64().sqrt();
+        s.kinetic_energy = 0.5 * p.mass * ke2;
+        s
+    }
+
+    /// A stored state (f32, id order). Positions rounded from an f64 run may lie just
+    /// outside the wall, so "outside" allows for the rounding of f32 coordinates.
+    pub fn of_state(p: &Params, s: &State) -> Self {
+        let v = |a: &[[f32; 3]]| -> Vec<Vec3<f64>> { a.iter().map(|x| Vec3::from_array(x.map(f64::from))).collect() };
+        let ids: Vec<u32> = (0..s.len() as u32).collect();
+        Self::of(p, s.step, s.time, &v(&s.pos), &v(&s.vel), &ids, f32_rounding(p))
+    }
+}
+
+/// The largest rounding error of an f32 coordinate inside the container (two ulps of
+/// its largest coordinate), m.
+pub fn f32_rounding(p: &Params) -> f64 {
+    let c = &p.container;
+    let extent = (0..3).map(|k| c.centre.to_f64()[k].abs() + c.half.to_f64()[k]).fold(0.0, f64::max);
+    2.0 * f64::from(f32::EPSILON) * extent
+}
+
+/// The first violated rule.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum HealthError {
+    #[error("step {step}, t = {time:.6} s: particle {particle} is not finite ({count} non-finite particles)")]
+    NonFinite { step: u64, time: f64, particle: u32, count: u32 },
+    #[error("step {step}, t = {time:.6} s: particle {particle} is outside the container ({count} outside)")]
+    Outside { step: u64, time: f64, particle: u32, count: u32 },
+    #[error(
+        "step {step}, t = {time:.6} s: particle {particle} moves at {speed:.4e} m/s, over the limit {limit:.4e} m/s \
+         ({SPEED_FACTOR} × the largest expected speed)"
+    )]
+    Speed { step: u64, time: f64, particle: u32, speed: f64, limit: f64 },
+    #[error(
+        "step {step}, t = {time:.6} s: kinetic energy {energy:.4e} J, over the limit {limit:.4e} J \
+         ({ENERGY_FACTOR} × the work of the body forces across the box + ½ M c₀²; fastest particle {particle})"
+    )]
+    Energy { step: u64, time: f64, particle: u32, energy: f64, limit: f64 },
+}
+
+/// The bounds of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Health {
+    /// m/s: `SPEED_FACTOR` × max(c₀, v_max, √(2 a L)), with a the strongest body force
+    /// per mass of the timeline and L the container's largest extent.
+    pub max_speed: f64,
+    /// J: `ENERGY_FACTOR` × M a L, the work of the strongest body force across the box,
+    /// plus ½ M c₀², every particle at the speed of sound (which a weakly compressible
+    /// fluid stays far below).
+    pub max_kinetic_energy: f64,
+}
+
+impl Health {
+    /// The bounds for `particles` particles of the scene `p`.
+    pub fn new(p: &Params, particles: usize) -> Self {
+        let l = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
+        let a = strongest_force(p);
+        let c0 = p.speed_of_sound;
+        let expected = c0.max(p.v_max.unwrap_or(0.0)).max((2.0 * a * l).sqrt());
+        let total_mass = p.mass * particles as f64;
+        Self {
+            max_speed: SPEED_FACTOR * expected,
+            max_kinetic_energy: total_mass * (ENERGY_FACTOR * a * l + 0.5 * c0 * c0),
+        }
+    }
+
+    /// `Ok` for a healthy state; else the first rule it breaks, in this order:
+    /// non-finite, outside, speed, kinetic energy.
+    pub fn check(&self, s: &Summary) -> Result<(), HealthError> {
+        let (step, time) = (s.step, s.time);
+        if s.non_finite > 0 {
+            return Err(HealthError::NonFinite { step, time, particle: s.first_non_finite, count: s.non_finite });
+        }
+        if s.outside > 0 {
+            return Err(HealthError::Outside { step, time, particle: s.first_outside, count: s.outside });
+        }
+        if !within(s.max_speed, self.max_speed) {
+            return Err(HealthError::Speed {
+                step,
+                time,
+                particle: s.fastest,
+                speed: s.max_speed,
+                limit: self.max_speed,
+            });
+        }
+        if !within(s.kinetic_energy, self.max_kinetic_energy) {
+            let limit = self.max_kinetic_energy;
+            return Err(HealthError::Energy { step, time, particle: s.fastest, energy: s.kinetic_energy, limit });
+        }
+        Ok(())
+    }
+}
+
+/// `x ≤ limit`; false for NaN.
+fn within(x: f64, limit: f64) -> bool {
+    x <= limit
+}
+
+/// The strongest gravity or central force per mass over the timeline, m/s².
+fn strongest_force(p: &Params) -> f64 {
+    let g = (0..=100)
+        .map(|i| p.timeline.at(p.duration * i as f64 / 100.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(g, f64::max)
+}
+
+/// Magnitudes a step computes with, for [`f32_warnings`]: (what, value).
+fn magnitudes(p: &Params) -> Vec<(&'static str, f64)> {
+    let s = p.support;
+    // The largest kernel constant, and the kernel's value at r = 0.
+    let (kernel, w0) = match p.kernel {
+        KernelSet::Muller => {
+            let c = muller_constants(p.dim, s);
+            (c.into_iter().fold(0.0, f64::max), c[0] * s.powi(6))
+        }
+        KernelSet::Bspline => (bspline_constant(p.dim, p.h), bspline_constant(p.dim, p.h)),
+    };
+    let pressure = match p.eos {
+        Eos::Linear { k } => k * p.rest_density,
+        Eos::Tait { b, .. } => b,
+    };
+    let extent = p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
+    vec![
+        ("particle mass", p.mass),
+        ("rest density", p.rest_density),
+        ("smoothing length", p.h),
+        ("lattice spacing", p.spacing),
+        ("container size", extent),
+        ("squared support", s * s),
+        ("support to the sixth (poly6 kernel)", s.powi(6)),
+        ("kernel constant", kernel),
+        ("density of one particle (m W(0))", p.mass * w0),
+        ("squared speed of sound", p.speed_of_sound * p.speed_of_sound),
+        ("pressure scale", pressure),
+        ("pressure acceleration scale (p / (ρ0 h))", pressure / (p.rest_density * p.h)),
+        ("time step", p.dt),
+    ]
+}
+
+/// The scene's magnitudes that f32 (the GPU, `--precision f32`) cannot hold with room
+/// for the products a step forms: beyond 1e30 or below 1e-30 (f32 overflows past
+/// 3.4e38 and loses precision below 1.2e-38). Empty for scenes in ordinary SI ranges.
+pub fn f32_warnings(p: &Params) -> Vec<String> {
+    magnitudes(p)
+        .into_iter()
+        .filter(|&(_, v)| v != 0.0 && !(1e-30..=1e30).contains(&v.abs()))
+        .map(|(what, v)| {
+            format!("{what} {v:.3e} is out of f32's safe range (1e-30 … 1e30): f32 runs will not be finite")
+        })
+        .collect()
+}
