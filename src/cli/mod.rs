@@ -86,7 +86,12 @@ pub fn load_scene_text(path: Option<&PathBuf>) -> anyhow::Result<(Scene, String)
 
 /// Runs the program; the error, if any, is printed by `main` on one line.
 pub fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    // clap's own `parse` ignores a failed write of --help or --version; these report it.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => e.exit(),
+        Err(e) => return e.print().context("cannot write to stdout"),
+    };
     match cli.command {
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Check(a)) => check::check(&a),

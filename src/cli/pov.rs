@@ -224,7 +224,7 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
 pub fn pov(a: &PovArgs) -> anyhow::Result<()> {
     let frames = write_frames(&Source::of(&a.input), &a.out, &a.frames)?;
     outln!(
-        "frames     {} in {} ({} new or changed, {} fps)",
+        "frames     {} in {} ({} new or changed, {:.6} fps)",
         frames.paths.len(),
         a.out.display(),
         frames.changed,

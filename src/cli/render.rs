@@ -57,6 +57,14 @@ fn existing_frames(dir: &Path) -> Vec<PathBuf> {
 }
 
 pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
+    if let Some(video) = &a.video {
+        render::require_tool("ffmpeg", "-version", "ffmpeg")?;
+        // Before the frames are written, not after: a video that cannot be written
+        // fails at once.
+        if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        }
+    }
     let pov_dir = a.input.is_dir() && !a.input.join(crate::io::run_file::FILE_NAME).exists();
     let (dir, paths, fps) = if pov_dir {
         let frames = existing_frames(&a.input);
@@ -83,9 +91,6 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    if a.video.is_some() {
-        render::require_tool("ffmpeg", "-version", "ffmpeg")?;
-    }
     let options = RenderOptions {
         width: a.size.0,
         height: a.size.1,
@@ -104,11 +109,13 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         dir.display()
     )?;
     if let Some(video) = &a.video {
-        if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-        }
         render::assemble_video(&dir, paths.len(), fps, video)?;
-        outln!("video      {} ({} frames at {fps} fps)", video.display(), paths.len())?;
+        outln!(
+            "video      {} ({} frames at {} = {fps:.6} fps)",
+            video.display(),
+            paths.len(),
+            render::frame_rate_arg(fps)
+        )?;
     }
     Ok(())
 }
