@@ -1,0 +1,132 @@
+//! The health check: its bounds and rules, the CPU summary, and the GPU `health`
+//! reduction against its CPU twin `Summary::of` on the same particles.
+
+mod gpu_common;
+
+use sphview::gpu::GpuSolver;
+use sphview::scene::Scene;
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::health::{ENERGY_FACTOR, Health, HealthError, SPEED_FACTOR, Summary};
+use sphview::sim::init;
+use sphview::sim::params::Params;
+use sphview::sim::real::Vec3;
+use sphview::sim::solver::Solver;
+
+fn block() -> (Params, Vec<[f64; 3]>) {
+    let scene: Scene = gpu_common::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false);
+    (Params::new(&scene), init::lattice_points(&scene))
+}
+
+#[test]
+fn the_bounds_follow_from_the_scene() {
+    let (p, points) = block();
+    let h = Health::new(&p, points.len());
+    // Unit box (L = 1), g = 9.81, c0 = 20 (k = 400), v_max = 10.
+    let expected = p.speed_of_sound.max(10.0).max((2.0 * 9.81f64).sqrt());
+    assert!((h.max_speed - SPEED_FACTOR * expected).abs() < 1e-9 * h.max_speed, "{h:?}");
+    let m = p.mass * points.len() as f64;
+    let e = m * (ENERGY_FACTOR * 9.81 + 0.5 * p.speed_of_sound.powi(2));
+    assert!((h.max_kinetic_energy - e).abs() < 1e-9 * e, "{h:?}");
+}
+
+#[test]
+fn the_rules_apply_in_order_and_name_the_particle() {
+    let (p, points) = block();
+    let h = Health::new(&p, points.len());
+    let ok = Summary { step: 7, time: 0.5, particles: 10, max_speed: 1.0, kinetic_energy: 1.0, ..Default::default() };
+    assert_eq!(h.check(&ok), Ok(()));
+    let fast = Summary { max_speed: 2.0 * h.max_speed, fastest: 3, ..ok };
+    assert!(matches!(h.check(&fast), Err(HealthError::Speed { step: 7, particle: 3, .. })));
+    let hot = Summary { kinetic_energy: 2.0 * h.max_kinetic_energy, ..ok };
+    assert!(matches!(h.check(&hot), Err(HealthError::Energy { .. })));
+    let out = Summary { outside: 2, first_outside: 4, ..fast };
+    assert!(matches!(h.check(&out), Err(HealthError::Outside { particle: 4, count: 2, .. })));
+    let nan = Summary { non_finite: 1, first_non_finite: 9, ..out };
+    let e = h.check(&nan).unwrap_err();
+    assert!(matches!(e, HealthError::NonFinite { particle: 9, .. }));
+    assert_eq!(e.to_string(), "step 7, t = 0.500000 s: particle 9 is not finite (1 non-finite particles)");
+    let inf = Summary { max_speed: f64::INFINITY, ..ok };
+    assert!(h.check(&inf).is_err());
+}
+
+#[test]
+fn the_cpu_summary_finds_the_first_offender_by_id() {
+    let (p, _) = block();
+    let pos: Vec<Vec3<f32>> =
+        [[0.5, 0.5, 0.5], [f32::NAN, 0.5, 0.5], [2.0, 0.5, 0.5], [0.5, 1.5, 0.5], [0.4, 0.4, 0.4]]
+            .map(Vec3::from_array)
+            .to_vec();
+    let vel: Vec<Vec3<f32>> = [[0.0, 1.0, 0.0], [0.0; 3], [0.0; 3], [3.0, 0.0, 4.0], [0.0, 0.0, -5.0]]
+        .map(Vec3::from_array)
+        .to_vec();
+    // Stored out of id order, as the solvers hold them.
+    let id = [40, 30, 20, 10, 5];
+    let s = Summary::of(&p, 3, 0.25, &pos, &vel, &id, 0.0);
+    assert_eq!((s.non_finite, s.first_non_finite, s.outside, s.first_outside), (1, 30, 2, 10));
+    // Speed 5 twice: the lower id wins.
+    assert_eq!((s.max_speed, s.fastest), (5.0, 5));
+    assert!((s.kinetic_energy - 0.5 * p.mass * (1.0 + 25.0 + 25.0)).abs() < 1e-9 * s.kinetic_energy);
+}
+
+/// The GPU summary and the CPU twin over the GPU's own particles (by id).
+fn assert_twins(gpu: &mut GpuSolver, p: &Params) {
+    let g = gpu.health().expect("gpu health");
+    let f = gpu.fields().expect("readback");
+    let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
+    let ids: Vec<u32> = (0..f.pos.len() as u32).collect();
+    let c = Summary::of(p, gpu.steps(), gpu.time(), &v(&f.pos), &v(&f.vel), &ids, 0.0);
+    assert_eq!(
+        (g.particles, g.non_finite, g.first_non_finite, g.outside, g.first_outside, g.fastest),
+        (c.particles, c.non_finite, c.first_non_finite, c.outside, c.first_outside, c.fastest),
+        "gpu {g:?}\ncpu {c:?}"
+    );
+    // Bounds: max |v|² is one f32 product either way (1e-6); Σ|v|² sums in f32 on the
+    // GPU, in f64 on the CPU: ~√n ulps relative (1e-4 leaves room).
+    assert!((g.max_speed - c.max_speed).abs() <= 1e-6 * c.max_speed, "{} vs {}", g.max_speed, c.max_speed);
+    assert!(
+        (g.kinetic_energy - c.kinetic_energy).abs() <= 1e-4 * c.kinetic_energy,
+        "{} vs {}",
+        g.kinetic_energy,
+        c.kinetic_energy
+    );
+    assert_eq!(Health::new(p, f.pos.len()).check(&g).is_ok(), Health::new(p, f.pos.len()).check(&c).is_ok());
+}
+
+#[test]
+fn gpu_health_matches_its_cpu_twin_while_the_fluid_moves() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let (p, points) = block();
+    let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
+    gpu.advance(60).expect("steps");
+    assert_twins(&mut gpu, &p);
+    let s = gpu.health().unwrap();
+    assert!(s.max_speed > 0.1 && s.non_finite == 0 && s.outside == 0, "{s:?}");
+}
+
+#[test]
+fn gpu_health_finds_non_finite_and_outside_particles() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let (p, mut points) = block();
+    points[1000] = [f64::NAN, 0.5, 0.5];
+    points[7] = [0.5, f64::INFINITY, 0.5];
+    points[2000] = [1.5, 0.5, 0.5];
+    points[300] = [0.5, 0.5, -0.2];
+    let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
+    assert_twins(&mut gpu, &p);
+    let s = gpu.health().unwrap();
+    assert_eq!((s.non_finite, s.first_non_finite, s.outside, s.first_outside), (2, 7, 2, 300));
+    let e = Health::new(&p, points.len()).check(&s).unwrap_err();
+    assert!(e.to_string().starts_with("step 0, t = 0.000000 s: particle 7 is not finite"), "{e}");
+}
+
+#[test]
+fn the_cpu_solvers_summary_agrees_with_the_stored_state() {
+    let (p, points) = block();
+    let mut cpu = CpuSolver::<f32>::new(p.clone(), &points);
+    cpu.advance(20).unwrap();
+    let live = Solver::health(&mut cpu).unwrap();
+    let stored = Summary::of_state(&p, &cpu.state());
+    assert_eq!((live.non_finite, live.outside, live.fastest), (stored.non_finite, stored.outside, stored.fastest));
+    assert!((live.max_speed - stored.max_speed).abs() <= 1e-6 * live.max_speed);
+    assert!((live.kinetic_energy - stored.kinetic_energy).abs() <= 1e-9 * live.kinetic_energy);
+}
