@@ -56,9 +56,8 @@ fn the_cpu_summary_finds_the_first_offender_by_id() {
         [[0.5, 0.5, 0.5], [f32::NAN, 0.5, 0.5], [2.0, 0.5, 0.5], [0.5, 1.5, 0.5], [0.4, 0.4, 0.4]]
             .map(Vec3::from_array)
             .to_vec();
-    let vel: Vec<Vec3<f32>> = [[0.0, 1.0, 0.0], [0.0; 3], [0.0; 3], [3.0, 0.0, 4.0], [0.0, 0.0, -5.0]]
-        .map(Vec3::from_array)
-        .to_vec();
+    let vel: Vec<Vec3<f32>> =
+        [[0.0, 1.0, 0.0], [0.0; 3], [0.0; 3], [3.0, 0.0, 4.0], [0.0, 0.0, -5.0]].map(Vec3::from_array).to_vec();
     // Stored out of id order, as the solvers hold them.
     let id = [40, 30, 20, 10, 5];
     let s = Summary::of(&p, 3, 0.25, &pos, &vel, &id, 0.0);

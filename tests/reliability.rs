@@ -391,9 +391,9 @@ fn a_header_claiming_billions_of_particles_is_refused_before_allocating() {
     for args in [vec!["replay", path(&file)], vec!["export", path(&file), "--format", "csv"]] {
         assert_clean_failure(&sphview(&args), "claims 8589934592 particles");
     }
-    // Within the limit but not the scene's count: refused by the commands too.
+    // Within the limit but more than the scene can make: refused by the commands too.
     std::fs::write(&file, header(TINY_SCENE, 3, 1000)).unwrap();
-    assert_clean_failure(&sphview(&["replay", path(&file)]), "the header says 1000 particles, its scene makes 384");
+    assert_clean_failure(&sphview(&["replay", path(&file)]), "the header says 1000 particles, its scene makes at most");
 }
 
 #[test]

@@ -71,9 +71,11 @@ pub fn run_params(path: &Path, header: &RunHeader) -> anyhow::Result<(Scene, Par
     if params.dim != header.dim {
         bail!("{}: the header says {}D, its scene {}D", path.display(), header.dim, params.dim);
     }
-    let n = init::particle_count(&scene) as u64;
-    if header.particles != n {
-        bail!("{}: the header says {} particles, its scene makes {n}", path.display(), header.particles);
+    // The cheap bound, not the count: counting fills the lattice, which a crafted
+    // header's scene could make large.
+    let most = init::lattice_bound(&scene);
+    if header.particles > most {
+        bail!("{}: the header says {} particles, its scene makes at most {most}", path.display(), header.particles);
     }
     Ok((scene, params))
 }

@@ -505,6 +505,7 @@ fn read_checked(r: &mut impl Read, len: u64, crc: u32) -> std::io::Result<Result
     while left > 0 {
         let k = left.min(CHUNK as u64) as usize;
         let start = out.len();
+        out.reserve_exact(k);
         out.resize(start + k, 0);
         if !read_full(r, &mut out[start..])? {
             return Ok(Err("truncated (the run was cut short)"));

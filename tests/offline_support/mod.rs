@@ -1,5 +1,7 @@
 //! Shared by the offline tests: a tiny 3D scene and a way to run the program.
 
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

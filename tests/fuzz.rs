@@ -1,0 +1,318 @@
+//! Property tests with a bounded number of cases (seconds in CI): the scene parser and
+//! validation, and the run-file reader, on damaged input. Each case must give a clear
+//! error or a valid result: never a panic, never a hang, and for the reader never an
+//! allocation larger than the file (a counting allocator records the largest one).
+
+mod offline_support;
+
+use offline_support::TINY_SCENE;
+use proptest::prelude::*;
+use sphview::io::run_file::{self, Ending, RunEnd, RunWriter};
+use sphview::scene::{MAX_PARTICLES, Scene};
+use sphview::sim::params::Params;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::time::{Duration, Instant};
+
+/// Records, per thread, the largest allocation asked for.
+struct Counting;
+
+thread_local! {
+    static LARGEST: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = LARGEST.try_with(|m| m.set(m.get().max(layout.size())));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above, i.e. from the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = LARGEST.try_with(|m| m.set(m.get().max(new_size)));
+        // SAFETY: as for `dealloc`.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOC: Counting = Counting;
+
+/// Runs `f`, returning its result and the largest allocation it made on this thread.
+fn largest_allocation<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    LARGEST.with(|m| m.set(0));
+    let out = f();
+    (out, LARGEST.with(|m| m.get()))
+}
+
+// ---- scenes ----
+
+/// Every value path of the tiny scene (keys, and array indices as numbers).
+fn paths(v: &toml::Value, prefix: Vec<String>, out: &mut Vec<Vec<String>>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let mut p = prefix.clone();
+                p.push(k.clone());
+                out.push(p.clone());
+                paths(x, p, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                let mut p = prefix.clone();
+                p.push(i.to_string());
+                out.push(p.clone());
+                paths(x, p, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The value at `path`, if an earlier edit has not replaced what held it.
+fn at<'a>(v: &'a mut toml::Value, path: &[String]) -> Option<&'a mut toml::Value> {
+    path.iter().try_fold(v, |v, k| match v {
+        toml::Value::Table(t) => t.get_mut(k),
+        toml::Value::Array(a) => k.parse::<usize>().ok().and_then(|i| a.get_mut(i)),
+        _ => None,
+    })
+}
+
+/// Bad values of every kind: wrong types, non-finite, huge, tiny, wrong arity.
+fn bad_value() -> impl Strategy<Value = toml::Value> {
+    use toml::Value as V;
+    let float = prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(1e300),
+        Just(-1e300),
+        Just(1e-300),
+        Just(0.0),
+        Just(-0.0),
+        Just(-1.0),
+        Just(1e30),
+        Just(1e-30),
+        -10.0..10.0f64,
+    ];
+    let leaf = prop_oneof![
+        float.clone().prop_map(V::Float),
+        prop_oneof![Just(i64::MIN), Just(i64::MAX), Just(0i64), Just(-1i64), Just(3i64), Just(4i64)]
+            .prop_map(V::Integer),
+        any::<bool>().prop_map(V::Boolean),
+        prop_oneof![Just(""), Just("off"), Just("linear"), Just("tait"), Just("bspline"), Just("\u{0}x")]
+            .prop_map(|s| V::String(s.to_string())),
+    ];
+    prop_oneof![
+        4 => leaf.clone(),
+        2 => proptest::collection::vec(float.clone().prop_map(V::Float), 0..6).prop_map(V::Array),
+        1 => proptest::collection::vec(leaf.clone(), 0..4).prop_map(V::Array),
+        1 => proptest::collection::vec(proptest::collection::vec(float.prop_map(V::Float), 0..3).prop_map(V::Array), 0..4)
+            .prop_map(V::Array),
+        1 => leaf.prop_map(|x| {
+            let mut t = toml::map::Map::new();
+            t.insert("kind".into(), x);
+            V::Table(t)
+        }),
+    ]
+}
+
+/// The tiny scene with up to three values replaced and maybe an unknown key added.
+fn mutated_scene() -> impl Strategy<Value = String> {
+    let base: toml::Value = toml::from_str(TINY_SCENE).expect("the tiny scene is TOML");
+    let mut all = Vec::new();
+    paths(&base, Vec::new(), &mut all);
+    let n = all.len();
+    (proptest::collection::vec((0..n, bad_value()), 1..4), any::<bool>()).prop_map(move |(edits, extra)| {
+        let mut v = base.clone();
+        for (i, value) in edits {
+            if let Some(slot) = at(&mut v, &all[i]) {
+                *slot = value;
+            }
+        }
+        if extra && let toml::Value::Table(t) = &mut v {
+            t.insert("surprise".into(), toml::Value::Integer(1));
+        }
+        toml::to_string(&v).unwrap_or_default()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn a_damaged_scene_is_a_clear_error_or_a_valid_scene(text in mutated_scene()) {
+        let start = Instant::now();
+        match Scene::parse(&text, "fuzz.toml") {
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("fuzz.toml"), "{msg}");
+                prop_assert_eq!(msg.lines().count(), 1, "{}", msg);
+            }
+            Ok(scene) => {
+                // A valid scene resolves to finite, positive parameters.
+                let p = Params::new(&scene);
+                for (what, x) in [("dt", p.dt), ("h", p.h), ("mass", p.mass), ("rho0", p.rest_density), ("c0", p.speed_of_sound)] {
+                    prop_assert!(x.is_finite() && x > 0.0, "{} = {} in\n{}", what, x, text);
+                }
+                prop_assert!(sphview::sim::init::lattice_bound(&scene) > 0);
+            }
+        }
+        prop_assert!(start.elapsed() < Duration::from_secs(5), "slow case:\n{}", text);
+    }
+}
+
+// ---- run files ----
+
+/// A small valid 2D run file (16 particles, three states and an end record).
+fn good_run() -> Vec<u8> {
+    let scene_text = r#"
+dimension = 2
+duration = 0.05
+dt = 0.001
+[container]
+min = [0.0, 0.0]
+max = [1.0, 1.0]
+corner_radius = 0.05
+[fluid]
+spacing = 0.1
+particle_mass = 1.0
+[[fluid.block]]
+min = [0.2, 0.2]
+max = [0.5, 0.5]
+[sph]
+h = 0.2
+eos = { kind = "linear", k = 100.0 }
+"#;
+    let scene = Scene::parse(scene_text, "fuzz run").expect("a valid scene");
+    let params = Params::new(&scene);
+    let points = sphview::sim::init::lattice_points(&scene);
+    let mut solver = sphview::sim::cpu::CpuSolver::<f32>::new(params, &points);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.sphrun");
+    let mut w = RunWriter::create(&path, scene_text, 2, points.len()).unwrap();
+    for _ in 0..3 {
+        w.append(&solver.state()).unwrap();
+        for _ in 0..10 {
+            solver.step();
+        }
+    }
+    w.finish(&RunEnd { ending: Ending::Planned, time: solver.time, step: solver.step }).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+/// How the reader is fed damage.
+#[derive(Clone, Debug)]
+enum Damage {
+    Truncate(usize),
+    Flip(Vec<(usize, u8)>),
+    /// Overwrite the header's particle count, dimension or text lengths with `value`
+    /// and recompute the header checksum, so only the claim is wrong.
+    Claim {
+        field: usize,
+        value: u64,
+    },
+    /// Overwrite eight bytes at an offset with `value` (record lengths, tags, times).
+    Word {
+        at: usize,
+        value: u64,
+    },
+}
+
+fn damage(len: usize) -> impl Strategy<Value = Damage> {
+    let big = prop_oneof![
+        Just(0u64),
+        Just(1u64),
+        Just(u64::MAX),
+        Just(1u64 << 33),
+        Just(MAX_PARTICLES),
+        Just(MAX_PARTICLES + 1),
+        Just(u32::MAX as u64),
+        any::<u64>(),
+        0..100u64,
+    ];
+    prop_oneof![
+        (0..len).prop_map(Damage::Truncate),
+        proptest::collection::vec((0..len, 1..=255u8), 1..8).prop_map(Damage::Flip),
+        (0..4usize, big.clone()).prop_map(|(field, value)| Damage::Claim { field, value }),
+        (0..len, big).prop_map(|(at, value)| Damage::Word { at, value }),
+    ]
+}
+
+fn apply(good: &[u8], d: &Damage) -> Vec<u8> {
+    let mut b = good.to_vec();
+    match d {
+        Damage::Truncate(n) => b.truncate(*n),
+        Damage::Flip(flips) => flips.iter().for_each(|&(i, x)| b[i] ^= x),
+        Damage::Claim { field, value } => {
+            let a = u32::from_le_bytes(b[24..28].try_into().unwrap()) as usize;
+            let s = u32::from_le_bytes(b[28..32].try_into().unwrap()) as usize;
+            let crc_at = 32 + a + s;
+            match field {
+                0 => b[16..24].copy_from_slice(&value.to_le_bytes()),
+                1 => b[12..16].copy_from_slice(&(*value as u32).to_le_bytes()),
+                2 => b[24..28].copy_from_slice(&(*value as u32).to_le_bytes()),
+                _ => b[28..32].copy_from_slice(&(*value as u32).to_le_bytes()),
+            }
+            let crc = crc32fast::hash(&b[..crc_at]);
+            b[crc_at..crc_at + 4].copy_from_slice(&crc.to_le_bytes());
+        }
+        Damage::Word { at, value } => {
+            let end = (*at + 8).min(b.len());
+            b[*at..end].copy_from_slice(&value.to_le_bytes()[..end - at]);
+        }
+    }
+    b
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn a_damaged_run_file_is_a_clear_error_or_its_intact_states(d in damage(good_run().len())) {
+        let good = good_run();
+        let bytes = apply(&good, &d);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.sphrun");
+        std::fs::write(&path, &bytes).unwrap();
+        let start = Instant::now();
+        let (result, largest) = largest_allocation(|| run_file::read(&path));
+        prop_assert!(start.elapsed() < Duration::from_secs(5), "{:?} hangs", d);
+        // BufReader's 8 KiB buffer and the like aside, nothing is larger than the file.
+        prop_assert!(largest <= bytes.len() + 16 * 1024, "{:?}: an allocation of {} bytes for a file of {}", d, largest, bytes.len());
+        match result {
+            Err(e) => {
+                let msg = format!("{e:#}");
+                prop_assert!(msg.contains("run.sphrun") && msg.lines().count() == 1, "{}", msg);
+            }
+            Ok(run) => {
+                for s in &run.states {
+                    prop_assert_eq!(s.len() as u64, run.header.particles);
+                    prop_assert!(s.time.is_finite() && s.time >= 0.0);
+                }
+                if let Some(msg) = &run.damage {
+                    prop_assert!(msg.contains("state ") && msg.lines().count() == 1, "{}", msg);
+                }
+                // An end record is there only when nothing after it was lost.
+                prop_assert!(run.end.is_none() || run.damage.is_none());
+            }
+        }
+    }
+}
+
+#[test]
+fn the_undamaged_run_file_reads_whole() {
+    let good = good_run();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.sphrun");
+    std::fs::write(&path, &good).unwrap();
+    let (run, largest) = largest_allocation(|| run_file::read(&path).unwrap());
+    assert_eq!((run.states.len(), run.damage), (3, None));
+    // The counter sees the reader's allocations: a state's payload at least.
+    assert!(largest >= 40 + 32 * run.states[0].len(), "{largest}");
+    assert_eq!(run.end.map(|e| e.ending), Some(Ending::Planned));
+}
