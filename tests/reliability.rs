@@ -508,11 +508,40 @@ fn frames_play_at_the_stored_states_own_rate() {
 #[test]
 fn an_f64_run_replays_with_no_particle_outside() {
     let tmp = tempfile::tempdir().unwrap();
+    // A coarse dam break: its front reaches the wall at x = 1.6, where f32's spacing is
+    // 1.2e-7 m, and before the fix a replay of it counted a particle outside.
+    let text = r#"
+dimension = 2
+duration = 2.0
+dt = 0.0004
+[container]
+min = [0.0, 0.0]
+max = [1.6, 1.0]
+corner_radius = 0.01
+[fluid]
+spacing = 0.04
+rest_density = 1000.0
+[[fluid.block]]
+min = [0.0, 0.0]
+max = [0.5, 0.6]
+[sph]
+h = 0.08
+eos = { kind = "tait", b = 32143.0, gamma = 7.0 }
+viscosity = { kind = "laplacian", mu = 0.9 }
+[timeline]
+gravity = [[0.0, 9.81]]
+"#;
+    let dam = tmp.path().join("dam.toml");
+    std::fs::write(&dam, text).unwrap();
+    let dir = tmp.path().join("dam");
+    store_run(&dam, &dir, &["--backend", "cpu", "--precision", "f64"]);
+    let out = sphview_ok(&["replay", path(&dir)]);
+    assert!(out.contains("states     48, up to t = 1.9740 s"), "{out}");
+    assert!(out.contains("outside container 0, non-finite 0"), "{out}");
+
     let scene = tiny_scene(tmp.path());
     let dir = tmp.path().join("run");
     store_run(&scene, &dir, &["--backend", "cpu", "--precision", "f64"]);
-    let out = sphview_ok(&["replay", path(&dir)]);
-    assert!(out.contains("outside container 0, non-finite 0"), "{out}");
 
     // A position rounded to f32 just past the wall is inside within f32's rounding; a
     // real escape is not.
