@@ -8,6 +8,7 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod study;
 mod verify;
 
 pub use bench::bench_scene;
@@ -44,6 +45,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Export a stored run's states as VTK, VTU, PLY or CSV files.
     Export(export::ExportArgs),
+    /// Studies: error against run time over a sweep of numerical choices.
+    Study(study::StudyArgs),
 }
 
 /// Loads the scene at `path`, or the built-in default when there is none.
@@ -77,6 +80,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Pov(a)) => pov::pov(&a),
         Some(Command::Render(a)) => render::render(&a),
         Some(Command::Export(a)) => export::export(&a),
+        Some(Command::Study(a)) => study::study(&a),
         None => run::run(&run::RunArgs::default()),
     }
 }

@@ -309,6 +309,9 @@ pub enum SceneError {
     Parse { file: String, line: usize, column: usize, message: String },
     #[error("{file}:{line}: {field}: {message}")]
     Invalid { file: String, line: usize, field: String, message: String },
+    /// A scene changed in code (a study's variation) that no longer validates.
+    #[error("{name}: {field}: {message}")]
+    Variant { name: String, field: String, message: String },
 }
 
 impl Scene {
@@ -323,6 +326,17 @@ impl Scene {
     /// The built-in default scene.
     pub fn builtin_default() -> Scene {
         Scene::parse(DEFAULT_SCENE, DEFAULT_SCENE_NAME).expect("the built-in default scene is valid")
+    }
+
+    /// Validates a scene built or changed in code; `name` stands for the file in
+    /// messages (there is no line to name).
+    pub fn validated(self, name: &str) -> Result<Scene, SceneError> {
+        match validate::validate(&self) {
+            Ok(()) => Ok(self),
+            Err((path, message)) => {
+                Err(SceneError::Variant { name: name.to_string(), field: field_name(&path), message })
+            }
+        }
     }
 
     /// Parses and validates scene text; `file` names it in messages.

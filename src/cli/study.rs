@@ -1,0 +1,127 @@
+//! `sphview study error`: error against run time over a sweep of numerical choices.
+
+use crate::gpu::Context;
+use crate::scene::Scene;
+use crate::study::error::{self, ErrorStudy, Knob, Row};
+use crate::study::plot;
+use anyhow::Context as _;
+use clap::{Args, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The study's default base scene: the shipped 2D dam break (cheap enough to sweep).
+const DAM_BREAK_2D: &str = include_str!("../../scenes/dam-break-2d.toml");
+
+#[derive(Args, Debug)]
+pub struct StudyArgs {
+    #[command(subcommand)]
+    pub study: Study,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Study {
+    /// Error against wall time for dt, resolution, kernel, precision and backend.
+    Error(ErrorArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum KnobArg {
+    Dt,
+    Resolution,
+    Kernel,
+    Precision,
+    Backend,
+}
+
+#[derive(Args, Debug)]
+pub struct ErrorArgs {
+    /// Base scene (default: the shipped 2D dam break).
+    pub scene: Option<PathBuf>,
+    /// Folder for error.csv, error.md and error.png.
+    #[arg(long, default_value = "study-error")]
+    pub out: PathBuf,
+    /// Simulated time of every case, s.
+    #[arg(long, default_value_t = 0.4)]
+    pub until: f64,
+    /// Sample times in (0, until].
+    #[arg(long, default_value_t = 8)]
+    pub samples: usize,
+    /// Knobs to sweep, comma-separated (default: all; backend needs a GPU adapter).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub knobs: Vec<KnobArg>,
+    /// Time-step factors of the dt series.
+    #[arg(long, value_delimiter = ',', default_value = "1,0.5,0.25")]
+    pub dt_factors: Vec<f64>,
+    /// Spacing factors of the resolution series (≥ 1).
+    #[arg(long, value_delimiter = ',', default_value = "2,1.5,1")]
+    pub spacing_factors: Vec<f64>,
+}
+
+pub fn study(a: &StudyArgs) -> anyhow::Result<()> {
+    match &a.study {
+        Study::Error(e) => error_study(e),
+    }
+}
+
+fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
+    let base = match &a.scene {
+        Some(p) => Scene::load(p)?,
+        None => Scene::parse(DAM_BREAK_2D, "<built-in dam-break-2d.toml>")?,
+    };
+    let mut study = ErrorStudy::new(base, a.until);
+    study.samples = a.samples;
+    study.dt_factors = a.dt_factors.clone();
+    study.spacing_factors = a.spacing_factors.clone();
+    if !a.knobs.is_empty() {
+        study.knobs = a
+            .knobs
+            .iter()
+            .map(|k| match k {
+                KnobArg::Dt => Knob::Dt,
+                KnobArg::Resolution => Knob::Resolution,
+                KnobArg::Kernel => Knob::Kernel,
+                KnobArg::Precision => Knob::Precision,
+                KnobArg::Backend => Knob::Backend,
+            })
+            .collect();
+    }
+    let ctx = if study.knobs.contains(&Knob::Backend) {
+        match Context::new() {
+            Ok(c) => Some(Arc::new(c)),
+            Err(e) => {
+                println!("note: {e}; the backend series is left out");
+                study.knobs.retain(|&k| k != Knob::Backend);
+                None
+            }
+        }
+    } else {
+        None
+    };
+    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    println!(
+        "{:<11} {:<34} {:>9} {:>9} {:>11} {:>11} {:>11}",
+        "knob", "case", "particles", "wall s", "com m", "profile m", "density"
+    );
+    let rows = error::run(&study, ctx.as_ref(), &mut |r: &Row| {
+        println!(
+            "{:<11} {:<34} {:>9} {:>9.2} {:>11.3e} {:>11.3e} {:>11.3e}{}",
+            r.knob,
+            r.label,
+            r.particles,
+            r.wall_s,
+            r.com,
+            r.profile,
+            r.density,
+            r.unstable.as_ref().map_or(String::new(), |w| format!("  unstable {w}"))
+        )
+    })?;
+    let write = |name: &str, text: String| -> anyhow::Result<()> {
+        let p = a.out.join(name);
+        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
+    };
+    write("error.csv", error::csv(&rows))?;
+    write("error.md", error::markdown(&rows))?;
+    plot::work_precision(&rows, &a.out.join("error.png"))?;
+    println!("wrote {}/error.csv, error.md, error.png", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,89 @@
+//! Plots of the studies (plotters, bitmap backend), with egui's bundled Ubuntu font so
+//! that no system font is needed.
+
+use super::StudyError;
+use super::error::Row;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A panel's title and the error it plots.
+type Measure = (&'static str, fn(&Row) -> f64);
+
+fn font() {
+    // Registering twice only replaces the entry; the bytes are a valid TTF.
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT);
+}
+
+fn fail(path: &Path, e: impl std::fmt::Display) -> StudyError {
+    StudyError::Write { path: path.display().to_string(), message: e.to_string() }
+}
+
+/// The work-precision plot: each error against wall time, log–log, one series per
+/// knob, one panel per error measure. Unstable cases and zero errors are left out.
+pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
+    font();
+    let root = BitMapBackend::new(path, (1400, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(path, e))?;
+    let measures: [Measure; 3] = [
+        ("centre-of-mass error, m", |r| r.com),
+        ("volume-profile error, m", |r| r.profile),
+        ("mean density-error difference", |r| r.density),
+    ];
+    let mut knobs: Vec<&str> = Vec::new();
+    for r in rows.iter().filter(|r| r.knob != "reference") {
+        if !knobs.contains(&r.knob.as_str()) {
+            knobs.push(&r.knob);
+        }
+    }
+    for (area, (title, get)) in root.split_evenly((1, measures.len())).iter().zip(measures) {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.knob != "reference" && get(r).is_finite() && get(r) > 0.0 && r.wall_s > 0.0)
+            .map(|r| (r.wall_s, get(r)))
+            .collect();
+        let range = |v: &mut dyn Iterator<Item = f64>| {
+            let (lo, hi) = v.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+            if lo.is_finite() { (lo / 2.0, hi * 2.0) } else { (0.1, 10.0) }
+        };
+        let (x0, x1) = range(&mut pts.iter().map(|p| p.0));
+        let (y0, y1) = range(&mut pts.iter().map(|p| p.1));
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| fail(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time, s")
+            .x_labels(6)
+            .light_line_style(WHITE)
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(|e| fail(path, e))?;
+        for (i, knob) in knobs.iter().enumerate() {
+            let colour = Palette99::pick(i).to_rgba();
+            let series: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.knob == *knob && get(r).is_finite() && get(r) > 0.0 && r.wall_s > 0.0)
+                .map(|r| (r.wall_s, get(r)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(series.clone(), colour.stroke_width(2)))
+                .map_err(|e| fail(path, e))?
+                .label(*knob)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            chart.draw_series(series.iter().map(|&p| Circle::new(p, 5, colour.filled()))).map_err(|e| fail(path, e))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| fail(path, e))?;
+    }
+    root.present().map_err(|e| fail(path, e))?;
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! The error study in reduced form: a coarse 2D dam break, a short run, every knob.
+//! Its outputs are checked for shape and sanity, not for figures.
+
+mod gpu_common;
+
+use sphview::scene::Scene;
+use sphview::study::error::{self, ErrorStudy, Knob, Row};
+use sphview::study::{plot, vary};
+
+fn base() -> Scene {
+    let shipped = Scene::load(std::path::Path::new("scenes/dam-break-2d.toml")).unwrap();
+    vary::with_resolution(&shipped, 2.0).unwrap()
+}
+
+fn series<'a>(rows: &'a [Row], knob: &str) -> Vec<&'a Row> {
+    rows.iter().filter(|r| r.knob == knob).collect()
+}
+
+#[test]
+fn error_study_reduced() {
+    let ctx = gpu_common::context();
+    let mut study = ErrorStudy::new(base(), 0.2);
+    study.samples = 4;
+    study.spacing_factors = vec![3.0, 2.0, 1.0];
+    if ctx.is_none() {
+        study.knobs.retain(|&k| k != Knob::Backend);
+    }
+    let mut seen = 0;
+    let rows = error::run(&study, ctx.as_ref(), &mut |r| {
+        seen += 1;
+        eprintln!("{r:?}");
+    })
+    .unwrap();
+    assert_eq!(seen, rows.len());
+    assert_eq!(rows[0].knob, "reference");
+    assert_eq!((rows[0].com, rows[0].profile, rows[0].density), (0.0, 0.0, 0.0));
+    assert!(rows.iter().all(|r| r.unstable.is_none() && r.wall_s > 0.0), "every case is stable here");
+
+    // Time step: the density measure falls as dt falls; the centre of mass is already
+    // far below the resolution's error at every dt.
+    let dt = series(&rows, "dt");
+    assert_eq!(dt.len(), 3);
+    assert!(dt[0].density > dt[1].density && dt[1].density > dt[2].density, "{dt:#?}");
+    // Resolution: the base (finest) beats both coarser lattices on every measure.
+    let res = series(&rows, "resolution");
+    assert_eq!(res.len(), 3);
+    assert!(res[0].particles < res[1].particles && res[1].particles < res[2].particles);
+    for coarse in &res[..2] {
+        assert!(coarse.com > 3.0 * res[2].com && coarse.profile > res[2].profile, "{res:#?}");
+        assert!(coarse.density > res[2].density, "{res:#?}");
+    }
+    for r in dt.iter().chain(&res[1..]) {
+        assert!(r.com < 0.5 * study.base.sph.h, "{r:?}");
+    }
+    // Precision and backend: f32 on the GPU is as far from the reference as f32 on
+    // the CPU (the same rounding, summed in another order), within a factor 3.
+    let prec = series(&rows, "precision");
+    let f32_err = prec[0].com;
+    assert!(f32_err > prec[1].com, "f32 is further from the f64 reference than f64: {prec:#?}");
+    if let [cpu, gpu] = series(&rows, "backend")[..] {
+        assert_eq!(cpu.com, f32_err);
+        assert!(gpu.com < 3.0 * f32_err + 1e-6, "gpu {gpu:?} vs cpu f32 {cpu:?}");
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let csv = error::csv(&rows);
+    assert_eq!(csv.lines().count(), rows.len() + 1);
+    assert!(csv.lines().all(|l| l.split(',').count() >= 11));
+    assert_eq!(error::markdown(&rows).lines().count(), rows.len() + 2);
+    let png = dir.path().join("error.png");
+    plot::work_precision(&rows, &png).unwrap();
+    let img = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap())).read_info().unwrap();
+    assert_eq!((img.info().width, img.info().height), (1400, 560));
+}
+
+#[test]
+fn variations_are_validated() {
+    let b = base();
+    assert!(vary::with_dt(&b, -1.0).is_err());
+    assert!(vary::with_resolution(&b, 1e3).unwrap_err().to_string().contains("spacing"));
+    let k = vary::with_kernel(&b, sphview::sim::kernels::KernelSet::Bspline).unwrap();
+    assert_eq!(2.0 * k.sph.h, b.sph.h);
+    let mut study = ErrorStudy::new(b, 0.1);
+    study.spacing_factors = vec![0.5];
+    assert!(error::cases(&study).is_err(), "a spacing factor below 1 would be finer than the reference");
+}
