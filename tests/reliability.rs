@@ -275,6 +275,7 @@ fn every_subcommand(dir: &Path) -> Vec<Vec<String>> {
         vec!["pov", &run, "--out", &o("out-pov"), "--quiet", "--every", "4"],
         vec!["render", &run, "--out", &o("out-render"), "--size", "8x6", "--quiet", "--every", "4"],
         vec!["export", &run, "--format", "ply", "--out", &o("out-export")],
+        vec!["study", "error", &scene, "--out", &o("out-study"), "--until", "0.01", "--samples", "1", "--knobs", "dt"],
     ]
     .into_iter()
     .map(|v| v.into_iter().map(String::from).collect())
