@@ -3,9 +3,6 @@
 //! error or a valid result: never a panic, never a hang, and for the reader never an
 //! allocation larger than the file (a counting allocator records the largest one).
 
-mod offline_support;
-
-use offline_support::TINY_SCENE;
 use proptest::prelude::*;
 use sphview::io::run_file::{self, Ending, RunEnd, RunWriter};
 use sphview::scene::{MAX_PARTICLES, Scene};
@@ -121,9 +118,55 @@ fn bad_value() -> impl Strategy<Value = toml::Value> {
     ]
 }
 
-/// The tiny scene with up to three values replaced and maybe an unknown key added.
+/// A valid scene that sets every field of the format (both shapes, both tables of the
+/// timeline), so that every field gets damaged.
+const EVERY_FIELD: &str = r#"
+title = "every field"
+dimension = 3
+duration = 0.05
+dt = 0.001
+output_rate = 24.0
+v_max = 10.0
+[container]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+corner_radius = 0.05
+[fluid]
+spacing = 0.05
+jitter = 0.1
+seed = 3
+particle_mass = 0.1
+rest_density = 1000.0
+[[fluid.ball]]
+centre = [0.5, 0.7, 0.5]
+radius = 0.1
+[[fluid.block]]
+min = [0.3, 0.05, 0.3]
+max = [0.5, 0.25, 0.5]
+[sph]
+h = 0.1
+kernel = "muller"
+eos = { kind = "tait", b = 1000.0, gamma = 7.0 }
+negative_pressure = "clamp"
+viscosity = { kind = "monaghan", alpha = 0.1, beta = 0.0, eta2 = 0.01 }
+[wall]
+stiffness = 500000.0
+damping_ratio = 0.2
+[timeline]
+gravity = [[0.0, 9.81], [0.02, 0.0]]
+box_angle = [[0.0, 0.0], [0.05, 30.0]]
+[[timeline.central_force]]
+start = 0.01
+end = 0.03
+force = 0.5
+radius = 0.5
+centre = [0.5, 0.5, 0.5]
+friction = 0.01
+"#;
+
+/// The every-field scene with up to three values replaced and maybe an unknown key.
 fn mutated_scene() -> impl Strategy<Value = String> {
-    let base: toml::Value = toml::from_str(TINY_SCENE).expect("the tiny scene is TOML");
+    let base: toml::Value = toml::from_str(EVERY_FIELD).expect("the scene is TOML");
     let mut all = Vec::new();
     paths(&base, Vec::new(), &mut all);
     let n = all.len();
@@ -302,6 +345,11 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn the_every_field_scene_is_valid() {
+    Scene::parse(EVERY_FIELD, "every field").unwrap();
 }
 
 #[test]
