@@ -161,7 +161,7 @@ fn an_interrupted_run_ends_its_file_and_leaves_no_temporaries() {
         assert!(start.elapsed().as_secs() < 60, "the run stores no states");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let kill = Command::new("sh").args(["-c", &format!("kill -INT {}", child.id())]).status().unwrap();
     assert!(kill.success());
     let out = child.wait_with_output().unwrap();
     assert_clean_failure(&out, "interrupted at t =");
@@ -278,6 +278,8 @@ fn every_subcommand(dir: &Path) -> Vec<Vec<String>> {
         vec!["study", "error", &scene, "--out", &o("out-study"), "--until", "0.01", "--samples", "1", "--knobs", "dt"],
     ]
     .into_iter()
+    // verify needs an adapter: without one (and CI unset) it fails before writing.
+    .filter(|v| v[0] != "verify" || std::env::var_os("CI").is_some() || sphview::gpu::Context::new().is_ok())
     .map(|v| v.into_iter().map(String::from).collect())
     .collect()
 }

@@ -40,7 +40,6 @@ pub struct Summary {
 impl Summary {
     /// The CPU twin of the GPU `health` pass: `id[i]` is the id of the particle at `i`;
     /// "outside" is sdf > `tolerance` (m), computed in precision R like the solver.
-    #[allow(clippy::too_many_arguments)]
     pub fn of<R: Real>(
         p: &Params,
         step: u64,
