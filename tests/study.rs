@@ -84,3 +84,55 @@ fn variations_are_validated() {
     study.spacing_factors = vec![0.5];
     assert!(error::cases(&study).is_err(), "a spacing factor below 1 would be finer than the reference");
 }
+
+#[test]
+fn stability_reduced() {
+    use sphview::study::stability;
+    let cases = stability::matrix(false, false).unwrap();
+    assert!(cases.len() >= 20, "the whole matrix is built");
+    let pick = |group: &str, label: &str| {
+        cases.iter().find(|c| c.group == group && c.label == label).unwrap_or_else(|| panic!("{group}/{label}")).clone()
+    };
+    let known_stable =
+        [pick("EOS stiffness", "× 1"), pick("count", "one particle"), pick("container", "corner radius 0")];
+    let known_unstable = [pick("inviscid, no v_max", "dt × 16 limit"), pick("jet 50 m/s", "into a corner")];
+    let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
+    for o in &rows {
+        assert!(o.stable(), "{o:?}");
+        assert_eq!(o.steps, known_stable.iter().find(|c| c.label == o.label).unwrap().steps);
+        assert!(o.energy_drift <= stability::ENERGY_GROWTH, "{o:?}");
+    }
+    let bad = stability::run(&known_unstable, None, &mut |_| {}).unwrap();
+    for (o, c) in bad.iter().zip(&known_unstable) {
+        let (step, t, why) = o.failure.clone().unwrap_or_else(|| panic!("{o:?} should fail"));
+        assert!(step == o.steps && step < c.steps && t > 0.0 && !why.is_empty(), "{o:?}");
+    }
+    let all: Vec<_> = rows.into_iter().chain(bad).collect();
+    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 2);
+    assert_eq!(stability::csv(&all).lines().count(), all.len() + 1);
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("stability.png");
+    sphview::study::plot::stability_matrix(&all, &png).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+}
+
+#[test]
+fn internal_energy_is_the_integral_of_p_over_rho_squared() {
+    use sphview::sim::params::Params;
+    use sphview::study::stability;
+    let p = Params::new(&stability::base());
+    let rho = 1.05 * p.rest_density;
+    // Trapezoid rule over [ρ0, ρ] of p(ρ')/ρ'² with the scene's Tait law.
+    let (b, gamma) = match p.eos {
+        sphview::scene::Eos::Tait { b, gamma } => (b, gamma),
+        _ => unreachable!("the base scene is Tait"),
+    };
+    let f = |r: f64| b * ((r / p.rest_density).powf(gamma) - 1.0) / (r * r);
+    let n = 10_000;
+    let dr = (rho - p.rest_density) / n as f64;
+    let integral: f64 =
+        (0..n).map(|i| 0.5 * dr * (f(p.rest_density + i as f64 * dr) + f(p.rest_density + (i + 1) as f64 * dr))).sum();
+    let u = stability::internal_energy(&p, &[rho as f32]);
+    assert!((u - p.mass * integral).abs() <= 1e-4 * u.abs(), "{u} vs {}", p.mass * integral);
+    assert_eq!(stability::internal_energy(&p, &[(0.9 * p.rest_density) as f32]), 0.0, "clamped below ρ0");
+}

@@ -140,6 +140,9 @@ pub fn simulate(
     };
     let interval = params.steps_for(1.0 / params.output_rate).max(1);
     let mut solver = CpuSolver::<f32>::new(params.clone(), &init::lattice_points(scene));
+    if init::starts_moving(scene) {
+        crate::sim::solver::Solver::set_velocities(&mut solver, &init::initial_velocities(scene))?;
+    }
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  eta {eta}").expect("a valid progress template"),

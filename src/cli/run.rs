@@ -96,6 +96,9 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params, &points)),
             (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params, &points)),
         };
+        if init::starts_moving(&scene) {
+            solver.set_velocities(&init::initial_velocities(&scene))?;
+        }
         println!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title });
         println!("backend    {}", solver.describe());
         simulate(solver.as_mut(), steps, a, stored.as_mut())

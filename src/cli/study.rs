@@ -3,7 +3,7 @@
 use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::study::error::{self, ErrorStudy, Knob, Row};
-use crate::study::plot;
+use crate::study::{plot, stability};
 use anyhow::Context as _;
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -22,6 +22,18 @@ pub struct StudyArgs {
 pub enum Study {
     /// Error against wall time for dt, resolution, kernel, precision and backend.
     Error(ErrorArgs),
+    /// A matrix of stiff and extreme cases: what holds and what breaks, and where.
+    Stability(StabilityArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct StabilityArgs {
+    /// Folder for stability.csv, stability.md and stability.png.
+    #[arg(long, default_value = "study-stability")]
+    pub out: PathBuf,
+    /// Also run a million particles on the GPU (a few steps).
+    #[arg(long)]
+    pub large: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -60,6 +72,7 @@ pub struct ErrorArgs {
 pub fn study(a: &StudyArgs) -> anyhow::Result<()> {
     match &a.study {
         Study::Error(e) => error_study(e),
+        Study::Stability(s) => stability_study(s),
     }
 }
 
@@ -123,5 +136,48 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     write("error.md", error::markdown(&rows))?;
     plot::work_precision(&rows, &a.out.join("error.png"))?;
     println!("wrote {}/error.csv, error.md, error.png", a.out.display());
+    Ok(())
+}
+
+fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
+    let ctx = if a.large {
+        match Context::new() {
+            Ok(c) => Some(Arc::new(c)),
+            Err(e) => {
+                println!("note: {e}; the million-particle GPU case is left out");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let cases = stability::matrix(a.large, ctx.is_some())?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    println!(
+        "{} cases; limits: density {} ρ0, speed {} × (c0 + expected), energy growth {} of the available",
+        cases.len(),
+        stability::MAX_DENSITY_RATIO,
+        stability::SPEED_FACTOR,
+        stability::ENERGY_GROWTH
+    );
+    let rows = stability::run(&cases, ctx.as_ref(), &mut |o| {
+        let result = match &o.failure {
+            None => "stable".to_string(),
+            Some((step, t, why)) => format!("UNSTABLE at step {step} (t = {t:.4} s): {why}"),
+        };
+        println!(
+            "{:<14} {:<22} {:>8} particles {:>6} steps {:>7.2} s  {result}",
+            o.group, o.label, o.particles, o.steps, o.wall_s
+        );
+    })?;
+    let write = |name: &str, text: String| -> anyhow::Result<()> {
+        let p = a.out.join(name);
+        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
+    };
+    write("stability.csv", stability::csv(&rows))?;
+    write("stability.md", stability::markdown(&rows))?;
+    plot::stability_matrix(&rows, &a.out.join("stability.png"))?;
+    let stable = rows.iter().filter(|o| o.stable()).count();
+    println!("{stable} of {} stable; wrote {}/stability.csv, stability.md, stability.png", rows.len(), a.out.display());
     Ok(())
 }

@@ -72,6 +72,11 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     println!("gpu        {}", ctx.describe());
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points)?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
+    if init::starts_moving(&scene) {
+        let v = init::initial_velocities(&scene);
+        gpu.set_velocities(&v)?;
+        cpu.set_velocities(&v)?;
+    }
     gpu.advance(1)?;
     cpu.step();
     let g = gpu.fields()?;

@@ -375,6 +375,17 @@ impl Solver for GpuSolver {
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
         Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
     }
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
+        if self.step != 0 || vel.len() != self.buffers.n as usize {
+            anyhow::bail!("initial velocities need {} values before the first step", self.buffers.n);
+        }
+        // Before the first step the buffers are in id order.
+        let v4: Vec<[f32; 4]> = vel.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]).collect();
+        if !v4.is_empty() {
+            self.ctx.queue.write_buffer(&self.buffers.vel, 0, bytemuck::cast_slice(&v4));
+        }
+        Ok(())
+    }
     fn describe(&self) -> String {
         format!("gpu (f32, {})", self.ctx.describe())
     }

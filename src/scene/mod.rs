@@ -133,6 +133,9 @@ pub struct Fluid {
 pub struct Ball {
     pub centre: Vec<f64>,
     pub radius: f64,
+    /// Initial velocity of its particles, m/s (default at rest).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -140,6 +143,9 @@ pub struct Ball {
 pub struct Block {
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// Initial velocity of its particles, m/s (default at rest).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
 }
 
 /// SPH method parameters.

@@ -85,7 +85,7 @@ pub(super) fn validate(s: &Scene) -> Check {
             return Err(fail(&join(&cp, K("max")), format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k])));
         }
     }
-    positive(&join(&cp, K("corner_radius")), c.corner_radius)?;
+    non_negative(&join(&cp, K("corner_radius")), c.corner_radius)?;
     let shortest_half = (0..dim as usize).map(|k| 0.5 * (hi[k] - lo[k])).fold(f64::INFINITY, f64::min);
     if c.corner_radius > shortest_half {
         return Err(fail(
@@ -207,6 +207,9 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         let p = join(&join(&fp, K("ball")), I(i));
         let c = point(&join(&p, K("centre")), &b.centre, dim)?;
         positive(&join(&p, K("radius")), b.radius)?;
+        if let Some(v) = &b.velocity {
+            point(&join(&p, K("velocity")), v, dim)?;
+        }
         if !within(c.map(|x| x - b.radius), c.map(|x| x + b.radius)) {
             return Err(fail(&p, "the ball reaches outside the container"));
         }
@@ -215,6 +218,9 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         let p = join(&join(&fp, K("block")), I(i));
         let lo = point(&join(&p, K("min")), &b.min, dim)?;
         let hi = point(&join(&p, K("max")), &b.max, dim)?;
+        if let Some(v) = &b.velocity {
+            point(&join(&p, K("velocity")), v, dim)?;
+        }
         for k in 0..dim as usize {
             if hi[k] <= lo[k] {
                 return Err(fail(

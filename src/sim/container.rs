@@ -17,7 +17,7 @@ pub struct RoundedBox<R> {
     pub centre: Vec3<R>,
     /// Half extents of the outer box.
     pub half: Vec3<R>,
-    /// Corner and edge radius, 0 < r ≤ min(half).
+    /// Corner and edge radius, 0 ≤ r ≤ min(half).
     pub radius: R,
     /// Half extents of the inner (sharp) box, half − r.
     inner: Vec3<R>,

@@ -12,8 +12,8 @@ use rand::{Rng, SeedableRng};
 /// A shape of fluid, resolved to 3-vectors (z = 0 in 2D).
 #[derive(Clone, Copy, Debug)]
 enum Shape {
-    Ball { centre: [f64; 3], radius: f64 },
-    Block { min: [f64; 3], max: [f64; 3] },
+    Ball { centre: [f64; 3], radius: f64, velocity: [f64; 3] },
+    Block { min: [f64; 3], max: [f64; 3], velocity: [f64; 3] },
 }
 
 fn pad(v: &[f64]) -> [f64; 3] {
@@ -21,25 +21,35 @@ fn pad(v: &[f64]) -> [f64; 3] {
 }
 
 fn shapes(s: &Scene) -> Vec<Shape> {
-    let balls = s.fluid.ball.iter().map(|b| Shape::Ball { centre: pad(&b.centre), radius: b.radius });
-    let blocks = s.fluid.block.iter().map(|b| Shape::Block { min: pad(&b.min), max: pad(&b.max) });
+    let v = |v: &Option<Vec<f64>>| v.as_deref().map_or([0.0; 3], pad);
+    let balls =
+        s.fluid.ball.iter().map(|b| Shape::Ball { centre: pad(&b.centre), radius: b.radius, velocity: v(&b.velocity) });
+    let blocks =
+        s.fluid.block.iter().map(|b| Shape::Block { min: pad(&b.min), max: pad(&b.max), velocity: v(&b.velocity) });
     balls.chain(blocks).collect()
 }
 
 impl Shape {
     fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match *self {
-            Shape::Ball { centre: c, radius: r } => ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r]),
-            Shape::Block { min, max } => (min, max),
+            Shape::Ball { centre: c, radius: r, .. } => {
+                ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
+            }
+            Shape::Block { min, max, .. } => (min, max),
+        }
+    }
+    fn velocity(&self) -> [f64; 3] {
+        match *self {
+            Shape::Ball { velocity, .. } | Shape::Block { velocity, .. } => velocity,
         }
     }
     fn contains(&self, p: [f64; 3], tol: f64) -> bool {
         match *self {
-            Shape::Ball { centre: c, radius: r } => {
+            Shape::Ball { centre: c, radius: r, .. } => {
                 let d2: f64 = (0..3).map(|k| (p[k] - c[k]) * (p[k] - c[k])).sum();
                 d2 <= (r + tol) * (r + tol)
             }
-            Shape::Block { min, max } => (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol),
+            Shape::Block { min, max, .. } => (0..3).all(|k| p[k] >= min[k] - tol && p[k] <= max[k] + tol),
         }
     }
 }
@@ -72,6 +82,23 @@ pub fn particle_count(s: &Scene) -> usize {
 /// Lattice points inside the union of the shapes and at least half a spacing inside
 /// the container, in z, y, x order; jittered by `jitter · spacing` per axis when asked.
 pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
+    fill(s).into_iter().map(|(p, _)| p).collect()
+}
+
+/// The initial velocity of each lattice point (in `lattice_points` order): that of the
+/// first shape holding it, balls before blocks, as listed.
+pub fn initial_velocities(s: &Scene) -> Vec<[f64; 3]> {
+    let shapes = shapes(s);
+    fill(s).into_iter().map(|(_, k)| shapes[k].velocity()).collect()
+}
+
+/// Whether any shape starts in motion.
+pub fn starts_moving(s: &Scene) -> bool {
+    shapes(s).iter().any(|sh| sh.velocity() != [0.0; 3])
+}
+
+/// The lattice points with the index of the first shape holding each.
+fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
     let dim = s.dimension;
     let sp = s.fluid.spacing;
     let c = &s.container;
@@ -103,10 +130,11 @@ pub fn lattice_points(s: &Scene) -> Vec<[f64; 3]> {
                     anchor[1] + iy as f64 * sp,
                     if dim == 3 { anchor[2] + iz as f64 * sp } else { 0.0 },
                 ];
-                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp || !shapes.iter().any(|sh| sh.contains(p, tol)) {
+                let Some(k) = shapes.iter().position(|sh| sh.contains(p, tol)) else { continue };
+                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp {
                     continue;
                 }
-                out.push(if jitter > 0.0 { jittered(p, jitter, dim, &mut rng, &container) } else { p });
+                out.push((if jitter > 0.0 { jittered(p, jitter, dim, &mut rng, &container) } else { p }, k));
             }
         }
     }

@@ -3,7 +3,7 @@
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::params::Params;
-use crate::sim::real::Real;
+use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
 
 /// A backend that advances the particles and reports on them.
@@ -18,6 +18,9 @@ pub trait Solver {
     fn state(&mut self) -> anyhow::Result<State>;
     /// Integral quantities of the current state.
     fn diagnostics(&mut self) -> anyhow::Result<Diagnostics>;
+    /// Sets the initial velocities, by particle id (the order the solver was built
+    /// from); only before the first step.
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()>;
     /// One line naming the backend, precision and device.
     fn describe(&self) -> String;
     fn params(&self) -> &Params;
@@ -42,6 +45,17 @@ impl<R: Real> Solver for CpuSolver<R> {
     fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
         let p = &self.particles;
         Ok(Diagnostics::of(&self.params, self.time, &p.pos, &p.vel, if self.step == 0 { &[] } else { &p.density }))
+    }
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
+        let p = &mut self.particles;
+        if self.step != 0 || vel.len() != p.vel.len() {
+            anyhow::bail!("initial velocities need {} values before the first step", p.vel.len());
+        }
+        // Before the first step the particles are still in id order.
+        for (v, &x) in p.vel.iter_mut().zip(vel) {
+            *v = Vec3::from_f64(x);
+        }
+        Ok(())
     }
     fn describe(&self) -> String {
         format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())

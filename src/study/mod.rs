@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod plot;
+pub mod stability;
 pub mod vary;
 
 use crate::gpu::{Context, GpuSolver};

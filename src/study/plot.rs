@@ -87,3 +87,42 @@ pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
     root.present().map_err(|e| fail(path, e))?;
     Ok(())
 }
+
+/// The stability matrix: one row per group, one cell per case, green when stable and
+/// red when not, labelled with the case and, when it failed, the step.
+pub fn stability_matrix(rows: &[super::stability::Outcome], path: &Path) -> Result<(), StudyError> {
+    font();
+    let mut groups: Vec<&str> = Vec::new();
+    for r in rows {
+        if !groups.contains(&r.group) {
+            groups.push(r.group);
+        }
+    }
+    let cols = groups.iter().map(|g| rows.iter().filter(|r| r.group == *g).count()).max().unwrap_or(1);
+    let (cell_w, cell_h, left, top) = (230i32, 56i32, 150i32, 40i32);
+    let size = ((left + cell_w * cols as i32 + 10) as u32, (top + cell_h * groups.len() as i32 + 10) as u32);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(path, e))?;
+    let text = |s: &str, x: i32, y: i32, px: u32| {
+        root.draw(&Text::new(s.to_string(), (x, y), ("sans-serif", px).into_font().color(&BLACK)))
+    };
+    text("stability: green = stable, red = the first failing step", 10, 10, 18).map_err(|e| fail(path, e))?;
+    for (gi, g) in groups.iter().enumerate() {
+        let y = top + cell_h * gi as i32;
+        text(g, 10, y + cell_h / 2 - 8, 16).map_err(|e| fail(path, e))?;
+        for (ci, r) in rows.iter().filter(|r| r.group == *g).enumerate() {
+            let x = left + cell_w * ci as i32;
+            let colour = if r.stable() { RGBColor(120, 200, 120) } else { RGBColor(230, 110, 100) };
+            root.draw(&Rectangle::new([(x + 2, y + 2), (x + cell_w - 2, y + cell_h - 2)], colour.filled()))
+                .map_err(|e| fail(path, e))?;
+            text(&r.label, x + 8, y + 8, 15).map_err(|e| fail(path, e))?;
+            let detail = match &r.failure {
+                None => format!("compression {:.2}, drift {:+.1e}", r.max_compression, r.energy_drift),
+                Some((step, _, _)) => format!("fails at step {step}"),
+            };
+            text(&detail, x + 8, y + 30, 13).map_err(|e| fail(path, e))?;
+        }
+    }
+    root.present().map_err(|e| fail(path, e))?;
+    Ok(())
+}

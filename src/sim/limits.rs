@@ -1,0 +1,46 @@
+//! The time-step limits of a scene: the CFL, body-force and viscous bounds against
+//! which `check` judges dt and the stability study scales it.
+
+use crate::scene::Viscosity;
+use crate::sim::kernels::KernelSet;
+use crate::sim::params::Params;
+
+/// The largest speed and acceleration the scene can expect: the speed of a fall across
+/// the box (capped by v_max); the strongest body force.
+fn expected_extremes(p: &Params) -> (f64, f64) {
+    let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
+    let g_max = (0..=100)
+        .map(|i| p.timeline.at(p.duration * i as f64 / 100.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    let central = p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(0.0, f64::max);
+    let fall = (2.0 * g_max.max(central) * height).sqrt();
+    let v = p.v_max.map_or(fall, |cap| cap.min(fall));
+    (v, g_max.max(central))
+}
+
+/// (name, dt bound) for the CFL, force and viscous limits. `h` in these bounds is the
+/// smoothing length: the B-spline's h, or half the support of Müller's kernels (their
+/// support h plays the role of the B-spline's 2h).
+pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
+    let (v, a) = expected_extremes(p);
+    let h = match p.kernel {
+        KernelSet::Muller => 0.5 * p.support,
+        KernelSet::Bspline => p.h,
+    };
+    let mut out = vec![
+        (format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)),
+        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY }),
+    ];
+    let nu = match p.viscosity {
+        Viscosity::Laplacian { mu } => mu / p.rest_density,
+        Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
+    };
+    let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
+    out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
+    out
+}
+
+/// The smallest of the limits: the largest stable dt the scene's own bounds allow.
+pub fn dt_limit(p: &Params) -> f64 {
+    dt_limits(p).iter().map(|(_, l)| *l).fold(f64::INFINITY, f64::min)
+}

@@ -1,0 +1,346 @@
+//! Stability on stiff and extreme cases: a matrix of variations of one base scene (a
+//! block of water falling in a closed box), each run until it ends or fails. A case
+//! fails at the first step whose state breaks a limit: a non-finite value, a particle
+//! outside the container, a density beyond `MAX_DENSITY_RATIO` ρ0, a speed beyond
+//! `SPEED_FACTOR` × (c0 + the largest expected speed), or growth of the total energy —
+//! kinetic, potential and the equation of state's internal energy — beyond
+//! `ENERGY_GROWTH` of the energy available after the first step (the box is closed and
+//! still, so the fluid can only lose energy; counting the internal energy keeps a start
+//! that is compressed, such as coincident particles, from reading as a gain).
+
+use super::{Engine, StudyError};
+use crate::gpu::Context;
+use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::init;
+use crate::sim::limits;
+use crate::sim::params::Params;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The base scene of the matrix.
+pub const BASE: &str = include_str!("scenes/stability-base.toml");
+pub const MAX_DENSITY_RATIO: f64 = 3.0;
+pub const SPEED_FACTOR: f64 = 10.0;
+pub const ENERGY_GROWTH: f64 = 0.05;
+
+/// One case: a scene, optionally with its own initial particles.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub group: &'static str,
+    pub label: String,
+    pub scene: Scene,
+    /// Particles in place of the scene's lattice (at rest).
+    pub points: Option<Vec<[f64; 3]>>,
+    pub engine: Engine,
+    /// Steps to run (the scene's duration unless capped).
+    pub steps: u64,
+}
+
+/// How a case ended.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub group: &'static str,
+    pub label: String,
+    pub particles: usize,
+    pub steps: u64,
+    /// The first failing step, its time and why; `None` when stable.
+    pub failure: Option<(u64, f64, String)>,
+    /// The largest max(ρ/ρ0 − 1, 0) of the run.
+    pub max_compression: f64,
+    pub max_speed: f64,
+    /// (E_end − E_start) / E_available.
+    pub energy_drift: f64,
+    pub wall_s: f64,
+}
+
+impl Outcome {
+    pub fn stable(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+/// The base scene.
+pub fn base() -> Scene {
+    Scene::parse(BASE, "<stability base>").expect("the stability base scene is valid")
+}
+
+fn variant(base: &Scene, what: &str, change: impl FnOnce(&mut Scene)) -> Result<Scene, StudyError> {
+    let mut s = base.clone();
+    change(&mut s);
+    Ok(s.validated(&format!("stability: {what}"))?)
+}
+
+/// The matrix. `large` adds a million-particle GPU case (a few steps).
+pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
+    let b = base();
+    let p = Params::new(&b);
+    let mut out = Vec::new();
+    let mut push = |group, label: String, scene: Scene, points| {
+        let n = Params::new(&scene).steps_for(scene.duration);
+        out.push(Case { group, label, scene, points, engine: Engine::CpuF32, steps: n });
+    };
+    for k in [5e3, 5e5, 5e7, 5e9] {
+        push("wall K", format!("K = {k:.0e}"), variant(&b, "wall K", |s| s.wall.stiffness = k)?, None);
+    }
+    for f in [1.0, 10.0, 100.0, 1000.0] {
+        let s = variant(&b, "eos", |s| {
+            s.sph.eos = match s.sph.eos {
+                Eos::Linear { k } => Eos::Linear { k: k * f },
+                Eos::Tait { b, gamma } => Eos::Tait { b: b * f, gamma },
+            }
+        })?;
+        push("EOS stiffness", format!("× {f}"), s, None);
+    }
+    let limit = limits::dt_limit(&p);
+    for f in [0.25, 1.0, 4.0, 16.0] {
+        push("dt / limit", format!("× {f}"), variant(&b, "dt", |s| s.dt = f * limit)?, None);
+    }
+    for f in [1.0, 4.0, 16.0] {
+        let s = variant(&b, "inviscid", |s| {
+            s.sph.viscosity = Viscosity::Laplacian { mu: 0.0 };
+            s.v_max = VMax::Off;
+            s.dt = f * limit;
+        })?;
+        push("inviscid, no v_max", format!("dt × {f} limit"), s, None);
+    }
+    push("v_max", "on (10 m/s)".into(), b.clone(), None);
+    push("v_max", "off".into(), variant(&b, "v_max", |s| s.v_max = VMax::Off)?, None);
+    let stiff = |s: &mut Scene| {
+        s.v_max = VMax::Off;
+        if let Eos::Tait { b, .. } = &mut s.sph.eos {
+            *b *= 1000.0;
+        }
+    };
+    push("v_max", "off, EOS × 1000".into(), variant(&b, "v_max off, stiff", stiff)?, None);
+    push(
+        "v_max",
+        "off, dt × 16 limit".into(),
+        variant(&b, "v_max off, dt", |s| {
+            s.v_max = VMax::Off;
+            s.dt = 16.0 * limit;
+        })?,
+        None,
+    );
+    let lattice = init::lattice_points(&b);
+    let doubled: Vec<[f64; 3]> = lattice.iter().flat_map(|&q| [q, q]).collect();
+    push("start", "coincident pairs".into(), b.clone(), Some(doubled));
+    let cell = p.support;
+    let one_cell: Vec<[f64; 3]> = (0..64)
+        .map(|i| {
+            let f = |k: u32| ((i >> (2 * k)) & 3) as f64 / 4.0 + 0.125;
+            [0.5 + cell * (f(0) - 0.5), 0.5 + cell * (f(1) - 0.5), 0.5 + cell * (f(2) - 0.5)]
+        })
+        .collect();
+    push("start", "64 in one cell".into(), b.clone(), Some(one_cell));
+    let jet = |v: [f64; 3]| {
+        move |s: &mut Scene| {
+            s.v_max = VMax::Off;
+            s.fluid.block.clear();
+            s.fluid.ball = vec![Ball { centre: vec![0.5, 0.5, 0.5], radius: 0.12, velocity: Some(v.to_vec()) }];
+        }
+    };
+    let c = 50.0 / 3f64.sqrt();
+    let e = 50.0 / 2f64.sqrt();
+    push("jet 50 m/s", "into a corner".into(), variant(&b, "jet", jet([c, c, c]))?, None);
+    push("jet 50 m/s", "into an edge".into(), variant(&b, "jet", jet([e, e, 0.0]))?, None);
+    push("container", "corner radius 0".into(), variant(&b, "r = 0", |s| s.container.corner_radius = 0.0)?, None);
+    push("container", "sphere (r = ½ side)".into(), variant(&b, "sphere", |s| s.container.corner_radius = 0.5)?, None);
+    let thin = variant(&b, "thin box", |s| {
+        s.container.max = vec![1.0, 1.0, 0.06];
+        s.container.corner_radius = 0.02;
+        s.fluid.block[0].min = vec![0.3, 0.3, 0.0];
+        s.fluid.block[0].max = vec![0.7, 0.7, 0.06];
+    })?;
+    push("container", "thin box (6 cm)".into(), thin, None);
+    let one = variant(&b, "one particle", |s| {
+        s.fluid.block.clear();
+        s.fluid.ball = vec![Ball { centre: vec![0.5, 0.5, 0.5], radius: 0.01, velocity: None }];
+    })?;
+    push("count", "one particle".into(), one, None);
+    if large && gpu {
+        let big = variant(&b, "1M particles", |s| {
+            s.fluid.spacing = 0.004;
+            s.sph.h = 0.01;
+            s.dt = 0.25 * limit / 10.0;
+        })?;
+        out.push(Case {
+            group: "count",
+            label: "1M (gpu, 5 steps)".into(),
+            scene: big,
+            points: None,
+            engine: Engine::Gpu,
+            steps: 5,
+        });
+    }
+    Ok(out)
+}
+
+/// Σ m e(ρ), e(ρ) = ∫ from ρ0 to ρ of p(ρ')/ρ'² dρ': the work the equation of state
+/// stores in compression (zero for expansion when negative pressure is clamped).
+pub fn internal_energy(p: &Params, density: &[f32]) -> f64 {
+    let rho0 = p.rest_density;
+    let clamp = p.negative_pressure == NegativePressure::Clamp;
+    density
+        .iter()
+        .map(|&r| {
+            let r = f64::from(r);
+            if !r.is_finite() || r <= 0.0 || (clamp && r < rho0) {
+                return 0.0;
+            }
+            p.mass
+                * match p.eos {
+                    Eos::Linear { k } => k * ((r / rho0).ln() + rho0 / r - 1.0),
+                    Eos::Tait { b, gamma } => {
+                        b * ((r.powf(gamma - 1.0) - rho0.powf(gamma - 1.0)) / ((gamma - 1.0) * rho0.powf(gamma))
+                            + 1.0 / r
+                            - 1.0 / rho0)
+                    }
+                }
+        })
+        .sum()
+}
+
+/// The first limit a state breaks, if any; `energy` is KE + PE + U.
+fn verdict(
+    d: &Diagnostics,
+    energy: f64,
+    compression: f64,
+    speed_bound: f64,
+    e0: f64,
+    available: f64,
+) -> Option<String> {
+    if d.non_finite > 0 {
+        return Some(format!("{} particles non-finite", d.non_finite));
+    }
+    if d.outside > 0 {
+        return Some(format!("{} particles outside the container", d.outside));
+    }
+    if compression + 1.0 > MAX_DENSITY_RATIO {
+        return Some(format!("density {:.2} ρ0 beyond {MAX_DENSITY_RATIO} ρ0", compression + 1.0));
+    }
+    if d.max_speed > speed_bound {
+        return Some(format!("speed {:.3e} m/s beyond {speed_bound:.3e}", d.max_speed));
+    }
+    let growth = (energy - e0) / available;
+    if growth > ENERGY_GROWTH {
+        return Some(format!("energy grew by {:.1} % of the available", 100.0 * growth));
+    }
+    None
+}
+
+/// Runs one case, checking every step.
+pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, StudyError> {
+    let params = Params::new(&case.scene);
+    let points = case.points.clone().unwrap_or_else(|| init::lattice_points(&case.scene));
+    let vel = if case.points.is_none() { init::initial_velocities(&case.scene) } else { vec![[0.0; 3]; points.len()] };
+    let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
+    let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
+    solver.set_velocities(&vel).map_err(err)?;
+    let d0 = solver.diagnostics().map_err(err)?;
+    // Total energy and the largest compression max(ρ/ρ0 − 1, 0) of a state.
+    let energy = |s: &mut dyn crate::sim::solver::Solver, d: &Diagnostics| -> Result<(f64, f64), StudyError> {
+        let st = s.state().map_err(err)?;
+        let compression = st.density.iter().map(|&r| f64::from(r) / params.rest_density - 1.0).fold(0.0, f64::max);
+        Ok((d.kinetic_energy + d.potential_energy + internal_energy(&params, &st.density), compression))
+    };
+    let g = params.timeline.at(0.0).gravity;
+    let g_len = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let floor = params.container.centre.to_f64()[1] - params.container.half.to_f64()[1];
+    let lift = params.mass * g_len * points.iter().map(|q| q[1] - floor).sum::<f64>();
+    let (mut e0, mut available) = (0.0, 1.0);
+    let expected = d0.max_speed.max((2.0 * g_len * 2.0 * params.container.half.to_f64()[1]).sqrt());
+    let speed_bound = SPEED_FACTOR * (params.speed_of_sound + params.v_max.map_or(expected, |v| v.max(expected)));
+    let mut o = Outcome {
+        group: case.group,
+        label: case.label.clone(),
+        particles: points.len(),
+        steps: 0,
+        failure: None,
+        max_compression: 0.0,
+        max_speed: d0.max_speed,
+        energy_drift: 0.0,
+        wall_s: 0.0,
+    };
+    let start = Instant::now();
+    for step in 1..=case.steps {
+        solver.advance(1).map_err(err)?;
+        let d = solver.diagnostics().map_err(err)?;
+        o.steps = step;
+        o.max_speed = o.max_speed.max(d.max_speed);
+        let (e, compression) = energy(solver.as_mut(), &d)?;
+        o.max_compression = o.max_compression.max(compression);
+        if step == 1 {
+            // The first density pass gives the internal energy of the start.
+            e0 = e;
+            available = (e - d.potential_energy + lift).max(1e-12);
+        }
+        o.energy_drift = (e - e0) / available;
+        if let Some(why) = verdict(&d, e, compression, speed_bound, e0, available) {
+            o.failure = Some((step, solver.time(), why));
+            break;
+        }
+    }
+    o.wall_s = start.elapsed().as_secs_f64();
+    Ok(o)
+}
+
+/// Runs the matrix, calling `progress` after each case.
+pub fn run(
+    cases: &[Case],
+    ctx: Option<&Arc<Context>>,
+    progress: &mut dyn FnMut(&Outcome),
+) -> Result<Vec<Outcome>, StudyError> {
+    let mut out = Vec::new();
+    for c in cases {
+        let o = run_case(c, ctx)?;
+        progress(&o);
+        out.push(o);
+    }
+    Ok(out)
+}
+
+/// The outcomes as a markdown table.
+pub fn markdown(rows: &[Outcome]) -> String {
+    let mut s = String::from(
+        "| group | case | particles | steps | result | max compression | max speed m/s | energy drift | wall s |\n\
+         |---|---|---:|---:|---|---:|---:|---:|---:|\n",
+    );
+    for o in rows {
+        let result = match &o.failure {
+            None => "stable".to_string(),
+            Some((step, t, why)) => format!("**unstable** at step {step} (t = {t:.4} s): {why}"),
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {result} | {:.3} | {:.3} | {:+.2e} | {:.2} |\n",
+            o.group, o.label, o.particles, o.steps, o.max_compression, o.max_speed, o.energy_drift, o.wall_s
+        ));
+    }
+    s
+}
+
+/// The outcomes as CSV.
+pub fn csv(rows: &[Outcome]) -> String {
+    let mut s = String::from(
+        "group,case,particles,steps,stable,fail_step,fail_time,reason,max_compression,max_speed,energy_drift,wall_s\n",
+    );
+    for o in rows {
+        let (fs, ft, why) = match &o.failure {
+            Some((a, b, c)) => (a.to_string(), format!("{b:e}"), c.clone()),
+            None => (String::new(), String::new(), String::new()),
+        };
+        s.push_str(&format!(
+            "{},\"{}\",{},{},{},{fs},{ft},\"{why}\",{:e},{:e},{:e},{:.4}\n",
+            o.group,
+            o.label,
+            o.particles,
+            o.steps,
+            o.stable(),
+            o.max_compression,
+            o.max_speed,
+            o.energy_drift,
+            o.wall_s
+        ));
+    }
+    s
+}
