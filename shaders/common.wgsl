@@ -5,10 +5,14 @@
 override DIM: u32 = 3u;
 // 0: Müller kernels, 1: cubic B-spline.
 override KERNEL: u32 = 0u;
-// 0: Laplacian viscosity, 1: Monaghan artificial viscosity.
+// 0: Laplacian viscosity, 1: Monaghan artificial viscosity, 2: none.
 override VISC: u32 = 0u;
 // 0: linear p = k (ρ − ρ0), 1: Tait p = B ((ρ/ρ0)^γ − 1).
 override EOS: u32 = 0u;
+// 1 when the timeline has a central-force phase (forces), and one with friction
+// (integrate); 0 leaves that code out of the pipeline.
+override CENTRAL: u32 = 1u;
+override FRICTION: u32 = 1u;
 
 const WG: u32 = 256u;
 // Stands in for ±∞ in the interval arithmetic (WGSL has no infinity literal).

@@ -44,7 +44,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 let vj = vel_s[j].xyz;
                 if VISC == 0u {
                     f += (vj - vi) * (sim.mu * sim.mass * visc_laplacian(sim, r) / rhoj);
-                } else {
+                } else if VISC == 1u {
                     let vr = dot(vi - vj, d);
                     if vr < 0.0 {
                         let mu = sim.h * vr / (r2 + sim.eta2);
@@ -57,7 +57,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
     }
     var acc = f / rhoi + a_visc + step.gravity.xyz;
-    if step.central_on != 0u {
+    if CENTRAL != 0u && step.central_on != 0u {
         let to = step.central.xyz - xi;
         let dist = sqrt(dot(to, to));
         if dist > sim.central_eps && dist <= step.central.w {

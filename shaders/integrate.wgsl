@@ -27,7 +27,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             nv = nv * (sim.v_max / sqrt(s2));
         }
     }
-    if step.friction_on != 0u {
+    if FRICTION != 0u && step.friction_on != 0u {
         let to = x - step.central.xyz;
         if dot(to, to) <= step.central.w * step.central.w {
             nv = nv * step.friction_keep;

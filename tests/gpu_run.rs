@@ -54,5 +54,5 @@ fn one_million_particles_step_without_error() {
 /// A block of ≈ n particles of water (the bench's scene), a little larger so the
 /// lattice holds at least n.
 fn sphview_bench_scene(n: u64) -> Scene {
-    sphview::cli::bench_scene(n + n / 20).expect("bench scene")
+    sphview::study::bench::block(n + n / 20).expect("bench scene")
 }

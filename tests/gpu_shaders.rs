@@ -1,7 +1,7 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), in 2D and 3D and
 //! for every specialisation, and the Rust uniform structs match naga's layouts.
 
-use sphview::gpu::SHADERS;
+use sphview::gpu::{SHADERS, Specialisation};
 use wgpu::naga;
 
 fn module(text: &str, name: &str) -> naga::Module {
@@ -19,27 +19,36 @@ fn validate(m: &naga::Module, name: &str) -> naga::valid::ModuleInfo {
     }
 }
 
+/// Every specialisation a scene can ask for (the plan's features as overrides).
+fn specialisations() -> Vec<Specialisation> {
+    let mut out = Vec::new();
+    for dim in [2, 3] {
+        for bspline in [false, true] {
+            for viscosity in 0..3 {
+                for tait in [false, true] {
+                    for central in [false, true] {
+                        for friction in [false, true] {
+                            out.push(Specialisation { dim, bspline, viscosity, tait, central, friction });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 #[test]
 fn every_shader_parses_and_validates_for_every_specialisation() {
     for src in SHADERS {
         let text = src.text();
         let m = module(&text, src.name);
         let info = validate(&m, src.name);
-        for dim in [2.0, 3.0] {
-            for kernel in [0.0, 1.0] {
-                for visc in [0.0, 1.0] {
-                    for eos in [0.0, 1.0] {
-                        let consts: naga::back::PipelineConstants =
-                            [("DIM", dim), ("KERNEL", kernel), ("VISC", visc), ("EOS", eos)]
-                                .into_iter()
-                                .filter(|(n, _)| text.contains(&format!("override {n}")))
-                                .map(|(n, v)| (n.to_string(), v))
-                                .collect();
-                        if let Err(e) = naga::back::pipeline_constants::process_overrides(&m, &info, None, &consts) {
-                            panic!("{} with {consts:?}: {e:?}", src.name);
-                        }
-                    }
-                }
+        for spec in specialisations() {
+            let consts: naga::back::PipelineConstants =
+                spec.constants(&text).into_iter().map(|(n, v)| (n.to_string(), v)).collect();
+            if let Err(e) = naga::back::pipeline_constants::process_overrides(&m, &info, None, &consts) {
+                panic!("{} with {consts:?}: {e:?}", src.name);
             }
         }
     }

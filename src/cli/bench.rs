@@ -2,13 +2,13 @@
 //! block of water, Müller kernels, h = 2 × spacing), in the same run, the GPU/CPU
 //! ratio, and per-pass GPU times from timestamp queries where the adapter has them.
 
-use crate::gpu::solver::PASSES;
 use crate::gpu::{Context, GpuSolver};
-use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::init;
 use crate::sim::params::Params;
+use crate::sim::plan::Plan;
 use crate::sim::solver::Solver;
+use crate::study::bench::block;
 use anyhow::bail;
 use clap::Args;
 use std::sync::Arc;
@@ -25,25 +25,6 @@ pub struct BenchArgs {
     /// Seconds of timing per backend and size (at least 2 steps are timed).
     #[arg(long, default_value_t = 2.0)]
     pub seconds: f64,
-}
-
-/// A block of ≈ n particles of water in a unit box.
-pub fn bench_scene(n: u64) -> anyhow::Result<Scene> {
-    let volume = 0.9 * 0.9 * 0.4;
-    let s = (volume / n.max(1) as f64).cbrt();
-    let h = 2.0 * s;
-    let text = format!(
-        "title = \"bench {n}\"\ndimension = 3\nduration = 1.0\ndt = {dt}\nv_max = 10.0\n\
-         [container]\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 1.0, 1.0]\ncorner_radius = 0.05\n\
-         [fluid]\nspacing = {s}\nrest_density = 1000.0\n\
-         [[fluid.block]]\nmin = [0.05, 0.05, 0.05]\nmax = [0.95, 0.95, 0.45]\n\
-         [sph]\nh = {h}\nkernel = \"muller\"\neos = {{ kind = \"linear\", k = 400.0 }}\n\
-         viscosity = {{ kind = \"laplacian\", mu = 0.5 }}\n\
-         [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\n\
-         [timeline]\ngravity = [[0.0, 9.81]]\n",
-        dt = 0.2 * h / 20.0
-    );
-    Ok(Scene::parse(&text, "bench")?)
 }
 
 /// Steps per second, timing whole submissions of steps for about `seconds`.
@@ -84,10 +65,10 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         "steps/s",
         "particle-st/s",
         "gpu/cpu",
-        PASSES.join(" ")
+        Plan::of(&Params::new(&block(1000)?)).gpu_passes().join(" ")
     );
     for &size in &a.sizes {
-        let scene = bench_scene(size)?;
+        let scene = block(size)?;
         let params = Params::new(&scene);
         let points = init::lattice_points(&scene);
         let n = points.len();
@@ -124,7 +105,7 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
 
 /// Mean per-pass times over a few timed steps, in ms.
 fn pass_times(s: &mut GpuSolver) -> anyhow::Result<String> {
-    let mut sum = [0.0; PASSES.len()];
+    let mut sum = vec![0.0; s.passes().len()];
     let runs = 3;
     for _ in 0..runs {
         match s.timed_step()? {

@@ -5,6 +5,7 @@ use crate::sim::cpu::grid::Grid;
 use crate::sim::init;
 use crate::sim::limits;
 use crate::sim::params::Params;
+use crate::sim::plan::Plan;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -73,7 +74,11 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     if exceeded {
         println!("  warning: dt exceeds a stability limit; the run may blow up");
     }
-    println!("passes         {}", passes(&p).join(", "));
+    let mut plan = Plan::of(&p).describe().into_iter();
+    println!("plan           {}", plan.next().unwrap_or_default());
+    for line in plan {
+        println!("  {line}");
+    }
     Ok(())
 }
 
@@ -82,32 +87,4 @@ fn contact_time(p: &Params) -> f64 {
     let (m, k, xi) = (p.mass, p.wall_stiffness, p.wall_damping_ratio);
     let b = 2.0 * xi * (m * k).sqrt();
     std::f64::consts::PI / ((4.0 * m * k - b * b).sqrt() / (2.0 * m))
-}
-
-/// The passes a step of this scene runs, with the terms each includes.
-pub fn passes(p: &Params) -> Vec<String> {
-    let mut forces = vec!["pressure".to_string()];
-    match p.viscosity {
-        Viscosity::Laplacian { mu } if mu > 0.0 => forces.push("laplacian viscosity".into()),
-        Viscosity::Laplacian { .. } => {}
-        Viscosity::Monaghan { .. } => forces.push("monaghan viscosity".into()),
-    }
-    forces.push("gravity".into());
-    if !p.timeline.central_forces().is_empty() {
-        forces.push("central force".into());
-    }
-    let mut integrate = vec!["leapfrog".to_string()];
-    if p.v_max.is_some() {
-        integrate.push("v_max".into());
-    }
-    if p.timeline.central_forces().iter().any(|c| c.friction > 0.0) {
-        integrate.push("friction".into());
-    }
-    integrate.push("collide".into());
-    vec![
-        "grid (cell index, count, prefix sum, scatter)".into(),
-        "density".into(),
-        format!("forces ({})", forces.join(" + ")),
-        format!("integrate ({})", integrate.join(" + ")),
-    ]
 }

@@ -11,8 +11,6 @@ mod run;
 mod study;
 mod verify;
 
-pub use bench::bench_scene;
-
 use crate::scene::Scene;
 use anyhow::Context;
 use clap::{Parser, Subcommand};

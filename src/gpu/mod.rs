@@ -63,32 +63,52 @@ pub const SHADERS: [ShaderSource; 7] = [
     collide::SHADER,
 ];
 
-/// The specialisation of a scene: override constants shared by every pipeline.
+/// The specialisation of a scene: the plan's features as override constants shared by
+/// every pipeline, so code a scene does not use is not compiled in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Specialisation {
     pub dim: u32,
     pub bspline: bool,
-    pub monaghan: bool,
+    /// 0 Laplacian, 1 Monaghan, 2 none.
+    pub viscosity: u32,
     pub tait: bool,
+    pub central: bool,
+    pub friction: bool,
 }
 
 impl Specialisation {
     pub fn of(p: &crate::sim::params::Params) -> Self {
+        use crate::sim::plan::{Plan, ViscosityTerm};
+        let f = Plan::of(p).features;
         Self {
-            dim: p.dim,
-            bspline: p.kernel == crate::sim::kernels::KernelSet::Bspline,
-            monaghan: matches!(p.viscosity, crate::scene::Viscosity::Monaghan { .. }),
-            tait: matches!(p.eos, crate::scene::Eos::Tait { .. }),
+            dim: f.dim,
+            bspline: f.kernel == crate::sim::kernels::KernelSet::Bspline,
+            viscosity: match f.viscosity {
+                ViscosityTerm::Laplacian => 0,
+                ViscosityTerm::Monaghan => 1,
+                ViscosityTerm::None => 2,
+            },
+            tait: f.tait,
+            central: f.central_force,
+            friction: f.friction,
         }
     }
 
+    /// No optional feature (for passes that use none, and test hooks).
+    pub fn plain(dim: u32) -> Self {
+        Self { dim, bspline: false, viscosity: 0, tait: false, central: false, friction: false }
+    }
+
     /// The overrides the module `src` declares (naga rejects unknown names).
-    fn constants(&self, src: &str) -> Vec<(&'static str, f64)> {
+    pub fn constants(&self, src: &str) -> Vec<(&'static str, f64)> {
+        let flag = |b: bool| f64::from(u8::from(b));
         let all = [
-            ("DIM", self.dim as f64),
-            ("KERNEL", f64::from(u8::from(self.bspline))),
-            ("VISC", f64::from(u8::from(self.monaghan))),
-            ("EOS", f64::from(u8::from(self.tait))),
+            ("DIM", f64::from(self.dim)),
+            ("KERNEL", flag(self.bspline)),
+            ("VISC", f64::from(self.viscosity)),
+            ("EOS", flag(self.tait)),
+            ("CENTRAL", flag(self.central)),
+            ("FRICTION", flag(self.friction)),
         ];
         all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
     }

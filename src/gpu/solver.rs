@@ -14,6 +14,7 @@ use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::params::Params;
+use crate::sim::plan::Plan;
 use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
@@ -22,9 +23,6 @@ use wgpu::util::DeviceExt;
 
 /// Steps encoded in one submission at most (entries in the step uniform).
 pub const BATCH: u32 = 128;
-
-/// The names of the timed passes, in order.
-pub const PASSES: [&str; 6] = ["grid", "prefix_sum", "scatter", "density", "forces", "integrate"];
 
 /// Every buffer of a scene, sized from its particle and cell counts.
 pub struct Buffers {
@@ -163,6 +161,8 @@ pub struct GpuSolver {
     forces: ForcesPass,
     integrate: IntegratePass,
     timer: Option<Timer>,
+    /// The plan's GPU passes, in order.
+    passes: Vec<&'static str>,
     time: f64,
     step: u64,
 }
@@ -181,8 +181,9 @@ impl GpuSolver {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()).into());
         }
+        let passes = Plan::of(&params).gpu_passes();
         let timer = ctx.timestamps.then(|| {
-            let count = 2 * PASSES.len() as u32;
+            let count = 2 * passes.len() as u32;
             Timer {
                 set: ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
                     label: Some("pass timestamps"),
@@ -197,11 +198,30 @@ impl GpuSolver {
                 }),
             }
         });
-        Ok(Self { ctx, params, buffers, grid, scan, scatter, density, forces, integrate, timer, time: 0.0, step: 0 })
+        Ok(Self {
+            ctx,
+            params,
+            buffers,
+            grid,
+            scan,
+            scatter,
+            density,
+            forces,
+            integrate,
+            timer,
+            passes,
+            time: 0.0,
+            step: 0,
+        })
     }
 
     pub fn context(&self) -> &Context {
         &self.ctx
+    }
+
+    /// The GPU passes a step encodes, in order (the names `timed_step` reports).
+    pub fn passes(&self) -> &[&'static str] {
+        &self.passes
     }
 
     /// Encodes steps `self.step .. self.step + k` (k ≤ BATCH), with timestamps when
@@ -222,7 +242,7 @@ impl GpuSolver {
             self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
         for s in 0..k {
             let offset = (u64::from(s) * b.step_stride) as u32;
-            for (p, name) in PASSES.iter().enumerate() {
+            for (p, &name) in self.passes.iter().enumerate() {
                 let timestamp_writes =
                     self.timer.as_ref().filter(|_| timed).map(|t| wgpu::ComputePassTimestampWrites {
                         query_set: &t.set,
@@ -231,18 +251,19 @@ impl GpuSolver {
                     });
                 let mut pass =
                     enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(name), timestamp_writes });
-                match p {
-                    0 => self.grid.encode(&mut pass),
-                    1 => self.scan.encode(&mut pass),
-                    2 => self.scatter.encode(&mut pass),
-                    3 => self.density.encode(&mut pass),
-                    4 => self.forces.encode(&mut pass, offset),
-                    _ => self.integrate.encode(&mut pass, offset),
+                match name {
+                    "grid" => self.grid.encode(&mut pass),
+                    "prefix_sum" => self.scan.encode(&mut pass),
+                    "scatter" => self.scatter.encode(&mut pass),
+                    "density" => self.density.encode(&mut pass),
+                    "forces" => self.forces.encode(&mut pass, offset),
+                    "integrate" => self.integrate.encode(&mut pass, offset),
+                    other => unreachable!("the plan names GPU pass {other}, which the solver does not have"),
                 }
             }
         }
         if let (Some(t), true) = (&self.timer, timed) {
-            enc.resolve_query_set(&t.set, 0..2 * PASSES.len() as u32, &t.resolve, 0);
+            enc.resolve_query_set(&t.set, 0..2 * self.passes.len() as u32, &t.resolve, 0);
         }
         enc.finish()
     }
@@ -266,7 +287,7 @@ impl GpuSolver {
         Ok(self.ctx.wait()?)
     }
 
-    /// One step with a timestamp around each pass: seconds per pass, in `PASSES`
+    /// One step with a timestamp around each pass: seconds per pass, in `passes()`
     /// order; `None` when the adapter has no timestamp queries.
     pub fn timed_step(&mut self) -> anyhow::Result<Option<Vec<f64>>> {
         if self.timer.is_none() {

@@ -8,6 +8,7 @@ pub mod init;
 pub mod kernels;
 pub mod limits;
 pub mod params;
+pub mod plan;
 pub mod real;
 pub mod solver;
 pub mod state;

@@ -1,6 +1,7 @@
 //! Studies: what accuracy each numerical choice buys and what it costs (`error`), with
 //! the scene variations they sweep (`vary`) and their plots (`plot`).
 
+pub mod bench;
 pub mod error;
 pub mod plot;
 pub mod stability;

@@ -12,6 +12,7 @@ use crate::scene;
 use crate::sim::container::{RoundedBox, WallResponse};
 use crate::sim::kernels::Kernels;
 use crate::sim::params::Params;
+use crate::sim::plan::{Plan, Stage};
 use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
 use crate::sim::timeline::Environment;
@@ -109,6 +110,8 @@ pub struct CpuSolver<R> {
     pub consts: Consts<R>,
     pub particles: Particles<R>,
     pub grid: Grid,
+    /// The stages a step runs, in order (the GPU encodes the same plan).
+    pub plan: Plan,
     /// Simulated time, s.
     pub time: f64,
     /// Steps taken.
@@ -119,7 +122,8 @@ impl<R: Real> CpuSolver<R> {
     pub fn new(params: Params, points: &[[f64; 3]]) -> Self {
         let consts = Consts::new(&params);
         let grid = Grid::new(&params);
-        Self { consts, grid, particles: Particles::new(points), params, time: 0.0, step: 0 }
+        let plan = Plan::of(&params);
+        Self { consts, grid, plan, particles: Particles::new(points), params, time: 0.0, step: 0 }
     }
 
     /// The timeline's values at the current time.
@@ -127,15 +131,30 @@ impl<R: Real> CpuSolver<R> {
         self.params.timeline.at(self.time)
     }
 
-    /// One time step: the named stages in order.
+    /// One time step: the plan's stages in order.
     pub fn step(&mut self) {
         let env = self.environment();
         let p = &mut self.particles;
-        grid::build(&mut self.grid, p);
-        let neighbours = density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure);
-        let inputs = forces::Inputs { pos: &p.pos, vel: &p.vel, density: &p.density, pressure: &p.pressure };
-        forces::compute(&neighbours, &inputs, &self.consts, &env, &mut p.accel);
-        integrate::run(&self.consts, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
+        // The density stage records the neighbour lists the forces stage reuses.
+        let mut neighbours = None;
+        for pass in &self.plan.passes {
+            match pass.stage {
+                Stage::Sort => grid::build(&mut self.grid, p),
+                Stage::Density => {
+                    neighbours =
+                        Some(density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure));
+                }
+                Stage::Forces => {
+                    let nb = neighbours.as_ref().expect("the plan runs density before forces");
+                    let inputs =
+                        forces::Inputs { pos: &p.pos, vel: &p.vel, density: &p.density, pressure: &p.pressure };
+                    forces::compute(nb, &inputs, &self.consts, &env, &mut p.accel);
+                }
+                Stage::Integrate => {
+                    integrate::run(&self.consts, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
+                }
+            }
+        }
         self.step += 1;
         self.time = self.step as f64 * self.params.dt;
     }

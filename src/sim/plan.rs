@@ -1,0 +1,134 @@
+//! The pass plan: the stages a step of a scene runs, with the features each needs,
+//! derived once from the scene. The GPU solver encodes exactly these passes and builds
+//! its pipelines with these features (override constants: code a scene does not use is
+//! not compiled in), the CPU solver runs the same stages in the same order, `check`
+//! prints the plan and `bench` times its GPU passes.
+
+use crate::scene::{Eos, Viscosity};
+use crate::sim::kernels::KernelSet;
+use crate::sim::params::Params;
+
+/// A stage of the step, in the order the step runs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Particles into cell order: cell index and count, prefix sum, scatter.
+    Sort,
+    Density,
+    Forces,
+    /// Leapfrog, v_max, friction, collision and wall response.
+    Integrate,
+}
+
+impl Stage {
+    /// The GPU passes of the stage, by name (one `.rs`/`.wgsl` pair each).
+    pub fn gpu_passes(self) -> &'static [&'static str] {
+        match self {
+            Stage::Sort => &["grid", "prefix_sum", "scatter"],
+            Stage::Density => &["density"],
+            Stage::Forces => &["forces"],
+            Stage::Integrate => &["integrate"],
+        }
+    }
+}
+
+/// The viscosity term a scene needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViscosityTerm {
+    None,
+    Laplacian,
+    Monaghan,
+}
+
+/// What the step's shaders and stages must contain for a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Features {
+    pub dim: u32,
+    pub kernel: KernelSet,
+    pub viscosity: ViscosityTerm,
+    pub tait: bool,
+    /// A central-force phase exists somewhere on the timeline.
+    pub central_force: bool,
+    /// Some central-force phase has friction.
+    pub friction: bool,
+    pub v_max: bool,
+}
+
+/// One stage with the terms it includes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pass {
+    pub stage: Stage,
+    pub terms: Vec<&'static str>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub features: Features,
+    pub passes: Vec<Pass>,
+}
+
+impl Plan {
+    pub fn of(p: &Params) -> Self {
+        let central = p.timeline.central_forces();
+        let f = Features {
+            dim: p.dim,
+            kernel: p.kernel,
+            viscosity: match p.viscosity {
+                Viscosity::Laplacian { mu: 0.0 } => ViscosityTerm::None,
+                Viscosity::Laplacian { .. } => ViscosityTerm::Laplacian,
+                Viscosity::Monaghan { .. } => ViscosityTerm::Monaghan,
+            },
+            tait: matches!(p.eos, Eos::Tait { .. }),
+            central_force: !central.is_empty(),
+            friction: central.iter().any(|c| c.friction > 0.0),
+            v_max: p.v_max.is_some(),
+        };
+        let mut forces = vec!["pressure"];
+        match f.viscosity {
+            ViscosityTerm::None => {}
+            ViscosityTerm::Laplacian => forces.push("laplacian viscosity"),
+            ViscosityTerm::Monaghan => forces.push("monaghan viscosity"),
+        }
+        forces.push("gravity");
+        if f.central_force {
+            forces.push("central force");
+        }
+        let mut integrate = vec!["leapfrog"];
+        if f.v_max {
+            integrate.push("v_max");
+        }
+        if f.friction {
+            integrate.push("friction");
+        }
+        integrate.push("collide");
+        let density = vec![if f.tait { "tait eos" } else { "linear eos" }];
+        let passes = vec![
+            Pass { stage: Stage::Sort, terms: vec!["cell index", "count", "prefix sum", "scatter"] },
+            Pass { stage: Stage::Density, terms: density },
+            Pass { stage: Stage::Forces, terms: forces },
+            Pass { stage: Stage::Integrate, terms: integrate },
+        ];
+        Self { features: f, passes }
+    }
+
+    /// The GPU passes of a step, in order.
+    pub fn gpu_passes(&self) -> Vec<&'static str> {
+        self.passes.iter().flat_map(|p| p.stage.gpu_passes().iter().copied()).collect()
+    }
+
+    /// One line per stage: its name, GPU passes and terms.
+    pub fn describe(&self) -> Vec<String> {
+        let f = &self.features;
+        let mut out = vec![format!(
+            "{}D, {:?} kernels{}",
+            f.dim,
+            f.kernel,
+            if f.central_force { ", central-force phase" } else { "" }
+        )];
+        for p in &self.passes {
+            out.push(
+                format!("{:?} [{}]: {}", p.stage, p.stage.gpu_passes().join(", "), p.terms.join(" + ")).to_lowercase(),
+            );
+        }
+        out
+    }
+}

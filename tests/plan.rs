@@ -1,0 +1,82 @@
+//! The pass plan follows the scene: features a scene does not use are left out of the
+//! plan and of the shaders' specialisation.
+
+use sphview::gpu::Specialisation;
+use sphview::scene::Scene;
+use sphview::sim::params::Params;
+use sphview::sim::plan::{Plan, Stage, ViscosityTerm};
+use std::path::Path;
+
+fn plan(path: &str) -> (Plan, Specialisation) {
+    let p = Params::new(&Scene::load(Path::new(path)).unwrap());
+    (Plan::of(&p), Specialisation::of(&p))
+}
+
+fn terms(plan: &Plan, stage: Stage) -> Vec<&'static str> {
+    plan.passes.iter().find(|p| p.stage == stage).unwrap().terms.clone()
+}
+
+#[test]
+fn every_plan_runs_the_stages_in_order() {
+    for scene in ["scenes/default.toml", "scenes/dam-break-2d.toml", "scenes/thesis-3d.toml"] {
+        let (p, _) = plan(scene);
+        let stages: Vec<Stage> = p.passes.iter().map(|x| x.stage).collect();
+        assert_eq!(stages, [Stage::Sort, Stage::Density, Stage::Forces, Stage::Integrate]);
+        assert_eq!(p.gpu_passes(), ["grid", "prefix_sum", "scatter", "density", "forces", "integrate"]);
+    }
+}
+
+#[test]
+fn the_central_force_is_only_compiled_in_when_the_timeline_has_one() {
+    let (with, spec) = plan("scenes/default.toml");
+    assert!(with.features.central_force && with.features.friction);
+    assert!(terms(&with, Stage::Forces).contains(&"central force"));
+    assert!(terms(&with, Stage::Integrate).contains(&"friction"));
+    let forces = sphview::gpu::forces::SHADER.text();
+    assert!(spec.constants(&forces).contains(&("CENTRAL", 1.0)));
+
+    let (without, spec) = plan("scenes/dam-break-2d.toml");
+    assert!(!without.features.central_force && !without.features.friction);
+    assert!(!terms(&without, Stage::Forces).contains(&"central force"));
+    assert!(!terms(&without, Stage::Integrate).contains(&"friction"));
+    assert_eq!(without.features.dim, 2);
+    assert!(spec.constants(&forces).contains(&("CENTRAL", 0.0)));
+    assert!(spec.constants(&forces).contains(&("DIM", 2.0)));
+    let integrate = sphview::gpu::integrate::SHADER.text();
+    assert!(spec.constants(&integrate).contains(&("FRICTION", 0.0)));
+}
+
+#[test]
+fn viscosity_terms_follow_the_scene() {
+    let base = Scene::load(Path::new("scenes/dam-break-2d.toml")).unwrap();
+    for (visc, term, constant) in [
+        (sphview::scene::Viscosity::Laplacian { mu: 0.0 }, ViscosityTerm::None, 2.0),
+        (sphview::scene::Viscosity::Laplacian { mu: 0.5 }, ViscosityTerm::Laplacian, 0.0),
+        (sphview::scene::Viscosity::Monaghan { alpha: 0.05, beta: 0.0, eta2: 0.01 }, ViscosityTerm::Monaghan, 1.0),
+    ] {
+        let mut s = base.clone();
+        s.sph.viscosity = visc;
+        let p = Params::new(&s.validated("viscosity variant").unwrap());
+        let plan = Plan::of(&p);
+        assert_eq!(plan.features.viscosity, term);
+        let forces = terms(&plan, Stage::Forces);
+        assert_eq!(forces.iter().any(|t| t.contains("viscosity")), term != ViscosityTerm::None, "{forces:?}");
+        let text = sphview::gpu::forces::SHADER.text();
+        assert!(Specialisation::of(&p).constants(&text).contains(&("VISC", constant)));
+    }
+}
+
+#[test]
+fn the_bench_pair_differs_only_by_the_central_force_code() {
+    use sphview::study::bench;
+    let plain = bench::block(10_000).unwrap();
+    let dormant = bench::block_with_dormant_central_force(10_000).unwrap();
+    let n = sphview::sim::init::particle_count(&plain);
+    assert!((8_000..12_000).contains(&n), "{n} particles for 10 000 asked");
+    assert_eq!(n, sphview::sim::init::particle_count(&dormant));
+    let (a, b) = (Specialisation::of(&Params::new(&plain)), Specialisation::of(&Params::new(&dormant)));
+    assert!(!a.central && b.central && b.friction);
+    assert_eq!(Specialisation { central: false, friction: false, ..b }, a);
+    // Dormant: never on during the timed steps.
+    assert!(Params::new(&dormant).timeline.at(10.0).central.is_none());
+}
