@@ -12,15 +12,17 @@ use sphview::sim::params::Params;
 use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;
 
-fn block() -> (Params, Vec<[f64; 3]>) {
+fn block() -> (Scene, Params, Vec<[f64; 3]>) {
     let scene: Scene = gpu_common::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false);
-    (Params::new(&scene), init::lattice_points(&scene))
+    let p = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    (scene, p, points)
 }
 
 #[test]
 fn the_bounds_follow_from_the_scene() {
-    let (p, points) = block();
-    let h = Health::new(&p, points.len());
+    let (scene, p, points) = block();
+    let h = Health::new(&scene, &p, points.len());
     // Unit box (L = 1), g = 9.81, c0 = 20 (k = 400), v_max = 10.
     let expected = p.speed_of_sound.max(10.0).max((2.0 * 9.81f64).sqrt());
     assert!((h.max_speed - SPEED_FACTOR * expected).abs() < 1e-9 * h.max_speed, "{h:?}");
@@ -31,8 +33,8 @@ fn the_bounds_follow_from_the_scene() {
 
 #[test]
 fn the_rules_apply_in_order_and_name_the_particle() {
-    let (p, points) = block();
-    let h = Health::new(&p, points.len());
+    let (scene, p, points) = block();
+    let h = Health::new(&scene, &p, points.len());
     let ok = Summary { step: 7, time: 0.5, particles: 10, max_speed: 1.0, kinetic_energy: 1.0, ..Default::default() };
     assert_eq!(h.check(&ok), Ok(()));
     let fast = Summary { max_speed: 2.0 * h.max_speed, fastest: 3, ..ok };
@@ -51,7 +53,7 @@ fn the_rules_apply_in_order_and_name_the_particle() {
 
 #[test]
 fn the_cpu_summary_finds_the_first_offender_by_id() {
-    let (p, _) = block();
+    let (_, p, _) = block();
     let pos: Vec<Vec3<f32>> =
         [[0.5, 0.5, 0.5], [f32::NAN, 0.5, 0.5], [2.0, 0.5, 0.5], [0.5, 1.5, 0.5], [0.4, 0.4, 0.4]]
             .map(Vec3::from_array)
@@ -68,7 +70,7 @@ fn the_cpu_summary_finds_the_first_offender_by_id() {
 }
 
 /// The GPU summary and the CPU twin over the GPU's own particles (by id).
-fn assert_twins(gpu: &mut GpuSolver, p: &Params) {
+fn assert_twins(gpu: &mut GpuSolver, scene: &Scene, p: &Params) {
     let g = gpu.health().expect("gpu health");
     let f = gpu.fields().expect("readback");
     let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
@@ -88,16 +90,17 @@ fn assert_twins(gpu: &mut GpuSolver, p: &Params) {
         g.kinetic_energy,
         c.kinetic_energy
     );
-    assert_eq!(Health::new(p, f.pos.len()).check(&g).is_ok(), Health::new(p, f.pos.len()).check(&c).is_ok());
+    let h = Health::new(scene, p, f.pos.len());
+    assert_eq!(h.check(&g).is_ok(), h.check(&c).is_ok());
 }
 
 #[test]
 fn gpu_health_matches_its_cpu_twin_while_the_fluid_moves() {
     let Some(ctx) = gpu_common::context() else { return };
-    let (p, points) = block();
+    let (scene, p, points) = block();
     let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
     gpu.advance(60).expect("steps");
-    assert_twins(&mut gpu, &p);
+    assert_twins(&mut gpu, &scene, &p);
     let s = gpu.health().unwrap();
     assert!(s.max_speed > 0.1 && s.non_finite == 0 && s.outside == 0, "{s:?}");
 }
@@ -105,22 +108,22 @@ fn gpu_health_matches_its_cpu_twin_while_the_fluid_moves() {
 #[test]
 fn gpu_health_finds_non_finite_and_outside_particles() {
     let Some(ctx) = gpu_common::context() else { return };
-    let (p, mut points) = block();
+    let (scene, p, mut points) = block();
     points[1000] = [f64::NAN, 0.5, 0.5];
     points[7] = [0.5, f64::INFINITY, 0.5];
     points[2000] = [1.5, 0.5, 0.5];
     points[300] = [0.5, 0.5, -0.2];
     let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
-    assert_twins(&mut gpu, &p);
+    assert_twins(&mut gpu, &scene, &p);
     let s = gpu.health().unwrap();
     assert_eq!((s.non_finite, s.first_non_finite, s.outside, s.first_outside), (2, 7, 2, 300));
-    let e = Health::new(&p, points.len()).check(&s).unwrap_err();
+    let e = Health::new(&scene, &p, points.len()).check(&s).unwrap_err();
     assert!(e.to_string().starts_with("step 0, t = 0.000000 s: particle 7 is not finite"), "{e}");
 }
 
 #[test]
 fn the_cpu_solvers_summary_agrees_with_the_stored_state() {
-    let (p, points) = block();
+    let (_, p, points) = block();
     let mut cpu = CpuSolver::<f32>::new(p.clone(), &points);
     cpu.advance(20).unwrap();
     let live = Solver::health(&mut cpu).unwrap();

@@ -548,9 +548,10 @@ gravity = [[0.0, 9.81]]
 
     // A position rounded to f32 just past the wall is inside within f32's rounding; a
     // real escape is not.
-    let params = Params::new(&Scene::parse(TINY_SCENE, "tiny").unwrap());
+    let tiny = Scene::parse(TINY_SCENE, "tiny").unwrap();
+    let params = Params::new(&tiny);
     let mut s = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap().states[0].clone();
-    let health = Health::new(&params, s.len());
+    let health = Health::new(&tiny, &params, s.len());
     s.pos[0] = [0.5, 1.0 + 0.5 * f32_rounding(&params) as f32, 0.5];
     assert_eq!(health.check(&Summary::of_state(&params, &s)), Ok(()));
     s.pos[0][1] = 1.001;

@@ -113,8 +113,8 @@ pub fn for_each_state(
                 bail!("--until applies to a scene, not to a stored run");
             }
             let mut reader = RunReader::open(path)?;
-            let (_, params) = run_params(path, reader.header())?;
-            let health = Health::new(&params, reader.header().particles as usize);
+            let (scene, params) = run_params(path, reader.header())?;
+            let health = Health::new(&scene, &params, reader.header().particles as usize);
             let mut i = 0;
             loop {
                 match reader.next_state() {
@@ -167,8 +167,11 @@ pub fn simulate(
     };
     let interval = params.output_interval();
     let points = init::lattice_points(scene);
-    let health = Health::new(&params, points.len());
+    let health = Health::new(scene, &params, points.len());
     let mut solver = CpuSolver::<f32>::new(params.clone(), &points);
+    if init::starts_moving(scene) {
+        crate::sim::solver::Solver::set_velocities(&mut solver, &init::initial_velocities(scene))?;
+    }
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  eta {eta}").expect("a valid progress template"),

@@ -122,17 +122,20 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             }
             None => None,
         };
+        if init::starts_moving(&scene) {
+            solver.set_velocities(&init::initial_velocities(&scene))?;
+        }
         outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
         outln!("backend    {}", solver.describe())?;
         interrupt::install();
-        let health = Health::new(&params, points.len());
-        let plan = Plan { steps, log_every, health };
+        let health = Health::new(&scene, &params, points.len());
+        let plan = RunPlan { steps, log_every, health };
         simulate(solver.as_mut(), &plan, a, stored.as_mut())
     })
 }
 
 /// What `simulate` does: steps, log lines, bounds.
-struct Plan {
+struct RunPlan {
     steps: u64,
     /// Steps between log lines, a multiple of the output interval.
     log_every: Option<u64>,
@@ -143,7 +146,7 @@ struct Plan {
 /// writes the end record and prints the summary.
 fn simulate(
     solver: &mut dyn Solver,
-    plan: &Plan,
+    plan: &RunPlan,
     a: &RunArgs,
     mut stored: Option<&mut RunWriter>,
 ) -> anyhow::Result<()> {

@@ -4,7 +4,7 @@
 //! against [`Health`]'s bounds, derived from the scene; the first violation is an error
 //! that names the step, the time, the particle and the limit. See docs/health.md.
 
-use crate::scene::Eos;
+use crate::scene::{Eos, Scene};
 use crate::sim::kernels::{KernelSet, bspline_constant, muller_constants};
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
@@ -119,26 +119,28 @@ pub enum HealthError {
 /// The bounds of a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Health {
-    /// m/s: `SPEED_FACTOR` × max(c₀, v_max, √(2 a L)), with a the strongest body force
-    /// per mass of the timeline and L the container's largest extent.
+    /// m/s: `SPEED_FACTOR` × max(c₀, v_max, √(2 a L), v₀), with a the strongest body
+    /// force per mass of the timeline, L the container's largest extent and v₀ the
+    /// fastest initial velocity of the shapes.
     pub max_speed: f64,
-    /// J: `ENERGY_FACTOR` × M a L, the work of the strongest body force across the box,
-    /// plus ½ M c₀², every particle at the speed of sound (which a weakly compressible
-    /// fluid stays far below).
+    /// J: `ENERGY_FACTOR` × M (a L + ½ v₀²), the work of the strongest body force across
+    /// the box and the initial motion, plus ½ M c₀², every particle at the speed of
+    /// sound (which a weakly compressible fluid stays far below).
     pub max_kinetic_energy: f64,
 }
 
 impl Health {
-    /// The bounds for `particles` particles of the scene `p`.
-    pub fn new(p: &Params, particles: usize) -> Self {
+    /// The bounds for `particles` particles of `scene`, resolved as `p`.
+    pub fn new(scene: &Scene, p: &Params, particles: usize) -> Self {
         let l = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
         let a = strongest_force(p);
         let c0 = p.speed_of_sound;
-        let expected = c0.max(p.v_max.unwrap_or(0.0)).max((2.0 * a * l).sqrt());
+        let v0 = initial_speed(scene);
+        let expected = c0.max(p.v_max.unwrap_or(0.0)).max((2.0 * a * l).sqrt()).max(v0);
         let total_mass = p.mass * particles as f64;
         Self {
             max_speed: SPEED_FACTOR * expected,
-            max_kinetic_energy: total_mass * (ENERGY_FACTOR * a * l + 0.5 * c0 * c0),
+            max_kinetic_energy: total_mass * (ENERGY_FACTOR * (a * l + 0.5 * v0 * v0) + 0.5 * c0 * c0),
         }
     }
 
@@ -172,6 +174,13 @@ impl Health {
 /// `x ≤ limit`; false for NaN.
 fn within(x: f64, limit: f64) -> bool {
     x <= limit
+}
+
+/// The fastest initial velocity of the scene's shapes, m/s.
+fn initial_speed(scene: &Scene) -> f64 {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let balls = scene.fluid.ball.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm));
+    balls.chain(scene.fluid.block.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm))).fold(0.0, f64::max)
 }
 
 /// The strongest gravity or central force per mass over the timeline, m/s².

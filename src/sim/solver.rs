@@ -4,7 +4,7 @@ use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health;
 use crate::sim::params::Params;
-use crate::sim::real::Real;
+use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
 
 /// A backend that advances the particles and reports on them.
@@ -22,6 +22,9 @@ pub trait Solver {
     /// The health check's summary of the current state (on the GPU a reduction: a few
     /// bytes read back, not the state).
     fn health(&mut self) -> anyhow::Result<health::Summary>;
+    /// Sets the initial velocities, by particle id (the order the solver was built
+    /// from); only before the first step.
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()>;
     /// One line naming the backend, precision and device.
     fn describe(&self) -> String;
     fn params(&self) -> &Params;
@@ -50,6 +53,17 @@ impl<R: Real> Solver for CpuSolver<R> {
     fn health(&mut self) -> anyhow::Result<health::Summary> {
         let p = &self.particles;
         Ok(health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0))
+    }
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
+        let p = &mut self.particles;
+        if self.step != 0 || vel.len() != p.vel.len() {
+            anyhow::bail!("initial velocities need {} values before the first step", p.vel.len());
+        }
+        // Before the first step the particles are still in id order.
+        for (v, &x) in p.vel.iter_mut().zip(vel) {
+            *v = Vec3::from_f64(x);
+        }
+        Ok(())
     }
     fn describe(&self) -> String {
         format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())

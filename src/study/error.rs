@@ -182,7 +182,7 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
     let section = if params.dim == 3 { 2.0 * params.container.half.to_f64()[2] } else { 1.0 };
     let bin = width / PROFILE_BINS as f64;
     let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
-    let health = Health::new(&params, points.len());
+    let health = Health::new(&case.scene, &params, points.len());
     let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
     let mut t = Trace { particles: points.len(), ..Default::default() };
     let mut wall = 0.0;
