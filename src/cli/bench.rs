@@ -8,7 +8,7 @@ use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
 use crate::sim::solver::Solver;
-use crate::study::bench::block;
+use crate::study::bench::{self, block};
 use anyhow::bail;
 use clap::Args;
 use std::sync::Arc;
@@ -54,12 +54,18 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         bail!("--backend and --sizes need at least one value each");
     }
     let ctx = if a.backend.contains(&Backend::Gpu) { Some(Arc::new(Context::new()?)) } else { None };
-    if let Some(c) = &ctx {
-        println!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" });
-    }
+    let bandwidth = match &ctx {
+        Some(c) => {
+            println!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" });
+            let bw = bench::copy_bandwidth(c)?;
+            println!("gpu: copy bandwidth {:.1} GB/s (one 64 MiB buffer copy, read + write)", bw / 1e9);
+            bw
+        }
+        None => 0.0,
+    };
     println!("cpu: {} threads, f32", rayon::current_num_threads());
     println!(
-        "{:>9} {:>8} {:>10} {:>14} {:>9}  per pass (ms): {}",
+        "{:>9} {:>8} {:>10} {:>14} {:>9}  per pass, ms (% of copy bandwidth): {}",
         "particles",
         "backend",
         "steps/s",
@@ -82,7 +88,7 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 (Backend::Gpu, Some(c)) => {
                     let mut s = GpuSolver::new(c.clone(), params.clone(), &points)?;
                     let rate = time_steps(&mut s, a.seconds)?;
-                    (rate, pass_times(&mut s)?)
+                    (rate, pass_times(&mut s, bandwidth)?)
                 }
                 (Backend::Gpu, None) => continue,
             };
@@ -103,8 +109,9 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Mean per-pass times over a few timed steps, in ms.
-fn pass_times(s: &mut GpuSolver) -> anyhow::Result<String> {
+/// Mean per-pass times over a few timed steps, in ms, each with the fraction of the
+/// copy bandwidth its compulsory traffic achieves, in percent.
+fn pass_times(s: &mut GpuSolver, bandwidth: f64) -> anyhow::Result<String> {
     let mut sum = vec![0.0; s.passes().len()];
     let runs = 3;
     for _ in 0..runs {
@@ -113,5 +120,16 @@ fn pass_times(s: &mut GpuSolver) -> anyhow::Result<String> {
             None => return Ok("(no timestamps)".into()),
         }
     }
-    Ok(sum.iter().map(|t| format!("{:.3}", 1e3 * t / runs as f64)).collect::<Vec<_>>().join(" "))
+    let (n, cells) = (u64::from(s.particle_count()), u64::from(s.cell_count()));
+    let cols: Vec<String> = s
+        .passes()
+        .iter()
+        .zip(&sum)
+        .map(|(pass, t)| {
+            let t = t / runs as f64;
+            let frac = bench::compulsory_bytes(pass, n, cells) as f64 / t.max(1e-12) / bandwidth.max(1.0);
+            format!("{:.3} ({:.0}%)", 1e3 * t, 100.0 * frac)
+        })
+        .collect();
+    Ok(cols.join(" "))
 }

@@ -219,6 +219,14 @@ impl GpuSolver {
         &self.ctx
     }
 
+    pub fn particle_count(&self) -> u32 {
+        self.buffers.n
+    }
+
+    pub fn cell_count(&self) -> u32 {
+        self.buffers.cells
+    }
+
     /// The GPU passes a step encodes, in order (the names `timed_step` reports).
     pub fn passes(&self) -> &[&'static str] {
         &self.passes

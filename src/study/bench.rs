@@ -32,3 +32,52 @@ pub fn block_with_dormant_central_force(n: u64) -> Result<Scene, SceneError> {
     }];
     s.validated("bench block with a dormant central force")
 }
+
+/// Bytes a GPU pass must move at least, for `n` particles and `cells` grid cells:
+/// every buffer it reads or writes, once (neighbour reads assumed served from cache).
+/// Divided by a pass's time and the device's bandwidth, this is how close the pass is
+/// to its memory-bound limit — an upper bound on its efficiency.
+pub fn compulsory_bytes(pass: &str, n: u64, cells: u64) -> u64 {
+    let (vec4, word) = (16 * n, 4 * n);
+    let starts = 4 * (cells + 1);
+    match pass {
+        // Read pos; write cell and rank; count per cell.
+        "grid" => vec4 + 2 * word + starts,
+        // Read and write the counts (a multi-level scan touches them about twice).
+        "prefix_sum" => 2 * 2 * starts,
+        // Read cell, rank, pos, vel, id and the starts; write the four sorted arrays.
+        "scatter" => 3 * word + 2 * vec4 + starts + (2 * vec4 + 2 * word),
+        // Read sorted pos and cell and the starts; write density and pressure.
+        "density" => vec4 + word + starts + 2 * word,
+        // Read pos, vel, cell, density, pressure and the starts; write accel.
+        "forces" => 2 * vec4 + 3 * word + starts + vec4,
+        // Read pos, vel, id, accel; write pos, vel, id.
+        "integrate" => 3 * vec4 + word + 2 * vec4 + word,
+        _ => 0,
+    }
+}
+
+/// The device's copy bandwidth, bytes/s: one large buffer-to-buffer copy timed from
+/// submission to completion (read and write both count), the best of a few.
+pub fn copy_bandwidth(ctx: &crate::gpu::Context) -> Result<f64, crate::gpu::context::GpuError> {
+    let size = (64u64 << 20).min(ctx.device.limits().max_buffer_size / 2);
+    let buffer = |label| {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    };
+    let (src, dst) = (buffer("bandwidth source"), buffer("bandwidth destination"));
+    let mut best = f64::INFINITY;
+    for _ in 0..4 {
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bandwidth") });
+        enc.copy_buffer_to_buffer(&src, 0, &dst, 0, size);
+        let start = std::time::Instant::now();
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait()?;
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    Ok(2.0 * size as f64 / best)
+}

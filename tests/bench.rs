@@ -1,0 +1,28 @@
+//! The bench's physical-limit figures: every GPU pass of a plan has a compulsory
+//! traffic model, and the device's copy bandwidth is measured.
+
+mod gpu_common;
+
+use sphview::sim::params::Params;
+use sphview::sim::plan::Plan;
+use sphview::study::bench;
+
+#[test]
+fn every_planned_pass_has_a_traffic_model_that_grows_with_n() {
+    let plan = Plan::of(&Params::new(&bench::block(1000).unwrap()));
+    for pass in plan.gpu_passes() {
+        let (small, large) = (bench::compulsory_bytes(pass, 1000, 100), bench::compulsory_bytes(pass, 2000, 100));
+        assert!(small > 0 && large >= small, "{pass}: {small} → {large}");
+    }
+    assert_eq!(bench::compulsory_bytes("no such pass", 1000, 100), 0);
+    // Integrate reads and writes position and velocity: at least 4 vec4 per particle.
+    assert!(bench::compulsory_bytes("integrate", 1, 0) >= 64);
+}
+
+#[test]
+fn copy_bandwidth_is_measured() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let bw = bench::copy_bandwidth(&ctx).unwrap();
+    // Between a slow software adapter and well past any real memory system.
+    assert!(bw > 1e7 && bw < 1e14, "{bw} B/s");
+}
