@@ -95,20 +95,29 @@ fn stability_reduced() {
     };
     let known_stable =
         [pick("EOS stiffness", "× 1"), pick("count", "one particle"), pick("container", "corner radius 0")];
-    let known_unstable = [pick("inviscid, no v_max", "dt × 16 limit"), pick("jet 50 m/s", "into a corner")];
+    let known_nonphysical = [pick("inviscid, no v_max", "dt × 64 limit"), pick("jet 50 m/s", "into a corner")];
+    let known_unstable = [pick("inviscid, no v_max", "dt × 256 limit")];
     let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
-    for o in &rows {
-        assert!(o.stable(), "{o:?}");
-        assert_eq!(o.steps, known_stable.iter().find(|c| c.label == o.label).unwrap().steps);
+    for (o, c) in rows.iter().zip(&known_stable) {
+        assert!(o.stable() && o.nonphysical.is_none(), "{o:?}");
+        assert_eq!(o.steps, c.steps);
         assert!(o.energy_drift <= stability::ENERGY_GROWTH, "{o:?}");
+    }
+    let odd = stability::run(&known_nonphysical, None, &mut |_| {}).unwrap();
+    for (o, c) in odd.iter().zip(&known_nonphysical) {
+        let (step, _, why) = o.nonphysical.clone().unwrap_or_else(|| panic!("{o:?} should be flagged"));
+        assert!(o.stable() && o.steps == c.steps && step < c.steps && why.contains("energy"), "{o:?}");
     }
     let bad = stability::run(&known_unstable, None, &mut |_| {}).unwrap();
     for (o, c) in bad.iter().zip(&known_unstable) {
+        // Stopped by the run's own health check, at the step it names.
         let (step, t, why) = o.failure.clone().unwrap_or_else(|| panic!("{o:?} should fail"));
-        assert!(step == o.steps && step < c.steps && t > 0.0 && !why.is_empty(), "{o:?}");
+        assert!(step == o.steps && step < c.steps && t > 0.0, "{o:?}");
+        assert!(why.contains(&format!("step {step},")), "{why}");
     }
-    let all: Vec<_> = rows.into_iter().chain(bad).collect();
-    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 2);
+    let all: Vec<_> = rows.into_iter().chain(odd).chain(bad).collect();
+    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 1);
+    assert_eq!(stability::markdown(&all).matches("nonphysical from step").count(), 2);
     assert_eq!(stability::csv(&all).lines().count(), all.len() + 1);
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("stability.png");

@@ -168,18 +168,19 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
     let cases = stability::matrix(a.large, ctx.is_some())?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     outln!(
-        "{} cases; limits: density {} ρ0, speed {} × (c0 + expected), energy growth {} of the available",
+        "{} cases; unstable: stopped by the run's health check; nonphysical: density beyond {} ρ0 or energy growth \
+         beyond {} of the available",
         cases.len(),
         stability::MAX_DENSITY_RATIO,
-        stability::SPEED_FACTOR,
         stability::ENERGY_GROWTH
     )?;
     // As in the error study: a failed write of a row is kept and reported after.
     let mut failed_write = None;
     let rows = stability::run(&cases, ctx.as_ref(), &mut |o| {
-        let result = match &o.failure {
-            None => "stable".to_string(),
-            Some((step, t, why)) => format!("UNSTABLE at step {step} (t = {t:.4} s): {why}"),
+        let result = match (&o.failure, &o.nonphysical) {
+            (Some((step, t, why)), _) => format!("UNSTABLE at step {step} (t = {t:.4} s): {why}"),
+            (None, Some((step, t, why))) => format!("stable, nonphysical from step {step} (t = {t:.4} s): {why}"),
+            (None, None) => "stable".to_string(),
         };
         let line = outln!(
             "{:<14} {:<22} {:>8} particles {:>6} steps {:>7.2} s  {result}",

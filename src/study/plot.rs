@@ -88,8 +88,9 @@ pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// The stability matrix: one row per group, one cell per case, green when stable and
-/// red when not, labelled with the case and, when it failed, the step.
+/// The stability matrix: one row per group, one cell per case — green when stable,
+/// orange when stable but nonphysical, red when the health check stopped it — labelled
+/// with the case and the step where it went wrong.
 pub fn stability_matrix(rows: &[super::stability::Outcome], path: &Path) -> Result<(), StudyError> {
     font();
     let mut groups: Vec<&str> = Vec::new();
@@ -106,19 +107,24 @@ pub fn stability_matrix(rows: &[super::stability::Outcome], path: &Path) -> Resu
     let text = |s: &str, x: i32, y: i32, px: u32| {
         root.draw(&Text::new(s.to_string(), (x, y), ("sans-serif", px).into_font().color(&BLACK)))
     };
-    text("stability: green = stable, red = the first failing step", 10, 10, 18).map_err(|e| fail(path, e))?;
+    text("stability: green = stable, orange = stable but nonphysical (density or energy), red = stopped by the health check", 10, 10, 18).map_err(|e| fail(path, e))?;
     for (gi, g) in groups.iter().enumerate() {
         let y = top + cell_h * gi as i32;
         text(g, 10, y + cell_h / 2 - 8, 16).map_err(|e| fail(path, e))?;
         for (ci, r) in rows.iter().filter(|r| r.group == *g).enumerate() {
             let x = left + cell_w * ci as i32;
-            let colour = if r.stable() { RGBColor(120, 200, 120) } else { RGBColor(230, 110, 100) };
+            let colour = match (&r.failure, &r.nonphysical) {
+                (Some(_), _) => RGBColor(230, 110, 100),
+                (None, Some(_)) => RGBColor(240, 190, 90),
+                (None, None) => RGBColor(120, 200, 120),
+            };
             root.draw(&Rectangle::new([(x + 2, y + 2), (x + cell_w - 2, y + cell_h - 2)], colour.filled()))
                 .map_err(|e| fail(path, e))?;
             text(&r.label, x + 8, y + 8, 15).map_err(|e| fail(path, e))?;
-            let detail = match &r.failure {
-                None => format!("compression {:.2}, drift {:+.1e}", r.max_compression, r.energy_drift),
-                Some((step, _, _)) => format!("fails at step {step}"),
+            let detail = match (&r.failure, &r.nonphysical) {
+                (Some((step, _, _)), _) => format!("stopped at step {step}"),
+                (None, Some((step, _, why))) => format!("from step {step}: {}", why.split(" of").next().unwrap_or(why)),
+                (None, None) => format!("compression {:.2}, drift {:+.1e}", r.max_compression, r.energy_drift),
             };
             text(&detail, x + 8, y + 30, 13).map_err(|e| fail(path, e))?;
         }

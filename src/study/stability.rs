@@ -1,17 +1,20 @@
 //! Stability on stiff and extreme cases: a matrix of variations of one base scene (a
-//! block of water falling in a closed box), each run until it ends or fails. A case
-//! fails at the first step whose state breaks a limit: a non-finite value, a particle
-//! outside the container, a density beyond `MAX_DENSITY_RATIO` ρ0, a speed beyond
-//! `SPEED_FACTOR` × (c0 + the largest expected speed), or growth of the total energy —
-//! kinetic, potential and the equation of state's internal energy — beyond
-//! `ENERGY_GROWTH` of the energy available after the first step (the box is closed and
-//! still, so the fluid can only lose energy; counting the internal energy keeps a start
-//! that is compressed, such as coincident particles, from reading as a gain).
+//! block of water collapsing in a closed box), each run until it ends or fails. A case
+//! is unstable at the first step that breaks the health check that stops `sphview run`
+//! (src/sim/health.rs, docs/health.md): a non-finite value, a particle outside, a speed
+//! or kinetic energy beyond the scene's bounds. Beside that the study flags, without
+//! stopping, the first step that stops making physical sense: a density beyond
+//! `MAX_DENSITY_RATIO` ρ0, or growth of the total energy — kinetic, potential and the
+//! equation of state's internal energy — beyond `ENERGY_GROWTH` of the energy available
+//! after the first step (the box is closed and still, so the fluid can only lose energy;
+//! counting the internal energy keeps a compressed start, such as coincident particles,
+//! from reading as a gain).
 
 use super::{Engine, StudyError};
 use crate::gpu::Context;
 use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health::Health;
 use crate::sim::init;
 use crate::sim::limits;
 use crate::sim::params::Params;
@@ -21,7 +24,6 @@ use std::time::Instant;
 /// The base scene of the matrix.
 pub const BASE: &str = include_str!("scenes/stability-base.toml");
 pub const MAX_DENSITY_RATIO: f64 = 3.0;
-pub const SPEED_FACTOR: f64 = 10.0;
 pub const ENERGY_GROWTH: f64 = 0.05;
 
 /// One case: a scene, optionally with its own initial particles.
@@ -44,8 +46,10 @@ pub struct Outcome {
     pub label: String,
     pub particles: usize,
     pub steps: u64,
-    /// The first failing step, its time and why; `None` when stable.
+    /// The first step the health check stops, its time and why; `None` when stable.
     pub failure: Option<(u64, f64, String)>,
+    /// The first step that breaks physical sense (the run goes on), its time and why.
+    pub nonphysical: Option<(u64, f64, String)>,
     /// The largest max(ρ/ρ0 − 1, 0) of the run.
     pub max_compression: f64,
     pub max_speed: f64,
@@ -92,11 +96,13 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
         })?;
         push("EOS stiffness", format!("× {f}"), s, None);
     }
+    let keep = variant(&b, "negative pressure kept", |s| s.sph.negative_pressure = NegativePressure::Keep)?;
+    push("EOS stiffness", "× 1, negative p kept".into(), keep, None);
     let limit = limits::dt_limit(&p);
     for f in [0.25, 1.0, 4.0, 16.0] {
         push("dt / limit", format!("× {f}"), variant(&b, "dt", |s| s.dt = f * limit)?, None);
     }
-    for f in [1.0, 4.0, 16.0] {
+    for f in [1.0, 4.0, 16.0, 64.0, 256.0] {
         let s = variant(&b, "inviscid", |s| {
             s.sph.viscosity = Viscosity::Laplacian { mu: 0.0 };
             s.v_max = VMax::Off;
@@ -201,26 +207,10 @@ pub fn internal_energy(p: &Params, density: &[f32]) -> f64 {
         .sum()
 }
 
-/// The first limit a state breaks, if any; `energy` is KE + PE + U.
-fn verdict(
-    d: &Diagnostics,
-    energy: f64,
-    compression: f64,
-    speed_bound: f64,
-    e0: f64,
-    available: f64,
-) -> Option<String> {
-    if d.non_finite > 0 {
-        return Some(format!("{} particles non-finite", d.non_finite));
-    }
-    if d.outside > 0 {
-        return Some(format!("{} particles outside the container", d.outside));
-    }
+/// The first rule of physical sense a state breaks, if any; `energy` is KE + PE + U.
+fn nonphysical(energy: f64, compression: f64, e0: f64, available: f64) -> Option<String> {
     if compression + 1.0 > MAX_DENSITY_RATIO {
         return Some(format!("density {:.2} ρ0 beyond {MAX_DENSITY_RATIO} ρ0", compression + 1.0));
-    }
-    if d.max_speed > speed_bound {
-        return Some(format!("speed {:.3e} m/s beyond {speed_bound:.3e}", d.max_speed));
     }
     let growth = (energy - e0) / available;
     if growth > ENERGY_GROWTH {
@@ -235,6 +225,7 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
     let points = case.points.clone().unwrap_or_else(|| init::lattice_points(&case.scene));
     let vel = if case.points.is_none() { init::initial_velocities(&case.scene) } else { vec![[0.0; 3]; points.len()] };
     let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
+    let health = Health::new(&case.scene, &params, points.len());
     let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
     solver.set_velocities(&vel).map_err(err)?;
     let d0 = solver.diagnostics().map_err(err)?;
@@ -249,14 +240,13 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
     let floor = params.container.centre.to_f64()[1] - params.container.half.to_f64()[1];
     let lift = params.mass * g_len * points.iter().map(|q| q[1] - floor).sum::<f64>();
     let (mut e0, mut available) = (0.0, 1.0);
-    let expected = d0.max_speed.max((2.0 * g_len * 2.0 * params.container.half.to_f64()[1]).sqrt());
-    let speed_bound = SPEED_FACTOR * (params.speed_of_sound + params.v_max.map_or(expected, |v| v.max(expected)));
     let mut o = Outcome {
         group: case.group,
         label: case.label.clone(),
         particles: points.len(),
         steps: 0,
         failure: None,
+        nonphysical: None,
         max_compression: 0.0,
         max_speed: d0.max_speed,
         energy_drift: 0.0,
@@ -265,8 +255,13 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
     let start = Instant::now();
     for step in 1..=case.steps {
         solver.advance(1).map_err(err)?;
-        let d = solver.diagnostics().map_err(err)?;
         o.steps = step;
+        // The rules that stop `sphview run` (src/sim/health.rs), checked every step.
+        if let Err(e) = health.check(&solver.health().map_err(err)?) {
+            o.failure = Some((step, solver.time(), e.to_string()));
+            break;
+        }
+        let d = solver.diagnostics().map_err(err)?;
         o.max_speed = o.max_speed.max(d.max_speed);
         let (e, compression) = energy(solver.as_mut(), &d)?;
         o.max_compression = o.max_compression.max(compression);
@@ -276,9 +271,10 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
             available = (e - d.potential_energy + lift).max(1e-12);
         }
         o.energy_drift = (e - e0) / available;
-        if let Some(why) = verdict(&d, e, compression, speed_bound, e0, available) {
-            o.failure = Some((step, solver.time(), why));
-            break;
+        if o.nonphysical.is_none()
+            && let Some(why) = nonphysical(e, compression, e0, available)
+        {
+            o.nonphysical = Some((step, solver.time(), why));
         }
     }
     o.wall_s = start.elapsed().as_secs_f64();
@@ -307,9 +303,10 @@ pub fn markdown(rows: &[Outcome]) -> String {
          |---|---|---:|---:|---|---:|---:|---:|---:|\n",
     );
     for o in rows {
-        let result = match &o.failure {
-            None => "stable".to_string(),
-            Some((step, t, why)) => format!("**unstable** at step {step} (t = {t:.4} s): {why}"),
+        let result = match (&o.failure, &o.nonphysical) {
+            (Some((step, t, why)), _) => format!("**unstable** at step {step} (t = {t:.4} s): {why}"),
+            (None, Some((step, t, why))) => format!("stable, nonphysical from step {step} (t = {t:.4} s): {why}"),
+            (None, None) => "stable".to_string(),
         };
         s.push_str(&format!(
             "| {} | {} | {} | {} | {result} | {:.3} | {:.3} | {:+.2e} | {:.2} |\n",
@@ -322,15 +319,20 @@ pub fn markdown(rows: &[Outcome]) -> String {
 /// The outcomes as CSV.
 pub fn csv(rows: &[Outcome]) -> String {
     let mut s = String::from(
-        "group,case,particles,steps,stable,fail_step,fail_time,reason,max_compression,max_speed,energy_drift,wall_s\n",
+        "group,case,particles,steps,stable,fail_step,fail_time,reason,nonphysical_step,nonphysical_reason,\
+         max_compression,max_speed,energy_drift,wall_s\n",
     );
     for o in rows {
         let (fs, ft, why) = match &o.failure {
             Some((a, b, c)) => (a.to_string(), format!("{b:e}"), c.clone()),
             None => (String::new(), String::new(), String::new()),
         };
+        let (ns, nwhy) = match &o.nonphysical {
+            Some((a, _, c)) => (a.to_string(), c.clone()),
+            None => (String::new(), String::new()),
+        };
         s.push_str(&format!(
-            "{},\"{}\",{},{},{},{fs},{ft},\"{why}\",{:e},{:e},{:e},{:.4}\n",
+            "{},\"{}\",{},{},{},{fs},{ft},\"{why}\",{ns},\"{nwhy}\",{:e},{:e},{:e},{:.4}\n",
             o.group,
             o.label,
             o.particles,
