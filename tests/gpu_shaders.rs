@@ -45,39 +45,128 @@ fn every_shader_parses_and_validates_for_every_specialisation() {
     }
 }
 
-fn struct_layout(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+/// A struct's members as naga lays them out: (name, offset, size), and its size.
+fn struct_layout(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32, u32)>) {
+    let mut layouter = naga::proc::Layouter::default();
+    if let Err(e) = layouter.update(m.to_ctx()) {
+        panic!("layout of {name}: {e:?}");
+    }
     for (_, ty) in m.types.iter() {
         if ty.name.as_deref() == Some(name)
             && let naga::TypeInner::Struct { members, span } = &ty.inner
         {
-            return (*span, members.iter().map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset)).collect());
+            let list = members
+                .iter()
+                .map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset, layouter[mb.ty].size))
+                .collect();
+            return (*span, list);
         }
     }
     panic!("no struct {name}");
 }
 
+/// The Rust struct's members (name, offset, size), from the field names given: the
+/// sizes must tile the struct, so a field left out of the list fails the check.
+macro_rules! rust_layout {
+    ($t:ty, [$($f:ident),* $(,)?]) => {{
+        let z = <$t as bytemuck::Zeroable>::zeroed();
+        let list: Vec<(String, u32, u32)> = vec![$((
+            stringify!($f).to_string(),
+            std::mem::offset_of!($t, $f) as u32,
+            std::mem::size_of_val(&z.$f) as u32,
+        )),*];
+        (std::mem::size_of::<$t>() as u32, list)
+    }};
+}
+
+fn check(wgsl: (u32, Vec<(String, u32, u32)>), rust: (u32, Vec<(String, u32, u32)>), name: &str) {
+    assert_eq!(wgsl.0, rust.0, "{name}: size");
+    let mut end = 0;
+    for (w, r) in wgsl.1.iter().zip(&rust.1) {
+        assert_eq!(w, r, "{name}: member (name, offset, size)");
+        assert!(r.1 >= end, "{name}.{}: overlaps the previous member", r.0);
+        end = r.1 + r.2;
+    }
+    assert_eq!(wgsl.1.len(), rust.1.len(), "{name}: member count (WGSL {:?}, Rust {:?})", wgsl.1, rust.1);
+    assert_eq!(end, rust.0, "{name}: the listed Rust members do not fill the struct");
+}
+
+fn text_of(name: &str) -> String {
+    match SHADERS.iter().find(|s| s.name == name) {
+        Some(s) => s.text(),
+        None => panic!("no shader {name}"),
+    }
+}
+
 #[test]
-fn rust_and_wgsl_struct_layouts_agree() {
-    use sphview::gpu::params::{Level, Sim, Step};
-    use std::mem::{offset_of, size_of};
-    let m = module(&SHADERS[4].text(), "forces");
-    let (size, members) = struct_layout(&m, "Sim");
-    assert_eq!(size as usize, size_of::<Sim>());
-    let offset = |name: &str| members.iter().find(|(n, _)| n == name).map(|(_, o)| *o as usize);
-    assert_eq!(offset("dims"), Some(offset_of!(Sim, dims)));
-    assert_eq!(offset("box_inner"), Some(offset_of!(Sim, box_inner)));
-    assert_eq!(offset("n"), Some(offset_of!(Sim, n)));
-    assert_eq!(offset("h"), Some(offset_of!(Sim, h)));
-    assert_eq!(offset("bspline_c"), Some(offset_of!(Sim, bspline_c)));
-    assert_eq!(offset("speed_of_sound"), Some(offset_of!(Sim, speed_of_sound)));
-    assert_eq!(offset("eta2"), Some(offset_of!(Sim, eta2)));
-    assert_eq!(offset("central_eps"), Some(offset_of!(Sim, central_eps)));
-    let (size, members) = struct_layout(&m, "Step");
-    assert_eq!(size as usize, size_of::<Step>());
-    let offset = |name: &str| members.iter().find(|(n, _)| n == name).map(|(_, o)| *o as usize);
-    assert_eq!(offset("central"), Some(offset_of!(Step, central)));
-    assert_eq!(offset("central_accel"), Some(offset_of!(Step, central_accel)));
-    assert_eq!(offset("friction_on"), Some(offset_of!(Step, friction_on)));
-    let m = module(&SHADERS[1].text(), "prefix_sum");
-    assert_eq!(struct_layout(&m, "Level").0 as usize, size_of::<Level>());
+fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
+    use sphview::gpu::params::{Level, Sensor, Sim, Step, Surf};
+    use sphview::surface::Surfel;
+    let forces = module(&text_of("forces.wgsl"), "forces");
+    check(
+        struct_layout(&forces, "Sim"),
+        rust_layout!(
+            Sim,
+            [
+                origin,
+                dims,
+                box_centre,
+                box_inner,
+                n,
+                clamp_negative,
+                pad0,
+                pad1,
+                h,
+                support,
+                support2,
+                mass,
+                poly6_c,
+                spiky_c,
+                visc_lap_c,
+                bspline_c,
+                rest_density,
+                eos_k,
+                eos_gamma,
+                speed_of_sound,
+                mu,
+                alpha,
+                beta,
+                eta2,
+                dt,
+                v_max,
+                wall_factor,
+                central_eps,
+            ]
+        ),
+        "Sim",
+    );
+    check(
+        struct_layout(&forces, "Step"),
+        rust_layout!(Step, [gravity, central, central_accel, friction_keep, central_on, friction_on]),
+        "Step",
+    );
+    let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");
+    check(struct_layout(&scan, "Level"), rust_layout!(Level, [n, pad0, pad1, pad2]), "Level");
+    let spheres = module(&text_of("spheres.wgsl"), "spheres");
+    check(
+        struct_layout(&spheres, "Surf"),
+        rust_layout!(Surf, [window, grid, k, steps, field, refine, radius, zb_radius, res, halvings]),
+        "Surf",
+    );
+    check(struct_layout(&spheres, "Surfel"), rust_layout!(Surfel, [pos, radius, normal, value]), "Surfel");
+    let sensor = module(&text_of("sensor.wgsl"), "sensor");
+    check(struct_layout(&sensor, "Sensor"), rust_layout!(Sensor, [origin, du, dv, k, quantity, pad0, pad1]), "Sensor");
+}
+
+#[test]
+fn every_include_resolves_and_an_unknown_one_fails() {
+    for src in SHADERS {
+        assert!(src.try_text().is_ok(), "{}: {:?}", src.name, src.try_text().err());
+        for inc in src.includes {
+            assert!(sphview::gpu::INCLUDES.iter().any(|(n, _)| n == inc), "{}: {inc}", src.name);
+        }
+    }
+    let bad = sphview::gpu::ShaderSource { name: "bad.wgsl", includes: &["kernel.wgsl"], body: "" };
+    assert_eq!(bad.try_text(), Err("kernel.wgsl"));
+    assert!(std::panic::catch_unwind(|| bad.text()).is_err());
 }

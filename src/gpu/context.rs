@@ -17,6 +17,8 @@ pub enum GpuError {
     Limit { what: String, needed: u64, limit: &'static str, max: u64 },
     #[error("GPU error: {0}")]
     Wgpu(String),
+    #[error(transparent)]
+    Surface(#[from] crate::surface::SurfaceError),
 }
 
 /// One headless device.

@@ -17,20 +17,25 @@ pub struct DensityPass {
 
 impl DensityPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+        Self::with_outputs(ctx, spec, b, &b.density, &b.pressure)
+    }
+
+    /// The same pass writing into other buffers (the surface passes keep the solver's
+    /// own density and pressure in the step's order for the renderer).
+    pub fn with_outputs(
+        ctx: &Context,
+        spec: Specialisation,
+        b: &Buffers,
+        density: &wgpu::Buffer,
+        pressure: &wgpu::Buffer,
+    ) -> Self {
         use Bind::*;
         let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite]);
         let bg = bind_group(
             ctx,
             "density",
             &bgl,
-            &[
-                (&b.sim, None),
-                (&b.count, None),
-                (&b.cell_s, None),
-                (&b.pos_s, None),
-                (&b.density, None),
-                (&b.pressure, None),
-            ],
+            &[(&b.sim, None), (&b.count, None), (&b.cell_s, None), (&b.pos_s, None), (density, None), (pressure, None)],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }

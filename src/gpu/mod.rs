@@ -5,6 +5,7 @@
 
 pub mod collide;
 pub mod context;
+pub mod curve;
 pub mod density;
 pub mod forces;
 pub mod grid;
@@ -12,7 +13,10 @@ pub mod integrate;
 pub mod params;
 pub mod prefix_sum;
 pub mod scatter;
+pub mod sensor;
 pub mod solver;
+pub mod spheres;
+pub mod surface;
 
 pub use context::Context;
 pub use solver::GpuSolver;
@@ -25,6 +29,12 @@ pub const MAX_GROUPS: u32 = 65_535;
 const COMMON: &str = include_str!("../../shaders/common.wgsl");
 const KERNELS: &str = include_str!("../../shaders/kernels.wgsl");
 const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
+const FIELD: &str = include_str!("../../shaders/field.wgsl");
+const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
+
+/// The shared files a stage may include, by name.
+pub const INCLUDES: [(&str, &str); 4] =
+    [("kernels.wgsl", KERNELS), ("container.wgsl", CONTAINER), ("field.wgsl", FIELD), ("surfels.wgsl", SURFELS)];
 
 /// A stage's shader: the file it is written in and the shared files it needs.
 #[derive(Clone, Copy, Debug)]
@@ -35,25 +45,32 @@ pub struct ShaderSource {
 }
 
 impl ShaderSource {
-    /// The module text: the shared files, then the stage's own.
-    pub fn text(&self) -> String {
-        let mut s = String::new();
-        for inc in self.includes {
-            s.push_str(match *inc {
-                "kernels.wgsl" => KERNELS,
-                "container.wgsl" => CONTAINER,
-                _ => "",
-            });
+    /// The module text: common.wgsl, the shared files in order, then the stage's own;
+    /// `Err(name)` for an include that is not in `INCLUDES`.
+    pub fn try_text(&self) -> Result<String, &'static str> {
+        let mut s = format!("{COMMON}\n");
+        for &inc in self.includes {
+            let (_, text) = INCLUDES.iter().find(|(n, _)| *n == inc).ok_or(inc)?;
+            s.push_str(text);
             s.push('\n');
         }
         s.push_str(self.body);
-        format!("{COMMON}\n{s}")
+        Ok(s)
+    }
+
+    /// The module text. An unknown include is a programming error, caught by the shader
+    /// tests (tests/gpu_shaders.rs), so it panics here rather than compiling less.
+    pub fn text(&self) -> String {
+        match self.try_text() {
+            Ok(s) => s,
+            Err(inc) => panic!("{}: unknown WGSL include {inc:?}", self.name),
+        }
     }
 }
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 7] = [
+pub const SHADERS: [ShaderSource; 10] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
@@ -61,6 +78,9 @@ pub const SHADERS: [ShaderSource; 7] = [
     forces::SHADER,
     integrate::SHADER,
     collide::SHADER,
+    spheres::SHADER,
+    curve::SHADER,
+    sensor::SHADER,
 ];
 
 /// The specialisation of a scene: override constants shared by every pipeline.

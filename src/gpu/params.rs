@@ -80,7 +80,9 @@ const _: () = {
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct Level {
     pub n: u32,
-    pub pad: [u32; 3],
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
 
 const _: () = assert!(size_of::<Level>() == 16);
@@ -155,3 +157,43 @@ impl Step {
         s
     }
 }
+
+/// `struct Surf` in shaders/field.wgsl: the marching-spheres and level-curve constants.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Surf {
+    pub window: [f32; 4],
+    pub grid: [f32; 4],
+    pub k: u32,
+    pub steps: u32,
+    pub field: u32,
+    pub refine: u32,
+    pub radius: f32,
+    pub zb_radius: f32,
+    pub res: u32,
+    pub halvings: u32,
+}
+
+const _: () = {
+    assert!(size_of::<Surf>() == 64);
+    assert!(offset_of!(Surf, k) == 32);
+    assert!(offset_of!(Surf, radius) == 48);
+};
+
+/// `struct Sensor` in shaders/sensor.wgsl: the slice's frame and quantity.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Sensor {
+    pub origin: [f32; 4],
+    pub du: [f32; 4],
+    pub dv: [f32; 4],
+    pub k: u32,
+    pub quantity: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}
+
+const _: () = {
+    assert!(size_of::<Sensor>() == 64);
+    assert!(offset_of!(Sensor, k) == 48);
+};

@@ -49,7 +49,7 @@ impl PrefixSum {
         for (k, &len) in lens.iter().enumerate() {
             let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(&format!("prefix_sum level {k}")),
-                contents: bytemuck::bytes_of(&Level { n: len, pad: [0; 3] }),
+                contents: bytemuck::bytes_of(&Level { n: len, pad0: 0, pad1: 0, pad2: 0 }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let this = if k == 0 { data } else { &sums[k - 1] };

@@ -204,6 +204,27 @@ impl GpuSolver {
         &self.ctx
     }
 
+    /// The scene's buffers and specialisation, for passes that read them (src/gpu/surface.rs).
+    pub fn buffers(&self) -> &Buffers {
+        &self.buffers
+    }
+
+    pub fn specialisation(&self) -> Specialisation {
+        Specialisation::of(&self.params)
+    }
+
+    /// Re-sorts the particles at their current positions (the `grid`, `prefix_sum` and
+    /// `scatter` passes of a step, one compute pass): afterwards `pos_s`, `vel_s`,
+    /// `id_s`, `cell_s` and the cell starts describe where the particles are now, while
+    /// `pos`, `vel`, `density`, `pressure` and `accel` keep the last step's order.
+    pub fn encode_sort(&self, enc: &mut wgpu::CommandEncoder) {
+        let mut pass =
+            enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("re-sort"), timestamp_writes: None });
+        self.grid.encode(&mut pass);
+        self.scan.encode(&mut pass);
+        self.scatter.encode(&mut pass);
+    }
+
     /// Encodes steps `self.step .. self.step + k` (k ≤ BATCH), with timestamps when
     /// `timed` (then k must be 1).
     fn encode(&self, k: u32, timed: bool) -> wgpu::CommandBuffer {

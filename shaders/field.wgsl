@@ -1,0 +1,163 @@
+// The surface fields (src/surface/field.rs): the colour field c with ∇c and
+// Zhu–Bridson's φ with ∇φ, summed over the 3 × 3 (× 3) cells in the CPU's order, and
+// the window, refinement and normal rule. The including stage declares `sim`, `surf`,
+// `start`, `pos_s` and `rho_s` (densities at the current positions).
+
+struct Surf {
+    // x, y: the window [min, max]; z: descent α; w: the iso level.
+    window: vec4<f32>,
+    // Level curve: xy the grid's lower corner, zw its cell sides.
+    grid: vec4<f32>,
+    // Template points per particle.
+    k: u32,
+    steps: u32,
+    // 0: colour, 1: Zhu–Bridson.
+    field: u32,
+    // 0: the thesis's descent, 1: Newton steps to the iso level.
+    refine: u32,
+    radius: f32,
+    zb_radius: f32,
+    // Level curve: cells per side.
+    res: u32,
+    halvings: u32,
+}
+
+struct FieldSample {
+    value: f32,
+    grad: vec3<f32>,
+}
+
+fn colour(q: vec3<f32>) -> FieldSample {
+    let c = cell_coords(sim, q);
+    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
+    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    var value = 0.0;
+    var grad = vec3<f32>(0.0);
+    for (var z = lo.z; z <= hi.z; z++) {
+        for (var y = lo.y; y <= hi.y; y++) {
+            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
+            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
+            for (var j = first; j < last; j++) {
+                let d = q - pos_s[j].xyz;
+                let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
+                if r2 < sim.support2 {
+                    let vol = sim.mass / rho_s[j];
+                    let w = sim.support2 - r2;
+                    value += vol * (sim.poly6_c * w * w * w);
+                    grad += d * (-6.0 * sim.poly6_c * w * w) * vol;
+                }
+            }
+        }
+    }
+    return FieldSample(value, grad);
+}
+
+// Weights k(s) = (1 − s²)³; ∇q̄ from the weights' gradients (docs/surface.md).
+fn zhu_bridson(q: vec3<f32>) -> FieldSample {
+    let c = cell_coords(sim, q);
+    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
+    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    let inv2 = 1.0 / sim.support2;
+    var s = 0.0;
+    var sd = vec3<f32>(0.0);
+    var gs = vec3<f32>(0.0);
+    var m0 = vec3<f32>(0.0);
+    var m1 = vec3<f32>(0.0);
+    var m2 = vec3<f32>(0.0);
+    for (var z = lo.z; z <= hi.z; z++) {
+        for (var y = lo.y; y <= hi.y; y++) {
+            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
+            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
+            for (var j = first; j < last; j++) {
+                let d = pos_s[j].xyz - q;
+                let t = 1.0 - (d.x * d.x + d.y * d.y + d.z * d.z) * inv2;
+                if t > 0.0 {
+                    let kk = t * t * t;
+                    s += kk;
+                    sd += d * kk;
+                    let gk = d * (6.0 * t * t * inv2);
+                    gs += gk;
+                    m0 += d * gk.x;
+                    m1 += d * gk.y;
+                    m2 += d * gk.z;
+                }
+            }
+        }
+    }
+    if s <= 0.0 {
+        return FieldSample(sim.support, vec3<f32>(0.0));
+    }
+    let off = sd / s;
+    let dist = length(off);
+    if dist <= 0.0 {
+        return FieldSample(-surf.zb_radius, vec3<f32>(0.0));
+    }
+    let u = -off / dist;
+    let ou = dot(off, u);
+    let g = vec3<f32>(u.x - (dot(m0, u) - gs.x * ou) / s, u.y - (dot(m1, u) - gs.y * ou) / s,
+                      u.z - (dot(m2, u) - gs.z * ou) / s);
+    return FieldSample(dist - surf.zb_radius, g);
+}
+
+fn field(q: vec3<f32>) -> FieldSample {
+    if surf.field == 0u {
+        return colour(q);
+    }
+    return zhu_bridson(q);
+}
+
+fn accepts(s: FieldSample) -> bool {
+    return s.value >= surf.window.x && s.value <= surf.window.y;
+}
+
+fn newton(target_value: f32, q: vec3<f32>, s: FieldSample) -> vec3<f32> {
+    let g2 = dot(s.grad, s.grad);
+    if g2 > 0.0 {
+        return q - s.grad * ((s.value - target_value) / g2);
+    }
+    return q;
+}
+
+struct Refined {
+    q: vec3<f32>,
+    s: FieldSample,
+}
+
+// `surf.steps` refinement steps, as Rule::refine.
+fn refine(q0: vec3<f32>, s0: FieldSample) -> Refined {
+    var q = q0;
+    var s = s0;
+    for (var i = 0u; i < surf.steps; i++) {
+        if surf.field == 1u {
+            q = newton(0.0, q, s);
+        } else if surf.refine == 1u {
+            q = newton(surf.window.w, q, s);
+        } else {
+            var step = s.grad * surf.window.z;
+            for (var h = 0u; h <= surf.halvings; h++) {
+                let t = field(q - step);
+                if t.value >= surf.window.x {
+                    q = q - step;
+                    s = t;
+                    break;
+                }
+                step = step * 0.5;
+            }
+            continue;
+        }
+        s = field(q);
+    }
+    return Refined(q, s);
+}
+
+// The outward unit normal; zero where the gradient vanishes (no surfel there).
+fn outward(s: FieldSample) -> vec3<f32> {
+    let g = length(s.grad);
+    if !(g > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    if surf.field == 0u {
+        return -s.grad / g;
+    }
+    return s.grad / g;
+}

@@ -1,0 +1,36 @@
+// Stage `spheres` (src/surface/spheres.rs): one thread per (particle, template point);
+// a point inside the container whose field value is in the window is refined and
+// appended as a surfel.
+
+@group(0) @binding(0) var<uniform> sim: Sim;
+@group(0) @binding(1) var<uniform> surf: Surf;
+@group(0) @binding(2) var<storage, read> start: array<u32>;
+@group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> rho_s: array<f32>;
+@group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> surfels: array<Surfel>;
+@group(0) @binding(7) var<storage, read_write> counter: array<atomic<u32>>;
+@group(0) @binding(8) var<storage, read_write> indirect: array<u32>;
+
+@compute @workgroup_size(WG)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_index) l: u32) {
+    let t = flat_group(wid, nwg) * WG + l;
+    if t >= sim.n * surf.k {
+        return;
+    }
+    let q = pos_s[t / surf.k].xyz + points[t % surf.k].xyz;
+    if sdf(sim, q) > 0.0 {
+        return;
+    }
+    let s = field(q);
+    if !accepts(s) {
+        return;
+    }
+    let r = refine(q, s);
+    let n = outward(r.s);
+    if all(n == vec3<f32>(0.0)) {
+        return;
+    }
+    append(Surfel(r.q, surf.radius, n, r.s.value));
+}

@@ -1,0 +1,215 @@
+//! The particles a surface is extracted from, in cell order with the density at their
+//! current positions, and the two surface fields with their gradients: the colour
+//! field and Zhu–Bridson's (docs/surface.md). The GPU evaluates the same sums in the
+//! same neighbour order (shaders/field.wgsl).
+
+use super::{FieldKind, Refine, SurfaceParams};
+use crate::sim::container::RoundedBox;
+use crate::sim::cpu::grid::{self, Grid};
+use crate::sim::cpu::{Consts, Particles, density};
+use crate::sim::params::Params;
+use crate::sim::real::{Real, Vec3};
+
+/// Particles sorted into the uniform grid, with ρ and p recomputed where they are now.
+pub struct Cloud<R> {
+    pub grid: Grid,
+    pub consts: Consts<R>,
+    pub container: RoundedBox<R>,
+    pub dim: u32,
+    /// Sorted positions, densities, pressures; `id[i]` is the input index of sorted i.
+    pub pos: Vec<Vec3<R>>,
+    pub density: Vec<R>,
+    pub pressure: Vec<R>,
+    pub id: Vec<u32>,
+    /// m/ρ per sorted particle.
+    pub volume: Vec<R>,
+    /// Zhu–Bridson particle radius r̄.
+    pub zb_radius: R,
+}
+
+/// A field value and its gradient.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<R> {
+    pub value: R,
+    pub grad: Vec3<R>,
+}
+
+impl<R: Real> Cloud<R> {
+    /// Sorts `pos` (any order) into cells and computes the density there.
+    pub fn new(params: &Params, sp: &SurfaceParams, pos: &[[f32; 3]]) -> Self {
+        let points: Vec<[f64; 3]> = pos.iter().map(|p| p.map(f64::from)).collect();
+        let mut particles = Particles::<R>::new(&points);
+        let mut grid = Grid::new(params);
+        grid::build(&mut grid, &mut particles);
+        let consts = Consts::<R>::new(params);
+        let (mut rho, mut p) = (vec![R::zero(); pos.len()], vec![R::zero(); pos.len()]);
+        density::compute(&grid, &particles.pos, &consts, &mut rho, &mut p);
+        let volume = rho.iter().map(|&r| consts.mass / r).collect();
+        Self {
+            grid,
+            consts,
+            container: params.container.cast(),
+            dim: params.dim,
+            pos: particles.pos,
+            density: rho,
+            pressure: p,
+            id: particles.id,
+            volume,
+            zb_radius: R::c(sp.zb_radius * params.spacing),
+        }
+    }
+
+    /// Sorted copy of a per-input-particle array.
+    pub fn sorted<T: Copy>(&self, by_input: &[T]) -> Vec<T> {
+        self.id.iter().map(|&i| by_input[i as usize]).collect()
+    }
+
+    /// c(q) and ∇c(q).
+    pub fn colour(&self, q: Vec3<R>) -> Sample<R> {
+        let k = &self.consts.kernels;
+        let mut value = R::zero();
+        let mut grad = Vec3::zero();
+        self.grid.for_each_neighbour_run(q, |run| {
+            for j in run {
+                let d = q - self.pos[j];
+                let r2 = d.norm2();
+                if r2 < self.consts.support2 {
+                    value = value + self.volume[j] * k.poly6(r2);
+                    grad += k.poly6_grad(d, r2) * self.volume[j];
+                }
+            }
+        });
+        Sample { value, grad }
+    }
+
+    /// φ(q) = |q − q̄| − r̄ and ∇φ, with weights k(s) = max(0, (1 − s²)³), s = |q − q_j|/support.
+    /// All radii equal, so ∇r̄ = 0; ∇q̄ comes from the weights' gradients (docs/surface.md).
+    /// Where no particle is within the support, φ = support (outside) and ∇φ = 0.
+    pub fn zhu_bridson(&self, q: Vec3<R>) -> Sample<R> {
+        let inv2 = R::one() / self.consts.support2;
+        let mut s = R::zero();
+        let mut sd = Vec3::zero();
+        let mut gs = Vec3::zero();
+        // m[a] = Σ ∂K/∂q_a d_j, d_j = q_j − q.
+        let mut m = [Vec3::zero(); 3];
+        self.grid.for_each_neighbour_run(q, |run| {
+            for j in run {
+                let d = self.pos[j] - q;
+                let t = R::one() - d.norm2() * inv2;
+                if t > R::zero() {
+                    let kk = t * t * t;
+                    s = s + kk;
+                    sd += d * kk;
+                    let gk = d * (R::c(6.0) * t * t * inv2);
+                    gs += gk;
+                    m[0] += d * gk.x;
+                    m[1] += d * gk.y;
+                    m[2] += d * gk.z;
+                }
+            }
+        });
+        if s <= R::zero() {
+            return Sample { value: self.consts.kernels.support, grad: Vec3::zero() };
+        }
+        // q̄ − q = sd / s; u = (q − q̄)/|q − q̄|.
+        let off = sd / s;
+        let dist = off.norm();
+        if dist <= R::zero() {
+            return Sample { value: -self.zb_radius, grad: Vec3::zero() };
+        }
+        let u = -off / dist;
+        let ou = off.dot(u);
+        let grad = Vec3::new(
+            u.x - (m[0].dot(u) - gs.x * ou) / s,
+            u.y - (m[1].dot(u) - gs.y * ou) / s,
+            u.z - (m[2].dot(u) - gs.z * ou) / s,
+        );
+        Sample { value: dist - self.zb_radius, grad }
+    }
+
+    /// The chosen field.
+    pub fn field(&self, kind: FieldKind, q: Vec3<R>) -> Sample<R> {
+        match kind {
+            FieldKind::Colour => self.colour(q),
+            FieldKind::ZhuBridson => self.zhu_bridson(q),
+        }
+    }
+}
+
+/// How a field's samples are judged and refined: one rule for both fields.
+#[derive(Clone, Copy, Debug)]
+pub struct Rule<R> {
+    pub kind: FieldKind,
+    pub refine: Refine,
+    pub lo: R,
+    pub hi: R,
+    pub steps: u32,
+    pub alpha: R,
+    pub iso: R,
+}
+
+/// Halvings of a descent step that would leave the window.
+pub const HALVINGS: u32 = 4;
+
+impl<R: Real> Rule<R> {
+    pub fn new(sp: &SurfaceParams, support: f64) -> Self {
+        let (lo, hi) = match sp.field {
+            FieldKind::Colour => (sp.min_colour, sp.max_colour),
+            FieldKind::ZhuBridson => (sp.zb_window[0] * support, sp.zb_window[1] * support),
+        };
+        Self {
+            kind: sp.field,
+            refine: sp.refine,
+            lo: R::c(lo),
+            hi: R::c(hi),
+            steps: sp.descent_steps,
+            alpha: R::c(sp.descent_alpha),
+            iso: R::c(sp.iso),
+        }
+    }
+
+    pub fn accepts(&self, s: &Sample<R>) -> bool {
+        s.value >= self.lo && s.value <= self.hi
+    }
+
+    /// `steps` refinement steps from `q` (sample `s`): the point and its sample.
+    pub fn refine(&self, cloud: &Cloud<R>, mut q: Vec3<R>, mut s: Sample<R>) -> (Vec3<R>, Sample<R>) {
+        let newton = |target: R, q: Vec3<R>, s: &Sample<R>| {
+            let g2 = s.grad.norm2();
+            if g2 > R::zero() { q - s.grad * ((s.value - target) / g2) } else { q }
+        };
+        for _ in 0..self.steps {
+            match (self.kind, self.refine) {
+                (FieldKind::ZhuBridson, _) => q = newton(R::zero(), q, &s),
+                (FieldKind::Colour, Refine::Newton) => q = newton(self.iso, q, &s),
+                (FieldKind::Colour, Refine::Descent) => {
+                    let mut step = s.grad * self.alpha;
+                    for _ in 0..=HALVINGS {
+                        let t = cloud.field(self.kind, q - step);
+                        if t.value >= self.lo {
+                            q = q - step;
+                            s = t;
+                            break;
+                        }
+                        step = step * R::c(0.5);
+                    }
+                    continue;
+                }
+            }
+            s = cloud.field(self.kind, q);
+        }
+        (q, s)
+    }
+
+    /// The outward unit normal, `None` where the gradient vanishes.
+    pub fn normal(&self, s: &Sample<R>) -> Option<Vec3<R>> {
+        let g = s.grad.norm();
+        if !(g > R::zero()) {
+            return None;
+        }
+        Some(match self.kind {
+            FieldKind::Colour => -s.grad / g,
+            FieldKind::ZhuBridson => s.grad / g,
+        })
+    }
+}

@@ -1,0 +1,170 @@
+//! Surface extraction and the sensor (docs/surface.md): the colour field and its
+//! Zhu–Bridson alternative (`field`), marching-spheres surfels in 3D (`spheres`), the
+//! level curve in 2D (`curve`), the sensor slice (`sensor`), and a marching-cubes
+//! reference surface with the quality figures (`reference`). These are the CPU twins of
+//! the GPU passes in src/gpu/ (spheres, curve, sensor), generic over f32 and f64.
+
+pub mod curve;
+pub mod field;
+pub mod reference;
+pub mod sensor;
+pub mod spheres;
+
+use bytemuck::{Pod, Zeroable};
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum SurfaceError {
+    #[error("{what} must be {expected}, got {got}")]
+    Param { what: &'static str, expected: &'static str, got: String },
+    #[error("marching spheres needs a 3D scene and the level curve a 2D one; this scene is {0}D")]
+    Dimension(u32),
+}
+
+/// One surface element, as the GPU passes write it (`struct Surfel` in
+/// shaders/surfels.wgsl): a disc (3D) or a segment (2D; normal in the plane, radius =
+/// half its length). `value`: the field at `pos`, for colouring.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Surfel {
+    pub pos: [f32; 3],
+    pub radius: f32,
+    pub normal: [f32; 3],
+    pub value: f32,
+}
+
+const _: () = assert!(std::mem::size_of::<Surfel>() == 32);
+
+/// The scalar field whose level set is the surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FieldKind {
+    /// c(q) = Σ m_j/ρ_j W_poly6(q − q_j); surface where c is small but positive.
+    #[default]
+    Colour,
+    /// φ(q) = |q − q̄| − r̄ (Zhu & Bridson 2005); surface at φ = 0.
+    ZhuBridson,
+}
+
+/// The refinement of a colour-field surface point (docs/surface.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Refine {
+    /// The thesis's gradient descent q ← q − α ∇c toward c ≈ 0, the step halved (up to
+    /// four times, else the point stays) where it would leave the window's lower end.
+    #[default]
+    Descent,
+    /// Newton steps to the level `iso`: q ← q − (c − iso) ∇c/|∇c|².
+    Newton,
+}
+
+/// The knobs of marching spheres and the level curve (defaults: docs/surface.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceParams {
+    pub field: FieldKind,
+    /// Template points per particle (k).
+    pub template_points: u32,
+    /// Template radius as a fraction of the kernel support.
+    pub template_radius: f64,
+    /// The colour window [min, max]: a point is a surface point when min ≤ c ≤ max.
+    pub min_colour: f64,
+    pub max_colour: f64,
+    /// How a colour-field surface point is refined.
+    pub refine: Refine,
+    /// Refinement steps after the window test (0: none).
+    pub descent_steps: u32,
+    /// `Refine::Descent`: q ← q − α ∇c(q) per step.
+    pub descent_alpha: f64,
+    /// The colour level of the reference surface and of `Refine::Newton`.
+    pub iso: f64,
+    /// Zhu–Bridson: the window φ/support ∈ [min, max]; its refinement is always the
+    /// Newton step to φ = 0 (|∇φ| ≈ 1, so α is not needed).
+    pub zb_window: [f64; 2],
+    /// Zhu–Bridson particle radius r̄, as a fraction of the initial lattice spacing.
+    pub zb_radius: f64,
+    /// Splat radius as a multiple of the template's mean point spacing 2R/√k.
+    pub splat_scale: f64,
+    /// 2D level curve: cells per side (N_res).
+    pub resolution: u32,
+}
+
+impl Default for SurfaceParams {
+    fn default() -> Self {
+        Self {
+            field: FieldKind::Colour,
+            template_points: 96,
+            template_radius: 0.85,
+            min_colour: 1e-6,
+            max_colour: 0.1,
+            refine: Refine::Descent,
+            descent_steps: 3,
+            descent_alpha: 0.01,
+            iso: 0.01,
+            zb_window: [0.0, 1.0],
+            zb_radius: 0.5,
+            splat_scale: 1.5,
+            resolution: 200,
+        }
+    }
+}
+
+impl SurfaceParams {
+    /// Checks the ranges; a bad value is a user error, not a panic.
+    pub fn validate(&self) -> Result<(), SurfaceError> {
+        let bad = |what, expected, got: String| Err(SurfaceError::Param { what, expected, got });
+        if !(1..=4096).contains(&self.template_points) {
+            return bad("the template point count", "in 1..=4096", self.template_points.to_string());
+        }
+        if !(self.template_radius > 0.0 && self.template_radius <= 1.0) {
+            return bad("the template radius", "in (0, 1] supports", self.template_radius.to_string());
+        }
+        if !(self.min_colour > 0.0 && self.min_colour <= self.max_colour && self.max_colour.is_finite()) {
+            return bad("the colour window", "0 < min ≤ max", format!("[{}, {}]", self.min_colour, self.max_colour));
+        }
+        if !(self.descent_alpha.is_finite() && self.descent_alpha >= 0.0) || self.descent_steps > 100 {
+            return bad(
+                "the descent",
+                "α ≥ 0 and at most 100 steps",
+                format!("α = {}, {} steps", self.descent_alpha, self.descent_steps),
+            );
+        }
+        if !(self.iso > 0.0 && self.iso < 1.0) {
+            return bad("the iso level", "in (0, 1)", self.iso.to_string());
+        }
+        let [lo, hi] = self.zb_window;
+        if !(lo <= hi && lo.is_finite() && hi.is_finite()) || !(self.zb_radius > 0.0 && self.zb_radius.is_finite()) {
+            return bad(
+                "the Zhu–Bridson window and radius",
+                "min ≤ max, r > 0",
+                format!("[{lo}, {hi}], r = {}", self.zb_radius),
+            );
+        }
+        if !(self.splat_scale > 0.0 && self.splat_scale.is_finite()) {
+            return bad("the splat scale", "> 0", self.splat_scale.to_string());
+        }
+        if !(50..=500).contains(&self.resolution) {
+            return bad("the level-curve resolution N_res", "in 50..=500", self.resolution.to_string());
+        }
+        Ok(())
+    }
+
+    /// The template's points, `radius` from the centre: a Fibonacci sphere (golden-angle
+    /// spiral, equal-area bands), as f32 so the CPU and the GPU use the same bits.
+    pub fn template(&self, support: f64) -> Vec<[f32; 3]> {
+        let k = self.template_points as usize;
+        let r = self.template_radius * support;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..k)
+            .map(|i| {
+                let z = 1.0 - (2.0 * i as f64 + 1.0) / k as f64;
+                let s = (1.0 - z * z).sqrt();
+                let a = golden * i as f64;
+                [(r * s * a.cos()) as f32, (r * s * a.sin()) as f32, (r * z) as f32]
+            })
+            .collect()
+    }
+
+    /// The radius of a 3D splat: `splat_scale` × 2R/√k, the spacing of k points spread
+    /// evenly over a sphere of radius R (k discs of radius 2R/√k have the sphere's area).
+    pub fn splat_radius(&self, support: f64) -> f64 {
+        self.splat_scale * 2.0 * self.template_radius * support / f64::from(self.template_points).sqrt()
+    }
+}
