@@ -62,3 +62,34 @@ pub fn shell_ball(r: f64, dr: f64) -> (Params, Vec<[f32; 3]>) {
     }
     (p, pts)
 }
+
+/// A 2D column of water 0.4 wide and 0.4 deep in a 0.4 × 0.6 box (1 600 particles).
+pub fn column() -> Scene {
+    let text = "title = \"column\"\ndimension = 2\nduration = 1.0\ndt = 0.0002\n\
+        [container]\nmin = [0.0, 0.0]\nmax = [0.4, 0.6]\ncorner_radius = 0.02\n\
+        [fluid]\nspacing = 0.01\nrest_density = 1000.0\n[[fluid.block]]\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]\n\
+        [sph]\nh = 0.02\neos = { kind = \"linear\", k = 100.0 }\nviscosity = { kind = \"laplacian\", mu = 0.5 }\n\
+        [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\n[timeline]\ngravity = [[0.0, 9.81]]\n";
+    match Scene::parse(text, "column") {
+        Ok(s) => s,
+        Err(e) => panic!("column scene: {e}"),
+    }
+}
+
+/// For each point of `a`, the distance to the nearest point of `b`.
+pub fn nearest_distances(a: &[[f32; 3]], b: &[[f32; 3]], cell: f64) -> Vec<f64> {
+    use sphview::surface::reference::Buckets;
+    let pts: Vec<[f64; 3]> = b.iter().map(|p| p.map(f64::from)).collect();
+    let buckets = Buckets::of_points(cell, &pts);
+    a.iter()
+        .map(|p| {
+            let p = p.map(f64::from);
+            buckets
+                .nearest(p, 64, |i| {
+                    let q = pts[i as usize];
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+                })
+                .map_or(f64::INFINITY, |(_, d)| d)
+        })
+        .collect()
+}
