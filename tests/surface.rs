@@ -1,56 +1,193 @@
-//! The CPU surface: marching spheres on a ball and a layer at rest, refinement, the
-//! level curve, the sensor, and the marching-cubes reference.
+//! The CPU surface (src/surface/): marching spheres on a ball and a layer at rest, the
+//! refinement measured against the marching-cubes reference, the Zhu–Bridson field,
+//! the 2D level curve, the sensor in a settled column, and bad parameters.
 
 mod surface_support;
 
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::real::Vec3;
+use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::reference::{Quality, marching_cubes};
-use sphview::surface::{FieldKind, Refine, SurfaceParams, spheres};
+use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
+use sphview::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres};
 use surface_support::*;
 
+const CENTRE: [f64; 3] = [0.5; 3];
+
+fn radial(s: &Surfel) -> (f64, [f64; 3]) {
+    let d = [0, 1, 2].map(|a| f64::from(s.pos[a]) - CENTRE[a]);
+    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    (r, d.map(|x| x / r))
+}
+
+/// The radius along `u` from the centre where the colour field crosses `iso`.
+fn iso_radius(cloud: &Cloud<f64>, u: [f64; 3], iso: f64) -> f64 {
+    let (mut lo, mut hi) = (0.2, 0.5);
+    for _ in 0..50 {
+        let m = 0.5 * (lo + hi);
+        let q = Vec3::from_f64([0, 1, 2].map(|a| CENTRE[a] + m * u[a]));
+        if cloud.colour(q).value > iso { lo = m } else { hi = m }
+    }
+    0.5 * (lo + hi)
+}
+
+fn outward_share(surf: &[Surfel]) -> f64 {
+    let good = surf
+        .iter()
+        .filter(|s| {
+            let (_, u) = radial(s);
+            (0..3).map(|a| u[a] * f64::from(s.normal[a])).sum::<f64>() > 0.95
+        })
+        .count();
+    good as f64 / surf.len() as f64
+}
+
 #[test]
-fn explore_ball() {
+fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
     let (p, pts) = shell_ball(0.3, 0.05);
+    let sp = SurfaceParams::default();
+    let cloud = Cloud::<f64>::new(&p, &sp, &pts);
+    let surf = spheres::extract(&cloud, &sp).unwrap();
+    assert!(surf.len() > 1000, "{} surfels", surf.len());
+    let worst = surf
+        .iter()
+        .map(|s| {
+            let (r, u) = radial(s);
+            (r - iso_radius(&cloud, u, sp.iso)).abs() / p.h
+        })
+        .fold(0.0, f64::max);
+    let outward = outward_share(&surf);
+    let mesh = marching_cubes(&cloud, FieldKind::Colour, sp.iso, p.support / 8.0);
+    let q = Quality::measure(&mesh, &surf, p.h);
+    println!("{} surfels; worst |r − r_iso| = {worst:.3} h; outward {outward:.4}; {q:?}", surf.len());
+    assert!(worst <= 0.1, "a surfel is {worst} h from the level set");
+    assert!(outward >= 0.99, "only {outward} of the normals face outward");
+    assert!(q.coverage >= 0.95, "coverage {}", q.coverage);
+    assert!(q.max_distance <= 0.1, "max distance to the reference {} h", q.max_distance);
+}
+
+#[test]
+fn refinement_brings_surfels_closer_to_the_reference_surface() {
+    let (p, pts) = points(&ball(0.2));
     let cloud = Cloud::<f64>::new(&p, &SurfaceParams::default(), &pts);
-    println!("n = {}", pts.len());
-    for (steps, refine, iso, kind) in [
-        (0, Refine::Descent, 0.001, FieldKind::Colour),
-        (3, Refine::Descent, 0.001, FieldKind::Colour),
-        (3, Refine::Newton, 0.01, FieldKind::Colour),
-        (3, Refine::Newton, 0.05, FieldKind::Colour),
-        (0, Refine::Newton, 0.05, FieldKind::ZhuBridson),
-        (3, Refine::Newton, 0.05, FieldKind::ZhuBridson),
-    ] {
-        let sp = SurfaceParams { descent_steps: steps, refine, iso, field: kind, ..Default::default() };
-        let surf = spheres::extract(&cloud, &sp).unwrap();
-        let r: Vec<f64> = surf
-            .iter()
-            .map(|s| {
-                let d = s.pos.map(|x| f64::from(x) - 0.5);
-                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-            })
-            .collect();
-        let good = surf
-            .iter()
-            .filter(|s| {
-                let d = s.pos.map(|x| f64::from(x) - 0.5);
-                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                (0..3).map(|a| d[a] / r * f64::from(s.normal[a])).sum::<f64>() > 0.95
-            })
-            .count() as f64
-            / surf.len() as f64;
-        let mean = r.iter().sum::<f64>() / r.len() as f64;
-        let (lo, hi) = r.iter().fold((9.0f64, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        let cs: Vec<f32> = surf.iter().map(|s| s.value).collect();
-        println!(
-            "steps {steps} {refine:?} {iso} {kind:?}: {} surfels, r mean {mean:.4} [{lo:.4}, {hi:.4}] c mean {} normals {good:.4}",
-            surf.len(),
-            cs.iter().sum::<f32>() / cs.len() as f32
-        );
-        for cell in [0.0125] {
-            let mesh = marching_cubes(&cloud, kind, if kind == FieldKind::Colour { iso } else { 0.0 }, cell);
-            let q = Quality::measure(&mesh, &surf, p.h);
-            println!("  cell {cell}: mean {:.3} max {:.3} cov {:.3}", q.mean_distance, q.max_distance, q.coverage);
+    for (refine, iso) in [(Refine::Descent, 0.001), (Refine::Newton, 0.05)] {
+        let mesh = marching_cubes(&cloud, FieldKind::Colour, iso, p.support / 8.0);
+        let distance = |steps| {
+            let sp = SurfaceParams { refine, iso, descent_steps: steps, ..Default::default() };
+            Quality::measure(&mesh, &spheres::extract(&cloud, &sp).unwrap(), p.h).mean_distance
+        };
+        let (before, after) = (distance(0), distance(3));
+        println!("{refine:?} to c = {iso}: mean distance {before:.3} h unrefined, {after:.3} h after 3 steps");
+        assert!(after < 0.5 * before, "{refine:?}: {before} h → {after} h");
+    }
+}
+
+#[test]
+fn zhu_bridson_surfels_sit_on_its_zero_level_and_face_out() {
+    let (p, pts) = shell_ball(0.2, 0.05);
+    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let cloud = Cloud::<f64>::new(&p, &sp, &pts);
+    let surf = spheres::extract(&cloud, &sp).unwrap();
+    let mesh = marching_cubes(&cloud, FieldKind::ZhuBridson, 0.0, p.support / 8.0);
+    let q = Quality::measure(&mesh, &surf, p.h);
+    let outward = outward_share(&surf);
+    println!("Zhu–Bridson: outward {outward:.4}; {q:?}");
+    assert!(outward >= 0.99 && q.coverage >= 0.95 && q.max_distance <= 0.1, "{outward} {q:?}");
+}
+
+#[test]
+fn a_flat_layer_has_upward_normals_just_above_its_top() {
+    let (p, pts) = points(&layer(3, 0.2));
+    let top = pts.iter().map(|q| f64::from(q[1])).fold(0.0, f64::max);
+    let sp = SurfaceParams::default();
+    let surf = spheres::extract(&Cloud::<f64>::new(&p, &sp, &pts), &sp).unwrap();
+    let inner: Vec<&Surfel> =
+        surf.iter().filter(|s| (0.3..0.7).contains(&s.pos[0]) && (0.3..0.7).contains(&s.pos[2])).collect();
+    assert!(inner.len() > 100, "{} surfels over the middle", inner.len());
+    let up = inner.iter().filter(|s| s.normal[1] > 0.95).count() as f64 / inner.len() as f64;
+    let (lo, hi) =
+        inner.iter().fold((9.0f64, 0.0f64), |(a, b), s| (a.min(f64::from(s.pos[1])), b.max(f64::from(s.pos[1]))));
+    println!("top particle {top}; middle surfels at y ∈ [{lo:.4}, {hi:.4}], {up:.4} facing up");
+    assert!(up >= 0.99, "{up}");
+    assert!(lo > top && hi < top + p.h, "surfels at y ∈ [{lo}, {hi}], top particle {top}");
+}
+
+#[test]
+fn the_level_curve_of_a_layer_lies_flat_above_it() {
+    let (p, pts) = points(&layer(2, 0.3));
+    let top = pts.iter().map(|q| f64::from(q[1])).fold(0.0, f64::max);
+    let sp = SurfaceParams { resolution: 100, ..Default::default() };
+    let segs = curve::extract(&Cloud::<f64>::new(&p, &sp, &pts), &sp).unwrap();
+    let inner: Vec<&Surfel> = segs.iter().filter(|s| (0.3..0.7).contains(&s.pos[0])).collect();
+    assert!(inner.len() >= 20, "{} segments over the middle", inner.len());
+    for s in &inner {
+        assert!(s.normal[1] > 0.95 && s.pos[2] == 0.0 && s.normal[2] == 0.0, "{s:?}");
+        assert!(f64::from(s.pos[1]) > top && f64::from(s.pos[1]) < top + p.h, "{s:?}, top {top}");
+        assert!((f64::from(s.radius) - 0.01).abs() < 1e-6, "half length {} ≠ one cell", s.radius);
+    }
+}
+
+#[test]
+fn sensor_reads_zero_speed_at_rest_zero_outside_and_pressure_growing_with_depth() {
+    let scene = column();
+    let mut sv =
+        CpuSolver::<f32>::new(sphview::sim::params::Params::new(&scene), &sphview::sim::init::lattice_points(&scene));
+    let p = sv.params.clone();
+    let (lo, hi) = ((p.container.centre - p.container.half).to_f64(), (p.container.centre + p.container.half).to_f64());
+    let k = 40;
+    let side = (k + 1) as usize;
+    let sample = |sv: &CpuSolver<f32>, quantity| {
+        let part = &sv.particles;
+        let f = |v: &[Vec3<f32>]| v.iter().map(|x| x.to_array()).collect::<Vec<_>>();
+        let cloud = Cloud::<f32>::new(&p, &SurfaceParams::default(), &f(&part.pos));
+        let frame = SliceFrame::new(&SensorParams { k, quantity, ..Default::default() }, 2, lo, hi).unwrap();
+        sensor::sample(&cloud, &frame, quantity, &Motion { vel: &f(&part.vel), accel: &f(&part.accel) })
+    };
+    assert!(sample(&sv, Quantity::Speed).iter().all(|s| s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0));
+    sv.advance(3000).unwrap();
+    let pressure = sample(&sv, Quantity::Pressure);
+    // A corner farther than the support from every particle reads exactly 0.
+    let frame = SliceFrame::new(&SensorParams { k, ..Default::default() }, 2, lo, hi).unwrap();
+    let corners: Vec<[f32; 3]> = (0..side * side).map(|t| frame.corner((t % side) as u32, (t / side) as u32)).collect();
+    let particles: Vec<[f32; 3]> = sv.particles.pos.iter().map(|x| x.to_array()).collect();
+    let gaps = nearest_distances(&corners, &particles, p.support);
+    let outside = gaps.iter().filter(|&&g| g >= p.support).count();
+    assert!(outside > side, "only {outside} corners outside the fluid");
+    for (t, s) in pressure.iter().enumerate() {
+        if gaps[t] >= p.support {
+            assert_eq!(*s, [0.0; 4], "corner {t} is outside the fluid");
         }
     }
+    // Mean pressure per row inside the fluid, away from the floor and the surface: it
+    // falls with height, with the noise of SPH pressures in a fluid still settling
+    // (R² ≥ 0.6 for the straight line).
+    let y = |j: usize| 0.6 * j as f64 / k as f64;
+    let (ys, rows): (Vec<f64>, Vec<f64>) = (0..side)
+        .filter(|&j| y(j) > 2.0 * p.support && y(j) < 0.4 - 2.0 * p.support)
+        .map(|j| (y(j), (0..side).map(|i| f64::from(pressure[j * side + i][0])).sum::<f64>() / side as f64))
+        .unzip();
+    let (slope, r2) = fit(&ys, &rows);
+    println!(
+        "row-mean pressure, bottom to top: {rows:.0?}; dp/dy = {slope:.0} (−ρ0 g = {:.0}), R² = {r2:.2}",
+        -p.rest_density * 9.81
+    );
+    assert!(slope < 0.0 && r2 >= 0.6, "dp/dy = {slope}, R² = {r2}");
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let (p, pts) = points(&layer(2, 0.3));
+    let cloud = Cloud::<f32>::new(&p, &SurfaceParams::default(), &pts);
+    assert!(matches!(spheres::extract(&cloud, &SurfaceParams::default()), Err(SurfaceError::Dimension(2))));
+    for bad in [
+        SurfaceParams { resolution: 20, ..Default::default() },
+        SurfaceParams { max_colour: 0.0, ..Default::default() },
+        SurfaceParams { template_points: 0, ..Default::default() },
+        SurfaceParams { descent_alpha: f64::NAN, ..Default::default() },
+    ] {
+        assert!(matches!(curve::extract(&cloud, &bad), Err(SurfaceError::Param { .. })), "{bad:?}");
+    }
+    let frame = SliceFrame::new(&SensorParams { k: 0, ..Default::default() }, 3, [0.0; 3], [1.0; 3]);
+    assert!(frame.is_err());
 }

@@ -97,7 +97,7 @@ impl Default for SurfaceParams {
             refine: Refine::Descent,
             descent_steps: 3,
             descent_alpha: 0.01,
-            iso: 0.01,
+            iso: 0.001,
             zb_window: [0.0, 1.0],
             zb_radius: 0.5,
             splat_scale: 1.5,

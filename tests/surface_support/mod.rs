@@ -93,3 +93,13 @@ pub fn nearest_distances(a: &[[f32; 3]], b: &[[f32; 3]], cell: f64) -> Vec<f64> 
         })
         .collect()
 }
+
+/// Least-squares slope of y on x and the coefficient of determination R².
+pub fn fit(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let syy: f64 = y.iter().map(|b| (b - my) * (b - my)).sum();
+    (sxy / sxx, sxy * sxy / (sxx * syy))
+}
