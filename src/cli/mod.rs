@@ -1,4 +1,4 @@
-//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`.
+//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`, `surface`.
 
 mod adapters;
 mod bench;
@@ -8,6 +8,7 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod surface;
 mod verify;
 
 pub use bench::bench_scene;
@@ -44,6 +45,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Export a stored run's states as VTK, VTU, PLY or CSV files.
     Export(export::ExportArgs),
+    /// The surface of one state: surfels (CPU and GPU), a marching-cubes reference, quality and timings.
+    Surface(surface::SurfaceArgs),
 }
 
 /// Loads the scene at `path`, or the built-in default when there is none.
@@ -77,6 +80,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Pov(a)) => pov::pov(&a),
         Some(Command::Render(a)) => render::render(&a),
         Some(Command::Export(a)) => export::export(&a),
+        Some(Command::Surface(a)) => surface::surface(&a),
         None => run::run(&run::RunArgs::default()),
     }
 }

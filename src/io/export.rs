@@ -175,3 +175,21 @@ pub fn write_vtu(w: &mut dyn Write, s: &State) -> std::io::Result<()> {
     w.write_all(&vec![1u8; n])?;
     writeln!(w, "\n  </AppendedData>\n</VTKFile>")
 }
+
+/// Surfels as binary little-endian PLY: position, normal, splat radius and the field
+/// value per vertex (MeshLab and CloudCompare read the normals).
+pub fn write_surfels_ply(w: &mut dyn Write, surfels: &[crate::surface::Surfel]) -> std::io::Result<()> {
+    writeln!(w, "ply\nformat binary_little_endian 1.0")?;
+    writeln!(w, "comment sphview {} surfels", env!("CARGO_PKG_VERSION"))?;
+    writeln!(w, "element vertex {}", surfels.len())?;
+    for p in ["x", "y", "z", "nx", "ny", "nz", "radius", "value"] {
+        writeln!(w, "property float {p}")?;
+    }
+    writeln!(w, "end_header")?;
+    for s in surfels {
+        for x in s.pos.iter().chain(&s.normal).chain([&s.radius, &s.value]) {
+            w.write_all(&x.to_le_bytes())?;
+        }
+    }
+    Ok(())
+}

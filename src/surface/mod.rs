@@ -7,6 +7,7 @@
 pub mod curve;
 pub mod field;
 pub mod reference;
+pub mod report;
 pub mod sensor;
 pub mod spheres;
 

@@ -1,0 +1,201 @@
+//! `sphview surface`: the surface of one state (a stored run's, or a scene simulated to
+//! `--at`), as surfels on the CPU and the GPU, the marching-cubes reference, the
+//! quality figures and the timings (src/surface/report.rs); optionally written as PLY
+//! surfels and an OBJ mesh.
+
+use super::pov::{Source, run_params};
+use crate::gpu::{Context, GpuSolver};
+use crate::io::export::write_surfels_ply;
+use crate::io::run_file::RunReader;
+use crate::io::write_atomic;
+use crate::scene::Scene;
+use crate::sim::cpu::CpuSolver;
+use crate::sim::init;
+use crate::sim::params::Params;
+use crate::sim::solver::Solver;
+use crate::sim::state::State;
+use crate::surface::report::analyse;
+use crate::surface::{FieldKind, Refine, SurfaceParams};
+use anyhow::bail;
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Field {
+    Colour,
+    ZhuBridson,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Refinement {
+    Descent,
+    Newton,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Devices {
+    /// The CPU only.
+    Cpu,
+    /// The CPU and the GPU (the GPU also simulates a scene).
+    Both,
+}
+
+#[derive(Args, Debug)]
+pub struct SurfaceArgs {
+    /// A scene file (TOML, simulated to --at) or a stored run (its folder or run.sphrun);
+    /// the built-in default scene when left out.
+    pub input: Option<PathBuf>,
+    /// The time of the state, s (a stored run: its first state at or after it).
+    #[arg(long, default_value_t = 0.0)]
+    pub at: f64,
+    /// Write the CPU surfels here (PLY with normals, radius and field value).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write the marching-cubes reference here (OBJ; 3D).
+    #[arg(long)]
+    pub mesh: Option<PathBuf>,
+    /// Where to extract (default: both when an adapter exists).
+    #[arg(long, value_enum)]
+    pub devices: Option<Devices>,
+    #[arg(long, value_enum, default_value_t = Field::Colour)]
+    pub field: Field,
+    #[arg(long, value_enum, default_value_t = Refinement::Descent)]
+    pub refine: Refinement,
+    /// Refinement steps (0: none).
+    #[arg(long, default_value_t = 3)]
+    pub steps: u32,
+    /// The descent's α.
+    #[arg(long, default_value_t = 0.01)]
+    pub alpha: f64,
+    /// The colour level of the reference (and of Newton refinement).
+    #[arg(long, default_value_t = 0.001)]
+    pub iso: f64,
+    /// Template points per particle.
+    #[arg(long, default_value_t = 96)]
+    pub points: u32,
+    /// 2D level curve: cells per side.
+    #[arg(long, default_value_t = 200)]
+    pub resolution: u32,
+    /// The reference's cube side as a fraction of the kernel support (0: no reference).
+    #[arg(long, default_value_t = 0.125)]
+    pub cell: f64,
+    /// Timed repeats (the best is shown).
+    #[arg(long, default_value_t = 3)]
+    pub repeats: u32,
+}
+
+/// The state at `t` and its parameters, from a stored run or by simulating a scene.
+fn state_at(a: &SurfaceArgs, gpu: Option<&Arc<Context>>) -> anyhow::Result<(Params, State)> {
+    if !(a.at.is_finite() && a.at >= 0.0) {
+        bail!("--at must be a time ≥ 0, got {}", a.at);
+    }
+    let scene = match a.input.as_ref().map(|p| Source::of(p)) {
+        Some(Source::Run(path)) => {
+            let mut reader = RunReader::open(&path)?;
+            let (_, params) = run_params(&path, reader.header())?;
+            let mut last = None;
+            while let Some(s) = reader.next_state()? {
+                if s.time >= a.at - 1e-9 {
+                    return Ok((params, s));
+                }
+                last = Some(s.time);
+            }
+            bail!("{} has no state at t ≥ {} (its last is at t = {:?})", path.display(), a.at, last);
+        }
+        Some(Source::Scene(path)) => Scene::load(&path)?,
+        None => Scene::builtin_default(),
+    };
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    let mut solver: Box<dyn Solver> = match gpu {
+        Some(ctx) => Box::new(GpuSolver::new(ctx.clone(), params.clone(), &points)?),
+        None => Box::new(CpuSolver::<f32>::new(params.clone(), &points)),
+    };
+    solver.advance(params.steps_for(a.at))?;
+    Ok((params, solver.state()?))
+}
+
+pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
+    let sp = SurfaceParams {
+        field: if a.field == Field::Colour { FieldKind::Colour } else { FieldKind::ZhuBridson },
+        refine: if a.refine == Refinement::Descent { Refine::Descent } else { Refine::Newton },
+        descent_steps: a.steps,
+        descent_alpha: a.alpha,
+        iso: a.iso,
+        template_points: a.points,
+        resolution: a.resolution,
+        ..Default::default()
+    };
+    sp.validate()?;
+    let gpu = match a.devices {
+        Some(Devices::Cpu) => None,
+        Some(Devices::Both) => Some(Arc::new(Context::new()?)),
+        None => match Context::new() {
+            Ok(c) => Some(Arc::new(c)),
+            Err(e) => {
+                eprintln!("note: CPU only ({e})");
+                None
+            }
+        },
+    };
+    let (params, state) = state_at(a, gpu.as_ref())?;
+    if a.mesh.is_some() && params.dim != 3 {
+        bail!("--mesh: the marching-cubes reference is 3D only; this scene is 2D");
+    }
+    let cell = (a.cell > 0.0).then_some(a.cell * params.support);
+    let r = analyse(&params, &sp, &state.pos, gpu, cell, a.repeats)?;
+    let what = if params.dim == 3 { "marching spheres" } else { "level curve" };
+    println!(
+        "state      t = {:.4} s (step {}), {} particles ({}D), h = {}",
+        state.time,
+        state.step,
+        state.len(),
+        params.dim,
+        params.h
+    );
+    println!(
+        "cpu        {what}: {} surfels in {:.2} ms ({} threads)",
+        r.surfels.len(),
+        r.cpu_seconds * 1e3,
+        rayon::current_num_threads()
+    );
+    if let Some(g) = &r.gpu {
+        println!(
+            "gpu        {what}: {} surfels in {:.2} ms (re-sort + density + extraction; {}), overflow {}",
+            g.surfels.len(),
+            g.seconds * 1e3,
+            g.device,
+            g.overflow
+        );
+    }
+    if let (Some((mesh, secs)), Some(q)) = (&r.mesh, &r.quality) {
+        println!(
+            "reference  marching cubes of the level {} at cube side {:.4} (support/{:.0}): {} triangles, area {:.4} m², {:.0} ms",
+            r.iso,
+            r.cell,
+            params.support / r.cell,
+            mesh.triangles.len(),
+            q.mesh_area,
+            secs * 1e3
+        );
+        println!(
+            "quality    surfel distance to the reference: mean {:.4} h, max {:.4} h; coverage {:.2} %; {} surfels",
+            q.mean_distance,
+            q.max_distance,
+            100.0 * q.coverage,
+            q.surfels
+        );
+    }
+    if let Some(path) = &a.out {
+        write_atomic(path, |w| write_surfels_ply(w, &r.surfels))?;
+        println!("wrote      {}", path.display());
+    }
+    if let (Some(path), Some((mesh, _))) = (&a.mesh, &r.mesh) {
+        write_atomic(path, |w| mesh.write_obj(w))?;
+        println!("wrote      {}", path.display());
+    } else if let Some(path) = &a.mesh {
+        bail!("--mesh {}: no reference was made (--cell 0)", path.display());
+    }
+    Ok(())
+}
