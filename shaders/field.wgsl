@@ -52,6 +52,22 @@ fn colour(q: vec3<f32>) -> FieldSample {
     return FieldSample(value, grad);
 }
 
+// The share of c(q) from the particles of q's own cell: a lower bound of c(q) (every
+// term is ≥ 0) from about 1/27 of the candidates, to reject interior points early.
+fn colour_own_cell(q: vec3<f32>) -> f32 {
+    let c = cell_linear(sim, cell_coords(sim, q));
+    var value = 0.0;
+    for (var j = start[c]; j < start[c + 1u]; j++) {
+        let d = q - pos_s[j].xyz;
+        let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        if r2 < sim.support2 {
+            let w = sim.support2 - r2;
+            value += (sim.mass / rho_s[j]) * (sim.poly6_c * w * w * w);
+        }
+    }
+    return value;
+}
+
 // Weights k(s) = (1 − s²)³; ∇q̄ from the weights' gradients (docs/surface.md).
 fn zhu_bridson(q: vec3<f32>) -> FieldSample {
     let c = cell_coords(sim, q);

@@ -23,6 +23,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if sdf(sim, q) > 0.0 {
         return;
     }
+    // Exact early rejection (the CPU uses the particle's neighbours instead).
+    if surf.field == 0u && colour_own_cell(q) > surf.window.y {
+        return;
+    }
     let s = field(q);
     if !accepts(s) {
         return;

@@ -25,6 +25,8 @@ pub struct Cloud<R> {
     pub volume: Vec<R>,
     /// Zhu–Bridson particle radius r̄.
     pub zb_radius: R,
+    /// Each sorted particle's neighbours within the support (itself excluded).
+    pub neighbours: density::Neighbours,
 }
 
 /// A field value and its gradient.
@@ -43,7 +45,7 @@ impl<R: Real> Cloud<R> {
         grid::build(&mut grid, &mut particles);
         let consts = Consts::<R>::new(params);
         let (mut rho, mut p) = (vec![R::zero(); pos.len()], vec![R::zero(); pos.len()]);
-        density::compute(&grid, &particles.pos, &consts, &mut rho, &mut p);
+        let neighbours = density::compute(&grid, &particles.pos, &consts, &mut rho, &mut p);
         let volume = rho.iter().map(|&r| consts.mass / r).collect();
         Self {
             grid,
@@ -56,6 +58,7 @@ impl<R: Real> Cloud<R> {
             id: particles.id,
             volume,
             zb_radius: R::c(sp.zb_radius * params.spacing),
+            neighbours,
         }
     }
 
@@ -80,6 +83,14 @@ impl<R: Real> Cloud<R> {
             }
         });
         Sample { value, grad }
+    }
+
+    /// The part of c(q) from sorted particle i and its neighbours: a lower bound of c(q)
+    /// (every term is ≥ 0), from about 34 terms instead of the cells' 200 or so.
+    pub fn colour_from(&self, i: usize, q: Vec3<R>) -> R {
+        let k = &self.consts.kernels;
+        let term = |j: usize| self.volume[j] * k.poly6((q - self.pos[j]).norm2());
+        self.neighbours.of(i).iter().fold(term(i), |c, &j| c + term(j as usize))
     }
 
     /// φ(q) = |q − q̄| − r̄ and ∇φ, with weights k(s) = max(0, (1 − s²)³), s = |q − q_j|/support.

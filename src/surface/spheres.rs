@@ -4,14 +4,18 @@
 //! connectivity. The GPU pass (src/gpu/spheres.rs) appends the same surfels.
 
 use super::field::{Cloud, Rule};
-use super::{SurfaceError, SurfaceParams, Surfel};
+use super::{FieldKind, SurfaceError, SurfaceParams, Surfel};
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
-/// The surfel of template point `e` around particle position `p`, if any.
-pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, p: Vec3<R>, e: Vec3<R>) -> Option<Surfel> {
-    let q = p + e;
+/// The surfel of template point `e` around sorted particle `i`, if any.
+pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usize, e: Vec3<R>) -> Option<Surfel> {
+    let q = cloud.pos[i] + e;
     if !cloud.container.contains(q) {
+        return None;
+    }
+    // Exact early rejection: c(q) is at least the particle's own neighbourhood's share.
+    if rule.kind == FieldKind::Colour && cloud.colour_from(i, q) > rule.hi {
         return None;
     }
     let s = cloud.field(rule.kind, q);
@@ -35,9 +39,8 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
     let rule = Rule::<R>::new(sp, support);
     let radius = sp.splat_radius(support) as f32;
     let template: Vec<Vec3<R>> = sp.template(support).iter().map(|e| Vec3::from_f64(e.map(f64::from))).collect();
-    Ok(cloud
-        .pos
-        .par_iter()
-        .flat_map_iter(|&p| template.iter().filter_map(move |&e| surfel_at(cloud, &rule, radius, p, e)))
+    Ok((0..cloud.pos.len())
+        .into_par_iter()
+        .flat_map_iter(|i| template.iter().filter_map(move |&e| surfel_at(cloud, &rule, radius, i, e)))
         .collect())
 }
