@@ -198,7 +198,7 @@ impl<R: Real> Rule<R> {
                     for _ in 0..=HALVINGS {
                         let t = cloud.field(self.kind, q - step);
                         if t.value >= self.lo {
-                            q = q - step;
+                            q -= step;
                             s = t;
                             break;
                         }
@@ -215,7 +215,7 @@ impl<R: Real> Rule<R> {
     /// The outward unit normal, `None` where the gradient vanishes.
     pub fn normal(&self, s: &Sample<R>) -> Option<Vec3<R>> {
         let g = s.grad.norm();
-        if !(g > R::zero()) {
+        if g.is_nan() || g <= R::zero() {
             return None;
         }
         Some(match self.kind {

@@ -131,7 +131,7 @@ impl SurfaceParams {
             return bad("the iso level", "in (0, 1)", self.iso.to_string());
         }
         let [lo, hi] = self.zb_window;
-        if !(lo <= hi && lo.is_finite() && hi.is_finite()) || !(self.zb_radius > 0.0 && self.zb_radius.is_finite()) {
+        if !(lo <= hi && lo.is_finite() && hi.is_finite() && self.zb_radius > 0.0 && self.zb_radius.is_finite()) {
             return bad(
                 "the Zhu–Bridson window and radius",
                 "min ≤ max, r > 0",

@@ -16,6 +16,10 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// A mesh vertex on the grid edge between two grid vertices (their ids, smaller first).
+type EdgeVertex = (usize, usize, [f64; 3]);
+type Tri = [EdgeVertex; 3];
+
 /// Cube corners as (x, y, z) bits; the six tetrahedra share the diagonal 0–7.
 const TETS: [[usize; 4]; 6] = [[0, 1, 3, 7], [0, 3, 2, 7], [0, 2, 6, 7], [0, 6, 4, 7], [0, 4, 5, 7], [0, 5, 1, 7]];
 
@@ -55,7 +59,7 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
     let values: Vec<f64> =
         (0..total).into_par_iter().map(|v| inside_value(cloud, kind, iso, Vec3::from_f64(point(v)))).collect();
     // Each z layer of cubes on its own thread; edge vertices are merged afterwards.
-    let layers: Vec<Vec<[(usize, usize, [f64; 3]); 3]>> = (0..n[2])
+    let layers: Vec<Vec<Tri>> = (0..n[2])
         .into_par_iter()
         .map(|k| {
             let mut tris = Vec::new();
@@ -89,12 +93,7 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
 
 /// The triangles of one tetrahedron (vertices keyed by their grid edge), facing from
 /// the inside corners to the outside ones.
-fn tet_triangles(
-    ids: &[usize; 4],
-    values: &[f64],
-    point: &impl Fn(usize) -> [f64; 3],
-    out: &mut Vec<[(usize, usize, [f64; 3]); 3]>,
-) {
+fn tet_triangles(ids: &[usize; 4], values: &[f64], point: &impl Fn(usize) -> [f64; 3], out: &mut Vec<Tri>) {
     let inside: Vec<usize> = (0..4).filter(|&t| values[ids[t]] > 0.0).collect();
     let outside: Vec<usize> = (0..4).filter(|&t| values[ids[t]] <= 0.0).collect();
     if inside.is_empty() || outside.is_empty() {
@@ -118,7 +117,7 @@ fn tet_triangles(
     };
     let (ci, co) = (centroid(&inside), centroid(&outside));
     let out_dir = [co[0] - ci[0], co[1] - ci[1], co[2] - ci[2]];
-    let mut emit = |mut t: [(usize, usize, [f64; 3]); 3]| {
+    let mut emit = |mut t: Tri| {
         if dot(normal(t[0].2, t[1].2, t[2].2), out_dir) < 0.0 {
             t.swap(1, 2);
         }
