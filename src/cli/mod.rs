@@ -8,10 +8,9 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod study;
 mod surface;
 mod verify;
-
-pub use bench::bench_scene;
 
 use crate::scene::Scene;
 use anyhow::Context;
@@ -47,6 +46,8 @@ enum Command {
     Export(export::ExportArgs),
     /// The surface of one state: surfels (CPU and GPU), a marching-cubes reference, quality and timings.
     Surface(surface::SurfaceArgs),
+    /// Studies: error against run time over a sweep of numerical choices.
+    Study(study::StudyArgs),
 }
 
 /// Loads the scene at `path`, or the built-in default when there is none.
@@ -81,6 +82,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::render(&a),
         Some(Command::Export(a)) => export::export(&a),
         Some(Command::Surface(a)) => surface::surface(&a),
+        Some(Command::Study(a)) => study::study(&a),
         None => run::run(&run::RunArgs::default()),
     }
 }
