@@ -56,15 +56,15 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     let ctx = if a.backend.contains(&Backend::Gpu) { Some(Arc::new(Context::new()?)) } else { None };
     let bandwidth = match &ctx {
         Some(c) => {
-            println!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" });
+            outln!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" })?;
             let bw = bench::copy_bandwidth(c)?;
-            println!("gpu: copy bandwidth {:.1} GB/s (one 64 MiB buffer copy, read + write)", bw / 1e9);
+            outln!("gpu: copy bandwidth {:.1} GB/s (one 64 MiB buffer copy, read + write)", bw / 1e9)?;
             bw
         }
         None => 0.0,
     };
-    println!("cpu: {} threads, f32", rayon::current_num_threads());
-    println!(
+    outln!("cpu: {} threads, f32", rayon::current_num_threads())?;
+    outln!(
         "{:>9} {:>8} {:>10} {:>14} {:>9}  per pass, ms (% of copy bandwidth): {}",
         "particles",
         "backend",
@@ -72,7 +72,7 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         "particle-st/s",
         "gpu/cpu",
         Plan::of(&Params::new(&block(1000)?)).gpu_passes().join(" ")
-    );
+    )?;
     for &size in &a.sizes {
         let scene = block(size)?;
         let params = Params::new(&scene);
@@ -99,11 +99,11 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 (Backend::Gpu, Some(c)) => format!("{:.2}", rate / c),
                 _ => "-".into(),
             };
-            println!(
+            outln!(
                 "{n:>9} {:>8} {rate:>10.2} {:>14.4e} {ratio:>9}  {passes}",
                 format!("{b:?}").to_lowercase(),
                 rate * n as f64
-            );
+            )?;
         }
     }
     Ok(())

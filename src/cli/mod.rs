@@ -1,9 +1,29 @@
 //! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`, `surface`.
+//!
+//! Output goes through `outln!` (stdout: an error, not a panic, when stdout is closed or
+//! full) and `note!` (stderr: best effort, never a panic).
+
+/// `println!` that returns the write error (with `?`) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*).map_err(|e| anyhow::Error::new(e).context("cannot write to stdout"))
+    }};
+}
+
+/// `eprintln!` that ignores a closed or full stderr (there is nowhere left to say it).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 mod adapters;
 mod bench;
 mod check;
 mod export;
+pub mod interrupt;
 mod pov;
 mod render;
 mod replay;
@@ -70,7 +90,12 @@ pub fn load_scene_text(path: Option<&PathBuf>) -> anyhow::Result<(Scene, String)
 
 /// Runs the program; the error, if any, is printed by `main` on one line.
 pub fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    // clap's own `parse` ignores a failed write of --help or --version; these report it.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => e.exit(),
+        Err(e) => return e.print().context("cannot write to stdout"),
+    };
     match cli.command {
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Check(a)) => check::check(&a),

@@ -134,7 +134,7 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         None => match Context::new() {
             Ok(c) => Some(Arc::new(c)),
             Err(e) => {
-                eprintln!("note: CPU only ({e})");
+                note!("note: CPU only ({e})");
                 None
             }
         },
@@ -146,31 +146,31 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     let cell = (a.cell > 0.0).then_some(a.cell * params.support);
     let r = analyse(&params, &sp, &state.pos, gpu, cell, a.repeats)?;
     let what = if params.dim == 3 { "marching spheres" } else { "level curve" };
-    println!(
+    outln!(
         "state      t = {:.4} s (step {}), {} particles ({}D), h = {}",
         state.time,
         state.step,
         state.len(),
         params.dim,
         params.h
-    );
-    println!(
+    )?;
+    outln!(
         "cpu        {what}: {} surfels in {:.2} ms ({} threads)",
         r.surfels.len(),
         r.cpu_seconds * 1e3,
         rayon::current_num_threads()
-    );
+    )?;
     if let Some(g) = &r.gpu {
-        println!(
+        outln!(
             "gpu        {what}: {} surfels in {:.2} ms (re-sort + density + extraction; {}), overflow {}",
             g.surfels.len(),
             g.seconds * 1e3,
             g.device,
             g.overflow
-        );
+        )?;
     }
     if let (Some((mesh, secs)), Some(q)) = (&r.mesh, &r.quality) {
-        println!(
+        outln!(
             "reference  marching cubes of the level {} at cube side {:.4} (support/{:.0}): {} triangles, area {:.4} m², {:.0} ms",
             r.iso,
             r.cell,
@@ -178,22 +178,22 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             mesh.triangles.len(),
             q.mesh_area,
             secs * 1e3
-        );
-        println!(
+        )?;
+        outln!(
             "quality    surfel distance to the reference: mean {:.4} h, max {:.4} h; coverage {:.2} %; {} surfels",
             q.mean_distance,
             q.max_distance,
             100.0 * q.coverage,
             q.surfels
-        );
+        )?;
     }
     if let Some(path) = &a.out {
         write_atomic(path, |w| write_surfels_ply(w, &r.surfels))?;
-        println!("wrote      {}", path.display());
+        outln!("wrote      {}", path.display())?;
     }
     if let (Some(path), Some((mesh, _))) = (&a.mesh, &r.mesh) {
         write_atomic(path, |w| mesh.write_obj(w))?;
-        println!("wrote      {}", path.display());
+        outln!("wrote      {}", path.display())?;
     } else if let Some(path) = &a.mesh {
         bail!("--mesh {}: no reference was made (--cell 0)", path.display());
     }

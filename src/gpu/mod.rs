@@ -9,6 +9,7 @@ pub mod curve;
 pub mod density;
 pub mod forces;
 pub mod grid;
+pub mod health;
 pub mod integrate;
 pub mod params;
 pub mod prefix_sum;
@@ -70,7 +71,7 @@ impl ShaderSource {
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 10] = [
+pub const SHADERS: [ShaderSource; 11] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
@@ -78,6 +79,7 @@ pub const SHADERS: [ShaderSource; 10] = [
     forces::SHADER,
     integrate::SHADER,
     collide::SHADER,
+    health::SHADER,
     spheres::SHADER,
     curve::SHADER,
     sensor::SHADER,
