@@ -7,3 +7,4 @@ pub mod io;
 pub mod scene;
 pub mod sim;
 pub mod study;
+pub mod surface;
