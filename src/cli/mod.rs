@@ -1,4 +1,5 @@
-//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`.
+//! The command line: `sphview` (the live window), `view`, `snapshot`, `run`, `check`,
+//! `replay`, `pov`, `render`, `export`.
 
 mod adapters;
 mod bench;
@@ -8,7 +9,9 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod snapshot;
 mod verify;
+mod view;
 
 pub use bench::bench_scene;
 
@@ -18,7 +21,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "sphview", version, about = "SPH fluids on the GPU and CPU: simulate, check, store")]
+#[command(name = "sphview", version, about = "SPH fluids on the GPU and CPU: watch live, simulate, check, store")]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -26,6 +29,11 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Open the live viewer on a scene (simulated on the GPU) or a stored run (replayed);
+    /// `sphview` alone does this for the built-in default scene.
+    View(view::ViewArgs),
+    /// Render the viewer's picture of a scene or stored run at a time, offscreen, to PNG.
+    Snapshot(snapshot::SnapshotArgs),
     /// Simulate a scene headless and print a summary.
     Run(run::RunArgs),
     /// Validate a scene and print its resolved parameters, time-step limits and passes.
@@ -68,6 +76,8 @@ pub fn load_scene_text(path: Option<&PathBuf>) -> anyhow::Result<(Scene, String)
 pub fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Some(Command::View(a)) => view::view(&a),
+        Some(Command::Snapshot(a)) => snapshot::snapshot(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Check(a)) => check::check(&a),
         Some(Command::Adapters(a)) => adapters::adapters(&a),
@@ -77,6 +87,6 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Pov(a)) => pov::pov(&a),
         Some(Command::Render(a)) => render::render(&a),
         Some(Command::Export(a)) => export::export(&a),
-        None => run::run(&run::RunArgs::default()),
+        None => view::view(&view::ViewArgs::default()),
     }
 }

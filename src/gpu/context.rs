@@ -1,6 +1,6 @@
 //! The wgpu instance, adapter, device and queue, chosen from the environment
 //! (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`, through wgpu's helpers),
-//! headless.
+//! headless or compatible with a window's surface.
 
 use thiserror::Error;
 
@@ -41,7 +41,7 @@ fn instance(backends: wgpu::Backends) -> wgpu::Instance {
 }
 
 /// The primary backends, then GL.
-const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
+pub const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
 
 fn env_note() -> String {
     let vars: Vec<String> = ["WGPU_BACKEND", "WGPU_ADAPTER_NAME"]
@@ -61,6 +61,31 @@ impl Context {
                 pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance(b), None)).ok()
             })
             .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
+        Self::open(adapter)
+    }
+
+    /// The instance for a window on `display` with `backends` (one of
+    /// [`BACKEND_ORDER`], tried in turn), unless `WGPU_BACKEND` names others.
+    pub fn window_instance(
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+        backends: wgpu::Backends,
+    ) -> wgpu::Instance {
+        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(display);
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = backends;
+        }
+        wgpu::Instance::new(desc)
+    }
+
+    /// An adapter of `instance` that can present to `surface`, opened like
+    /// [`Context::new`]'s.
+    pub fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self, GpuError> {
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(instance, Some(surface)))
+            .map_err(|_| GpuError::NoAdapter(format!(" for the window{}", env_note())))?;
+        Self::open(adapter)
+    }
+
+    fn open(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };

@@ -10,6 +10,7 @@ pub mod forces;
 pub mod grid;
 pub mod integrate;
 pub mod params;
+pub mod particles;
 pub mod prefix_sum;
 pub mod scatter;
 pub mod solver;

@@ -9,6 +9,7 @@ use super::forces::ForcesPass;
 use super::grid::GridPass;
 use super::integrate::IntegratePass;
 use super::params::{Sim, Step};
+use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
@@ -17,6 +18,7 @@ use crate::sim::params::Params;
 use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
+use crate::sim::timeline::{Environment, Overrides};
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
@@ -163,6 +165,8 @@ pub struct GpuSolver {
     forces: ForcesPass,
     integrate: IntegratePass,
     timer: Option<Timer>,
+    binding: ParticleBinding,
+    overrides: Overrides,
     time: f64,
     step: u64,
 }
@@ -197,29 +201,50 @@ impl GpuSolver {
                 }),
             }
         });
-        Ok(Self { ctx, params, buffers, grid, scan, scatter, density, forces, integrate, timer, time: 0.0, step: 0 })
+        let layout = ParticleLayout::new(&ctx.device);
+        let binding = ParticleBinding::new(
+            &ctx.device,
+            &layout,
+            [&buffers.pos, &buffers.vel, &buffers.density, &buffers.pressure],
+            buffers.n,
+        );
+        Ok(Self {
+            ctx,
+            params,
+            buffers,
+            grid,
+            scan,
+            scatter,
+            density,
+            forces,
+            integrate,
+            timer,
+            binding,
+            overrides: Overrides::default(),
+            time: 0.0,
+            step: 0,
+        })
     }
 
     pub fn context(&self) -> &Context {
         &self.ctx
     }
 
-    /// Encodes steps `self.step .. self.step + k` (k ≤ BATCH), with timestamps when
-    /// `timed` (then k must be 1).
-    fn encode(&self, k: u32, timed: bool) -> wgpu::CommandBuffer {
+    /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH)
+    /// and records their passes into `enc`, with timestamps when `timed` (then k must
+    /// be 1).
+    fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool) {
         let b = &self.buffers;
         let entries: Vec<u8> = (0..u64::from(k))
             .flat_map(|s| {
                 let step = self.step + s;
-                let env = self.params.timeline.at(step as f64 * self.params.dt);
+                let env = self.overrides.apply(self.params.timeline.at(step as f64 * self.params.dt));
                 let mut e = bytemuck::bytes_of(&Step::new(&self.params, &env, step == 0)).to_vec();
                 e.resize(b.step_stride as usize, 0);
                 e
             })
             .collect();
         self.ctx.queue.write_buffer(&b.steps, 0, &entries);
-        let mut enc =
-            self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
         for s in 0..k {
             let offset = (u64::from(s) * b.step_stride) as u32;
             for (p, name) in PASSES.iter().enumerate() {
@@ -244,21 +269,50 @@ impl GpuSolver {
         if let (Some(t), true) = (&self.timer, timed) {
             enc.resolve_query_set(&t.set, 0..2 * PASSES.len() as u32, &t.resolve, 0);
         }
-        enc.finish()
+    }
+
+    /// Encodes up to `k` (≤ BATCH) steps into the caller's encoder without waiting and
+    /// returns how many. The per-step entries go through `queue.write_buffer`, so the
+    /// caller submits `enc` before the next call.
+    pub fn encode_steps(&mut self, enc: &mut wgpu::CommandEncoder, k: u32) -> u32 {
+        let k = k.min(BATCH);
+        self.record(enc, k, false);
+        self.step += u64::from(k);
+        self.time = self.step as f64 * self.params.dt;
+        k
+    }
+
+    /// The particles' read-only bind group (see [`ParticleLayout`]).
+    pub fn particles(&self) -> &ParticleBinding {
+        &self.binding
+    }
+
+    pub fn particle_count(&self) -> u32 {
+        self.buffers.n
+    }
+
+    /// Live changes to the scene's timeline (the viewer's toggles and turn), applied
+    /// from the next encoded step on.
+    pub fn set_overrides(&mut self, o: Overrides) {
+        self.overrides = o;
+    }
+
+    /// The timeline's values, with the overrides, at the current time.
+    pub fn environment(&self) -> Environment {
+        self.overrides.apply(self.params.timeline.at(self.time))
     }
 
     fn advance_steps(&mut self, n: u64) -> anyhow::Result<()> {
         let mut left = n;
         while left > 0 {
-            let k = left.min(u64::from(BATCH)) as u32;
-            let cmd = self.encode(k, false);
-            self.ctx.queue.submit([cmd]);
-            self.step += u64::from(k);
+            let mut enc =
+                self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
+            let k = self.encode_steps(&mut enc, left.min(u64::from(BATCH)) as u32);
+            self.ctx.queue.submit([enc.finish()]);
             left -= u64::from(k);
             // Bounds the queue so the per-step entries are not rewritten too far ahead.
             self.wait()?;
         }
-        self.time = self.step as f64 * self.params.dt;
         Ok(())
     }
 
@@ -273,8 +327,10 @@ impl GpuSolver {
             self.advance_steps(1)?;
             return Ok(None);
         }
-        let cmd = self.encode(1, true);
-        self.ctx.queue.submit([cmd]);
+        let mut enc =
+            self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph timed step") });
+        self.record(&mut enc, 1, true);
+        self.ctx.queue.submit([enc.finish()]);
         self.step += 1;
         self.time = self.step as f64 * self.params.dt;
         let Some(t) = &self.timer else {

@@ -4,6 +4,7 @@
 //! Units are SI throughout: metres, seconds, kilograms, newtons, degrees for angles.
 //! The format is documented field by field in README.md; every field's default is here.
 
+mod scale;
 mod validate;
 
 pub use validate::{MAX_CELLS, MAX_PARTICLES, MAX_SUPPORT_SPACINGS};
@@ -51,7 +52,7 @@ fn default_output_rate() -> f64 {
 }
 
 /// The speed cap: a number in m/s, or the string `"off"`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VMax {
     Off,
     Limit(f64),
@@ -60,6 +61,16 @@ pub enum VMax {
 impl Default for VMax {
     fn default() -> Self {
         VMax::Limit(10.0)
+    }
+}
+
+/// Written as it is read, so a scene (a scaled one too) round-trips through TOML.
+impl Serialize for VMax {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            VMax::Off => s.serialize_str("off"),
+            VMax::Limit(v) => s.serialize_f64(*v),
+        }
     }
 }
 

@@ -79,3 +79,35 @@ impl Timeline {
         &self.central
     }
 }
+
+/// Live changes to the timeline (the viewer's toggles and its turn of the box).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overrides {
+    /// Gravity as the timeline says (true) or none.
+    pub gravity: bool,
+    /// The central force as the timeline says (true) or none.
+    pub central: bool,
+    /// Degrees added to the timeline's box angle.
+    pub turn_deg: f64,
+}
+
+impl Default for Overrides {
+    fn default() -> Self {
+        Self { gravity: true, central: true, turn_deg: 0.0 }
+    }
+}
+
+impl Overrides {
+    /// The environment with these changes: the extra turn rotates gravity in the box's
+    /// frame like the timeline's own angle does.
+    pub fn apply(&self, mut env: Environment) -> Environment {
+        if !self.central {
+            env.central = None;
+        }
+        let g = if self.gravity { env.gravity[0].hypot(env.gravity[1]) } else { 0.0 };
+        env.angle_deg += self.turn_deg;
+        let th = env.angle_deg.to_radians();
+        env.gravity = [-g * th.sin(), -g * th.cos(), 0.0];
+        env
+    }
+}

@@ -1,0 +1,70 @@
+//! `sphview view [SCENE|RUN_DIR]` (and `sphview` alone): the live window, or the
+//! headless fallback without a display.
+
+use crate::gpu::Context;
+use crate::view::headless;
+use crate::view::launch::{self, Input};
+use crate::view::window::{self, Outcome, WindowOptions};
+use clap::Args;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(Args, Debug, Default)]
+pub struct ViewArgs {
+    /// A scene file (simulated live) or a stored run (folder or run.sphrun, replayed);
+    /// the built-in default scene when left out.
+    pub source: Option<PathBuf>,
+    /// Particle count (the scene scaled to it); default: the scene's own, or fewer when
+    /// a short measured run says the adapter cannot play it in about ten minutes.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Close after this many frames (window or headless).
+    #[arg(long)]
+    pub exit_after_frames: Option<u64>,
+    /// Where the headless fallback writes its picture (default sphview-headless.png).
+    #[arg(long)]
+    pub headless_out: Option<PathBuf>,
+}
+
+pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
+    let input = Input::load(a.source.as_deref())?;
+    let title = match (&a.source, input.scene().title.as_str()) {
+        (Some(p), _) => format!("sphview — {}", p.display()),
+        (None, t) => format!("sphview — {t}"),
+    };
+    let particles = a.particles;
+    let out = a.headless_out.clone().unwrap_or_else(|| PathBuf::from("sphview-headless.png"));
+    let make: window::MakeController = Box::new(move |ctx: Arc<Context>| {
+        let (c, note) = launch::controller(ctx, input, particles)?;
+        println!("{note}");
+        Ok((c, note))
+    });
+    let opts = WindowOptions { title, exit_after_frames: a.exit_after_frames, screenshot_dir: PathBuf::from(".") };
+    match window::run(opts, make)? {
+        Outcome::Closed(s) => println!(
+            "window closed after {} frames; from the first: {:.1} s, {:.1} frames/s, {:.0} steps/s, {:.4} simulated s \
+             per wall s, {} particles",
+            s.frames + 1,
+            s.wall,
+            s.fps(),
+            s.steps as f64 / s.wall.max(1e-9),
+            s.simulated / s.wall.max(1e-9),
+            s.particles
+        ),
+        Outcome::NoWindow(why, make) => {
+            println!("{why}: running headless, writing {}", out.display());
+            let ctx = Arc::new(Context::new()?);
+            let (controller, _) = make(ctx)?;
+            let r = headless::run(controller, a.exit_after_frames, Duration::from_secs(60), &out, [1280, 720])?;
+            println!(
+                "wrote {} (t = {:.2} s, {} frames); for pictures and videos without a window see `sphview \
+                 snapshot`, `sphview run` and `sphview render`",
+                out.display(),
+                r.time,
+                r.frames
+            );
+        }
+    }
+    Ok(())
+}

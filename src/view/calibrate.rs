@@ -1,0 +1,82 @@
+//! Choosing a particle count the adapter can play: a short measured run of the scene
+//! (and of a coarse copy when the full one is too slow) fits the step time as
+//! a + b·N, and the largest count whose whole story fits the budget is kept
+//! (docs/viewer.md, "Watchable on every machine").
+
+use super::ViewError;
+use crate::gpu::{Context, GpuSolver};
+use crate::scene::Scene;
+use crate::sim::init;
+use crate::sim::params::Params;
+use crate::sim::solver::Solver;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Wall seconds of simulation the whole scene may take: ten minutes, less a share for
+/// drawing the frames.
+pub const STORY_BUDGET: f64 = 360.0;
+/// Fewer particles than this no longer show a fluid.
+pub const MIN_PARTICLES: usize = 400;
+
+/// The scene chosen, and why.
+#[derive(Clone, Debug)]
+pub struct Calibration {
+    pub scene: Scene,
+    pub particles: usize,
+    /// One line for stdout and the HUD.
+    pub note: String,
+}
+
+/// Seconds per step of `scene` on `ctx`, after a warm-up batch.
+pub fn step_time(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
+    let params = Params::new(scene);
+    let mut s = GpuSolver::new(ctx.clone(), params, &init::lattice_points(scene)).map_err(ViewError::sim)?;
+    s.advance(2).map_err(ViewError::sim)?;
+    let t0 = Instant::now();
+    s.advance(steps).map_err(ViewError::sim)?;
+    Ok(t0.elapsed().as_secs_f64() / steps.max(1) as f64)
+}
+
+/// The scene as given when it fits the budget, else scaled down (never below
+/// [`MIN_PARTICLES`]).
+pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calibration, ViewError> {
+    let n_full = init::particle_count(scene);
+    let steps_full = Params::new(scene).steps_for(scene.duration) as f64;
+    let t_full = step_time(ctx, scene, 8)?;
+    let story = |t_step: f64, steps: f64| t_step * steps;
+    if story(t_full, steps_full) <= budget || n_full <= MIN_PARTICLES {
+        let note = format!(
+            "{n_full} particles: {:.0} steps/s measured, the {:.0} s scene plays in about {:.0} s",
+            1.0 / t_full,
+            scene.duration,
+            story(t_full, steps_full)
+        );
+        return Ok(Calibration { scene: scene.clone(), particles: n_full, note });
+    }
+    let small = scene.with_particles((n_full / 16).max(MIN_PARTICLES))?;
+    let n_small = init::particle_count(&small);
+    let t_small = step_time(ctx, &small, 8)?;
+    let b = ((t_full - t_small) / (n_full as f64 - n_small as f64)).max(0.0);
+    let a = (t_small - b * n_small as f64).max(0.0);
+    let dim = f64::from(scene.dimension);
+    // Coarser scenes take longer steps too (dt grows with the spacing).
+    let fits = |n: f64| {
+        let s = (n_full as f64 / n).powf(1.0 / dim);
+        story(a + b * n, steps_full / s) <= budget
+    };
+    let mut n = n_full as f64;
+    while n > MIN_PARTICLES as f64 && !fits(n) {
+        n *= 0.9;
+    }
+    let chosen = scene.with_particles((n as usize).max(MIN_PARTICLES))?;
+    let particles = init::particle_count(&chosen);
+    let s = (n_full as f64 / particles as f64).powf(1.0 / dim);
+    let note = format!(
+        "slow adapter ({:.0} steps/s at {n_full} particles): {particles} particles (about {:.0} s for the {:.0} s \
+         scene); --particles N overrides",
+        1.0 / t_full,
+        story(a + b * particles as f64, steps_full / s),
+        scene.duration
+    );
+    Ok(Calibration { scene: chosen, particles, note })
+}

@@ -1,0 +1,41 @@
+//! The viewer: an offscreen renderer shared by the window and `sphview snapshot`, the
+//! camera, the controller that owns the simulation (or a replayed run) and its pacing,
+//! the window with its panel, and the headless fallback (docs/viewer.md).
+
+pub mod calibrate;
+pub mod camera;
+pub mod colour;
+pub mod controller;
+pub mod headless;
+pub mod launch;
+pub mod render;
+pub mod snapshot;
+pub mod ui;
+pub mod window;
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum ViewError {
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::context::GpuError),
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    #[error("simulation: {0}")]
+    Sim(String),
+    #[error("stored run: {0}")]
+    Run(String),
+    #[error("cannot write {path}: {message}")]
+    Image { path: String, message: String },
+    #[error("window: {0}")]
+    Window(String),
+    #[error("{0}")]
+    Input(String),
+}
+
+impl ViewError {
+    /// The library's anyhow-based parts (solver, run files), as one line.
+    pub fn sim(e: anyhow::Error) -> Self {
+        ViewError::Sim(format!("{e:#}"))
+    }
+}

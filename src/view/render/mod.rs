@@ -1,0 +1,373 @@
+//! The offscreen renderer: draws a frame of the scene into any texture view (the
+//! window's surface, or a texture for `sphview snapshot`). Particles come from a
+//! [`ParticleBinding`] read in place; surfels and the sensor from any producer's
+//! buffers (docs/viewer.md).
+
+pub mod container;
+pub mod impostors;
+pub mod sensor;
+pub mod splats;
+
+use super::camera::{Camera, box_turn};
+use super::colour::{BACKGROUND, Ramp, WATER};
+use crate::gpu::particles::{ParticleBinding, ParticleLayout};
+use crate::sim::params::Params;
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// `struct Globals` in shaders/view/common.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Globals {
+    pub view_proj: [[f32; 4]; 4],
+    pub view: [[f32; 4]; 4],
+    pub proj: [[f32; 4]; 4],
+    pub model: [[f32; 4]; 4],
+    pub light: [f32; 4],
+    pub ramp: [f32; 4],
+    pub fluid: [f32; 4],
+    pub glass: [f32; 4],
+    pub outline: [f32; 4],
+    pub modes: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<Globals>() == 352);
+
+/// The quantity particles are coloured by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ColourBy {
+    None,
+    #[default]
+    Speed,
+    Density,
+    Pressure,
+}
+
+impl ColourBy {
+    pub const ALL: [ColourBy; 4] = [ColourBy::None, ColourBy::Speed, ColourBy::Density, ColourBy::Pressure];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ColourBy::None => "none",
+            ColourBy::Speed => "speed (m/s)",
+            ColourBy::Density => "density (kg/m³)",
+            ColourBy::Pressure => "pressure (Pa)",
+        }
+    }
+
+    /// A range that shows the scene's typical values.
+    pub fn default_range(self, p: &Params) -> [f32; 2] {
+        let rho = p.rest_density as f32;
+        let c = p.speed_of_sound as f32;
+        match self {
+            ColourBy::None => [0.0, 1.0],
+            ColourBy::Speed => [0.0, (0.3 * c).max(1e-6)],
+            ColourBy::Density => [0.8 * rho, 1.2 * rho],
+            ColourBy::Pressure => [0.0, 0.1 * rho * c * c],
+        }
+    }
+}
+
+/// What a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Show {
+    #[default]
+    Particles,
+    Surfels,
+    Both,
+}
+
+impl Show {
+    pub fn particles(self) -> bool {
+        self != Show::Surfels
+    }
+    pub fn surfels(self) -> bool {
+        self != Show::Particles
+    }
+}
+
+/// How the scene is drawn (UI state, apart from the simulation's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewOptions {
+    pub colour_by: ColourBy,
+    pub range: [f32; 2],
+    pub ramp: Ramp,
+    pub show: Show,
+    pub container: bool,
+    /// Particle radius, m.
+    pub radius: f32,
+    /// Soft-edged, blended surfels instead of opaque ones.
+    pub diffuse: bool,
+}
+
+impl ViewOptions {
+    /// Particles of radius half the spacing, coloured by speed.
+    pub fn for_params(p: &Params) -> Self {
+        let colour_by = ColourBy::Speed;
+        Self {
+            colour_by,
+            range: colour_by.default_range(p),
+            ramp: Ramp::Heat,
+            show: Show::Particles,
+            container: true,
+            radius: 0.5 * p.spacing as f32,
+            diffuse: false,
+        }
+    }
+}
+
+/// Everything a frame reads.
+pub struct Frame<'a> {
+    pub particles: &'a ParticleBinding,
+    pub camera: &'a Camera,
+    /// The box's angle about Z, degrees.
+    pub angle_deg: f64,
+    pub options: &'a ViewOptions,
+    pub surfels: Option<&'a splats::SurfelSource<'a>>,
+    pub sensor: Option<&'a sensor::SensorSource<'a>>,
+}
+
+struct Depth {
+    size: [u32; 2],
+    view: wgpu::TextureView,
+}
+
+pub struct Renderer {
+    pub format: wgpu::TextureFormat,
+    globals: wgpu::Buffer,
+    globals_group: wgpu::BindGroup,
+    impostors: impostors::Impostors,
+    container: container::ContainerPass,
+    splats: splats::SplatPass,
+    sensor: sensor::SensorPass,
+    depth: Option<Depth>,
+    centre: Vec3,
+    flat: bool,
+}
+
+impl Renderer {
+    /// Pipelines for targets of `format`, for a scene with `params`' container.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, params: &Params) -> Self {
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("view globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("view globals"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
+        });
+        let particles = ParticleLayout::new(device);
+        let ctx = PipelineContext { device, format, globals: &globals_layout };
+        let c = params.container.centre.to_f64();
+        Self {
+            format,
+            impostors: impostors::Impostors::new(&ctx, &particles),
+            container: container::ContainerPass::new(&ctx, &params.container),
+            splats: splats::SplatPass::new(&ctx),
+            sensor: sensor::SensorPass::new(&ctx),
+            globals,
+            globals_group,
+            depth: None,
+            centre: Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32),
+            flat: params.dim == 2,
+        }
+    }
+
+    fn depth_view(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &wgpu::TextureView {
+        if self.depth.as_ref().is_none_or(|d| d.size != size) {
+            let tex = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("view depth"),
+                size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            self.depth = Some(Depth { size, view: tex.create_view(&wgpu::TextureViewDescriptor::default()) });
+        }
+        &self.depth.as_ref().expect("set above").view
+    }
+
+    fn globals(&self, f: &Frame, size: [u32; 2]) -> Globals {
+        let (view, proj) = f.camera.matrices(size[0] as f32 / size[1].max(1) as f32);
+        let model = box_turn(self.centre, f.angle_deg);
+        let o = f.options;
+        let light = Vec3::new(0.4, 0.7, 0.6).normalize();
+        let cols = |m: Mat4| m.to_cols_array_2d();
+        Globals {
+            view_proj: cols(proj * view),
+            view: cols(view),
+            proj: cols(proj),
+            model: cols(model),
+            light: [light.x, light.y, light.z, 0.3],
+            ramp: [o.range[0], o.range[1], o.colour_by as u32 as f32, o.radius],
+            fluid: [WATER[0], WATER[1], WATER[2], if self.flat { 1.0 } else { 0.0 }],
+            glass: [0.5, 0.68, 0.85, 0.035],
+            outline: [0.75, 0.85, 0.95, 1.0],
+            modes: [o.ramp.id(), u32::from(o.diffuse), 0, 0],
+        }
+    }
+
+    /// Records the frame into `enc`, drawing over `target` (of `size` pixels, in this
+    /// renderer's format) after clearing it.
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        enc: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        size: [u32; 2],
+        f: &Frame,
+    ) {
+        let size = [size[0].max(1), size[1].max(1)];
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&self.globals(f, size)));
+        let depth = self.depth_view(device, size).clone();
+        let bg = BACKGROUND;
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: bg[0].into(),
+                        g: bg[1].into(),
+                        b: bg[2].into(),
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.globals_group, &[]);
+        if f.options.show.particles() {
+            self.impostors.draw(&mut pass, f.particles);
+        }
+        if let (true, Some(s)) = (f.options.show.surfels(), f.surfels) {
+            self.splats.draw(device, &mut pass, s, f.options.diffuse);
+        }
+        if let Some(s) = f.sensor {
+            self.sensor.draw(device, queue, &mut pass, s);
+        }
+        if f.options.container {
+            self.container.draw(&mut pass);
+        }
+    }
+}
+
+/// One render pipeline's parts.
+pub struct PipelineDesc<'a> {
+    pub label: &'a str,
+    pub module: &'a wgpu::ShaderModule,
+    pub layout: &'a wgpu::PipelineLayout,
+    pub vs: &'a str,
+    pub fs: &'a str,
+    pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    pub topology: wgpu::PrimitiveTopology,
+    /// Blended over what is drawn (no depth write), or opaque.
+    pub blend: bool,
+}
+
+/// What every pipeline of the renderer is built against.
+pub struct PipelineContext<'a> {
+    pub device: &'a wgpu::Device,
+    pub format: wgpu::TextureFormat,
+    pub globals: &'a wgpu::BindGroupLayout,
+}
+
+impl PipelineContext<'_> {
+    /// A shader module: common.wgsl, then `body`.
+    pub fn module(&self, label: &str, body: &str) -> wgpu::ShaderModule {
+        let text = format!("{}\n{body}", include_str!("../../../shaders/view/common.wgsl"));
+        self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(text.into()),
+        })
+    }
+
+    /// The pipeline layout: the globals at group 0, then `groups`.
+    pub fn layout(&self, label: &str, groups: &[&wgpu::BindGroupLayout]) -> wgpu::PipelineLayout {
+        let mut all: Vec<Option<&wgpu::BindGroupLayout>> = vec![Some(self.globals)];
+        all.extend(groups.iter().map(|g| Some(*g)));
+        self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &all,
+            immediate_size: 0,
+        })
+    }
+
+    /// A render pipeline, depth tested (and written when opaque), no culling.
+    pub fn pipeline(&self, p: PipelineDesc) -> wgpu::RenderPipeline {
+        let target = self.target(p.blend);
+        self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(p.label),
+            layout: Some(p.layout),
+            vertex: wgpu::VertexState {
+                module: p.module,
+                entry_point: Some(p.vs),
+                compilation_options: Default::default(),
+                buffers: p.buffers,
+            },
+            primitive: wgpu::PrimitiveState { topology: p.topology, ..Default::default() },
+            depth_stencil: Some(Self::depth(!p.blend)),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: p.module,
+                entry_point: Some(p.fs),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    /// The colour target: replaced, or blended "over" when `blend`.
+    pub fn target(&self, blend: bool) -> [Option<wgpu::ColorTargetState>; 1] {
+        [Some(wgpu::ColorTargetState {
+            format: self.format,
+            blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
+        })]
+    }
+
+    /// Depth tested; written when `write`.
+    pub fn depth(write: bool) -> wgpu::DepthStencilState {
+        wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }
+    }
+}

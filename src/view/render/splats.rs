@@ -1,0 +1,77 @@
+//! The surface as instanced oriented splats (shaders/view/splats.wgsl), drawn with
+//! `draw_indirect` from any producer's surfel and indirect-argument buffers, no
+//! readback (docs/viewer.md).
+
+use super::{PipelineContext, PipelineDesc};
+use bytemuck::{Pod, Zeroable};
+
+/// `struct Surfel` of the surface passes: 32 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Surfel {
+    pub pos: [f32; 3],
+    pub radius: f32,
+    pub normal: [f32; 3],
+    pub value: f32,
+}
+
+const _: () = assert!(std::mem::size_of::<Surfel>() == 32);
+
+/// A surfel array (read-only storage) and its `DrawIndirectArgs` (4 vertices, one
+/// instance per surfel).
+pub struct SurfelSource<'a> {
+    pub surfels: &'a wgpu::Buffer,
+    pub indirect: &'a wgpu::Buffer,
+}
+
+pub struct SplatPass {
+    layout: wgpu::BindGroupLayout,
+    opaque: wgpu::RenderPipeline,
+    diffuse: wgpu::RenderPipeline,
+}
+
+impl SplatPass {
+    pub fn new(ctx: &PipelineContext) -> Self {
+        let layout = ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("surfels"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let module = ctx.module("splats.wgsl", include_str!("../../../shaders/view/splats.wgsl"));
+        let pl = ctx.layout("splats", &[&layout]);
+        let make = |label, fs, blend| {
+            ctx.pipeline(PipelineDesc {
+                label,
+                module: &module,
+                layout: &pl,
+                vs: "vs",
+                fs,
+                buffers: &[],
+                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                blend,
+            })
+        };
+        let opaque = make("splats opaque", "opaque_fs", false);
+        let diffuse = make("splats diffuse", "diffuse_fs", true);
+        Self { layout, opaque, diffuse }
+    }
+
+    pub fn draw(&self, device: &wgpu::Device, pass: &mut wgpu::RenderPass<'_>, s: &SurfelSource, diffuse: bool) {
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("surfels"),
+            layout: &self.layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: s.surfels.as_entire_binding() }],
+        });
+        pass.set_pipeline(if diffuse { &self.diffuse } else { &self.opaque });
+        pass.set_bind_group(1, &group, &[]);
+        pass.draw_indirect(s.indirect, 0);
+    }
+}

@@ -1,0 +1,310 @@
+//! The panel (egui) and the keys: they change the view's own state ([`UiState`]) and
+//! send [`Event`]s to the controller, never touching the simulation themselves
+//! (docs/viewer.md, "Keys").
+
+use super::camera::Camera;
+use super::colour::{Ramp, to_srgb8};
+use super::controller::{Event, Status};
+use super::render::sensor::{Axis, SensorStyle};
+use super::render::{ColourBy, Show, ViewOptions};
+use crate::sim::params::Params;
+use winit::keyboard::{Key, NamedKey};
+
+/// The sensor's quantity (its producer computes it; the panel only chooses).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SensorQuantity {
+    #[default]
+    Pressure,
+    Density,
+    Speed,
+    Acceleration,
+}
+
+impl SensorQuantity {
+    pub const ALL: [SensorQuantity; 4] =
+        [SensorQuantity::Pressure, SensorQuantity::Density, SensorQuantity::Speed, SensorQuantity::Acceleration];
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorQuantity::Pressure => "pressure",
+            SensorQuantity::Density => "density",
+            SensorQuantity::Speed => "speed",
+            SensorQuantity::Acceleration => "|acceleration|",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorUi {
+    pub on: bool,
+    pub quantity: SensorQuantity,
+    pub style: SensorStyle,
+}
+
+/// Everything the view keeps apart from the simulation.
+pub struct UiState {
+    pub options: ViewOptions,
+    pub camera: Camera,
+    pub home: Camera,
+    pub sensor: SensorUi,
+    pub panel: bool,
+    pub screenshot: bool,
+    pub quit: bool,
+    /// The container's extent along each axis (for the sensor's offset slider).
+    pub lo: [f32; 3],
+    pub hi: [f32; 3],
+}
+
+/// Lines the HUD shows besides the status.
+pub struct Hud<'a> {
+    pub fps: f64,
+    pub adapter: &'a str,
+    pub note: &'a str,
+    /// Whether a surfel and a sensor producer are joined to the viewer.
+    pub surfels: bool,
+    pub sensor: bool,
+}
+
+/// Degrees one key press turns the box.
+const TURN_STEP: f64 = 15.0;
+
+impl UiState {
+    pub fn new(p: &Params) -> Self {
+        let camera = Camera::for_box(&p.container);
+        let c = p.container;
+        let (lo, hi) = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
+        let (lo, hi) = (f(lo), f(hi));
+        let rho = p.rest_density as f32;
+        let c2 = (p.speed_of_sound * p.speed_of_sound) as f32;
+        Self {
+            options: ViewOptions::for_params(p),
+            camera,
+            home: camera,
+            sensor: SensorUi {
+                on: false,
+                quantity: SensorQuantity::Pressure,
+                style: SensorStyle {
+                    axis: Axis::Z,
+                    offset: 0.5 * (lo[2] + hi[2]),
+                    range: [0.0, 0.1 * rho * c2],
+                    ramp: Ramp::Cyan,
+                    arrows: false,
+                    arrow_scale: 0.05,
+                },
+            },
+            panel: true,
+            screenshot: false,
+            quit: false,
+            lo,
+            hi,
+        }
+    }
+
+    /// A key press: view changes here, simulation changes as events.
+    pub fn key(&mut self, key: &Key, st: &Status, p: &Params, events: &mut Vec<Event>) {
+        let turn = |d: f64| Event::Turn(st.overrides.turn_deg + d);
+        match key {
+            Key::Named(NamedKey::Space) => events.push(Event::TogglePause),
+            Key::Named(NamedKey::Escape) => self.quit = true,
+            Key::Named(NamedKey::Tab) => self.panel = !self.panel,
+            Key::Named(NamedKey::PageUp) => self.move_sensor(0.05),
+            Key::Named(NamedKey::PageDown) => self.move_sensor(-0.05),
+            Key::Character(c) => match c.as_str() {
+                "n" | "." => events.push(Event::Step),
+                "r" => events.push(Event::Restart),
+                "+" | "=" => events.push(Event::Substeps(Some(st.substeps.saturating_mul(2).max(1)))),
+                "-" => events.push(Event::Substeps(Some((st.substeps / 2).max(1)))),
+                "a" => events.push(Event::Substeps(None)),
+                "g" => events.push(Event::Gravity(!st.overrides.gravity)),
+                "c" => events.push(Event::Central(!st.overrides.central)),
+                "[" => events.push(turn(-TURN_STEP)),
+                "]" => events.push(turn(TURN_STEP)),
+                "0" => events.push(Event::Turn(0.0)),
+                "v" => {
+                    self.options.show = match self.options.show {
+                        Show::Particles => Show::Surfels,
+                        Show::Surfels => Show::Both,
+                        Show::Both => Show::Particles,
+                    }
+                }
+                "b" => self.options.container = !self.options.container,
+                "d" => self.options.diffuse = !self.options.diffuse,
+                "q" => {
+                    let i = ColourBy::ALL.iter().position(|&c| c == self.options.colour_by).unwrap_or(0);
+                    self.options.colour_by = ColourBy::ALL[(i + 1) % ColourBy::ALL.len()];
+                    self.options.range = self.options.colour_by.default_range(p);
+                }
+                "s" => self.sensor.on = !self.sensor.on,
+                "x" => self.sensor.style.axis = Axis::X,
+                "y" => self.sensor.style.axis = Axis::Y,
+                "z" => self.sensor.style.axis = Axis::Z,
+                "w" => self.sensor.style.arrows = !self.sensor.style.arrows,
+                "p" => self.screenshot = true,
+                "h" => self.camera = self.home,
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+
+    fn move_sensor(&mut self, fraction: f32) {
+        let k = self.sensor.style.axis.index();
+        let s = &mut self.sensor.style;
+        s.offset = (s.offset + fraction * (self.hi[k] - self.lo[k])).clamp(self.lo[k], self.hi[k]);
+    }
+
+    /// The panel: HUD, simulation controls (as events), view and sensor settings.
+    pub fn panel(&mut self, ctx: &egui::Context, st: &Status, hud: &Hud, p: &Params, events: &mut Vec<Event>) {
+        if !self.panel {
+            return;
+        }
+        egui::Window::new("sphview").default_pos([10.0, 10.0]).default_width(260.0).show(ctx, |ui| {
+            ui.label(format!("{:.1} frames/s   {:.0} steps/s", hud.fps, st.steps_per_s));
+            ui.label(format!("t = {:.2} s   {:.3}× real time", st.time, st.ratio));
+            ui.label(format!("{} particles   box {:.0}°", st.particles, st.angle_deg));
+            ui.label(hud.adapter);
+            if !hud.note.is_empty() {
+                ui.small(hud.note);
+            }
+            ui.separator();
+            ui.horizontal(|ui| {
+                if ui.button(if st.paused { "▶ run (space)" } else { "⏸ pause (space)" }).clicked() {
+                    events.push(Event::TogglePause);
+                }
+                if ui.button("step (n)").clicked() {
+                    events.push(Event::Step);
+                }
+                if ui.button("restart (r)").clicked() {
+                    events.push(Event::Restart);
+                }
+            });
+            if st.replay {
+                let mut t = st.time;
+                if ui.add(egui::Slider::new(&mut t, st.span[0]..=st.span[1]).text("time, s")).changed() {
+                    events.push(Event::Seek(t));
+                }
+                let mut speed = st.speed;
+                if ui.add(egui::Slider::new(&mut speed, 0.05..=10.0).logarithmic(true).text("speed")).changed() {
+                    events.push(Event::Speed(speed));
+                }
+            } else {
+                let mut auto = st.auto_substeps;
+                let mut n = st.substeps;
+                ui.horizontal(|ui| {
+                    if ui.checkbox(&mut auto, "auto (a)").changed() {
+                        events.push(Event::Substeps(if auto { None } else { Some(n) }));
+                    }
+                    if ui.add(egui::Slider::new(&mut n, 1..=1024).logarithmic(true).text("steps/frame")).changed() {
+                        events.push(Event::Substeps(Some(n)));
+                    }
+                });
+                let (mut g, mut c) = (st.overrides.gravity, st.overrides.central);
+                ui.horizontal(|ui| {
+                    if ui.checkbox(&mut g, "gravity (g)").changed() {
+                        events.push(Event::Gravity(g));
+                    }
+                    if ui.checkbox(&mut c, "central force (c)").changed() {
+                        events.push(Event::Central(c));
+                    }
+                });
+                let mut turn = st.overrides.turn_deg;
+                if ui.add(egui::Slider::new(&mut turn, -180.0..=180.0).text("turn °  ([ ] 0)")).changed() {
+                    events.push(Event::Turn(turn));
+                }
+            }
+            ui.separator();
+            self.view_controls(ui, hud, p);
+            ui.separator();
+            self.sensor_controls(ui, hud);
+            ui.small("drag: orbit · right drag: pan · wheel: zoom · h: home · p: screenshot · tab: panel");
+        });
+    }
+
+    fn view_controls(&mut self, ui: &mut egui::Ui, hud: &Hud, p: &Params) {
+        let o = &mut self.options;
+        ui.horizontal(|ui| {
+            ui.label("view (v)");
+            ui.selectable_value(&mut o.show, Show::Particles, "particles");
+            ui.selectable_value(&mut o.show, Show::Surfels, "surfels");
+            ui.selectable_value(&mut o.show, Show::Both, "both");
+        });
+        if o.show.surfels() && !hud.surfels {
+            ui.small("no surfel producer joined yet: surfels are not drawn");
+        }
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut o.container, "container (b)");
+            ui.checkbox(&mut o.diffuse, "diffuse splats (d)");
+        });
+        let before = o.colour_by;
+        egui::ComboBox::from_label("colour (q)").selected_text(o.colour_by.name()).show_ui(ui, |ui| {
+            for c in ColourBy::ALL {
+                ui.selectable_value(&mut o.colour_by, c, c.name());
+            }
+        });
+        if o.colour_by != before {
+            o.range = o.colour_by.default_range(p);
+        }
+        if o.colour_by != ColourBy::None {
+            range(ui, &mut o.range);
+            legend(ui, o.ramp, o.range);
+        }
+        ui.add(egui::Slider::new(&mut o.radius, 0.1 * p.spacing as f32..=2.0 * p.spacing as f32).text("radius, m"));
+    }
+
+    fn sensor_controls(&mut self, ui: &mut egui::Ui, hud: &Hud) {
+        let s = &mut self.sensor;
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut s.on, "sensor (s)");
+            ui.checkbox(&mut s.style.arrows, "arrows (w)");
+        });
+        if !s.on {
+            return;
+        }
+        if !hud.sensor {
+            ui.small("no sensor producer joined yet: the slice is not drawn");
+        }
+        ui.horizontal(|ui| {
+            ui.label("axis");
+            for (a, name) in [(Axis::X, "X"), (Axis::Y, "Y"), (Axis::Z, "Z")] {
+                ui.selectable_value(&mut s.style.axis, a, name);
+            }
+        });
+        let k = s.style.axis.index();
+        ui.add(egui::Slider::new(&mut s.style.offset, self.lo[k]..=self.hi[k]).text("offset, m (PgUp/PgDn)"));
+        egui::ComboBox::from_label("quantity").selected_text(s.quantity.name()).show_ui(ui, |ui| {
+            for q in SensorQuantity::ALL {
+                ui.selectable_value(&mut s.quantity, q, q.name());
+            }
+        });
+        range(ui, &mut s.style.range);
+        legend(ui, s.style.ramp, s.style.range);
+    }
+}
+
+fn range(ui: &mut egui::Ui, r: &mut [f32; 2]) {
+    ui.horizontal(|ui| {
+        ui.label("range");
+        let speed = (0.01 * (r[1] - r[0]).abs()).max(1e-6);
+        ui.add(egui::DragValue::new(&mut r[0]).speed(speed));
+        ui.add(egui::DragValue::new(&mut r[1]).speed(speed));
+    });
+}
+
+/// The ramp as a bar with its range's ends.
+fn legend(ui: &mut egui::Ui, ramp: Ramp, r: [f32; 2]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(220.0, 14.0), egui::Sense::hover());
+    let steps = 32;
+    for i in 0..steps {
+        let t = (i as f32 + 0.5) / steps as f32;
+        let [cr, cg, cb] = to_srgb8(ramp.at(t));
+        let x0 = rect.left() + rect.width() * i as f32 / steps as f32;
+        let x1 = rect.left() + rect.width() * (i + 1) as f32 / steps as f32;
+        let cell = egui::Rect::from_min_max(egui::pos2(x0, rect.top()), egui::pos2(x1, rect.bottom()));
+        ui.painter().rect_filled(cell, 0.0, egui::Color32::from_rgb(cr, cg, cb));
+    }
+    ui.horizontal(|ui| {
+        ui.small(format!("{:.3e}", r[0]));
+        ui.add_space(120.0);
+        ui.small(format!("{:.3e}", r[1]));
+    });
+}

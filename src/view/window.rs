@@ -1,0 +1,451 @@
+//! The window (winit 0.30): the scene drawn by the shared [`Renderer`] straight from
+//! the simulation's buffers, the egui panel on top, keys and mouse. Resizing,
+//! minimising, a lost or outdated surface and a lost device end or skip frames, never
+//! panic (docs/viewer.md).
+
+use super::ViewError;
+use super::controller::{Controller, Event};
+use super::render::{Frame, Renderer};
+use super::snapshot;
+use super::ui::{Hud, UiState};
+use crate::gpu::Context;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::window::{Window, WindowId};
+
+/// Builds the controller once the window's device exists; returns it and a note for
+/// the HUD (the calibration's).
+pub type MakeController = Box<dyn FnOnce(Arc<Context>) -> Result<(Controller, String), ViewError>>;
+
+pub struct WindowOptions {
+    pub title: String,
+    /// Close after this many drawn frames.
+    pub exit_after_frames: Option<u64>,
+    /// Where the screenshot key writes.
+    pub screenshot_dir: PathBuf,
+}
+
+/// Frames drawn and simulation done between the first frame and the close.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Summary {
+    pub frames: u64,
+    pub wall: f64,
+    pub steps: u64,
+    pub simulated: f64,
+    pub particles: u32,
+}
+
+impl Summary {
+    pub fn fps(&self) -> f64 {
+        self.frames as f64 / self.wall.max(1e-9)
+    }
+}
+
+/// How the window ended.
+pub enum Outcome {
+    /// Closed by the user or after `--exit-after-frames`.
+    Closed(Summary),
+    /// No window could be opened (no display, or its creation failed): why, and the
+    /// controller maker back, for the headless fallback.
+    NoWindow(String, MakeController),
+}
+
+struct Gfx {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    ctx: Arc<Context>,
+    controller: Controller,
+    renderer: Renderer,
+    shot: Option<Renderer>,
+    egui: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    ui: UiState,
+    note: String,
+    adapter: String,
+    lost: Arc<AtomicBool>,
+    drag: Drag,
+    fps: Fps,
+}
+
+#[derive(Default)]
+struct Drag {
+    left: bool,
+    right: bool,
+    last: Option<(f64, f64)>,
+}
+
+/// Frames per second over the last half second.
+struct Fps {
+    since: Instant,
+    frames: u32,
+    value: f64,
+}
+
+impl Fps {
+    fn tick(&mut self) {
+        self.frames += 1;
+        let dt = self.since.elapsed().as_secs_f64();
+        if dt >= 0.5 {
+            self.value = f64::from(self.frames) / dt;
+            self.frames = 0;
+            self.since = Instant::now();
+        }
+    }
+}
+
+struct App {
+    opts: WindowOptions,
+    make: Option<MakeController>,
+    gfx: Option<Gfx>,
+    frames: u64,
+    /// The first frame's time, steps and simulated time.
+    first: Option<(Instant, u64, f64)>,
+    summary: Summary,
+    failure: Option<ViewError>,
+    no_window: Option<String>,
+}
+
+/// Opens the window and runs until it closes.
+pub fn run(opts: WindowOptions, make: MakeController) -> Result<Outcome, ViewError> {
+    let no_display = ["DISPLAY", "WAYLAND_DISPLAY"].iter().all(|v| std::env::var_os(v).is_none());
+    if no_display {
+        return Ok(Outcome::NoWindow("no display (neither DISPLAY nor WAYLAND_DISPLAY is set)".into(), make));
+    }
+    let event_loop = match EventLoop::new() {
+        Ok(el) => el,
+        Err(e) => return Ok(Outcome::NoWindow(format!("cannot connect to the display: {e}"), make)),
+    };
+    let mut app = App {
+        opts,
+        make: Some(make),
+        gfx: None,
+        frames: 0,
+        first: None,
+        summary: Summary::default(),
+        failure: None,
+        no_window: None,
+    };
+    event_loop.run_app(&mut app).map_err(|e| ViewError::Window(e.to_string()))?;
+    if let Some(e) = app.failure {
+        return Err(e);
+    }
+    match (app.no_window, app.make) {
+        (Some(why), Some(make)) => Ok(Outcome::NoWindow(why, make)),
+        _ => Ok(Outcome::Closed(app.summary)),
+    }
+}
+
+impl App {
+    fn open(&mut self, el: &ActiveEventLoop) -> Result<(), ViewError> {
+        let attrs = Window::default_attributes()
+            .with_title(self.opts.title.clone())
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+        let window = match el.create_window(attrs) {
+            Ok(w) => Arc::new(w),
+            Err(e) => {
+                self.no_window = Some(format!("cannot create a window: {e}"));
+                return Ok(());
+            }
+        };
+        let (surface, ctx) = surface_context(&window)?;
+        let make = self.make.take().ok_or_else(|| ViewError::Window("opened twice".into()))?;
+        let (controller, note) = make(ctx.clone())?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&ctx.adapter);
+        let format = caps.formats.iter().copied().find(|f| f.is_srgb()).unwrap_or(caps.formats[0]);
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+            color_space: wgpu::SurfaceColorSpace::Auto,
+        };
+        surface.configure(&ctx.device, &config);
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        ctx.device.set_device_lost_callback(move |_, why| {
+            eprintln!("the GPU device was lost: {why}");
+            flag.store(true, Ordering::SeqCst);
+        });
+        // Validation errors are reported, not turned into panics (wgpu's default).
+        ctx.device.on_uncaptured_error(Arc::new(|e| eprintln!("GPU error: {e}")));
+        let renderer = Renderer::new(&ctx.device, format, controller.params());
+        let egui_ctx = egui::Context::default();
+        let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
+        let egui = egui_winit::State::new(
+            egui_ctx,
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(max_side),
+        );
+        let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        let ui = UiState::new(controller.params());
+        let adapter = ctx.describe();
+        println!("window: {} on {adapter}", self.opts.title);
+        self.gfx = Some(Gfx {
+            window,
+            surface,
+            config,
+            ctx,
+            controller,
+            renderer,
+            shot: None,
+            egui,
+            egui_renderer,
+            ui,
+            note,
+            adapter,
+            lost,
+            drag: Drag::default(),
+            fps: Fps { since: Instant::now(), frames: 0, value: 0.0 },
+        });
+        Ok(())
+    }
+}
+
+/// A surface for the window and a device that presents to it: the primary backends
+/// first, then GL.
+fn surface_context(window: &Arc<Window>) -> Result<(wgpu::Surface<'static>, Arc<Context>), ViewError> {
+    let mut last = None;
+    for backends in crate::gpu::context::BACKEND_ORDER {
+        let instance = Context::window_instance(Box::new(window.clone()), backends);
+        let surface = match instance.create_surface(window.clone()) {
+            Ok(s) => s,
+            Err(e) => {
+                last = Some(ViewError::Window(format!("cannot create a surface: {e}")));
+                continue;
+            }
+        };
+        match Context::for_surface(&instance, &surface) {
+            Ok(ctx) => return Ok((surface, Arc::new(ctx))),
+            Err(e) => last = Some(e.into()),
+        }
+    }
+    Err(last.unwrap_or_else(|| ViewError::Window("no backend".into())))
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.gfx.is_some() || self.make.is_none() {
+            return;
+        }
+        if let Err(e) = self.open(el) {
+            self.failure = Some(e);
+        }
+        if self.failure.is_some() || self.no_window.is_some() {
+            el.exit();
+        }
+    }
+
+    fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
+        if let Some(g) = &self.gfx {
+            g.window.request_redraw();
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(g) = self.gfx.as_mut() else {
+            return;
+        };
+        let response = g.egui.on_window_event(&g.window, &event);
+        match event {
+            WindowEvent::CloseRequested | WindowEvent::Destroyed => el.exit(),
+            // A minimised window reports 0 × 0: nothing to configure until it returns.
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                g.config.width = size.width;
+                g.config.height = size.height;
+                g.surface.configure(&g.ctx.device, &g.config);
+            }
+            WindowEvent::KeyboardInput { event, .. } if !response.consumed && event.state == ElementState::Pressed => {
+                let mut events = Vec::new();
+                let st = g.controller.status();
+                g.ui.key(&event.logical_key, &st, g.controller.params(), &mut events);
+                self.send(events);
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                let down = state == ElementState::Pressed && !response.consumed;
+                match button {
+                    MouseButton::Left => g.drag.left = down,
+                    MouseButton::Right | MouseButton::Middle => g.drag.right = down,
+                    _ => {}
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let (x, y) = (position.x, position.y);
+                if let Some((lx, ly)) = g.drag.last {
+                    let h = f64::from(g.config.height.max(1));
+                    let (dx, dy) = (((x - lx) / h) as f32, ((y - ly) / h) as f32);
+                    if g.drag.left {
+                        g.ui.camera.orbit(-3.0 * dx, 3.0 * dy);
+                    } else if g.drag.right {
+                        g.ui.camera.pan(dx, dy);
+                    }
+                }
+                g.drag.last = Some((x, y));
+            }
+            WindowEvent::MouseWheel { delta, .. } if !response.consumed => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+                };
+                g.ui.camera.zoom(0.9f32.powf(lines));
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.redraw() {
+                    self.failure = Some(e);
+                    el.exit();
+                }
+                if self.gfx.as_ref().is_some_and(|g| g.ui.quit)
+                    || self.opts.exit_after_frames.is_some_and(|n| self.frames >= n)
+                {
+                    el.exit();
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+impl App {
+    fn send(&mut self, events: Vec<Event>) {
+        let Some(g) = self.gfx.as_mut() else {
+            return;
+        };
+        for e in events {
+            if let Err(err) = g.controller.handle(e) {
+                self.failure = Some(err);
+            }
+        }
+    }
+
+    fn redraw(&mut self) -> Result<(), ViewError> {
+        let Some(g) = self.gfx.as_mut() else {
+            return Ok(());
+        };
+        if g.lost.load(Ordering::SeqCst) {
+            return Err(ViewError::Window("the GPU device was lost; closing the window".into()));
+        }
+        if g.config.width == 0 || g.config.height == 0 || g.window.is_minimized() == Some(true) {
+            return Ok(());
+        }
+        let frame = match g.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) => f,
+            wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
+                // Drawn this time, reconfigured for the next.
+                g.surface.configure(&g.ctx.device, &g.config);
+                f
+            }
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                g.surface.configure(&g.ctx.device, &g.config);
+                return Ok(());
+            }
+            _ => return Ok(()),
+        };
+        g.controller.advance();
+        let status = g.controller.status();
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let size = [g.config.width, g.config.height];
+        let (device, queue) = (&g.ctx.device, &g.ctx.queue);
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let scene = Frame {
+            particles: g.controller.particles(),
+            camera: &g.ui.camera,
+            angle_deg: g.controller.angle_deg(),
+            options: &g.ui.options,
+            surfels: None,
+            sensor: None,
+        };
+        g.renderer.draw(device, queue, &mut enc, &view, size, &scene);
+
+        let mut events = Vec::new();
+        let input = g.egui.take_egui_input(&g.window);
+        let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note, surfels: false, sensor: false };
+        let params = g.controller.params().clone();
+        let ctx = g.egui.egui_ctx().clone();
+        let out = ctx.run_pass(input, |c| g.ui.panel(c, &status, &hud, &params, &mut events));
+        g.egui.handle_platform_output(&g.window, out.platform_output);
+        let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        for (id, deltas) in &out.textures_delta.set {
+            for delta in deltas {
+                g.egui_renderer.update_texture(device, queue, *id, delta);
+            }
+        }
+        let sd = egui_wgpu::ScreenDescriptor { size_in_pixels: size, pixels_per_point: out.pixels_per_point };
+        let extra = g.egui_renderer.update_buffers(device, queue, &mut enc, &jobs, &sd);
+        {
+            let pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("panel"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            g.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &sd);
+        }
+        queue.submit(extra.into_iter().chain([enc.finish()]));
+        g.window.pre_present_notify();
+        queue.present(frame);
+        for id in &out.textures_delta.free {
+            g.egui_renderer.free_texture(id);
+        }
+        // Keeps the queue's finished work reclaimed without blocking.
+        let _ = device.poll(wgpu::PollType::Poll);
+        g.fps.tick();
+        self.frames += 1;
+        let first = *self.first.get_or_insert((Instant::now(), status.steps, status.time));
+        self.summary = Summary {
+            frames: self.frames - 1,
+            wall: first.0.elapsed().as_secs_f64(),
+            steps: status.steps - first.1,
+            simulated: status.time - first.2,
+            particles: status.particles,
+        };
+        if g.ui.screenshot {
+            g.ui.screenshot = false;
+            self.screenshot()?;
+        }
+        self.send(events);
+        Ok(())
+    }
+
+    /// Writes the scene (without the panel) at the window's size.
+    fn screenshot(&mut self) -> Result<(), ViewError> {
+        let Some(g) = self.gfx.as_mut() else {
+            return Ok(());
+        };
+        let params = g.controller.params().clone();
+        let shot = g.shot.get_or_insert_with(|| Renderer::new(&g.ctx.device, snapshot::FORMAT, &params));
+        let frame = Frame {
+            particles: g.controller.particles(),
+            camera: &g.ui.camera,
+            angle_deg: g.controller.angle_deg(),
+            options: &g.ui.options,
+            surfels: None,
+            sensor: None,
+        };
+        let img = snapshot::capture(&g.ctx, shot, &frame, [g.config.width, g.config.height])?;
+        let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
+        let path = self.opts.screenshot_dir.join(format!("sphview-{stamp}.png"));
+        snapshot::save(&img, &path)?;
+        println!("screenshot: {}", path.display());
+        Ok(())
+    }
+}

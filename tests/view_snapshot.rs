@@ -1,0 +1,247 @@
+//! The viewer's pictures, checked by content on the environment's adapter (lavapipe in
+//! CI): the ball at the centre, the fluid low after the drop, the container's outline,
+//! a replayed state drawn like the live one, splats and the sensor from CPU-filled
+//! buffers.
+
+mod gpu_common;
+
+use glam::Vec3;
+use sphview::gpu::particles::{ParticleLayout, UploadedState};
+use sphview::gpu::{Context, GpuSolver};
+use sphview::io::run_file::{self, RunWriter};
+use sphview::scene::Scene;
+use sphview::sim::init;
+use sphview::sim::params::Params;
+use sphview::sim::solver::Solver;
+use sphview::view::colour::{Ramp, to_srgb8};
+use sphview::view::launch::Input;
+use sphview::view::render::sensor::{Axis, SensorSource, SensorStyle};
+use sphview::view::render::splats::{Surfel, SurfelSource};
+use sphview::view::render::{ColourBy, Frame, Renderer, Show};
+use sphview::view::snapshot::{self, FORMAT};
+use sphview::view::ui::UiState;
+use wgpu::util::DeviceExt;
+
+const SIZE: [u32; 2] = [320, 180];
+
+/// The default scene with few particles, so the story runs in seconds.
+fn small_default() -> Scene {
+    Scene::builtin_default().with_particles(600).expect("a valid scaled scene")
+}
+
+/// A pixel of the plain fluid colour (blue well above red), lit or in shade.
+fn is_fluid(p: &image::Rgba<u8>) -> bool {
+    let [r, g, b, _] = p.0;
+    b as i32 > r as i32 + 50 && b as i32 > g as i32 && b > 60
+}
+
+/// Centroid and rms radius of the pixels `keep` selects, as fractions of the height.
+fn spread(img: &image::RgbaImage, keep: impl Fn(&image::Rgba<u8>) -> bool) -> (f64, f64, f64, usize) {
+    let pts: Vec<(f64, f64)> =
+        img.enumerate_pixels().filter(|(_, _, p)| keep(p)).map(|(x, y, _)| (f64::from(x), f64::from(y))).collect();
+    let n = pts.len().max(1) as f64;
+    let (cx, cy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let rms = (pts.iter().map(|p| (p.0 - cx).powi(2) + (p.1 - cy).powi(2)).sum::<f64>() / n).sqrt();
+    let h = f64::from(img.height());
+    (cx / h, cy / h, rms / h, pts.len())
+}
+
+fn draw(ctx: &Context, params: &Params, solver: &GpuSolver, container: bool) -> image::RgbaImage {
+    let mut ui = UiState::new(params);
+    ui.options.colour_by = ColourBy::None;
+    ui.options.container = container;
+    let mut r = Renderer::new(&ctx.device, FORMAT, params);
+    let f = Frame {
+        particles: solver.particles(),
+        camera: &ui.camera,
+        angle_deg: params.timeline.at(solver.time()).angle_deg,
+        options: &ui.options,
+        surfels: None,
+        sensor: None,
+    };
+    snapshot::capture(ctx, &mut r, &f, SIZE).expect("a snapshot")
+}
+
+#[test]
+fn ball_forms_at_the_centre_then_falls() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let scene = small_default();
+    let params = Params::new(&scene);
+    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
+    let start = spread(&draw(&ctx, &params, &s, false), is_fluid);
+    s.advance(params.steps_for(8.0)).expect("steps");
+    let ball = spread(&draw(&ctx, &params, &s, false), is_fluid);
+    let drop = params.timeline.central_forces()[0].end;
+    s.advance(params.steps_for(drop + 1.5) - s.steps()).expect("steps");
+    let fallen = spread(&draw(&ctx, &params, &s, false), is_fluid);
+    let (cx, cy) = (0.5 * f64::from(SIZE[0]) / f64::from(SIZE[1]), 0.5);
+    println!("start {start:?}\nball {ball:?}\nfallen {fallen:?}");
+    assert!(ball.3 > 200, "the ball is drawn: {} fluid pixels", ball.3);
+    assert!((ball.0 - cx).abs() < 0.06 && (ball.1 - cy).abs() < 0.06, "ball centred: {ball:?}");
+    assert!(start.1 > cy + 0.08, "the slab starts low on screen: {start:?}");
+    assert!(ball.2 < 0.85 * start.2, "the ball is more compact than the slab: {ball:?} vs {start:?}");
+    assert!(fallen.1 > cy + 0.08, "after the drop the fluid is low on screen: {fallen:?}");
+}
+
+#[test]
+fn container_outline_is_visible() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let scene = small_default();
+    let params = Params::new(&scene);
+    let s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
+    let (with, without) = (draw(&ctx, &params, &s, true), draw(&ctx, &params, &s, false));
+    // Outline pixels: bright where the view without the container is background.
+    let bg = to_srgb8(sphview::view::colour::BACKGROUND);
+    let outline: Vec<(u32, u32)> = with
+        .enumerate_pixels()
+        .filter(|(x, y, p)| {
+            let q = without.get_pixel(*x, *y).0;
+            let background = (0..3).all(|i| (i32::from(q[i]) - i32::from(bg[i])).abs() <= 4);
+            let [r, g, b, _] = p.0;
+            background && r > 100 && g > 110 && b > 120
+        })
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    let (x0, x1) = outline.iter().fold((u32::MAX, 0), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+    let (y0, y1) = outline.iter().fold((u32::MAX, 0), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+    println!("{} outline pixels over x {x0}..{x1}, y {y0}..{y1}", outline.len());
+    assert!(outline.len() > 300, "{} outline pixels", outline.len());
+    assert!(x1 - x0 > SIZE[0] / 3 && y1 - y0 > SIZE[1] / 2, "the outline spans the box");
+    // The glass changes pixels inside the outline too, but only slightly.
+    let (cx, cy) = ((x0 + x1) / 2, (y0 + y1) / 4 + y0 / 2);
+    let (a, b) = (with.get_pixel(cx, cy).0, without.get_pixel(cx, cy).0);
+    assert!(a[2] >= b[2], "glass tints, it does not darken: {a:?} vs {b:?}");
+}
+
+#[test]
+fn replayed_state_looks_like_the_live_one() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let scene = small_default();
+    let params = Params::new(&scene);
+    let at = 0.5;
+    let live = snapshot::of_input(&ctx, Input::Scene(scene.clone()), at, SIZE, |_| {}).expect("live snapshot");
+    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
+    s.advance(params.steps_for(at)).expect("steps");
+    let state = s.state().expect("state");
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let text = scene.to_toml();
+    let mut w =
+        RunWriter::create(&dir.path().join(run_file::FILE_NAME), &text, scene.dimension, state.len()).expect("writer");
+    w.append(&state).expect("append");
+    drop(w);
+    let replay = snapshot::of_input(&ctx, Input::load(Some(dir.path())).expect("the run"), at, SIZE, |_| {})
+        .expect("replay snapshot");
+    let differ = live
+        .pixels()
+        .zip(replay.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| (i32::from(*x) - i32::from(y)).abs() > 8))
+        .count();
+    let fluid = live.pixels().filter(|p| p.0[2] > 60).count();
+    println!("{differ} of {} pixels differ; {fluid} lit", live.len() / 4);
+    assert!(fluid > 500, "the fluid is drawn");
+    assert!((differ as f64) < 0.01 * fluid as f64, "{differ} pixels differ");
+}
+
+#[test]
+fn splats_and_sensor_from_cpu_buffers() {
+    let Some(ctx) = gpu_common::context() else { return };
+    let scene = small_default();
+    let params = Params::new(&scene);
+    let d = &ctx.device;
+    // A ring of 64 surfels about the box centre in the z = 0.5 plane, facing the camera.
+    let surfels: Vec<Surfel> = (0..64)
+        .map(|i| {
+            let a = i as f32 / 64.0 * std::f32::consts::TAU;
+            let p = Vec3::splat(0.5) + 0.3 * Vec3::new(a.cos(), a.sin(), 0.0);
+            Surfel { pos: p.to_array(), radius: 0.04, normal: Vec3::Z.to_array(), value: 0.0 }
+        })
+        .collect();
+    let sbuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("test surfels"),
+        contents: bytemuck::cast_slice(&surfels),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let args = wgpu::util::DrawIndirectArgs { vertex_count: 4, instance_count: 64, first_vertex: 0, first_instance: 0 };
+    let ibuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("test indirect"),
+        contents: args.as_bytes(),
+        usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::STORAGE,
+    });
+    // A k = 10 slice whose scalar runs from 0 to 1 along u.
+    let k = 10u32;
+    let samples: Vec<[f32; 4]> =
+        (0..(k + 1) * (k + 1)).map(|i| [(i % (k + 1)) as f32 / k as f32, 0.0, 0.0, 0.0]).collect();
+    let qbuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("test sensor"),
+        contents: bytemuck::cast_slice(&samples),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let empty = UploadedState::new(
+        d,
+        &ParticleLayout::new(d),
+        &sphview::sim::state::State {
+            dim: 3,
+            time: 0.0,
+            step: 0,
+            pos: vec![],
+            vel: vec![],
+            density: vec![],
+            pressure: vec![],
+        },
+    );
+    let mut ui = UiState::new(&params);
+    ui.options.show = Show::Surfels;
+    ui.options.container = false;
+    ui.camera.yaw = 0.0;
+    ui.camera.pitch = 0.0;
+    let mut r = Renderer::new(d, FORMAT, &params);
+    let source = SurfelSource { surfels: &sbuf, indirect: &ibuf };
+    let frame = Frame {
+        particles: empty.binding(),
+        camera: &ui.camera,
+        angle_deg: 0.0,
+        options: &ui.options,
+        surfels: Some(&source),
+        sensor: None,
+    };
+    let ring = snapshot::capture(&ctx, &mut r, &frame, SIZE).expect("snapshot");
+    let (cx, cy, rms, n) = spread(&ring, is_fluid);
+    println!("ring: centre ({cx:.3}, {cy:.3}) rms {rms:.3}, {n} pixels");
+    assert!(n > 300, "splats drawn");
+    let centre = ring.get_pixel(SIZE[0] / 2, SIZE[1] / 2);
+    assert!(!is_fluid(centre), "a ring, hollow in the middle: {centre:?}");
+    assert!((cx - 0.5 * f64::from(SIZE[0]) / f64::from(SIZE[1])).abs() < 0.05 && (cy - 0.5).abs() < 0.05);
+
+    let style = SensorStyle {
+        axis: Axis::Z,
+        offset: 0.5,
+        range: [0.0, 1.0],
+        ramp: Ramp::Cyan,
+        arrows: false,
+        arrow_scale: 0.1,
+    };
+    let sensor = SensorSource { samples: &qbuf, k, lo: [0.0; 3], hi: [1.0; 3], style };
+    let options = sphview::view::render::ViewOptions { show: Show::Particles, ..ui.options };
+    let frame = Frame { options: &options, sensor: Some(&sensor), ..frame };
+    let slice = snapshot::capture(&ctx, &mut r, &frame, SIZE).expect("snapshot");
+    // Along the slice's u (screen x), the colour follows the ramp; the CPU twin predicts it.
+    let near = |p: [u8; 4], c: [f32; 3]| {
+        // The slice is blended at 0.9 over the background.
+        let bg = sphview::view::colour::BACKGROUND;
+        let mix = [0.9 * c[0] + 0.1 * bg[0], 0.9 * c[1] + 0.1 * bg[1], 0.9 * c[2] + 0.1 * bg[2]];
+        let e = to_srgb8(mix);
+        (0..3).all(|i| (i32::from(p[i]) - i32::from(e[i])).abs() <= 12)
+    };
+    let row = SIZE[1] / 2;
+    let bg = to_srgb8(sphview::view::colour::BACKGROUND);
+    let lit: Vec<u32> = (0..SIZE[0])
+        .filter(|&x| (0..3).any(|i| (i32::from(slice.get_pixel(x, row).0[i]) - i32::from(bg[i])).abs() > 10))
+        .collect();
+    println!("slice over x {:?}..{:?} of row {row}", lit.first(), lit.last());
+    let (x0, x1) = (*lit.first().expect("slice drawn"), *lit.last().expect("slice drawn"));
+    for t in [0.2f32, 0.5, 0.8] {
+        let x = x0 + ((x1 - x0) as f32 * t) as u32;
+        let p = slice.get_pixel(x, row).0;
+        assert!(near(p, Ramp::Cyan.at(t)), "at u = {t}: {p:?} vs {:?}", to_srgb8(Ramp::Cyan.at(t)));
+    }
+}
