@@ -14,7 +14,9 @@ use std::time::Instant;
 
 /// Wall seconds of simulation the whole scene may take: ten minutes, less a share for
 /// drawing the frames.
-pub const STORY_BUDGET: f64 = 360.0;
+pub const STORY_BUDGET: f64 = 300.0;
+/// Wall seconds the whole scene should play in.
+pub const STORY_WALL: f64 = 540.0;
 /// Fewer particles than this no longer show a fluid.
 pub const MIN_PARTICLES: usize = 400;
 
@@ -25,6 +27,14 @@ pub struct Calibration {
     pub particles: usize,
     /// One line for stdout and the HUD.
     pub note: String,
+    /// Simulated seconds per wall second to aim at: real time when the adapter can,
+    /// else enough for the whole scene in [`STORY_WALL`] (or what it can).
+    pub target_ratio: f64,
+}
+
+/// The pacing target for a scene whose simulation alone takes `story` wall seconds.
+pub fn target_ratio(duration: f64, story: f64) -> f64 {
+    (0.8 * duration / story.max(1e-9)).max(duration / STORY_WALL).min(1.0)
 }
 
 /// Seconds per step of `scene` on `ctx`, after a warm-up batch.
@@ -51,7 +61,8 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
             scene.duration,
             story(t_full, steps_full)
         );
-        return Ok(Calibration { scene: scene.clone(), particles: n_full, note });
+        let target_ratio = target_ratio(scene.duration, story(t_full, steps_full));
+        return Ok(Calibration { scene: scene.clone(), particles: n_full, note, target_ratio });
     }
     let small = scene.with_particles((n_full / 16).max(MIN_PARTICLES))?;
     let n_small = init::particle_count(&small);
@@ -71,12 +82,12 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
     let chosen = scene.with_particles((n as usize).max(MIN_PARTICLES))?;
     let particles = init::particle_count(&chosen);
     let s = (n_full as f64 / particles as f64).powf(1.0 / dim);
+    let predicted = story(a + b * particles as f64, steps_full / s);
     let note = format!(
-        "slow adapter ({:.0} steps/s at {n_full} particles): {particles} particles (about {:.0} s for the {:.0} s \
-         scene); --particles N overrides",
+        "slow adapter ({:.0} steps/s at {n_full} particles): {particles} particles (about {predicted:.0} s of \
+         simulation for the {:.0} s scene); --particles N overrides",
         1.0 / t_full,
-        story(a + b * particles as f64, steps_full / s),
         scene.duration
     );
-    Ok(Calibration { scene: chosen, particles, note })
+    Ok(Calibration { scene: chosen, particles, note, target_ratio: target_ratio(scene.duration, predicted) })
 }

@@ -42,6 +42,8 @@ pub struct Status {
     pub steps_per_s: f64,
     /// Simulated seconds per wall second.
     pub ratio: f64,
+    /// What the automatic pacing aims at.
+    pub target_ratio: f64,
     pub particles: u32,
     pub paused: bool,
     /// Steps encoded per frame (live).
@@ -69,9 +71,9 @@ struct Replay {
     upload: UploadedState,
 }
 
-/// Frame time the automatic pacing keeps to (steps per frame are added while frames
-/// are faster, removed while slower), s.
-const FRAME_TARGET: f64 = 1.0 / 15.0;
+/// The longest frame the automatic pacing allows, s: beyond it steps per frame shrink
+/// even when the simulation is slower than its target (docs/viewer.md).
+const MAX_FRAME: f64 = 0.25;
 
 pub struct Controller {
     ctx: Arc<Context>,
@@ -81,6 +83,8 @@ pub struct Controller {
     paused: bool,
     substeps: Option<u32>,
     auto: f64,
+    /// Simulated seconds per wall second the automatic pacing aims at.
+    target_ratio: f64,
     speed: f64,
     overrides: Overrides,
     last_frame: Option<Instant>,
@@ -144,11 +148,18 @@ impl Controller {
             paused: false,
             substeps: None,
             auto: 1.0,
+            target_ratio: 1.0,
             speed: 1.0,
             overrides: Overrides::default(),
             last_frame: None,
             rate: Rate::default(),
         }
+    }
+
+    /// Sets the simulated seconds per wall second the automatic pacing aims at (real
+    /// time by default; less on a slow adapter, from the calibration).
+    pub fn set_target_ratio(&mut self, r: f64) {
+        self.target_ratio = r.clamp(1e-4, 1.0);
     }
 
     pub fn params(&self) -> &Params {
@@ -219,10 +230,17 @@ impl Controller {
             Source::Live(s) => {
                 if !paused {
                     if frame_dt > 0.0 {
-                        // Faster frames get more steps, up to real time.
-                        let grow = if frame_dt < FRAME_TARGET { 1.1 } else { 0.85 };
-                        let real_time = (frame_dt / self.params.dt).max(1.0);
-                        self.auto = (self.auto * grow).clamp(1.0, real_time.max(1.0));
+                        // More steps while the last frame simulated less than the target
+                        // and stayed short; fewer when it overshot or took too long.
+                        let ratio = self.auto * self.params.dt / frame_dt;
+                        let grow = if frame_dt > MAX_FRAME || ratio > 1.1 * self.target_ratio {
+                            0.9
+                        } else if ratio < self.target_ratio {
+                            1.1
+                        } else {
+                            1.0
+                        };
+                        self.auto = (self.auto * grow).clamp(1.0, 1e6);
                     }
                     let mut left = self.substeps.unwrap_or(self.auto.round() as u32);
                     while left > 0 {
@@ -281,6 +299,7 @@ impl Controller {
             }
         };
         Status {
+            target_ratio: self.target_ratio,
             time: self.time(),
             steps,
             steps_per_s: self.rate.steps_per_s,

@@ -60,7 +60,11 @@ pub fn choose(ctx: &Arc<Context>, scene: &Scene, particles: Option<usize>) -> Re
         Some(n) => {
             let s = choose_count(scene, n)?;
             let got = init::particle_count(&s);
-            Ok(Calibration { note: format!("{got} particles (asked for {n})"), scene: s, particles: got })
+            // Measured like the calibration, so the pacing aims at what the adapter can.
+            let steps = crate::sim::params::Params::new(&s).steps_for(s.duration) as f64;
+            let story = calibrate::step_time(ctx, &s, 8)? * steps;
+            let target_ratio = calibrate::target_ratio(s.duration, story);
+            Ok(Calibration { note: format!("{got} particles (asked for {n})"), scene: s, particles: got, target_ratio })
         }
         None => calibrate::calibrate(ctx, scene, calibrate::STORY_BUDGET),
     }
@@ -80,7 +84,9 @@ pub fn controller(
         }
         Input::Scene(scene) => {
             let c = choose(&ctx, &scene, particles)?;
-            Ok((Controller::live(ctx, c.scene)?, c.note))
+            let mut controller = Controller::live(ctx, c.scene)?;
+            controller.set_target_ratio(c.target_ratio);
+            Ok((controller, c.note))
         }
     }
 }

@@ -160,7 +160,7 @@ impl UiState {
         }
         egui::Window::new("sphview").default_pos([10.0, 10.0]).default_width(260.0).show(ctx, |ui| {
             ui.label(format!("{:.1} frames/s   {:.0} steps/s", hud.fps, st.steps_per_s));
-            ui.label(format!("t = {:.2} s   {:.3}× real time", st.time, st.ratio));
+            ui.label(format!("t = {:.2} s   {:.3}× real time (aim {:.3}×)", st.time, st.ratio, st.target_ratio));
             ui.label(format!("{} particles   box {:.0}°", st.particles, st.angle_deg));
             ui.label(hud.adapter);
             if !hud.note.is_empty() {
@@ -168,7 +168,7 @@ impl UiState {
             }
             ui.separator();
             ui.horizontal(|ui| {
-                if ui.button(if st.paused { "▶ run (space)" } else { "⏸ pause (space)" }).clicked() {
+                if ui.button(if st.paused { "run (space)" } else { "pause (space)" }).clicked() {
                     events.push(Event::TogglePause);
                 }
                 if ui.button("step (n)").clicked() {
