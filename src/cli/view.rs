@@ -2,6 +2,7 @@
 //! headless fallback without a display.
 
 use crate::gpu::Context;
+use crate::view::controller::Event;
 use crate::view::headless;
 use crate::view::launch::{self, Input};
 use crate::view::window::{self, Outcome, WindowOptions};
@@ -22,6 +23,9 @@ pub struct ViewArgs {
     /// Close after this many frames (window or headless).
     #[arg(long)]
     pub exit_after_frames: Option<u64>,
+    /// Start paused (space runs it): frames/s of drawing alone, for benchmarks.
+    #[arg(long)]
+    pub paused: bool,
     /// Where the headless fallback writes its picture (default sphview-headless.png).
     #[arg(long)]
     pub headless_out: Option<PathBuf>,
@@ -33,10 +37,13 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
         (Some(p), _) => format!("sphview — {}", p.display()),
         (None, t) => format!("sphview — {t}"),
     };
-    let particles = a.particles;
+    let (particles, paused) = (a.particles, a.paused);
     let out = a.headless_out.clone().unwrap_or_else(|| PathBuf::from("sphview-headless.png"));
     let make: window::MakeController = Box::new(move |ctx: Arc<Context>| {
-        let (c, note) = launch::controller(ctx, input, particles)?;
+        let (mut c, note) = launch::controller(ctx, input, particles)?;
+        if paused {
+            c.handle(Event::TogglePause)?;
+        }
         println!("{note}");
         Ok((c, note))
     });

@@ -72,8 +72,9 @@ struct Replay {
 }
 
 /// The longest frame the automatic pacing allows, s: beyond it steps per frame shrink
-/// even when the simulation is slower than its target (docs/viewer.md).
-const MAX_FRAME: f64 = 0.25;
+/// even when the simulation is slower than its target. On a slow adapter the story
+/// comes first: a few frames per second, the simulation at its target (docs/viewer.md).
+const MAX_FRAME: f64 = 0.5;
 
 pub struct Controller {
     ctx: Arc<Context>,
