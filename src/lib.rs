@@ -6,4 +6,5 @@ pub mod gpu;
 pub mod io;
 pub mod scene;
 pub mod sim;
+pub mod study;
 pub mod view;

@@ -1,8 +1,10 @@
 //! Scaling a scene to another particle count while keeping its fluid: the spacing and
 //! h grow by a factor s, so the same volume holds about 1/s^d as many particles, each
-//! s^d times heavier (docs/viewer.md, "Watchable on every machine").
+//! s^d times heavier (docs/viewer.md, "Watchable on every machine"). Unlike the error
+//! study's `with_resolution`, which changes the resolution alone, this keeps the
+//! scene's dynamics too (dt, forces, friction, viscosity).
 
-use super::{Scene, SceneError, Viscosity, validate};
+use super::{Scene, SceneError, Viscosity};
 use crate::sim::init;
 
 impl Scene {
@@ -13,14 +15,9 @@ impl Scene {
     /// Laplacian viscosity's equivalent Monaghan α (μ scaled by s, as ν ∝ α c h).
     pub fn coarsened(&self, s: f64) -> Result<Scene, SceneError> {
         let name = format!("{} at {s:.3}× spacing", if self.title.is_empty() { "scene" } else { &self.title });
-        let invalid = |field: &str, message: String| SceneError::Invalid {
-            file: name.clone(),
-            line: 0,
-            field: field.into(),
-            message,
-        };
         if !(s.is_finite() && s > 0.0) {
-            return Err(invalid("spacing", format!("scale factor must be > 0, got {s}")));
+            let message = format!("the scale factor must be > 0, got {s}");
+            return Err(SceneError::Variant { name, field: "fluid.spacing".into(), message });
         }
         let mass_ratio = s.powi(self.dimension as i32);
         let mut c = self.clone();
@@ -38,8 +35,7 @@ impl Scene {
             f.friction = -(s * (-f.friction).ln_1p()).exp_m1();
         }
         c.dt = c.dt.min(c.duration);
-        validate::validate(&c).map_err(|(path, message)| invalid(&super::field_name(&path), message))?;
-        Ok(c)
+        c.validated(&name)
     }
 
     /// The scene coarsened (or refined) to about `n` particles: the factor from the

@@ -117,9 +117,16 @@ impl Rate {
     }
 }
 
-fn new_solver(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<Box<GpuSolver>, ViewError> {
+/// The scene's particles on the GPU, with their initial velocities.
+pub fn solver_for(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<GpuSolver, ViewError> {
     let points = init::lattice_points(scene);
-    Ok(Box::new(GpuSolver::new(ctx.clone(), params.clone(), &points).map_err(ViewError::sim)?))
+    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &points).map_err(ViewError::sim)?;
+    s.set_velocities(&init::initial_velocities(scene)).map_err(ViewError::sim)?;
+    Ok(s)
+}
+
+fn new_solver(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<Box<GpuSolver>, ViewError> {
+    Ok(Box::new(solver_for(ctx, scene, params)?))
 }
 
 impl Controller {

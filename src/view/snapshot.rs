@@ -114,9 +114,7 @@ pub fn of_input(
             draw(&mut renderer, up.binding(), s.time)
         }
         Input::Scene(scene) => {
-            let points = crate::sim::init::lattice_points(&scene);
-            let mut solver =
-                crate::gpu::GpuSolver::new(ctx.clone(), params.clone(), &points).map_err(ViewError::sim)?;
+            let mut solver = super::controller::solver_for(ctx, &scene, &params)?;
             solver.advance(params.steps_for(at)).map_err(ViewError::sim)?;
             draw(&mut renderer, solver.particles(), solver.time())
         }
