@@ -70,6 +70,9 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Density => ColourBy::Density,
         Colour::Pressure => ColourBy::Pressure,
     };
+    if show != Show::Particles {
+        println!("note: no surfel producer is joined to the viewer yet: surfels are not drawn");
+    }
     let params = crate::sim::params::Params::new(input.scene());
     let img = snapshot::of_input(&ctx, input, a.at, size, |ui| {
         ui.options.show = show;
