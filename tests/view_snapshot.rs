@@ -174,7 +174,7 @@ fn splats_and_sensor_from_cpu_buffers() {
     let qbuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("test sensor"),
         contents: bytemuck::cast_slice(&samples),
-        usage: wgpu::BufferUsages::STORAGE,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     });
     let empty = UploadedState::new(
         d,
@@ -244,4 +244,22 @@ fn splats_and_sensor_from_cpu_buffers() {
         let p = slice.get_pixel(x, row).0;
         assert!(near(p, Ramp::Cyan.at(t)), "at u = {t}: {p:?} vs {:?}", to_srgb8(Ramp::Cyan.at(t)));
     }
+
+    // Vector mode: with every sample's velocity along +y, arrows point up on screen.
+    let up: Vec<[f32; 4]> = samples.iter().map(|s| [s[0], 0.0, 1.0, 0.0]).collect();
+    ctx.queue.write_buffer(&qbuf, 0, bytemuck::cast_slice(&up));
+    let arrows = SensorSource { style: SensorStyle { arrows: true, arrow_scale: 0.08, ..style }, ..sensor };
+    let frame = Frame { sensor: Some(&arrows), ..frame };
+    let img = snapshot::capture(&ctx, &mut r, &frame, SIZE).expect("snapshot");
+    let drawn: Vec<(u32, u32)> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| (0..3).any(|i| (i32::from(p.0[i]) - i32::from(bg[i])).abs() > 10))
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    println!("{} arrow pixels", drawn.len());
+    assert!(drawn.len() > 100 && drawn.len() < slice.len() / 4 / 4, "lines, not a filled slice: {}", drawn.len());
+    // Each column of arrows is a run of pixels taller than wide.
+    let (ys, xs): (Vec<u32>, Vec<u32>) = drawn.iter().map(|&(x, y)| (y, x)).unzip();
+    let span = |v: &[u32]| v.iter().max().unwrap_or(&0) - v.iter().min().unwrap_or(&0);
+    assert!(span(&ys) > SIZE[1] / 3 && span(&xs) > SIZE[0] / 4, "arrows over the slice");
 }
