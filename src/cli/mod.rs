@@ -14,8 +14,6 @@ mod study;
 mod verify;
 mod view;
 
-pub use bench::bench_scene;
-
 use crate::scene::Scene;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
