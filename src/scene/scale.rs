@@ -39,15 +39,23 @@ impl Scene {
     }
 
     /// The scene coarsened (or refined) to about `n` particles: the factor from the
-    /// lattice count, corrected once for the lattice's rounding.
+    /// lattice count, corrected a few times for the lattice's rounding; the closest kept.
     pub fn with_particles(&self, n: usize) -> Result<Scene, SceneError> {
-        let n0 = init::particle_count(self).max(1) as f64;
+        let want = n.max(1) as f64;
         let dim = f64::from(self.dimension);
-        let mut s = (n0 / n.max(1) as f64).powf(1.0 / dim);
-        let first = self.coarsened(s)?;
-        let got = init::particle_count(&first).max(1) as f64;
-        s *= (got / n.max(1) as f64).powf(1.0 / dim);
-        self.coarsened(s)
+        let n0 = init::particle_count(self).max(1) as f64;
+        let mut s = (n0 / want).powf(1.0 / dim);
+        let mut best: Option<(f64, Scene)> = None;
+        for _ in 0..4 {
+            let c = self.coarsened(s)?;
+            let got = init::particle_count(&c).max(1) as f64;
+            let miss = (got / want).ln().abs();
+            if best.as_ref().is_none_or(|(m, _)| miss < *m) {
+                best = Some((miss, c));
+            }
+            s *= (got / want).powf(1.0 / dim);
+        }
+        Ok(best.expect("four tries").1)
     }
 }
 

@@ -153,7 +153,13 @@ impl App {
                 return Ok(());
             }
         };
-        let (surface, ctx) = surface_context(&window)?;
+        let (surface, ctx) = match surface_context(&window) {
+            Ok(sc) => sc,
+            Err(e) => {
+                self.no_window = Some(format!("cannot draw to the window: {e}"));
+                return Ok(());
+            }
+        };
         let make = self.make.take().ok_or_else(|| ViewError::Window("opened twice".into()))?;
         let (controller, note) = make(ctx.clone())?;
         let size = window.inner_size();
