@@ -59,7 +59,7 @@ fn replace(from: &str, to: &str) -> String {
 fn the_good_scene_is_valid() {
     let (ok, out, err) = check(GOOD);
     assert!(ok, "{err}");
-    assert!(out.contains("valid") && out.contains("passes"));
+    assert!(out.contains("valid") && out.contains("plan") && out.contains("health check"));
 }
 
 #[test]

@@ -71,7 +71,7 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Pressure => ColourBy::Pressure,
     };
     if show != Show::Particles {
-        println!("note: no surfel producer is joined to the viewer yet: surfels are not drawn");
+        note!("note: no surfel producer is joined to the viewer yet: surfels are not drawn");
     }
     let params = crate::sim::params::Params::new(input.scene());
     let img = snapshot::of_input(&ctx, input, a.at, size, |ui| {
@@ -81,6 +81,6 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         ui.options.container = !a.no_container;
     })?;
     snapshot::save(&img, &a.out)?;
-    println!("wrote {} ({}x{}, t = {} s, {})", a.out.display(), size[0], size[1], a.at, ctx.describe());
+    outln!("wrote {} ({}x{}, t = {} s, {})", a.out.display(), size[0], size[1], a.at, ctx.describe())?;
     Ok(())
 }

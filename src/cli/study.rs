@@ -102,7 +102,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
         match Context::new() {
             Ok(c) => Some(Arc::new(c)),
             Err(e) => {
-                println!("note: {e}; the backend series is left out");
+                outln!("note: {e}; the backend series is left out")?;
                 study.knobs.retain(|&k| k != Knob::Backend);
                 None
             }
@@ -111,12 +111,20 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
         None
     };
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
-    println!(
+    outln!(
         "{:<11} {:<34} {:>9} {:>9} {:>11} {:>11} {:>11}",
-        "knob", "case", "particles", "wall s", "com m", "profile m", "density"
-    );
+        "knob",
+        "case",
+        "particles",
+        "wall s",
+        "com m",
+        "profile m",
+        "density"
+    )?;
+    // The callback cannot fail: a failed write of a row is kept and reported after.
+    let mut failed_write = None;
     let rows = error::run(&study, ctx.as_ref(), &mut |r: &Row| {
-        println!(
+        let line = outln!(
             "{:<11} {:<34} {:>9} {:>9.2} {:>11.3e} {:>11.3e} {:>11.3e}{}",
             r.knob,
             r.label,
@@ -126,8 +134,14 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
             r.profile,
             r.density,
             r.unstable.as_ref().map_or(String::new(), |w| format!("  unstable {w}"))
-        )
+        );
+        if let Err(e) = line {
+            failed_write.get_or_insert(e);
+        }
     })?;
+    if let Some(e) = failed_write {
+        return Err(e);
+    }
     let write = |name: &str, text: String| -> anyhow::Result<()> {
         let p = a.out.join(name);
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
@@ -135,7 +149,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     write("error.csv", error::csv(&rows))?;
     write("error.md", error::markdown(&rows))?;
     plot::work_precision(&rows, &a.out.join("error.png"))?;
-    println!("wrote {}/error.csv, error.md, error.png", a.out.display());
+    outln!("wrote {}/error.csv, error.md, error.png", a.out.display())?;
     Ok(())
 }
 
@@ -144,7 +158,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
         match Context::new() {
             Ok(c) => Some(Arc::new(c)),
             Err(e) => {
-                println!("note: {e}; the million-particle GPU case is left out");
+                outln!("note: {e}; the million-particle GPU case is left out")?;
                 None
             }
         }
@@ -153,23 +167,35 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
     };
     let cases = stability::matrix(a.large, ctx.is_some())?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
-    println!(
+    outln!(
         "{} cases; limits: density {} ρ0, speed {} × (c0 + expected), energy growth {} of the available",
         cases.len(),
         stability::MAX_DENSITY_RATIO,
         stability::SPEED_FACTOR,
         stability::ENERGY_GROWTH
-    );
+    )?;
+    // As in the error study: a failed write of a row is kept and reported after.
+    let mut failed_write = None;
     let rows = stability::run(&cases, ctx.as_ref(), &mut |o| {
         let result = match &o.failure {
             None => "stable".to_string(),
             Some((step, t, why)) => format!("UNSTABLE at step {step} (t = {t:.4} s): {why}"),
         };
-        println!(
+        let line = outln!(
             "{:<14} {:<22} {:>8} particles {:>6} steps {:>7.2} s  {result}",
-            o.group, o.label, o.particles, o.steps, o.wall_s
+            o.group,
+            o.label,
+            o.particles,
+            o.steps,
+            o.wall_s
         );
+        if let Err(e) = line {
+            failed_write.get_or_insert(e);
+        }
     })?;
+    if let Some(e) = failed_write {
+        return Err(e);
+    }
     let write = |name: &str, text: String| -> anyhow::Result<()> {
         let p = a.out.join(name);
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
@@ -178,6 +204,6 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
     write("stability.md", stability::markdown(&rows))?;
     plot::stability_matrix(&rows, &a.out.join("stability.png"))?;
     let stable = rows.iter().filter(|o| o.stable()).count();
-    println!("{stable} of {} stable; wrote {}/stability.csv, stability.md, stability.png", rows.len(), a.out.display());
+    outln!("{stable} of {} stable; wrote {}/stability.csv, stability.md, stability.png", rows.len(), a.out.display())?;
     Ok(())
 }

@@ -44,12 +44,13 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
         if paused {
             c.handle(Event::TogglePause)?;
         }
-        println!("{note}");
+        // A closed stdout does not stop the window.
+        let _ = outln!("{note}");
         Ok((c, note))
     });
     let opts = WindowOptions { title, exit_after_frames: a.exit_after_frames, screenshot_dir: PathBuf::from(".") };
     match window::run(opts, make)? {
-        Outcome::Closed(s) => println!(
+        Outcome::Closed(s) => outln!(
             "window closed after {} frames; from the first: {:.1} s, {:.1} frames/s, {:.0} steps/s, {:.4} simulated s \
              per wall s, {} particles",
             s.frames + 1,
@@ -58,19 +59,19 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
             s.steps as f64 / s.wall.max(1e-9),
             s.simulated / s.wall.max(1e-9),
             s.particles
-        ),
+        )?,
         Outcome::NoWindow(why, make) => {
-            println!("{why}: running headless, writing {}", out.display());
+            outln!("{why}: running headless, writing {}", out.display())?;
             let ctx = Arc::new(Context::new()?);
             let (controller, _) = make(ctx)?;
             let r = headless::run(controller, a.exit_after_frames, Duration::from_secs(60), &out, [1280, 720])?;
-            println!(
+            outln!(
                 "wrote {} (t = {:.2} s, {} frames); for pictures and videos without a window see `sphview \
                  snapshot`, `sphview run` and `sphview render`",
                 out.display(),
                 r.time,
                 r.frames
-            );
+            )?;
         }
     }
     Ok(())

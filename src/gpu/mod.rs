@@ -8,6 +8,7 @@ pub mod context;
 pub mod density;
 pub mod forces;
 pub mod grid;
+pub mod health;
 pub mod integrate;
 pub mod params;
 pub mod particles;
@@ -54,7 +55,7 @@ impl ShaderSource {
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 7] = [
+pub const SHADERS: [ShaderSource; 8] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
@@ -62,6 +63,7 @@ pub const SHADERS: [ShaderSource; 7] = [
     forces::SHADER,
     integrate::SHADER,
     collide::SHADER,
+    health::SHADER,
 ];
 
 /// The specialisation of a scene: the plan's features as override constants shared by

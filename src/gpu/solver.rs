@@ -7,6 +7,7 @@ use super::context::GpuError;
 use super::density::DensityPass;
 use super::forces::ForcesPass;
 use super::grid::GridPass;
+use super::health::HealthPass;
 use super::integrate::IntegratePass;
 use super::params::{Sim, Step};
 use super::particles::{ParticleBinding, ParticleLayout};
@@ -14,6 +15,7 @@ use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
 use crate::sim::real::Vec3;
@@ -162,6 +164,7 @@ pub struct GpuSolver {
     density: DensityPass,
     forces: ForcesPass,
     integrate: IntegratePass,
+    health: HealthPass,
     timer: Option<Timer>,
     binding: ParticleBinding,
     overrides: Overrides,
@@ -182,6 +185,7 @@ impl GpuSolver {
         let density = DensityPass::new(&ctx, spec, &buffers);
         let forces = ForcesPass::new(&ctx, spec, &buffers);
         let integrate = IntegratePass::new(&ctx, spec, &buffers);
+        let health = HealthPass::new(&ctx, spec, &buffers);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()).into());
         }
@@ -219,6 +223,7 @@ impl GpuSolver {
             density,
             forces,
             integrate,
+            health,
             timer,
             binding,
             overrides: Overrides::default(),
@@ -442,6 +447,10 @@ impl Solver for GpuSolver {
         let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
         Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
+    }
+    fn health(&mut self) -> anyhow::Result<health::Summary> {
+        let (n, m) = (self.buffers.n, self.params.mass);
+        Ok(self.health.run(&self.ctx, n, m, self.step, self.time)?)
     }
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
         if self.step != 0 || vel.len() != self.buffers.n as usize {

@@ -15,6 +15,7 @@
 use super::{Engine, StudyError, vary};
 use crate::gpu::Context;
 use crate::scene::Scene;
+use crate::sim::health::Health;
 use crate::sim::init;
 use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
@@ -181,6 +182,7 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
     let section = if params.dim == 3 { 2.0 * params.container.half.to_f64()[2] } else { 1.0 };
     let bin = width / PROFILE_BINS as f64;
     let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
+    let health = Health::new(&case.scene, &params, points.len());
     let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
     let mut t = Trace { particles: points.len(), ..Default::default() };
     let mut wall = 0.0;
@@ -190,13 +192,10 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
         solver.advance(target - solver.steps()).map_err(err)?;
         let d = solver.diagnostics().map_err(err)?;
         wall += start.elapsed().as_secs_f64();
-        if d.non_finite > 0 || d.outside > 0 {
-            t.unstable = Some(format!(
-                "at t = {:.4} s: {} non-finite, {} outside the container",
-                solver.time(),
-                d.non_finite,
-                d.outside
-            ));
+        // The rules of `sphview run` (src/sim/health.rs), so both call the same runs
+        // unstable.
+        if let Err(e) = health.check(&solver.health().map_err(err)?) {
+            t.unstable = Some(e.to_string());
             break;
         }
         let state = solver.state().map_err(err)?;

@@ -9,6 +9,7 @@ use super::render::{Frame, Renderer};
 use super::snapshot;
 use super::ui::{Hud, UiState};
 use crate::gpu::Context;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -199,7 +200,8 @@ impl App {
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
         let ui = UiState::new(controller.params());
         let adapter = ctx.describe();
-        println!("window: {} on {adapter}", self.opts.title);
+        // Best effort: a closed stdout does not stop the window.
+        let _ = writeln!(std::io::stdout(), "window: {} on {adapter}", self.opts.title);
         self.gfx = Some(Gfx {
             window,
             surface,
@@ -451,7 +453,7 @@ impl App {
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
         let path = self.opts.screenshot_dir.join(format!("sphview-{stamp}.png"));
         snapshot::save(&img, &path)?;
-        println!("screenshot: {}", path.display());
+        let _ = writeln!(std::io::stdout(), "screenshot: {}", path.display());
         Ok(())
     }
 }
