@@ -8,3 +8,4 @@ pub mod scene;
 pub mod sim;
 pub mod study;
 pub mod surface;
+pub mod view;

@@ -1,4 +1,5 @@
-//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`, `surface`.
+//! The command line: `sphview` (the live window), `view`, `snapshot`, `run`, `check`,
+//! `replay`, `pov`, `render`, `export`, `surface`, `study`.
 //!
 //! Output goes through `outln!` (stdout: an error, not a panic, when stdout is closed or
 //! full) and `note!` (stderr: best effort, never a panic).
@@ -28,9 +29,11 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod snapshot;
 mod study;
 mod surface;
 mod verify;
+mod view;
 
 use crate::scene::Scene;
 use anyhow::Context;
@@ -38,7 +41,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "sphview", version, about = "SPH fluids on the GPU and CPU: simulate, check, store")]
+#[command(name = "sphview", version, about = "SPH fluids on the GPU and CPU: watch live, simulate, check, store")]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -46,6 +49,11 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Open the live viewer on a scene (simulated on the GPU) or a stored run (replayed);
+    /// `sphview` alone does this for the built-in default scene.
+    View(view::ViewArgs),
+    /// Render the viewer's picture of a scene or stored run at a time, offscreen, to PNG.
+    Snapshot(snapshot::SnapshotArgs),
     /// Simulate a scene headless and print a summary.
     Run(run::RunArgs),
     /// Validate a scene and print its resolved parameters, time-step limits and passes.
@@ -97,6 +105,8 @@ pub fn main() -> anyhow::Result<()> {
         Err(e) => return e.print().context("cannot write to stdout"),
     };
     match cli.command {
+        Some(Command::View(a)) => view::view(&a),
+        Some(Command::Snapshot(a)) => snapshot::snapshot(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Check(a)) => check::check(&a),
         Some(Command::Adapters(a)) => adapters::adapters(&a),
@@ -108,6 +118,6 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Export(a)) => export::export(&a),
         Some(Command::Surface(a)) => surface::surface(&a),
         Some(Command::Study(a)) => study::study(&a),
-        None => run::run(&run::RunArgs::default()),
+        None => view::view(&view::ViewArgs::default()),
     }
 }

@@ -1,6 +1,6 @@
 //! The wgpu instance, adapter, device and queue, chosen from the environment
 //! (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`, as wgpu's helpers read
-//! them), headless.
+//! them), headless or compatible with a window's surface.
 
 use thiserror::Error;
 
@@ -45,7 +45,7 @@ fn instance(backends: wgpu::Backends) -> wgpu::Instance {
 }
 
 /// The primary backends, then GL.
-const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
+pub const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
 
 fn env_note() -> String {
     let vars: Vec<String> = ["WGPU_BACKEND", "WGPU_ADAPTER_NAME"]
@@ -55,20 +55,21 @@ fn env_note() -> String {
     if vars.is_empty() { String::new() } else { format!(" (with {})", vars.join(", ")) }
 }
 
-/// The adapter of `instance` the environment picks: the first whose name contains
-/// `WGPU_ADAPTER_NAME` (case-insensitive), else the default for `WGPU_POWER_PREF`.
-/// wgpu's own `initialize_adapter_from_env` panics when the name matches nothing; this
-/// gives `None` instead.
-fn pick(instance: &wgpu::Instance) -> Option<wgpu::Adapter> {
+/// The adapter of `instance` the environment picks (one that presents to `surface`
+/// when given): the first whose name contains `WGPU_ADAPTER_NAME` (case-insensitive),
+/// else the default for `WGPU_POWER_PREF`. wgpu's own `initialize_adapter_from_env`
+/// panics when the name matches nothing; this gives `None` instead.
+fn pick(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Option<wgpu::Adapter> {
     match std::env::var("WGPU_ADAPTER_NAME") {
         Ok(name) => {
             let name = name.to_lowercase();
-            pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
-                .into_iter()
-                .find(|a| a.get_info().name.to_lowercase().contains(&name))
+            pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all())).into_iter().find(|a| {
+                a.get_info().name.to_lowercase().contains(&name) && surface.is_none_or(|s| a.is_surface_supported(s))
+            })
         }
         Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+            compatible_surface: surface,
             ..Default::default()
         }))
         .ok(),
@@ -79,16 +80,42 @@ impl Context {
     /// The adapter the environment picks, with its own limits and timestamp queries
     /// when it has them.
     pub fn new() -> Result<Self, GpuError> {
-        let adapter = BACKEND_ORDER.iter().find_map(|&b| pick(&instance(b))).ok_or_else(|| {
-            match std::env::var("WGPU_ADAPTER_NAME") {
-                Ok(name) => {
-                    let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
-                    let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
-                    GpuError::NoAdapterNamed { name, available }
+        let adapter =
+            BACKEND_ORDER.iter().find_map(|&b| pick(&instance(b), None)).ok_or_else(|| {
+                match std::env::var("WGPU_ADAPTER_NAME") {
+                    Ok(name) => {
+                        let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
+                        let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+                        GpuError::NoAdapterNamed { name, available }
+                    }
+                    Err(_) => GpuError::NoAdapter(env_note()),
                 }
-                Err(_) => GpuError::NoAdapter(env_note()),
-            }
-        })?;
+            })?;
+        Self::open(adapter)
+    }
+
+    /// The instance for a window on `display` with `backends` (one of
+    /// [`BACKEND_ORDER`], tried in turn), unless `WGPU_BACKEND` names others.
+    pub fn window_instance(
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+        backends: wgpu::Backends,
+    ) -> wgpu::Instance {
+        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(display);
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = backends;
+        }
+        wgpu::Instance::new(desc)
+    }
+
+    /// An adapter of `instance` that can present to `surface`, picked and opened like
+    /// [`Context::new`]'s.
+    pub fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self, GpuError> {
+        let adapter = pick(instance, Some(surface))
+            .ok_or_else(|| GpuError::NoAdapter(format!(" for the window{}", env_note())))?;
+        Self::open(adapter)
+    }
+
+    fn open(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
