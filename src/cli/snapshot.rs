@@ -2,6 +2,7 @@
 //! offscreen, with no window.
 
 use crate::gpu::Context;
+use crate::surface::sensor::{Axis, Quantity};
 use crate::view::launch::Input;
 use crate::view::render::{ColourBy, Show};
 use crate::view::snapshot;
@@ -24,6 +25,21 @@ pub enum Colour {
     Pressure,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SensorArg {
+    Pressure,
+    Density,
+    Speed,
+    Acceleration,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AxisArg {
+    X,
+    Y,
+    Z,
+}
+
 #[derive(Args, Debug)]
 pub struct SnapshotArgs {
     /// A scene file (simulated on the GPU up to --at) or a stored run (its state at
@@ -38,7 +54,8 @@ pub struct SnapshotArgs {
     /// Picture size, WxH pixels.
     #[arg(long, default_value = "1280x720")]
     pub size: String,
-    /// What to draw (surfels need the surface passes; without them only particles are drawn).
+    /// What to draw (surfels: marching spheres in 3D, the level curve in 2D; of a live
+    /// scene only, a stored run has no solver to extract them from).
     #[arg(long, value_enum, default_value_t = ViewKind::Particles)]
     pub view: ViewKind,
     /// The quantity particles are coloured by.
@@ -50,6 +67,18 @@ pub struct SnapshotArgs {
     /// Leave the container out.
     #[arg(long)]
     pub no_container: bool,
+    /// Draw the sensor slice of this quantity (a live scene only).
+    #[arg(long, value_enum)]
+    pub sensor: Option<SensorArg>,
+    /// The axis the slice is perpendicular to (3D).
+    #[arg(long, value_enum, default_value_t = AxisArg::Z)]
+    pub sensor_axis: AxisArg,
+    /// The slice's position along its axis, m (default: the container's centre).
+    #[arg(long)]
+    pub sensor_offset: Option<f32>,
+    /// Draw the slice's velocity arrows instead of its colours.
+    #[arg(long)]
+    pub arrows: bool,
 }
 
 pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
@@ -70,8 +99,8 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Density => ColourBy::Density,
         Colour::Pressure => ColourBy::Pressure,
     };
-    if show != Show::Particles {
-        note!("note: no surfel producer is joined to the viewer yet: surfels are not drawn");
+    if (show != Show::Particles || a.sensor.is_some()) && matches!(input, Input::Run(..)) {
+        note!("note: a stored run has no solver to extract surfels or a sensor slice from: they are not drawn");
     }
     let params = crate::sim::params::Params::new(input.scene());
     let img = snapshot::of_input(&ctx, input, a.at, size, |ui| {
@@ -79,6 +108,23 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         ui.options.colour_by = colour;
         ui.options.range = colour.default_range(&params);
         ui.options.container = !a.no_container;
+        if let Some(q) = a.sensor {
+            ui.sensor.on = true;
+            ui.sensor.quantity = match q {
+                SensorArg::Pressure => Quantity::Pressure,
+                SensorArg::Density => Quantity::Density,
+                SensorArg::Speed => Quantity::Speed,
+                SensorArg::Acceleration => Quantity::Acceleration,
+            };
+            ui.sensor.style.axis = match a.sensor_axis {
+                AxisArg::X => Axis::X,
+                AxisArg::Y => Axis::Y,
+                AxisArg::Z => Axis::Z,
+            };
+            let k = ui.sensor.style.axis.index();
+            ui.sensor.style.offset = a.sensor_offset.unwrap_or(0.5 * (ui.lo[k] + ui.hi[k]));
+            ui.sensor.style.arrows = a.arrows;
+        }
     })?;
     snapshot::save(&img, &a.out)?;
     outln!("wrote {} ({}x{}, t = {} s, {})", a.out.display(), size[0], size[1], a.at, ctx.describe())?;

@@ -27,10 +27,27 @@ pub enum Quantity {
     Acceleration,
 }
 
+impl Axis {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
 impl Quantity {
+    pub const ALL: [Quantity; 4] = [Quantity::Pressure, Quantity::Density, Quantity::Speed, Quantity::Acceleration];
+
     /// The index the shader switches on.
     pub fn code(self) -> u32 {
         self as u32
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Pressure => "pressure",
+            Quantity::Density => "density",
+            Quantity::Speed => "speed",
+            Quantity::Acceleration => "|acceleration|",
+        }
     }
 }
 

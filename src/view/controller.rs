@@ -90,6 +90,8 @@ pub struct Controller {
     overrides: Overrides,
     last_frame: Option<Instant>,
     rate: Rate,
+    /// Counts restarts: passes bound to the solver's buffers rebuild when it changes.
+    generation: u64,
 }
 
 /// Steps and simulated time per wall second over the last second or so.
@@ -131,7 +133,7 @@ fn new_solver(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<Box<
 
 impl Controller {
     /// A live simulation of `scene` on `ctx`.
-    pub fn live(ctx: Arc<Context>, scene: Scene) -> Result<Self, ViewError> {
+    pub fn new_live(ctx: Arc<Context>, scene: Scene) -> Result<Self, ViewError> {
         let params = Params::new(&scene);
         let source = Source::Live(new_solver(&ctx, &scene, &params)?);
         Ok(Self::with(ctx, scene, params, source))
@@ -161,6 +163,7 @@ impl Controller {
             overrides: Overrides::default(),
             last_frame: None,
             rate: Rate::default(),
+            generation: 0,
         }
     }
 
@@ -207,6 +210,7 @@ impl Controller {
                     *s = new_solver(&self.ctx, &self.scene, &self.params)?;
                     s.set_overrides(self.overrides);
                     self.rate = Rate::default();
+                    self.generation += 1;
                 }
                 Source::Replay(r) => r.clock = r.run.states[0].time,
             },
@@ -276,6 +280,14 @@ impl Controller {
                 }
                 self.rate.update(states[r.index].step, r.clock);
             }
+        }
+    }
+
+    /// The live solver (none in a replay) and its generation (bumped by a restart).
+    pub fn live(&self) -> Option<(&GpuSolver, u64)> {
+        match &self.source {
+            Source::Live(s) => Some((s, self.generation)),
+            Source::Replay(_) => None,
         }
     }
 

@@ -84,7 +84,7 @@ pub fn controller(
         }
         Input::Scene(scene) => {
             let c = choose(&ctx, &scene, particles)?;
-            let mut controller = Controller::live(ctx, c.scene)?;
+            let mut controller = Controller::new_live(ctx, c.scene)?;
             controller.set_target_ratio(c.target_ratio);
             Ok((controller, c.note))
         }

@@ -10,6 +10,7 @@ pub mod headless;
 pub mod launch;
 pub mod render;
 pub mod snapshot;
+pub mod surface;
 pub mod ui;
 pub mod window;
 

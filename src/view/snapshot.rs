@@ -95,14 +95,23 @@ pub fn of_input(
     let mut ui = super::ui::UiState::new(&params);
     adjust(&mut ui);
     let mut renderer = Renderer::new(&ctx.device, FORMAT, &params);
-    let draw = |renderer: &mut Renderer, particles: &crate::gpu::particles::ParticleBinding, time: f64| {
+    let mut producer = super::surface::SurfaceView::new(&params);
+    let sensor = ui.sensor.on.then(|| super::surface::sensor_params(&ui.sensor.style, ui.sensor.quantity));
+    let mut draw = |renderer: &mut Renderer,
+                    particles: &crate::gpu::particles::ParticleBinding,
+                    time: f64,
+                    live: Option<&crate::gpu::GpuSolver>|
+     -> Result<image::RgbaImage, ViewError> {
+        producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), sensor)?;
+        let surfels = producer.surfels();
+        let slice = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
         let frame = Frame {
             particles,
             camera: &ui.camera,
             angle_deg: params.timeline.at(time).angle_deg,
             options: &ui.options,
-            surfels: None,
-            sensor: None,
+            surfels: surfels.as_ref(),
+            sensor: slice.as_ref(),
         };
         capture(ctx, renderer, &frame, size)
     };
@@ -111,12 +120,12 @@ pub fn of_input(
             let i = run.states.partition_point(|s| s.time <= at + 1e-9).saturating_sub(1);
             let s = &run.states[i];
             let up = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), s);
-            draw(&mut renderer, up.binding(), s.time)
+            draw(&mut renderer, up.binding(), s.time, None)
         }
         Input::Scene(scene) => {
             let mut solver = super::controller::solver_for(ctx, &scene, &params)?;
             solver.advance(params.steps_for(at)).map_err(ViewError::sim)?;
-            draw(&mut renderer, solver.particles(), solver.time())
+            draw(&mut renderer, solver.particles(), solver.time(), Some(&solver))
         }
     }
 }

@@ -8,35 +8,13 @@ use super::controller::{Event, Status};
 use super::render::sensor::{Axis, SensorStyle};
 use super::render::{ColourBy, Show, ViewOptions};
 use crate::sim::params::Params;
+use crate::surface::sensor::Quantity;
 use winit::keyboard::{Key, NamedKey};
-
-/// The sensor's quantity (its producer computes it; the panel only chooses).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum SensorQuantity {
-    #[default]
-    Pressure,
-    Density,
-    Speed,
-    Acceleration,
-}
-
-impl SensorQuantity {
-    pub const ALL: [SensorQuantity; 4] =
-        [SensorQuantity::Pressure, SensorQuantity::Density, SensorQuantity::Speed, SensorQuantity::Acceleration];
-    pub fn name(self) -> &'static str {
-        match self {
-            SensorQuantity::Pressure => "pressure",
-            SensorQuantity::Density => "density",
-            SensorQuantity::Speed => "speed",
-            SensorQuantity::Acceleration => "|acceleration|",
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SensorUi {
     pub on: bool,
-    pub quantity: SensorQuantity,
+    pub quantity: Quantity,
     pub style: SensorStyle,
 }
 
@@ -59,7 +37,7 @@ pub struct Hud<'a> {
     pub fps: f64,
     pub adapter: &'a str,
     pub note: &'a str,
-    /// Whether a surfel and a sensor producer are joined to the viewer.
+    /// Whether surfels and the sensor can be drawn (a live simulation; not a replay).
     pub surfels: bool,
     pub sensor: bool,
 }
@@ -82,7 +60,7 @@ impl UiState {
             home: camera,
             sensor: SensorUi {
                 on: false,
-                quantity: SensorQuantity::Pressure,
+                quantity: Quantity::Pressure,
                 style: SensorStyle {
                     axis: Axis::Z,
                     offset: 0.5 * (lo[2] + hi[2]),
@@ -229,7 +207,7 @@ impl UiState {
             ui.selectable_value(&mut o.show, Show::Both, "both");
         });
         if o.show.surfels() && !hud.surfels {
-            ui.small("no surfel producer joined yet: surfels are not drawn");
+            ui.small("a stored run has no solver to extract surfels from: they are not drawn");
         }
         ui.horizontal(|ui| {
             ui.checkbox(&mut o.container, "container (b)");
@@ -261,7 +239,7 @@ impl UiState {
             return;
         }
         if !hud.sensor {
-            ui.small("no sensor producer joined yet: the slice is not drawn");
+            ui.small("a stored run has no solver to sample: the slice is not drawn");
         }
         ui.horizontal(|ui| {
             ui.label("axis");
@@ -272,7 +250,7 @@ impl UiState {
         let k = s.style.axis.index();
         ui.add(egui::Slider::new(&mut s.style.offset, self.lo[k]..=self.hi[k]).text("offset, m (PgUp/PgDn)"));
         egui::ComboBox::from_label("quantity").selected_text(s.quantity.name()).show_ui(ui, |ui| {
-            for q in SensorQuantity::ALL {
+            for q in Quantity::ALL {
                 ui.selectable_value(&mut s.quantity, q, q.name());
             }
         });

@@ -7,6 +7,7 @@ use super::ViewError;
 use super::controller::{Controller, Event};
 use super::render::{Frame, Renderer};
 use super::snapshot;
+use super::surface::{SurfaceView, sensor_params};
 use super::ui::{Hud, UiState};
 use crate::gpu::Context;
 use std::io::Write as _;
@@ -64,6 +65,7 @@ struct Gfx {
     controller: Controller,
     renderer: Renderer,
     shot: Option<Renderer>,
+    producer: SurfaceView,
     egui: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
     ui: UiState,
@@ -207,6 +209,7 @@ impl App {
             surface,
             config,
             ctx,
+            producer: SurfaceView::new(controller.params()),
             controller,
             renderer,
             shot: None,
@@ -362,24 +365,29 @@ impl App {
             _ => return Ok(()),
         };
         g.controller.advance();
+        let sensor_params = g.ui.sensor.on.then(|| sensor_params(&g.ui.sensor.style, g.ui.sensor.quantity));
+        g.producer.update(g.controller.live(), g.ui.options.show.surfels(), sensor_params)?;
         let status = g.controller.status();
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
         let size = [g.config.width, g.config.height];
         let (device, queue) = (&g.ctx.device, &g.ctx.queue);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let surfels = g.producer.surfels();
+        let sensor = g.ui.sensor.on.then(|| g.producer.sensor(g.ui.sensor.style)).flatten();
         let scene = Frame {
             particles: g.controller.particles(),
             camera: &g.ui.camera,
             angle_deg: g.controller.angle_deg(),
             options: &g.ui.options,
-            surfels: None,
-            sensor: None,
+            surfels: surfels.as_ref(),
+            sensor: sensor.as_ref(),
         };
         g.renderer.draw(device, queue, &mut enc, &view, size, &scene);
 
         let mut events = Vec::new();
         let input = g.egui.take_egui_input(&g.window);
-        let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note, surfels: false, sensor: false };
+        let live = g.controller.live().is_some();
+        let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note, surfels: live, sensor: live };
         let params = g.controller.params().clone();
         let ctx = g.egui.egui_ctx().clone();
         let out = ctx.run_pass(input, |c| g.ui.panel(c, &status, &hud, &params, &mut events));
@@ -441,13 +449,15 @@ impl App {
         };
         let params = g.controller.params().clone();
         let shot = g.shot.get_or_insert_with(|| Renderer::new(&g.ctx.device, snapshot::FORMAT, &params));
+        let surfels = g.producer.surfels();
+        let sensor = g.ui.sensor.on.then(|| g.producer.sensor(g.ui.sensor.style)).flatten();
         let frame = Frame {
             particles: g.controller.particles(),
             camera: &g.ui.camera,
             angle_deg: g.controller.angle_deg(),
             options: &g.ui.options,
-            surfels: None,
-            sensor: None,
+            surfels: surfels.as_ref(),
+            sensor: sensor.as_ref(),
         };
         let img = snapshot::capture(&g.ctx, shot, &frame, [g.config.width, g.config.height])?;
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());

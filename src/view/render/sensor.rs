@@ -6,20 +6,9 @@ use super::{PipelineContext, PipelineDesc};
 use crate::view::colour::Ramp;
 use bytemuck::{Pod, Zeroable};
 
-/// The axis the slice is perpendicular to: X → (u, v) = (Y, Z), Y → (Z, X), Z → (X, Y).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Axis {
-    X,
-    Y,
-    #[default]
-    Z,
-}
-
-impl Axis {
-    pub fn index(self) -> usize {
-        self as usize
-    }
-}
+/// The axis the slice is perpendicular to: X → (u, v) = (Y, Z), Y → (Z, X), Z → (X, Y)
+/// (the producer's, src/surface/sensor.rs).
+pub use crate::surface::sensor::Axis;
 
 /// How a slice of samples is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,90 @@
+//! The surface and sensor producers joined to the view: the GPU surface passes
+//! (src/gpu/surface.rs) run after each frame's steps when surfels or the sensor are
+//! shown, and the renderer draws their buffers in place (indirect draw, no readback).
+//! Live simulations only: a replay has no solver to extract from.
+
+use super::ViewError;
+use super::render::sensor::{SensorSource, SensorStyle};
+use super::render::splats::SurfelSource;
+use crate::gpu::GpuSolver;
+use crate::gpu::surface::{Options, SurfacePasses};
+use crate::sim::params::Params;
+use crate::surface::SurfaceParams;
+use crate::surface::sensor::{Quantity, SensorParams};
+
+/// Sensor corners per side − 1.
+pub const SENSOR_K: u32 = 100;
+
+pub struct SurfaceView {
+    passes: Option<SurfacePasses>,
+    /// The solver generation and whether a sensor the passes were built for.
+    built: Option<(u64, bool)>,
+    sensor: Option<SensorParams>,
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+/// The producer's sensor parameters for the panel's choice.
+pub fn sensor_params(style: &SensorStyle, quantity: Quantity) -> SensorParams {
+    SensorParams { axis: style.axis, offset: Some(f64::from(style.offset)), k: SENSOR_K, quantity }
+}
+
+impl SurfaceView {
+    pub fn new(p: &Params) -> Self {
+        let c = p.container;
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        Self {
+            passes: None,
+            built: None,
+            sensor: None,
+            lo: f((c.centre - c.half).to_f64()),
+            hi: f((c.centre + c.half).to_f64()),
+        }
+    }
+
+    /// Encodes and submits this frame's passes after the steps: surfels when `surfels`,
+    /// the slice when `sensor` is given. `live` is the controller's solver and generation.
+    pub fn update(
+        &mut self,
+        live: Option<(&GpuSolver, u64)>,
+        surfels: bool,
+        sensor: Option<SensorParams>,
+    ) -> Result<(), ViewError> {
+        let Some((solver, generation)) = live else {
+            self.passes = None;
+            return Ok(());
+        };
+        if !surfels && sensor.is_none() {
+            return Ok(());
+        }
+        let key = (generation, sensor.is_some());
+        if self.built != Some(key) {
+            let opts = Options { capacity: None, guard: 0, sensor };
+            self.passes = Some(SurfacePasses::new(solver, &SurfaceParams::default(), &opts)?);
+            self.built = Some(key);
+            self.sensor = sensor;
+        }
+        let Some(passes) = &self.passes else { return Ok(()) };
+        let ctx = solver.context();
+        if let Some(sp) = sensor
+            && self.sensor != Some(sp)
+        {
+            passes.set_sensor(ctx, &sp)?;
+            self.sensor = Some(sp);
+        }
+        let mut enc =
+            ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
+        passes.encode(&mut enc, solver);
+        ctx.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    pub fn surfels(&self) -> Option<SurfelSource<'_>> {
+        self.passes.as_ref().map(|p| SurfelSource { surfels: p.surfels(), indirect: p.indirect() })
+    }
+
+    pub fn sensor(&self, style: SensorStyle) -> Option<SensorSource<'_>> {
+        let p = self.passes.as_ref()?;
+        Some(SensorSource { samples: p.samples()?, k: p.k()?, lo: self.lo, hi: self.hi, style })
+    }
+}
