@@ -9,6 +9,12 @@ override KERNEL: u32 = 0u;
 override VISC: u32 = 0u;
 // 0: linear p = k (ρ − ρ0), 1: Tait p = B ((ρ/ρ0)^γ − 1).
 override EOS: u32 = 0u;
+// 0: Müller's pressure force, 1: the symmetric p_i/ρ_i² + p_j/ρ_j² (docs/model.md).
+override PRESSURE: u32 = 1u;
+// 1: the walls count in the density and push with a wall pressure force (docs/model.md).
+override WALL: u32 = 1u;
+// Intervals of the wall tables Φ, Γ over [0, support] (src/sim/wall.rs WALL_N).
+const WALL_N: u32 = 64u;
 
 const WG: u32 = 256u;
 // Stands in for ±∞ in the interval arithmetic (WGSL has no infinity literal).

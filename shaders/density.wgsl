@@ -1,5 +1,6 @@
 // Stage `density`: ρ_i = m Σ_j W(r_ij) over the 3 × 3 (× 3) cells (itself included),
-// then the equation of state.
+// plus the walls' share ρ0 Φ(d) when they count, then the equation of state
+// (docs/model.md).
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<storage, read> start: array<u32>;
@@ -7,6 +8,21 @@
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> density: array<f32>;
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
+// (Φ, Γ) at the WALL_N + 1 table distances.
+@group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
+
+fn wall_density(xi: vec3<f32>) -> f32 {
+    if WALL == 0u {
+        return 0.0;
+    }
+    let s = wall_slot(sim, -sdf(sim, xi));
+    if s.x < 0.0 {
+        return 0.0;
+    }
+    let k = u32(s.x);
+    let a = wall_table[k].x;
+    return sim.rest_density * (a + s.y * (wall_table[k + 1u].x - a));
+}
 
 fn eos(rho: f32) -> f32 {
     var p: f32;
@@ -43,7 +59,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
         }
     }
-    let rho = sum * sim.mass;
+    let rho = sum * sim.mass + wall_density(xi);
     density[i] = rho;
     pressure[i] = eos(rho);
 }

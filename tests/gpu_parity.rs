@@ -1,6 +1,7 @@
 //! One step, GPU (f32) against the CPU reference (f64), per pass and field, on a
-//! jittered block of ≥ 4096 particles, 2D and 3D, both kernel modes and both viscosity
-//! models; and the sort: a permutation with every cell range right.
+//! jittered block of ≥ 4096 particles on the floor, 2D and 3D, both kernel modes, both
+//! viscosity models, both pressure forces, walls counted in the density or not
+//! (docs/model.md); and the sort: a permutation with every cell range right.
 //!
 //! Bounds (measured values in the report, far below them): density 1e-5 of ρ, pressure
 //! and acceleration 1e-3 of their largest magnitude (for pressure at least that
@@ -57,17 +58,17 @@ fn cpu_fields(params: &Params, points: &[[f64; 3]], steps: u64) -> CpuFields {
     (pos, vel, rho, pr, acc)
 }
 
-fn parity(dim: u32, kernel: &str, viscosity: &str, central: bool) {
+fn parity(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool) {
     // After one step velocities are still v0 = 0 (viscosity inactive); after ten the
     // viscosity terms act, and the bounds widen by 10 for the ten steps' rounding.
     for (steps, widen) in [(1, 1.0), (10, 10.0)] {
-        parity_after(dim, kernel, viscosity, central, steps, widen);
+        parity_after(dim, kernel, viscosity, central, thesis, steps, widen);
     }
 }
 
-fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, steps: u64, widen: f64) {
+fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool, steps: u64, widen: f64) {
     let Some(ctx) = gpu_common::context() else { return };
-    let scene = gpu_common::block_scene(dim, kernel, viscosity, central);
+    let scene = gpu_common::block_scene(dim, kernel, viscosity, central, thesis);
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     assert!(points.len() >= 4096, "{} particles", points.len());
@@ -83,7 +84,7 @@ fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, steps: u
     let (e_v, s_v) = max_abs(&g.vel, &vel);
     let rel_rho = e_rho / params.rest_density;
     println!(
-        "{steps} steps {dim}D {kernel} {viscosity} central={central} n={}: density {rel_rho:.2e}, pressure {:.2e}, accel {:.2e}, pos {e_x:.2e} m, vel {:.2e}",
+        "{steps} steps {dim}D {kernel} {viscosity} central={central} thesis={thesis} n={}: density {rel_rho:.2e}, pressure {:.2e}, accel {:.2e}, pos {e_x:.2e} m, vel {:.2e}",
         points.len(),
         e_p / s_p,
         e_a / s_a,
@@ -129,25 +130,25 @@ const MONAGHAN: &str = "{ kind = \"monaghan\", alpha = 0.01, beta = 0.0, eta2 = 
 
 #[test]
 fn parity_3d_muller_laplacian() {
-    parity(3, "muller", LAPLACIAN, false);
+    parity(3, "muller", LAPLACIAN, false, true);
 }
 #[test]
 fn parity_3d_bspline_monaghan() {
-    parity(3, "bspline", MONAGHAN, true);
+    parity(3, "bspline", MONAGHAN, true, false);
 }
 #[test]
 fn parity_2d_muller_laplacian() {
-    parity(2, "muller", LAPLACIAN, true);
+    parity(2, "muller", LAPLACIAN, true, true);
 }
 #[test]
 fn parity_2d_bspline_monaghan() {
-    parity(2, "bspline", MONAGHAN, false);
+    parity(2, "bspline", MONAGHAN, false, false);
 }
 #[test]
 fn parity_3d_muller_monaghan() {
-    parity(3, "muller", MONAGHAN, false);
+    parity(3, "muller", MONAGHAN, false, false);
 }
 #[test]
 fn parity_2d_bspline_laplacian() {
-    parity(2, "bspline", LAPLACIAN, false);
+    parity(2, "bspline", LAPLACIAN, false, true);
 }

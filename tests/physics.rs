@@ -214,6 +214,6 @@ fn default_scene_forms_a_ball_and_drops_it() {
     assert!(init::particle_count(&s) >= 20_000);
     let mut sv = solver::<f32>(&s);
     let (at10, at12) = ball_forms_then_falls(&mut sv);
-    assert!(at10.mean_density_error < 0.03, "ball density error {}", at10.mean_density_error);
+    assert!(at10.mean_compression < 0.01, "ball mean compression {}", at10.mean_compression);
     assert!(at12.max_speed <= 10.0 + 1e-4);
 }

@@ -70,13 +70,13 @@ pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
 fn print_line(index: usize, step: u64, d: &Diagnostics) {
     let c = d.centre_of_mass;
     println!(
-        "state {index:6}  t {:9.4}  step {step:8}  KE {:.4e}  com [{:.4}, {:.4}, {:.4}]  ρerr max {:.2} %  vmax {:.3}",
+        "state {index:6}  t {:9.4}  step {step:8}  KE {:.4e}  com [{:.4}, {:.4}, {:.4}]  compression max {:.2} %  vmax {:.3}",
         d.time,
         d.kinetic_energy,
         c[0],
         c[1],
         c[2],
-        100.0 * d.max_density_error,
+        100.0 * d.max_compression,
         d.max_speed
     );
 }

@@ -171,7 +171,7 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
     let d = solver.diagnostics()?;
     let c = d.centre_of_mass;
     println!(
-        "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  ρerr max {:.2} % mean {:.2} %  vmax {:.3}  out {}",
+        "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  compression max {:.2} % mean {:.3} %  under-dense {:.1} %  vmax {:.3}  out {}",
         d.time,
         d.kinetic_energy,
         d.potential_energy,
@@ -179,8 +179,9 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
         c[1],
         c[2],
         d.radius_of_gyration,
-        100.0 * d.max_density_error,
-        100.0 * d.mean_density_error,
+        100.0 * d.max_compression,
+        100.0 * d.mean_compression,
+        100.0 * d.under_dense_fraction,
         d.max_speed,
         d.outside
     );
@@ -195,7 +196,12 @@ fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) {
     println!("steps/s    {:.1}", per_s(steps as f64));
     println!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64));
     println!("simulated s per wall s  {:.4}", per_s(time));
-    println!("density error  max {:.3} %, mean {:.3} %", 100.0 * d.max_density_error, 100.0 * d.mean_density_error);
+    println!(
+        "compression    max {:.3} %, mean {:.4} % (ρ/ρ0 − 1 above 0)",
+        100.0 * d.max_compression,
+        100.0 * d.mean_compression
+    );
+    println!("under-dense    {:.2} % of the particles below 0.99 ρ0 (free surface)", 100.0 * d.under_dense_fraction);
     println!("max speed  {:.4} m/s", d.max_speed);
     println!("kinetic energy    {:.6e} J", d.kinetic_energy);
     println!("potential energy  {:.6e} J", d.potential_energy);

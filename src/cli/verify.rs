@@ -131,7 +131,7 @@ fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64)
         ("centre of mass", dist(g.centre_of_mass, c.centre_of_mass), 0.0, 1e-3 * box_size),
         ("kinetic energy", g.kinetic_energy, c.kinetic_energy, 0.02 * c.kinetic_energy.abs() + 1e-9),
         ("momentum", dist(g.momentum, c.momentum), 0.0, 0.02 * p_scale),
-        ("max density error", g.max_density_error, c.max_density_error, 0.005),
+        ("max compression", g.max_compression, c.max_compression, 0.005),
     ];
     println!("\nafter {steps} steps");
     println!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound");

@@ -61,7 +61,7 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
         mapped_at_creation: false,
     });
     let bgl = layout(ctx, "collide", &[Bind::Read, Bind::ReadWrite]);
-    let spec = Specialisation { dim, bspline: false, monaghan: false, tait: false };
+    let spec = Specialisation { dim, bspline: false, monaghan: false, tait: false, symmetric: false, wall: false };
     let pipe = pipeline(ctx, &SHADER, "main", spec, &bgl);
     let bg = bind_group(ctx, "collide", &bgl, &[(&segs, None), (&out, None)]);
     let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("collide") });

@@ -5,7 +5,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "density.wgsl",
-    includes: &["kernels.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl"],
     body: include_str!("../../shaders/density.wgsl"),
 };
 
@@ -18,7 +18,7 @@ pub struct DensityPass {
 impl DensityPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
-        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite]);
+        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read]);
         let bg = bind_group(
             ctx,
             "density",
@@ -30,6 +30,7 @@ impl DensityPass {
                 (&b.pos_s, None),
                 (&b.density, None),
                 (&b.pressure, None),
+                (&b.wall_table, None),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

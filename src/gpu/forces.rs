@@ -4,8 +4,11 @@
 use super::solver::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
-pub const SHADER: ShaderSource =
-    ShaderSource { name: "forces.wgsl", includes: &["kernels.wgsl"], body: include_str!("../../shaders/forces.wgsl") };
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "forces.wgsl",
+    includes: &["kernels.wgsl", "container.wgsl"],
+    body: include_str!("../../shaders/forces.wgsl"),
+};
 
 pub struct ForcesPass {
     pipe: wgpu::ComputePipeline,
@@ -18,7 +21,7 @@ impl ForcesPass {
         use Bind::*;
         let mut binds = vec![Uniform, StepUniform];
         binds.extend([Read; 6]);
-        binds.push(ReadWrite);
+        binds.extend([ReadWrite, Read]);
         let bgl = layout(ctx, "forces", &binds);
         let bg = bind_group(
             ctx,
@@ -34,6 +37,7 @@ impl ForcesPass {
                 (&b.density, None),
                 (&b.pressure, None),
                 (&b.accel, None),
+                (&b.wall_table, None),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

@@ -70,6 +70,8 @@ pub struct Specialisation {
     pub bspline: bool,
     pub monaghan: bool,
     pub tait: bool,
+    pub symmetric: bool,
+    pub wall: bool,
 }
 
 impl Specialisation {
@@ -79,6 +81,8 @@ impl Specialisation {
             bspline: p.kernel == crate::sim::kernels::KernelSet::Bspline,
             monaghan: matches!(p.viscosity, crate::scene::Viscosity::Monaghan { .. }),
             tait: matches!(p.eos, crate::scene::Eos::Tait { .. }),
+            symmetric: p.pressure_force == crate::scene::PressureForce::Symmetric,
+            wall: p.wall_density,
         }
     }
 
@@ -89,6 +93,8 @@ impl Specialisation {
             ("KERNEL", f64::from(u8::from(self.bspline))),
             ("VISC", f64::from(u8::from(self.monaghan))),
             ("EOS", f64::from(u8::from(self.tait))),
+            ("PRESSURE", f64::from(u8::from(self.symmetric))),
+            ("WALL", f64::from(u8::from(self.wall))),
         ];
         all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
     }

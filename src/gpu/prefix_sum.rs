@@ -24,7 +24,14 @@ impl PrefixSum {
     pub fn new(ctx: &Context, data: &wgpu::Buffer, n: u32) -> Self {
         use Bind::*;
         let bgl = layout(ctx, "prefix_sum", &[Uniform, ReadWrite, ReadWrite]);
-        let spec = super::Specialisation { dim: 3, bspline: false, monaghan: false, tait: false };
+        let spec = super::Specialisation {
+            dim: 3,
+            bspline: false,
+            monaghan: false,
+            tait: false,
+            symmetric: false,
+            wall: false,
+        };
         let mut buffers = Vec::new();
         let mut lens = vec![n];
         while let Some(&last) = lens.last()

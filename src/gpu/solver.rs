@@ -13,10 +13,12 @@ use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::kernels::Kernels;
 use crate::sim::params::Params;
 use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
+use crate::sim::wall::WallTable;
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
@@ -49,6 +51,8 @@ pub struct Buffers {
     pub density: wgpu::Buffer,
     pub pressure: wgpu::Buffer,
     pub accel: wgpu::Buffer,
+    /// The wall tables (Φ, Γ) (docs/model.md, walls), bound even when walls do not count.
+    pub wall_table: wgpu::Buffer,
 }
 
 const STORAGE: wgpu::BufferUsages =
@@ -118,8 +122,14 @@ impl Buffers {
             density: storage("density", word),
             pressure: storage("pressure", word),
             accel: storage("accel", vec4),
+            wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
         })
     }
+}
+
+/// The scene's wall tables as f32 pairs, rounded as `Consts<f32>` rounds them.
+fn wall_table(p: &Params) -> Vec<[f32; 2]> {
+    WallTable::new(&Kernels::<f64>::new(p.kernel, p.dim, p.h)).interleaved_f32()
 }
 
 /// Timestamp queries around each pass.

@@ -161,6 +161,21 @@ pub struct Sph {
     pub negative_pressure: NegativePressure,
     #[serde(default)]
     pub viscosity: Viscosity,
+    /// `"symmetric"` (default): a = −Σ m (p_i/ρ_i² + p_j/ρ_j²) ∇W; `"muller"`: the
+    /// thesis's −Σ m (p_i + p_j)/(2ρ_j) ∇W / ρ_i (docs/model.md, pressure force).
+    #[serde(default)]
+    pub pressure_force: PressureForce,
+}
+
+/// The discrete pressure gradient (docs/model.md, pressure force).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PressureForce {
+    /// Monaghan's p_i/ρ_i² + p_j/ρ_j²: recovers ∇p and conserves energy.
+    #[default]
+    Symmetric,
+    /// Müller's (p_i + p_j)/(2ρ_j), divided by ρ_i: about half of ∇p on a lattice.
+    Muller,
 }
 
 /// What the equation of state does below rest density.
@@ -232,6 +247,14 @@ pub struct Wall {
     /// e^(−πξ/√(1−ξ²)).
     #[serde(default = "default_damping_ratio")]
     pub damping_ratio: f64,
+    /// The wall's share of each particle's density and the matching wall pressure
+    /// force, from the distance to the wall (default true; docs/model.md, walls).
+    #[serde(default = "default_wall_density")]
+    pub density: bool,
+}
+
+fn default_wall_density() -> bool {
+    true
 }
 
 fn default_stiffness() -> f64 {
@@ -243,7 +266,7 @@ fn default_damping_ratio() -> f64 {
 
 impl Default for Wall {
     fn default() -> Self {
-        Self { stiffness: default_stiffness(), damping_ratio: default_damping_ratio() }
+        Self { stiffness: default_stiffness(), damping_ratio: default_damping_ratio(), density: default_wall_density() }
     }
 }
 

@@ -5,15 +5,22 @@
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 
+/// Below this fraction of ρ0 a particle counts as under-dense.
+pub const UNDER_DENSE: f64 = 0.99;
+
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Diagnostics {
     pub particles: usize,
     pub time: f64,
     /// Σ m, kg.
     pub mass: f64,
-    /// max and mean of |ρ − ρ0|/ρ0 from the last density pass.
-    pub max_density_error: f64,
-    pub mean_density_error: f64,
+    /// max and mean over the particles of the compression max(ρ/ρ0 − 1, 0) from the
+    /// last density pass (docs/model.md, metrics).
+    pub max_compression: f64,
+    pub mean_compression: f64,
+    /// The fraction of particles below 0.99 ρ0: the free surface and spray, where a
+    /// particle lacks neighbours (not an error of the solver).
+    pub under_dense_fraction: f64,
     pub max_speed: f64,
     /// ½ m Σ |v|², J.
     pub kinetic_energy: f64,
@@ -31,7 +38,7 @@ pub struct Diagnostics {
 }
 
 impl Diagnostics {
-    /// `density` may be empty (no density pass yet): the density errors are then 0.
+    /// `density` may be empty (no density pass yet): the density metrics are then 0.
     pub fn of<R: Real>(p: &Params, time: f64, pos: &[Vec3<R>], vel: &[Vec3<R>], density: &[R]) -> Self {
         let n = pos.len();
         let m = p.mass;
@@ -71,14 +78,17 @@ impl Diagnostics {
             / finite)
             .sqrt();
         let rho0 = p.rest_density;
-        let mut sum = 0.0;
+        let (mut sum, mut under) = (0.0, 0usize);
         for &rho in density {
-            let e = (rho.f64() - rho0).abs() / rho0;
-            d.max_density_error = d.max_density_error.max(e);
+            let ratio = rho.f64() / rho0;
+            let e = (ratio - 1.0).max(0.0);
+            d.max_compression = d.max_compression.max(e);
             sum += e;
+            under += usize::from(ratio < UNDER_DENSE);
         }
         if !density.is_empty() {
-            d.mean_density_error = sum / density.len() as f64;
+            d.mean_compression = sum / density.len() as f64;
+            d.under_dense_fraction = under as f64 / density.len() as f64;
         }
         d
     }

@@ -11,3 +11,4 @@ pub mod real;
 pub mod solver;
 pub mod state;
 pub mod timeline;
+pub mod wall;

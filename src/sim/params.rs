@@ -1,7 +1,7 @@
 //! The resolved simulation parameters of a scene: everything the solvers need, derived
 //! once, with the derivations documented.
 
-use crate::scene::{Eos, NegativePressure, Scene, VMax, Viscosity};
+use crate::scene::{Eos, NegativePressure, PressureForce, Scene, VMax, Viscosity};
 use crate::sim::container::{RoundedBox, restitution};
 use crate::sim::init;
 use crate::sim::kernels::{KernelSet, Kernels};
@@ -25,6 +25,9 @@ pub struct Params {
     /// Speed of sound c: √k (linear) or √(Bγ/ρ0) (Tait, at rest).
     pub speed_of_sound: f64,
     pub viscosity: Viscosity,
+    pub pressure_force: PressureForce,
+    /// The walls' share of the density and the wall pressure force (docs/model.md, walls).
+    pub wall_density: bool,
     pub dt: f64,
     pub duration: f64,
     pub output_rate: f64,
@@ -71,6 +74,8 @@ impl Params {
             negative_pressure: s.sph.negative_pressure,
             speed_of_sound,
             viscosity: s.sph.viscosity.clone(),
+            pressure_force: s.sph.pressure_force,
+            wall_density: s.wall.density,
             dt: s.dt,
             duration: s.duration,
             output_rate: s.output_rate,

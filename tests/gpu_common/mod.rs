@@ -20,14 +20,17 @@ pub fn context() -> Option<Arc<Context>> {
     }
 }
 
-/// A jittered block of fluid in a unit box (≥ 4096 particles), in `dim` dimensions,
-/// with the given kernel set and viscosity; gravity on, or the central force on.
-pub fn block_scene(dim: u32, kernel: &str, viscosity: &str, central: bool) -> Scene {
+/// A jittered block of fluid resting on the floor of a unit box (≥ 4096 particles), in
+/// `dim` dimensions, with the given kernel set and viscosity; gravity on, or the central
+/// force on; `thesis`: Müller's pressure force and walls that do not count in the
+/// density, else the symmetric force and wall density (docs/model.md).
+pub fn block_scene(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool) -> Scene {
     let (min, max, spacing, h) = if dim == 3 {
-        ("[0.1, 0.1, 0.1]", "[0.9, 0.5, 0.5]", 0.025, 0.05)
+        ("[0.1, 0.0, 0.1]", "[0.9, 0.5, 0.5]", 0.025, 0.05)
     } else {
-        ("[0.05, 0.05]", "[0.95, 0.45]", 0.006, 0.012)
+        ("[0.05, 0.0]", "[0.95, 0.45]", 0.006, 0.012)
     };
+    let (force, wall_density) = if thesis { ("muller", false) } else { ("symmetric", true) };
     let cmin = if dim == 3 { "[0.0, 0.0, 0.0]" } else { "[0.0, 0.0]" };
     let cmax = if dim == 3 { "[1.0, 1.0, 1.0]" } else { "[1.0, 1.0]" };
     let centre = if dim == 3 { "[0.5, 0.5, 0.5]" } else { "[0.5, 0.5]" };
@@ -46,7 +49,8 @@ pub fn block_scene(dim: u32, kernel: &str, viscosity: &str, central: bool) -> Sc
          [fluid]\nspacing = {spacing}\nrest_density = 1000.0\njitter = 0.2\nseed = 7\n\
          [[fluid.block]]\nmin = {min}\nmax = {max}\n\
          [sph]\nh = {h}\nkernel = \"{kernel}\"\neos = {{ kind = \"linear\", k = 400.0 }}\nviscosity = {viscosity}\n\
-         [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\n{timeline}"
+         pressure_force = \"{force}\"\n\
+         [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\ndensity = {wall_density}\n{timeline}"
     );
     match Scene::parse(&text, "gpu parity") {
         Ok(s) => s,

@@ -1,7 +1,8 @@
 //! Stage `density`: ρ_i = Σ_j m W(r_ij) over the neighbour cells (the particle itself
-//! included), then the pressure from the equation of state. While it scans the cells it
-//! also records each particle's neighbours (within the support, itself excluded, in cell
-//! order) for the `forces` stage, which then needs no second scan of the cells.
+//! included), plus the walls' share ρ0 Φ(d) when they count, then the pressure from the
+//! equation of state (docs/model.md). While it scans the cells it also records each
+//! particle's neighbours (within the support, itself excluded, in cell order) for the
+//! `forces` stage, which then needs no second scan of the cells.
 
 use super::{Consts, Eos};
 use crate::sim::cpu::grid::Grid;
@@ -114,7 +115,7 @@ fn scan<R: Real>(
                 chunk.list.truncate(len);
                 chunk.offsets.push(len as u32);
                 let sum = (sum[0] + sum[1]) + (sum[2] + sum[3]);
-                *rho = sum * k.mass;
+                *rho = sum * k.mass + k.wall_density(xi);
                 *p = k.pressure(*rho);
             }
             chunk
@@ -124,6 +125,16 @@ fn scan<R: Real>(
 }
 
 impl<R: Real> Consts<R> {
+    /// The walls' share of the density at `x`, ρ0 Φ(d) (docs/model.md, walls); zero
+    /// when walls do not count.
+    #[inline]
+    pub fn wall_density(&self, x: Vec3<R>) -> R {
+        match &self.wall_table {
+            Some(t) => self.rest_density * t.phi(-self.container.sdf(x)),
+            None => R::zero(),
+        }
+    }
+
     /// The equation of state.
     #[inline]
     pub fn pressure(&self, rho: R) -> R {

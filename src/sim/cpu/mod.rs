@@ -15,6 +15,7 @@ use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
 use crate::sim::timeline::Environment;
+use crate::sim::wall::WallTable;
 use grid::Grid;
 
 /// Equation of state in precision R.
@@ -43,6 +44,10 @@ pub struct Consts<R> {
     /// Set negative pressures to zero.
     pub clamp_negative: bool,
     pub visc: Visc<R>,
+    /// The symmetric pressure force (else Müller's; docs/model.md, pressure force).
+    pub symmetric: bool,
+    /// Present when the walls count in the density (docs/model.md, walls).
+    pub wall_table: Option<WallTable<R>>,
     pub dt: R,
     pub v_max: Option<R>,
     pub container: RoundedBox<R>,
@@ -69,6 +74,8 @@ impl<R: Real> Consts<R> {
                     Visc::Monaghan { alpha: R::c(alpha), beta: R::c(beta), eta2: R::c(eta2 * p.h * p.h) }
                 }
             },
+            symmetric: p.pressure_force == scene::PressureForce::Symmetric,
+            wall_table: p.wall_density.then(|| WallTable::new(&Kernels::<f64>::new(p.kernel, p.dim, p.h)).cast()),
             dt: R::c(p.dt),
             v_max: p.v_max.map(R::c),
             container: p.container.cast(),
