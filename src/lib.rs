@@ -6,3 +6,4 @@ pub mod gpu;
 pub mod io;
 pub mod scene;
 pub mod sim;
+pub mod study;

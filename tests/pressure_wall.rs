@@ -1,7 +1,7 @@
 //! The pressure force forms and the walls' share of the density (docs/model.md): the
-//! symmetric force returns ∇p on a lattice, Müller's about half of it; the wall tables
-//! hold half the kernel at the wall and Γ = −Φ′ where the gradient is the density
-//! kernel's; a lattice particle resting on the floor reads ρ0.
+//! symmetric force returns ∇p on a lattice, Müller's half of it; the wall tables tend to
+//! half the kernel at the wall on fine lattices and hold Γ = −Φ′ where the gradient is
+//! the density kernel's; a lattice particle resting on the floor reads ρ0.
 
 use sphview::scene::Scene;
 use sphview::sim::cpu::{CpuSolver, density, forces, grid};
@@ -78,18 +78,23 @@ fn wall_tables_hold_half_the_kernel_at_the_wall() {
     for dim in [2, 3] {
         for (set, h) in [(KernelSet::Bspline, 0.026), (KernelSet::Muller, 0.05)] {
             let k = Kernels::<f64>::new(set, dim, h);
-            let t = WallTable::new(&k);
-            assert!((t.phi[0] - 0.5).abs() < 1e-4, "{dim}D {set:?}: Φ(0) = {}", t.phi[0]);
+            // On a fine mirror lattice the sum tends to the half-space integral: Φ(0) → ½.
+            let fine = k.support / 40.0;
+            let t = WallTable::new(&k, fine, fine.powi(dim as i32));
+            assert!((t.phi[0] - 0.5).abs() < 5e-3, "{dim}D {set:?}: Φ(0) = {}", t.phi[0]);
+            // At the scenes' spacing: zero at the support, decreasing, Γ ≥ 0.
+            let dx = 0.02;
+            let t = WallTable::new(&k, dx, dx.powi(dim as i32));
             assert_eq!(t.phi[WALL_N], 0.0);
             assert!(t.phi.windows(2).all(|w| w[0] >= w[1]), "Φ decreases");
             assert!(t.gamma.iter().all(|&g| g >= 0.0));
             if set == KernelSet::Bspline {
                 // One kernel for density and gradient: Γ is −dΦ/dd (central differences).
                 let step = k.support / WALL_N as f64;
+                let scale = t.gamma.iter().copied().fold(0.0, f64::max);
                 for i in 1..WALL_N {
                     let slope = -(t.phi[i + 1] - t.phi[i - 1]) / (2.0 * step);
-                    let scale = t.gamma.iter().copied().fold(0.0, f64::max);
-                    assert!((slope - t.gamma[i]).abs() < 2e-3 * scale, "{dim}D: Γ({i}) {} vs −Φ′ {slope}", t.gamma[i]);
+                    assert!((slope - t.gamma[i]).abs() < 5e-3 * scale, "{dim}D: Γ({i}) {} vs −Φ′ {slope}", t.gamma[i]);
                 }
             }
         }

@@ -3,7 +3,7 @@
 use crate::scene::{Eos, Viscosity};
 use crate::sim::cpu::grid::Grid;
 use crate::sim::init;
-use crate::sim::kernels::KernelSet;
+use crate::sim::limits::dt_limits;
 use crate::sim::params::Params;
 use clap::Args;
 use std::path::PathBuf;
@@ -63,7 +63,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         (p.duration * p.output_rate).floor() as u64 + 1,
         p.output_rate
     );
-    println!("time step      dt = {} s against the limits of SPEC §2.5:", p.dt);
+    println!("time step      dt = {} s against the limits of docs/model.md (time integration):", p.dt);
     let mut exceeded = false;
     for (name, limit) in dt_limits(&p) {
         let ok = p.dt <= limit;
@@ -84,48 +84,16 @@ fn contact_time(p: &Params) -> f64 {
     std::f64::consts::PI / ((4.0 * m * k - b * b).sqrt() / (2.0 * m))
 }
 
-/// The largest speed and acceleration the scene can expect: the speed of a fall across
-/// the box (capped by v_max); the strongest body force.
-fn expected_extremes(p: &Params) -> (f64, f64) {
-    let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
-    let g_max = (0..=100)
-        .map(|i| p.timeline.at(p.duration * i as f64 / 100.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt())
-        .fold(0.0, f64::max);
-    let central = p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(0.0, f64::max);
-    let fall = (2.0 * g_max.max(central) * height).sqrt();
-    let v = p.v_max.map_or(fall, |cap| cap.min(fall));
-    (v, g_max.max(central))
-}
-
-/// (name, dt bound) for the CFL, force and viscous limits. `h` in these bounds is the
-/// smoothing length: the B-spline's h, or half the support of Müller's kernels (their
-/// support h plays the role of the B-spline's 2h).
-pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
-    let (v, a) = expected_extremes(p);
-    let h = match p.kernel {
-        KernelSet::Muller => 0.5 * p.support,
-        KernelSet::Bspline => p.h,
-    };
-    let mut out = vec![
-        (format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)),
-        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY }),
-    ];
-    let nu = match p.viscosity {
-        Viscosity::Laplacian { mu } => mu / p.rest_density,
-        Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
-    };
-    let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
-    out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
-    out
-}
-
 /// The passes a step of this scene runs, with the terms each includes.
 pub fn passes(p: &Params) -> Vec<String> {
-    let mut forces = vec!["pressure".to_string()];
+    let mut forces = vec![format!("{:?} pressure", p.pressure_force).to_lowercase()];
     match p.viscosity {
         Viscosity::Laplacian { mu } if mu > 0.0 => forces.push("laplacian viscosity".into()),
         Viscosity::Laplacian { .. } => {}
         Viscosity::Monaghan { .. } => forces.push("monaghan viscosity".into()),
+    }
+    if p.wall_density {
+        forces.push("wall pressure".into());
     }
     forces.push("gravity".into());
     if !p.timeline.central_forces().is_empty() {
@@ -141,7 +109,7 @@ pub fn passes(p: &Params) -> Vec<String> {
     integrate.push("collide".into());
     vec![
         "grid (cell index, count, prefix sum, scatter)".into(),
-        "density".into(),
+        if p.wall_density { "density (+ walls)".into() } else { "density".into() },
         format!("forces ({})", forces.join(" + ")),
         format!("integrate ({})", integrate.join(" + ")),
     ]

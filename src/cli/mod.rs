@@ -1,4 +1,4 @@
-//! The command line: `sphview run`, `check`, `replay`, `pov`, `render`, `export`.
+//! The command line: `sphview run`, `check`, `validate`, `replay`, `pov`, `render`, `export`.
 
 mod adapters;
 mod bench;
@@ -8,6 +8,7 @@ mod pov;
 mod render;
 mod replay;
 mod run;
+mod validate;
 mod verify;
 
 pub use bench::bench_scene;
@@ -34,6 +35,8 @@ enum Command {
     Adapters(adapters::AdaptersArgs),
     /// Compare the GPU with the CPU reference (f64): per pass after one step, integrals after N.
     Verify(verify::VerifyArgs),
+    /// Validation studies: the 2D dam break against experiment, a hydrostatic tank.
+    Validate(validate::ValidateArgs),
     /// Steps/s of the CPU and GPU backends at several sizes, with per-pass GPU times.
     Bench(bench::BenchArgs),
     /// Read a stored run back and print its states' diagnostics.
@@ -72,6 +75,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Check(a)) => check::check(&a),
         Some(Command::Adapters(a)) => adapters::adapters(&a),
         Some(Command::Verify(a)) => verify::verify(&a),
+        Some(Command::Validate(a)) => validate::validate(&a),
         Some(Command::Bench(a)) => bench::bench(&a),
         Some(Command::Replay(a)) => replay::replay(&a),
         Some(Command::Pov(a)) => pov::pov(&a),

@@ -10,6 +10,7 @@ use crate::io::state_file::{self, Format};
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::init;
+use crate::sim::limits::cfl_speed;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use anyhow::{Context, bail};
@@ -121,10 +122,13 @@ fn simulate(
         Some(t) => bail!("--log-every must be a time > 0, got {t}"),
         None => None,
     };
+    let mut watch = SpeedWatch { limit: cfl_speed(&p), warned: false };
     let mut written = 0;
-    let mut write = |solver: &mut dyn Solver| -> anyhow::Result<()> {
+    let mut write = |solver: &mut dyn Solver, watch: &mut SpeedWatch| -> anyhow::Result<()> {
         if let Some(run) = stored.as_deref_mut() {
             let state = solver.state()?;
+            let speed = state.vel.iter().map(|v| v.iter().map(|c| c * c).sum::<f32>().sqrt()).fold(0.0f32, f32::max);
+            watch.check(speed as f64, state.time);
             run.append(&state)?;
             if let (Some(dir), Some(format)) = (&a.out, a.format) {
                 state_file::write(&state_file::numbered_path(dir, written, format), &state, format)?;
@@ -133,7 +137,7 @@ fn simulate(
         }
         Ok(())
     };
-    write(solver)?;
+    write(solver, &mut watch)?;
     let start = Instant::now();
     let mut done = 0;
     while done < steps {
@@ -141,12 +145,12 @@ fn simulate(
         solver.advance(n)?;
         done += n;
         if done % interval == 0 {
-            write(solver)?;
+            bar.suspend(|| write(solver, &mut watch))?;
         }
         if let Some(every) = log_every
             && (done % every == 0 || done == steps)
         {
-            bar.suspend(|| log_line(solver))?;
+            bar.suspend(|| log_line(solver, &mut watch))?;
         }
         bar.set_position(done);
         bar.set_message(format!("{:.3} s", solver.time()));
@@ -154,6 +158,7 @@ fn simulate(
     let wall = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let d = solver.diagnostics()?;
+    watch.check(d.max_speed, d.time);
     print_summary(&d, steps, wall, solver.time());
     if let Some(dir) = &a.out {
         println!("states     {written} stored in {}", dir.join(run_file::FILE_NAME).display());
@@ -167,8 +172,29 @@ fn simulate(
     Ok(())
 }
 
-fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
+/// Warns once when a measured speed breaks the CFL bound the run started under
+/// (docs/model.md, time integration).
+struct SpeedWatch {
+    limit: f64,
+    warned: bool,
+}
+
+impl SpeedWatch {
+    fn check(&mut self, speed: f64, time: f64) {
+        if !self.warned && speed > self.limit {
+            self.warned = true;
+            eprintln!(
+                "warning: at t = {time:.4} s the speed {speed:.3} m/s breaks the CFL bound of dt, \
+                 0.25 h/dt − c = {:.3} m/s; the run may be unstable (see `sphview check`)",
+                self.limit
+            );
+        }
+    }
+}
+
+fn log_line(solver: &mut dyn Solver, watch: &mut SpeedWatch) -> anyhow::Result<()> {
     let d = solver.diagnostics()?;
+    watch.check(d.max_speed, d.time);
     let c = d.centre_of_mass;
     println!(
         "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  compression max {:.2} % mean {:.3} %  under-dense {:.1} %  vmax {:.3}  out {}",

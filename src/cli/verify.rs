@@ -1,5 +1,6 @@
 //! `sphview verify`: the CPU reference (f64) and the GPU (f32) side by side: per pass
-//! and field after one step, then the drift of the integrals after N steps. Exits
+//! and field after one step, bounded by what f32 gives on the CPU (the CPU f32 solver's
+//! own error against f64), then the drift of the integrals after N steps. Exits
 //! non-zero when a stated bound is exceeded.
 
 use super::load_scene;
@@ -8,6 +9,7 @@ use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::init;
 use crate::sim::params::Params;
+use crate::sim::real::Real;
 use crate::sim::solver::Solver;
 use clap::Args;
 use std::path::PathBuf;
@@ -22,14 +24,25 @@ pub struct VerifyArgs {
     pub steps: u64,
 }
 
-/// One compared field: max abs error, the scale it is relative to, and the bound on
-/// their ratio.
+/// One compared field: the GPU's max abs error, the CPU f32's max abs error (both
+/// against the CPU f64), the scale they are relative to, and the bound on the GPU's.
 struct Row {
     pass: &'static str,
     field: &'static str,
     abs: f64,
+    cpu32: f64,
     scale: f64,
-    bound: f64,
+    /// The floor of the bound, relative to `scale`.
+    floor: f64,
+}
+
+impl Row {
+    /// The GPU may differ from the f64 reference by what f32 arithmetic gives on the CPU,
+    /// summed in another order: up to 8 × the CPU f32's own error, and never less than
+    /// the floor (a CPU f32 that happens to agree exactly is no bound).
+    fn bound(&self) -> f64 {
+        (8.0 * self.cpu32).max(self.floor * self.scale)
+    }
 }
 
 fn vec_err(a: &[[f32; 3]], b: &[[f64; 3]]) -> (f64, f64) {
@@ -44,10 +57,11 @@ fn scalar_err(a: &[f32], b: &[f64]) -> (f64, f64) {
     a.iter().zip(b).fold((0.0, 0.0), |(e, s), (x, y)| (f64::max(e, (*x as f64 - y).abs()), f64::max(s, y.abs())))
 }
 
-/// The CPU's fields of the last step by id: pos, vel, density, pressure, accel.
+/// A CPU solver's fields of the last step by id, widened to f64: pos, vel, density,
+/// pressure, accel.
 type CpuFields = (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<f64>, Vec<f64>, Vec<[f64; 3]>);
 
-fn cpu_fields(cpu: &CpuSolver<f64>) -> CpuFields {
+fn cpu_fields<R: Real>(cpu: &CpuSolver<R>) -> CpuFields {
     let p = &cpu.particles;
     let n = p.pos.len();
     let mut f: CpuFields = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![0.0; n], vec![0.0; n], vec![[0.0; 3]; n]);
@@ -55,8 +69,8 @@ fn cpu_fields(cpu: &CpuSolver<f64>) -> CpuFields {
         let k = id as usize;
         f.0[k] = p.pos[i].to_f64();
         f.1[k] = p.vel[i].to_f64();
-        f.2[k] = p.density[i];
-        f.3[k] = p.pressure[i];
+        f.2[k] = p.density[i].f64();
+        f.3[k] = p.pressure[i].f64();
         f.4[k] = p.accel[i].to_f64();
     }
     f
@@ -72,10 +86,15 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     println!("gpu        {}", ctx.describe());
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points)?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
+    let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
     gpu.advance(1)?;
     cpu.step();
+    cpu32.step();
     let g = gpu.fields()?;
     let c = cpu_fields(&cpu);
+    let f = cpu_fields(&cpu32);
+    let narrow = |v: &[[f64; 3]]| v.iter().map(|x| x.map(|c| c as f32)).collect::<Vec<_>>();
+    let narrow1 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<_>>();
     let box_size = params.container.half.to_f64().iter().fold(0.0, |m: f64, h| m.max(2.0 * h));
     let (e_rho, _) = scalar_err(&g.density, &c.2);
     let (e_p, s_p) = scalar_err(&g.pressure, &c.3);
@@ -85,21 +104,69 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let (e_a, s_a) = vec_err(&g.accel, &c.4);
     let (e_v, s_v) = vec_err(&g.vel, &c.1);
     let (e_x, _) = vec_err(&g.pos, &c.0);
-    // Bounds: see tests/gpu_parity.rs for why (f32 rounding over the neighbour sums).
+    // After one step from rest v = a dt/2, so velocity and acceleration share a bound.
     let rows = [
-        Row { pass: "density", field: "density / ρ0", abs: e_rho, scale: params.rest_density, bound: 1e-5 },
-        Row { pass: "density", field: "pressure / p scale", abs: e_p, scale: s_p, bound: 1e-3 },
-        Row { pass: "forces", field: "accel / max|a|", abs: e_a, scale: s_a, bound: 1e-3 },
-        Row { pass: "integrate", field: "vel / max|v|", abs: e_v, scale: s_v, bound: 1e-4 },
-        Row { pass: "integrate", field: "pos / box size", abs: e_x, scale: box_size, bound: 1e-6 },
+        Row {
+            pass: "density",
+            field: "density / ρ0",
+            abs: e_rho,
+            cpu32: scalar_err(&narrow1(&f.2), &c.2).0,
+            scale: params.rest_density,
+            floor: 1e-5,
+        },
+        Row {
+            pass: "density",
+            field: "pressure / p scale",
+            abs: e_p,
+            cpu32: scalar_err(&narrow1(&f.3), &c.3).0,
+            scale: s_p,
+            floor: 1e-3,
+        },
+        Row {
+            pass: "forces",
+            field: "accel / max|a|",
+            abs: e_a,
+            cpu32: vec_err(&narrow(&f.4), &c.4).0,
+            scale: s_a,
+            floor: 1e-3,
+        },
+        Row {
+            pass: "integrate",
+            field: "vel / max|v|",
+            abs: e_v,
+            cpu32: vec_err(&narrow(&f.1), &c.1).0,
+            scale: s_v,
+            floor: 1e-3,
+        },
+        Row {
+            pass: "integrate",
+            field: "pos / box size",
+            abs: e_x,
+            cpu32: vec_err(&narrow(&f.0), &c.0).0,
+            scale: box_size,
+            floor: 1e-6,
+        },
     ];
     let mut failed = Vec::new();
-    println!("\nafter 1 step (GPU f32 vs CPU f64)");
-    println!("{:<10} {:<18} {:>12} {:>12} {:>10}", "pass", "field", "max abs", "relative", "bound");
+    println!("\nafter 1 step: GPU f32 and CPU f32 against CPU f64, relative to the scale;");
+    println!("bound: 8 × the CPU f32's error (f32 summed in another order), at least the floor");
+    println!(
+        "{:<10} {:<18} {:>12} {:>12} {:>12} {:>10} {:>10}",
+        "pass", "field", "max abs", "gpu rel", "cpu f32 rel", "bound", "floor"
+    );
     for r in &rows {
-        let rel = if r.scale > 0.0 { r.abs / r.scale } else { r.abs };
-        println!("{:<10} {:<18} {:>12.3e} {:>12.3e} {:>10.0e}", r.pass, r.field, r.abs, rel, r.bound);
-        if rel > r.bound || !rel.is_finite() {
+        let rel = |x: f64| if r.scale > 0.0 { x / r.scale } else { x };
+        println!(
+            "{:<10} {:<18} {:>12.3e} {:>12.3e} {:>12.3e} {:>10.2e} {:>10.0e}",
+            r.pass,
+            r.field,
+            r.abs,
+            rel(r.abs),
+            rel(r.cpu32),
+            rel(r.bound()),
+            r.floor
+        );
+        if r.abs > r.bound() || !r.abs.is_finite() {
             failed.push(format!("{} {}", r.pass, r.field));
         }
     }
@@ -119,7 +186,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
 
 /// Prints and checks the drift of the integrals after `steps` steps. Bounds: mass
 /// identical; centre of mass within 1e-3 of the box size; kinetic energy within 2 %
-/// (+ 1e-9 J); momentum within 2 % of m·N·max speed; max density error within 0.5
+/// (+ 1e-9 J); momentum within 2 % of m·N·max speed; max compression within 0.5
 /// percentage points — f32 rounding grows along the trajectories, slowly while the
 /// flow is smooth (the 500-step thesis-3d run measures ≈ 1e-6 … 1e-4).
 fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64) -> Vec<String> {

@@ -13,7 +13,6 @@ use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::kernels::Kernels;
 use crate::sim::params::Params;
 use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
@@ -129,7 +128,7 @@ impl Buffers {
 
 /// The scene's wall tables as f32 pairs, rounded as `Consts<f32>` rounds them.
 fn wall_table(p: &Params) -> Vec<[f32; 2]> {
-    WallTable::new(&Kernels::<f64>::new(p.kernel, p.dim, p.h)).interleaved_f32()
+    WallTable::of(p).interleaved_f32()
 }
 
 /// Timestamp queries around each pass.

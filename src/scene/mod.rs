@@ -34,7 +34,7 @@ pub struct Scene {
     /// States written per simulated second (default 24).
     #[serde(default = "default_output_rate")]
     pub output_rate: f64,
-    /// Artificial terminal velocity, m/s, or `"off"` (default 10, SPEC §2.6).
+    /// Artificial terminal velocity, m/s, or `"off"` (default 10; docs/model.md, time integration).
     #[serde(default)]
     pub v_max: VMax,
     pub container: Container,
@@ -236,7 +236,7 @@ impl Default for Viscosity {
     }
 }
 
-/// The wall's damped spring (SPEC §2.8).
+/// The wall: its damped spring and whether it counts in the density (docs/model.md, walls).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Wall {
@@ -299,7 +299,7 @@ impl Default for Timeline {
     }
 }
 
-/// The central force of SPEC §2.9, on during [start, end).
+/// The central force (docs/model.md), on during [start, end).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CentralForce {

@@ -6,6 +6,7 @@ pub mod cpu;
 pub mod diagnostics;
 pub mod init;
 pub mod kernels;
+pub mod limits;
 pub mod params;
 pub mod real;
 pub mod solver;

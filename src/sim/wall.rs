@@ -1,20 +1,24 @@
 //! Walls that count in the density (docs/model.md, walls): the container's share of a
 //! particle's density and the matching wall pressure force, as functions of the
-//! distance d to the wall only. The wall is taken locally as the plane through the
-//! nearest surface point, filled with fluid at rest density beyond it, so
+//! distance d to the wall only (the idea of Koschier & Bender's density maps, 2017, and
+//! Bender et al.'s volume maps, 2019). The wall is taken locally as the plane through
+//! the nearest surface point, and beyond it lies the initial lattice's mirror image: rows
+//! at d + (k + ½) spacing, in-plane on the lattice. Per unit of rest density,
 //!
-//! - Φ(d) = ∫ W dV over the half-space beyond a plane at distance d, and
-//! - Γ(d) = ∫ |∇W| x/r dV over the same half-space (x along the wall normal),
+//! - Φ(d) = (m/ρ0) Σ W over that mirror lattice, and
+//! - Γ(d) = (m/ρ0) Σ |∇W| x/r over it (x along the wall normal),
 //!
-//! tabulated once per scene over d ∈ [0, support] (the idea of Koschier & Bender's
-//! density maps, 2017, and Bender et al.'s volume maps, 2019). The wall adds ρ0 Φ(d) to
-//! the density and −c (p/ρ²) ρ0 Γ(d) n to the acceleration, n the outward normal, with
-//! c = 2 (symmetric force) or 1 (Müller's): the pair force with a mirror particle of
-//! the same pressure and density, summed over the continuum beyond the wall.
+//! tabulated once per scene over d ∈ [0, support]. So a particle of the initial lattice
+//! resting on a flat wall reads its lattice neighbours' sum plus the missing half, ρ0
+//! (the continuum integral ∫ W dV over the half-space is the limit of fine lattices, and
+//! reads 1–2 % high at 1.3 spacings per h). The wall adds ρ0 Φ(d) to the density and
+//! −2 (p/ρ²) ρ0 Γ(d) n to the acceleration (n the outward normal): the symmetric pair
+//! force with mirror particles of the same pressure and density; Müller's form gives
+//! factor 1.
 
 use crate::sim::kernels::Kernels;
+use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
-use std::f64::consts::PI;
 
 /// Intervals of the tables over [0, support] (WALL_N in shaders/common.wgsl).
 pub const WALL_N: usize = 64;
@@ -27,28 +31,39 @@ pub struct WallTable<R> {
     support: R,
 }
 
-/// Sub-intervals per table interval along the normal, and samples across the plane.
-const SUB: usize = 16;
-const ACROSS: usize = 512;
-
 impl WallTable<f64> {
-    /// The tables of a kernel set, by the midpoint rule: plane integrals A(x) across
-    /// (a disc in 3D, a line in 2D), summed from the support down.
-    pub fn new(k: &Kernels<f64>) -> Self {
+    /// The tables of a scene: its kernels, lattice spacing and m/ρ0.
+    pub fn of(p: &Params) -> Self {
+        Self::new(&Kernels::<f64>::new(p.kernel, p.dim, p.h), p.spacing, p.mass / p.rest_density)
+    }
+
+    /// The tables of a kernel set over the mirror lattice of `spacing`, each particle
+    /// standing for `volume` = m/ρ0.
+    pub fn new(k: &Kernels<f64>, spacing: f64, volume: f64) -> Self {
         let s = k.support;
-        let slabs = WALL_N * SUB;
-        let dx = s / slabs as f64;
+        let reach = (s / spacing).floor() as i64;
+        let across = if k.dim == 3 { reach } else { 0 };
         let (mut phi, mut gamma) = ([0.0; WALL_N + 1], [0.0; WALL_N + 1]);
-        let (mut sum_phi, mut sum_gamma) = (0.0, 0.0);
-        for slab in (0..slabs).rev() {
-            let x = (slab as f64 + 0.5) * dx;
-            let (a_w, a_g) = plane_integrals(k, x);
-            sum_phi += a_w * dx;
-            sum_gamma += a_g * dx;
-            if slab % SUB == 0 {
-                phi[slab / SUB] = sum_phi;
-                gamma[slab / SUB] = sum_gamma;
+        for (idx, (phi, gamma)) in phi.iter_mut().zip(gamma.iter_mut()).enumerate() {
+            let d = idx as f64 * s / WALL_N as f64;
+            let mut row = 0;
+            loop {
+                let x = d + (row as f64 + 0.5) * spacing;
+                if x >= s {
+                    break;
+                }
+                for a in -reach..=reach {
+                    for b in -across..=across {
+                        let r2 = x * x + ((a * a + b * b) as f64) * spacing * spacing;
+                        let r = r2.sqrt();
+                        *phi += k.density(r2);
+                        *gamma += k.grad(Vec3::new(r, 0.0, 0.0), r).x.abs() * x / r;
+                    }
+                }
+                row += 1;
             }
+            *phi *= volume;
+            *gamma *= volume;
         }
         Self { phi, gamma, support: s }
     }
@@ -61,25 +76,6 @@ impl WallTable<f64> {
     pub fn interleaved_f32(&self) -> Vec<[f32; 2]> {
         self.phi.iter().zip(&self.gamma).map(|(&p, &g)| [p as f32, g as f32]).collect()
     }
-}
-
-/// ∫ W and ∫ |∇W| x/r over the plane at distance x from the particle.
-fn plane_integrals(k: &Kernels<f64>, x: f64) -> (f64, f64) {
-    let s = k.support;
-    let reach = (s * s - x * x).max(0.0).sqrt();
-    let dr = reach / ACROSS as f64;
-    let (mut w, mut g) = (0.0, 0.0);
-    for i in 0..ACROSS {
-        let rho = (i as f64 + 0.5) * dr;
-        let r2 = x * x + rho * rho;
-        let r = r2.sqrt();
-        let grad = k.grad(Vec3::new(r, 0.0, 0.0), r).x.abs();
-        // A ring of radius ρ in 3D; the two points ±ρ on a line in 2D.
-        let weight = if k.dim == 3 { 2.0 * PI * rho } else { 2.0 };
-        w += weight * k.density(r2) * dr;
-        g += weight * grad * (x / r) * dr;
-    }
-    (w, g)
 }
 
 impl<R: Real> WallTable<R> {
@@ -100,7 +96,7 @@ impl<R: Real> WallTable<R> {
         self.lookup(&self.phi, d)
     }
 
-    /// Γ(d): the magnitude of ∫ ∇W over the wall's half-space.
+    /// Γ(d): the magnitude of (m/ρ0) Σ ∇W over the wall's mirror lattice.
     #[inline]
     pub fn gamma(&self, d: R) -> R {
         self.lookup(&self.gamma, d)

@@ -75,7 +75,7 @@ impl<R: Real> Consts<R> {
                 }
             },
             symmetric: p.pressure_force == scene::PressureForce::Symmetric,
-            wall_table: p.wall_density.then(|| WallTable::new(&Kernels::<f64>::new(p.kernel, p.dim, p.h)).cast()),
+            wall_table: p.wall_density.then(|| WallTable::of(p).cast()),
             dt: R::c(p.dt),
             v_max: p.v_max.map(R::c),
             container: p.container.cast(),

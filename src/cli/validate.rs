@@ -1,0 +1,76 @@
+//! `sphview validate`: the validation studies (src/study/validate.rs) — the 2D dam
+//! break against Martin & Moyce and Koshizuka & Oka, and the hydrostatic tank.
+
+use crate::scene::Scene;
+use crate::study::validate::{self, DAM_BREAK_SCENE, T_COMPARED, TANK_SCENE};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// Dam-break scene (default: the shipped scenes/validation-dam-break-2d.toml).
+    #[arg(long)]
+    pub dam_break: Option<PathBuf>,
+    /// Hydrostatic tank scene (default: the shipped scenes/validation-tank-2d.toml).
+    #[arg(long)]
+    pub tank: Option<PathBuf>,
+    /// Where to write the PNG plot of the front against the data.
+    #[arg(long, default_value = "dam-break-front.png")]
+    pub plot: PathBuf,
+    /// Run until this T = t √(2g/a).
+    #[arg(long, default_value_t = 3.0)]
+    pub until: f64,
+}
+
+fn scene(path: Option<&PathBuf>, builtin: &str, name: &str) -> anyhow::Result<Scene> {
+    Ok(match path {
+        Some(p) => Scene::load(p)?,
+        None => Scene::parse(builtin, name)?,
+    })
+}
+
+pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
+    if !(a.until.is_finite() && a.until > 0.0) {
+        anyhow::bail!("--until must be a time > 0, got {}", a.until);
+    }
+    let dam = scene(a.dam_break.as_ref(), DAM_BREAK_SCENE, "<built-in validation-dam-break-2d.toml>")?;
+    let r = validate::dam_break(&dam, a.until, 20)?;
+    println!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a);
+    println!("{:>8} {:>8} {:>12}", "T", "Z", "ΔE/E0");
+    for s in r.samples.iter().step_by(5) {
+        println!("{:>8.3} {:>8.3} {:>12.3e}", s.t, s.z, s.energy_gain);
+    }
+    println!("front RMS error for T ≤ {T_COMPARED} (units of a):");
+    println!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce);
+    println!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka);
+    println!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain);
+    validate::plot_front(&a.plot, &r)?;
+    println!(
+        "plot       {} (blue: simulation, red circles: Martin & Moyce, black triangles: Koshizuka & Oka)",
+        a.plot.display()
+    );
+    let tank = scene(a.tank.as_ref(), TANK_SCENE, "<built-in validation-tank-2d.toml>")?;
+    let window = 0.2 * tank.duration;
+    let t = validate::tank(&tank, tank.duration - window, window)?;
+    println!(
+        "\ntank       {} ({} particles, {} s, averaged over the last {window:.2} s)",
+        tank.title, t.particles, tank.duration
+    );
+    println!(
+        "height     initial {:.4} m, settled {:.4} m ({:+.2} %)",
+        t.initial_height,
+        t.settled_height,
+        100.0 * (t.settled_height / t.initial_height - 1.0)
+    );
+    println!(
+        "floor      bottom layer's pressure {:.1} Pa against ρ0 g H = {:.1} Pa ({:+.2} %), against ρ0 g (H − y) at the layer {:.1} Pa ({:+.2} %)",
+        t.floor_pressure,
+        t.floor_pressure_expected,
+        100.0 * (t.floor_pressure / t.floor_pressure_expected - 1.0),
+        t.layer_pressure_expected,
+        100.0 * (t.floor_pressure / t.layer_pressure_expected - 1.0)
+    );
+    println!("interior   RMS of p − ρ0 g (H − y): {:.2} % of ρ0 g H", 100.0 * t.interior_pressure_rms);
+    println!("compression  mean {:.3} %, max {:.3} %", 100.0 * t.mean_compression, 100.0 * t.max_compression);
+    Ok(())
+}

@@ -1,0 +1,51 @@
+//! Time-step limits of a scene (docs/model.md, time integration): the CFL, force and
+//! viscous bounds `check` reports, and the speed above which a run breaks the CFL
+//! bound it was started under.
+
+use crate::scene::Viscosity;
+use crate::sim::kernels::KernelSet;
+use crate::sim::params::Params;
+
+/// The smoothing length of the limits: the B-spline's h, or half of Müller's support
+/// (their support plays the role of the B-spline's 2h).
+pub fn smoothing_length(p: &Params) -> f64 {
+    match p.kernel {
+        KernelSet::Muller => 0.5 * p.support,
+        KernelSet::Bspline => p.h,
+    }
+}
+
+/// The largest speed and acceleration the scene can expect: v_max when set, else the
+/// speed of a fall across the box; the strongest body force.
+fn expected_extremes(p: &Params) -> (f64, f64) {
+    let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
+    let g_max = (0..=100)
+        .map(|i| p.timeline.at(p.duration * i as f64 / 100.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    let central = p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(0.0, f64::max);
+    let fall = (2.0 * g_max.max(central) * height).sqrt();
+    (p.v_max.unwrap_or(fall), g_max.max(central))
+}
+
+/// (name, dt bound) for the CFL, force and viscous limits.
+pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
+    let (v, a) = expected_extremes(p);
+    let h = smoothing_length(p);
+    let mut out = vec![
+        (format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)),
+        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY }),
+    ];
+    let nu = match p.viscosity {
+        Viscosity::Laplacian { mu } => mu / p.rest_density,
+        Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
+    };
+    let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
+    out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
+    out
+}
+
+/// The largest speed at which the scene's dt still meets the CFL bound,
+/// 0.25 h/dt − c (negative when dt breaks it even at rest).
+pub fn cfl_speed(p: &Params) -> f64 {
+    0.25 * smoothing_length(p) / p.dt - p.speed_of_sound
+}
