@@ -18,7 +18,7 @@ fn column(dim: u32, height: f64) -> Scene {
     let top = [side, height + 0.1, side];
     s.container = Container { min: vec![0.0; d], max: top[..d].to_vec(), corner_radius: 0.01 };
     let block_max = [side, height, side];
-    s.fluid.block = vec![Block { min: vec![0.0; d], max: block_max[..d].to_vec() }];
+    s.fluid.block = vec![Block { min: vec![0.0; d], max: block_max[..d].to_vec(), velocity: None }];
     s.fluid.ball.clear();
     s.timeline = Timeline::default();
     s

@@ -3,7 +3,7 @@
 use crate::scene::{Eos, Viscosity};
 use crate::sim::cpu::grid::Grid;
 use crate::sim::init;
-use crate::sim::limits::dt_limits;
+use crate::sim::limits;
 use crate::sim::params::Params;
 use clap::Args;
 use std::path::PathBuf;
@@ -65,7 +65,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     );
     println!("time step      dt = {} s against the limits of docs/model.md (time integration):", p.dt);
     let mut exceeded = false;
-    for (name, limit) in dt_limits(&p) {
+    for (name, limit) in limits::dt_limits(&p) {
         let ok = p.dt <= limit;
         exceeded |= !ok;
         println!("  {name:<44} {limit:.4e} s  {}", if ok { "ok" } else { "EXCEEDED" });

@@ -87,6 +87,12 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points)?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
     let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
+    if init::starts_moving(&scene) {
+        let v = init::initial_velocities(&scene);
+        gpu.set_velocities(&v)?;
+        cpu.set_velocities(&v)?;
+        cpu32.set_velocities(&v)?;
+    }
     gpu.advance(1)?;
     cpu.step();
     cpu32.step();
@@ -104,7 +110,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let (e_a, s_a) = vec_err(&g.accel, &c.4);
     let (e_v, s_v) = vec_err(&g.vel, &c.1);
     let (e_x, _) = vec_err(&g.pos, &c.0);
-    // After one step from rest v = a dt/2, so velocity and acceleration share a bound.
+    // After one step from rest v = a dt/2, so velocity and acceleration share a floor.
     let rows = [
         Row {
             pass: "density",

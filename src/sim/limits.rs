@@ -1,6 +1,6 @@
-//! Time-step limits of a scene (docs/model.md, time integration): the CFL, force and
-//! viscous bounds `check` reports, and the speed above which a run breaks the CFL
-//! bound it was started under.
+//! Time-step limits of a scene (docs/model.md, time integration): the CFL, body-force
+//! and viscous bounds against which `check` judges dt and the stability study scales
+//! it, and the speed above which a run breaks the CFL bound it was started under.
 
 use crate::scene::Viscosity;
 use crate::sim::kernels::KernelSet;
@@ -42,6 +42,11 @@ pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
     let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
     out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
     out
+}
+
+/// The smallest of the limits: the largest stable dt the scene's own bounds allow.
+pub fn dt_limit(p: &Params) -> f64 {
+    dt_limits(p).iter().map(|(_, l)| *l).fold(f64::INFINITY, f64::min)
 }
 
 /// The largest speed at which the scene's dt still meets the CFL bound,

@@ -62,13 +62,17 @@ pub struct DamBreakReport {
 /// Runs a 2D dam break (the first fluid block is the column, its left side on the
 /// container's left wall) to T = `t_end`, sampling `per_unit` times per unit of T.
 pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakReport, StudyError> {
-    let block = scene.fluid.block.first().ok_or(StudyError::Scene("a dam break needs a [[fluid.block]] column"))?;
+    let block = scene
+        .fluid
+        .block
+        .first()
+        .ok_or_else(|| StudyError::Invalid("a dam break needs a [[fluid.block]] column".into()))?;
     let a = block.max[0] - block.min[0];
     let left = scene.container.min[0];
     let params = Params::new(scene);
     let g = gravity_magnitude(&params);
     if g <= 0.0 {
-        return Err(StudyError::Scene("a dam break needs gravity"));
+        return Err(StudyError::Invalid("a dam break needs gravity".into()));
     }
     let time_scale = (2.0 * g / a).sqrt();
     let half = 0.5 * params.spacing;
@@ -86,7 +90,7 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
         }
         let d = diag(&sv);
         if d.non_finite > 0 || d.outside > 0 {
-            return Err(StudyError::Diverged { time: sv.time });
+            return Err(diverged(sv.time));
         }
         samples.push(FrontSample { t: sv.time * time_scale, z: front(&sv), energy_gain: (energy(&d) - e0) / e0 });
     }
@@ -98,6 +102,13 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
         max_energy_gain: samples.iter().map(|s| s.energy_gain).fold(0.0, f64::max),
         samples,
     })
+}
+
+fn diverged(time: f64) -> StudyError {
+    StudyError::Run {
+        case: "validation".into(),
+        message: format!("a particle became non-finite or left the box at t = {time:.4} s"),
+    }
 }
 
 fn diag(sv: &CpuSolver<f32>) -> Diagnostics {
@@ -182,7 +193,7 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
         }
         let d = diag(&sv);
         if d.non_finite > 0 || d.outside > 0 {
-            return Err(StudyError::Diverged { time: sv.time });
+            return Err(diverged(sv.time));
         }
         heights += height(&sv);
         compression += d.mean_compression;
@@ -207,7 +218,7 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
         }
     }
     if floor_n == 0 || count == 0 {
-        return Err(StudyError::Scene("the tank is too shallow to compare pressures"));
+        return Err(StudyError::Invalid("the tank is too shallow to compare pressures".into()));
     }
     Ok(TankReport {
         particles: n,
@@ -226,7 +237,8 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
 /// legend is in the command's output).
 pub fn plot_front(path: &Path, report: &DamBreakReport) -> Result<(), StudyError> {
     use plotters::prelude::*;
-    let err = |e: &dyn std::fmt::Display| StudyError::Plot(e.to_string());
+    let err =
+        |e: &dyn std::fmt::Display| StudyError::Write { path: path.display().to_string(), message: e.to_string() };
     let root = BitMapBackend::new(path, (800, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let t_max = report.samples.last().map_or(T_COMPARED, |s| s.t).max(3.5);
