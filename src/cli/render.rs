@@ -25,7 +25,8 @@ pub struct RenderArgs {
     /// Assemble the images into this video file (H.264; .mp4, .mkv, …).
     #[arg(long)]
     pub video: Option<PathBuf>,
-    /// Video frame rate (default: the scene's output rate over --every; 24 for a folder
+    /// Video frame rate (default: the stored states' own rate, 1 / (output interval · dt),
+    /// over --every, so the video runs in real time; 24 for a folder
     /// of .pov files).
     #[arg(long)]
     pub fps: Option<f64>,
@@ -56,6 +57,14 @@ fn existing_frames(dir: &Path) -> Vec<PathBuf> {
 }
 
 pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
+    if let Some(video) = &a.video {
+        render::require_tool("ffmpeg", "-version", "ffmpeg")?;
+        // Before the frames are written, not after: a video that cannot be written
+        // fails at once.
+        if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        }
+    }
     let pov_dir = a.input.is_dir() && !a.input.join(crate::io::run_file::FILE_NAME).exists();
     let (dir, paths, fps) = if pov_dir {
         let frames = existing_frames(&a.input);
@@ -82,9 +91,6 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    if a.video.is_some() {
-        render::require_tool("ffmpeg", "-version", "ffmpeg")?;
-    }
     let options = RenderOptions {
         width: a.size.0,
         height: a.size.1,
@@ -94,20 +100,22 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         quiet: a.frames.quiet,
     };
     let report = render::render_frames(&paths, &options)?;
-    println!(
+    outln!(
         "images     {} rendered, {} already current, {}x{} in {}",
         report.rendered,
         report.skipped,
         a.size.0,
         a.size.1,
         dir.display()
-    );
+    )?;
     if let Some(video) = &a.video {
-        if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-        }
         render::assemble_video(&dir, paths.len(), fps, video)?;
-        println!("video      {} ({} frames at {fps} fps)", video.display(), paths.len());
+        outln!(
+            "video      {} ({} frames at {} = {fps:.6} fps)",
+            video.display(),
+            paths.len(),
+            render::frame_rate_arg(fps)
+        )?;
     }
     Ok(())
 }

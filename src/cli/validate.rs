@@ -35,42 +35,44 @@ pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
     }
     let dam = scene(a.dam_break.as_ref(), DAM_BREAK_SCENE, "<built-in validation-dam-break-2d.toml>")?;
     let r = validate::dam_break(&dam, a.until, 20)?;
-    println!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a);
-    println!("{:>8} {:>8} {:>12}", "T", "Z", "ΔE/E0");
+    outln!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a)?;
+    outln!("{:>8} {:>8} {:>12}", "T", "Z", "ΔE/E0")?;
     for s in r.samples.iter().step_by(5) {
-        println!("{:>8.3} {:>8.3} {:>12.3e}", s.t, s.z, s.energy_gain);
+        outln!("{:>8.3} {:>8.3} {:>12.3e}", s.t, s.z, s.energy_gain)?;
     }
-    println!("front RMS error for T ≤ {T_COMPARED} (units of a):");
-    println!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce);
-    println!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka);
-    println!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain);
+    outln!("front RMS error for T ≤ {T_COMPARED} (units of a):")?;
+    outln!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce)?;
+    outln!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka)?;
+    outln!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain)?;
     validate::plot_front(&a.plot, &r)?;
-    println!(
+    outln!(
         "plot       {} (blue: simulation, red circles: Martin & Moyce, black triangles: Koshizuka & Oka)",
         a.plot.display()
-    );
+    )?;
     let tank = scene(a.tank.as_ref(), TANK_SCENE, "<built-in validation-tank-2d.toml>")?;
     let window = 0.2 * tank.duration;
     let t = validate::tank(&tank, tank.duration - window, window)?;
-    println!(
+    outln!(
         "\ntank       {} ({} particles, {} s, averaged over the last {window:.2} s)",
-        tank.title, t.particles, tank.duration
-    );
-    println!(
+        tank.title,
+        t.particles,
+        tank.duration
+    )?;
+    outln!(
         "height     initial {:.4} m, settled {:.4} m ({:+.2} %)",
         t.initial_height,
         t.settled_height,
         100.0 * (t.settled_height / t.initial_height - 1.0)
-    );
-    println!(
+    )?;
+    outln!(
         "floor      bottom layer's pressure {:.1} Pa against ρ0 g H = {:.1} Pa ({:+.2} %), against ρ0 g (H − y) at the layer {:.1} Pa ({:+.2} %)",
         t.floor_pressure,
         t.floor_pressure_expected,
         100.0 * (t.floor_pressure / t.floor_pressure_expected - 1.0),
         t.layer_pressure_expected,
         100.0 * (t.floor_pressure / t.layer_pressure_expected - 1.0)
-    );
-    println!("interior   RMS of p − ρ0 g (H − y): {:.2} % of ρ0 g H", 100.0 * t.interior_pressure_rms);
-    println!("compression  mean {:.3} %, max {:.3} %", 100.0 * t.mean_compression, 100.0 * t.max_compression);
+    )?;
+    outln!("interior   RMS of p − ρ0 g (H − y): {:.2} % of ρ0 g H", 100.0 * t.interior_pressure_rms)?;
+    outln!("compression  mean {:.3} %, max {:.3} %", 100.0 * t.mean_compression, 100.0 * t.max_compression)?;
     Ok(())
 }

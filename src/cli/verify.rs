@@ -81,9 +81,9 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     let ctx = Arc::new(Context::new()?);
-    println!("scene      {}", scene.title);
-    println!("particles  {}", points.len());
-    println!("gpu        {}", ctx.describe());
+    outln!("scene      {}", scene.title)?;
+    outln!("particles  {}", points.len())?;
+    outln!("gpu        {}", ctx.describe())?;
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points)?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
     let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
@@ -154,15 +154,21 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
         },
     ];
     let mut failed = Vec::new();
-    println!("\nafter 1 step: GPU f32 and CPU f32 against CPU f64, relative to the scale;");
-    println!("bound: 8 × the CPU f32's error (f32 summed in another order), at least the floor");
-    println!(
+    outln!("\nafter 1 step: GPU f32 and CPU f32 against CPU f64, relative to the scale;")?;
+    outln!("bound: 8 × the CPU f32's error (f32 summed in another order), at least the floor")?;
+    outln!(
         "{:<10} {:<18} {:>12} {:>12} {:>12} {:>10} {:>10}",
-        "pass", "field", "max abs", "gpu rel", "cpu f32 rel", "bound", "floor"
-    );
+        "pass",
+        "field",
+        "max abs",
+        "gpu rel",
+        "cpu f32 rel",
+        "bound",
+        "floor"
+    )?;
     for r in &rows {
         let rel = |x: f64| if r.scale > 0.0 { x / r.scale } else { x };
-        println!(
+        outln!(
             "{:<10} {:<18} {:>12.3e} {:>12.3e} {:>12.3e} {:>10.2e} {:>10.0e}",
             r.pass,
             r.field,
@@ -171,7 +177,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
             rel(r.cpu32),
             rel(r.bound()),
             r.floor
-        );
+        )?;
         if r.abs > r.bound() || !r.abs.is_finite() {
             failed.push(format!("{} {}", r.pass, r.field));
         }
@@ -181,9 +187,9 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
     cpu.advance(more)?;
     let dg = gpu.diagnostics()?;
     let dc = Solver::diagnostics(&mut cpu)?;
-    failed.extend(drift(&dg, &dc, a.steps.max(1), box_size, params.mass));
+    failed.extend(drift(&dg, &dc, a.steps.max(1), box_size, params.mass)?);
     if failed.is_empty() {
-        println!("\nall within bounds");
+        outln!("\nall within bounds")?;
         Ok(())
     } else {
         anyhow::bail!("beyond the bounds: {}", failed.join(", "))
@@ -195,7 +201,7 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
 /// (+ 1e-9 J); momentum within 2 % of m·N·max speed; max compression within 0.5
 /// percentage points — f32 rounding grows along the trajectories, slowly while the
 /// flow is smooth (the 500-step thesis-3d run measures ≈ 1e-6 … 1e-4).
-fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64) -> Vec<String> {
+fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64) -> anyhow::Result<Vec<String>> {
     let dist =
         |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     let p_scale = mass * c.particles as f64 * c.max_speed.max(1e-12);
@@ -206,19 +212,19 @@ fn drift(g: &Diagnostics, c: &Diagnostics, steps: u64, box_size: f64, mass: f64)
         ("momentum", dist(g.momentum, c.momentum), 0.0, 0.02 * p_scale),
         ("max compression", g.max_compression, c.max_compression, 0.005),
     ];
-    println!("\nafter {steps} steps");
-    println!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound");
+    outln!("\nafter {steps} steps")?;
+    outln!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound")?;
     let mut failed = Vec::new();
     for (name, gv, cv, bound) in rows {
         let diff = (gv - cv).abs();
-        println!("{name:<18} {gv:>14.6e} {cv:>14.6e} {diff:>12.3e} {bound:>10.2e}");
+        outln!("{name:<18} {gv:>14.6e} {cv:>14.6e} {diff:>12.3e} {bound:>10.2e}")?;
         if diff > bound || !diff.is_finite() {
             failed.push(name.to_string());
         }
     }
-    println!("outside container  gpu {}  cpu {}", g.outside, c.outside);
+    outln!("outside container  gpu {}  cpu {}", g.outside, c.outside)?;
     if g.outside > 0 || g.non_finite > 0 {
         failed.push("particles outside or non-finite".into());
     }
-    failed
+    Ok(failed)
 }

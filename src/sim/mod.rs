@@ -4,10 +4,12 @@
 pub mod container;
 pub mod cpu;
 pub mod diagnostics;
+pub mod health;
 pub mod init;
 pub mod kernels;
 pub mod limits;
 pub mod params;
+pub mod plan;
 pub mod real;
 pub mod solver;
 pub mod state;

@@ -2,6 +2,7 @@
 //! the scene variations they sweep (`vary`) and their plots (`plot`); the stability
 //! matrix (`stability`); validation against experiment and theory (`validate`).
 
+pub mod bench;
 pub mod error;
 pub mod plot;
 pub mod stability;
