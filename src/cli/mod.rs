@@ -1,4 +1,5 @@
-//! The command line: `sphview run`, `check`, `validate`, `replay`, `pov`, `render`, `export`.
+//! The command line: `sphview run`, `check`, `validate`, `replay`, `pov`, `render`, `export`,
+//! `surface`.
 //!
 //! Output goes through `outln!` (stdout: an error, not a panic, when stdout is closed or
 //! full) and `note!` (stderr: best effort, never a panic).
@@ -29,6 +30,7 @@ mod render;
 mod replay;
 mod run;
 mod study;
+mod surface;
 mod validate;
 mod verify;
 
@@ -66,6 +68,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Export a stored run's states as VTK, VTU, PLY or CSV files.
     Export(export::ExportArgs),
+    /// The surface of one state: surfels (CPU and GPU), a marching-cubes reference, quality and timings.
+    Surface(surface::SurfaceArgs),
     /// Studies: error against run time over a sweep of numerical choices.
     Study(study::StudyArgs),
 }
@@ -107,6 +111,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Pov(a)) => pov::pov(&a),
         Some(Command::Render(a)) => render::render(&a),
         Some(Command::Export(a)) => export::export(&a),
+        Some(Command::Surface(a)) => surface::surface(&a),
         Some(Command::Study(a)) => study::study(&a),
         None => run::run(&run::RunArgs::default()),
     }
