@@ -12,6 +12,7 @@ pub mod grid;
 pub mod health;
 pub mod integrate;
 pub mod params;
+pub mod particles;
 pub mod prefix_sum;
 pub mod scatter;
 pub mod sensor;
