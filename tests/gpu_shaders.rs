@@ -28,7 +28,18 @@ fn specialisations() -> Vec<Specialisation> {
                 for tait in [false, true] {
                     for central in [false, true] {
                         for friction in [false, true] {
-                            out.push(Specialisation { dim, bspline, viscosity, tait, central, friction });
+                            for (symmetric, wall) in [(false, false), (false, true), (true, false), (true, true)] {
+                                out.push(Specialisation {
+                                    dim,
+                                    bspline,
+                                    viscosity,
+                                    tait,
+                                    central,
+                                    friction,
+                                    symmetric,
+                                    wall,
+                                });
+                            }
                         }
                     }
                 }

@@ -13,7 +13,7 @@ use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;
 
 fn block() -> (Scene, Params, Vec<[f64; 3]>) {
-    let scene: Scene = gpu_common::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false);
+    let scene: Scene = gpu_common::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false, true);
     let p = Params::new(&scene);
     let points = init::lattice_points(&scene);
     (scene, p, points)

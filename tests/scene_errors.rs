@@ -149,7 +149,11 @@ fn shipped_scenes_are_valid_and_sized_as_promised() {
     ] {
         let (ok, out, err) = run(&["check", scenes.join(name).to_str().expect("utf-8")]);
         assert!(ok, "{name}: {err}");
-        assert!(!out.contains("EXCEEDED"), "{name} exceeds a time-step limit:\n{out}");
+        // The thesis's own dt (1 ms, 0.5 ms) breaks the CFL bound at its v_max = 10 m/s
+        // (thesis-3d reaches 9.8 m/s); `check` says so (docs/model.md, time integration).
+        if !name.starts_with("thesis") {
+            assert!(!out.contains("EXCEEDED"), "{name} exceeds a time-step limit:\n{out}");
+        }
         let n: usize = out
             .lines()
             .find_map(|l| l.strip_prefix("particles"))

@@ -54,9 +54,11 @@ fn error_study_reduced() {
     }
     // Precision and backend: f32 on the GPU is as far from the reference as f32 on
     // the CPU (the same rounding, summed in another order), within a factor 3.
+    // With the product's model (docs/model.md) f32 rounding is below what separates the
+    // base case from the reference: f32 and f64 are equally far from it, within 2 ×.
     let prec = series(&rows, "precision");
     let f32_err = prec[0].com;
-    assert!(f32_err > prec[1].com, "f32 is further from the f64 reference than f64: {prec:#?}");
+    assert!(f32_err < 2.0 * prec[1].com && prec[1].com < 2.0 * f32_err, "f32 against f64: {prec:#?}");
     if let [cpu, gpu] = series(&rows, "backend")[..] {
         assert_eq!(cpu.com, f32_err);
         assert!(gpu.com < 3.0 * f32_err + 1e-6, "gpu {gpu:?} vs cpu f32 {cpu:?}");
@@ -78,8 +80,8 @@ fn variations_are_validated() {
     let b = base();
     assert!(vary::with_dt(&b, -1.0).is_err());
     assert!(vary::with_resolution(&b, 1e3).unwrap_err().to_string().contains("spacing"));
-    let k = vary::with_kernel(&b, sphview::sim::kernels::KernelSet::Bspline).unwrap();
-    assert_eq!(2.0 * k.sph.h, b.sph.h);
+    let k = vary::with_kernel(&b, sphview::sim::kernels::KernelSet::Muller).unwrap();
+    assert_eq!(k.sph.h, 2.0 * b.sph.h);
     let mut study = ErrorStudy::new(b, 0.1);
     study.spacing_factors = vec![0.5];
     assert!(error::cases(&study).is_err(), "a spacing factor below 1 would be finer than the reference");

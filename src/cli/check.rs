@@ -68,7 +68,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         p.stored_rate(),
         p.output_rate
     )?;
-    outln!("time step      dt = {} s against the limits of SPEC §2.5:", p.dt)?;
+    outln!("time step      dt = {} s against the limits of docs/model.md (time integration):", p.dt)?;
     let mut exceeded = false;
     for (name, limit) in limits::dt_limits(&p) {
         let ok = p.dt <= limit;

@@ -1,5 +1,5 @@
 //! The command line: `sphview` (the live window), `view`, `snapshot`, `run`, `check`,
-//! `replay`, `pov`, `render`, `export`, `surface`, `study`.
+//! `validate`, `replay`, `pov`, `render`, `export`, `surface`, `study`.
 //!
 //! Output goes through `outln!` (stdout: an error, not a panic, when stdout is closed or
 //! full) and `note!` (stderr: best effort, never a panic).
@@ -32,6 +32,7 @@ mod run;
 mod snapshot;
 mod study;
 mod surface;
+mod validate;
 mod verify;
 mod view;
 
@@ -62,6 +63,8 @@ enum Command {
     Adapters(adapters::AdaptersArgs),
     /// Compare the GPU with the CPU reference (f64): per pass after one step, integrals after N.
     Verify(verify::VerifyArgs),
+    /// Validation studies: the 2D dam break against experiment, a hydrostatic tank.
+    Validate(validate::ValidateArgs),
     /// Steps/s of the CPU and GPU backends at several sizes, with per-pass GPU times.
     Bench(bench::BenchArgs),
     /// Read a stored run back and print its states' diagnostics.
@@ -111,6 +114,7 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Check(a)) => check::check(&a),
         Some(Command::Adapters(a)) => adapters::adapters(&a),
         Some(Command::Verify(a)) => verify::verify(&a),
+        Some(Command::Validate(a)) => validate::validate(&a),
         Some(Command::Bench(a)) => bench::bench(&a),
         Some(Command::Replay(a)) => replay::replay(&a),
         Some(Command::Pov(a)) => pov::pov(&a),

@@ -16,6 +16,7 @@ use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::{self, Health, HealthError};
 use crate::sim::init;
+use crate::sim::limits::cfl_speed;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use anyhow::{Context, bail};
@@ -157,6 +158,7 @@ fn simulate(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
             .expect("a valid progress template"),
     );
+    let mut watch = SpeedWatch { limit: cfl_speed(solver.params()), warned: false };
     let mut written = 0;
     // The health check, then the state stored: a state that fails is not stored.
     let mut checked = |solver: &mut dyn Solver, store: bool| -> anyhow::Result<Option<HealthError>> {
@@ -192,7 +194,7 @@ fn simulate(
             && ending.is_none()
             && (done % every == 0 || done == steps)
         {
-            bar.suspend(|| log_line(solver))?;
+            bar.suspend(|| log_line(solver, &mut watch))?;
         }
         bar.set_position(done);
         bar.set_message(format!("{:.3} s", solver.time()));
@@ -213,6 +215,7 @@ fn simulate(
         run.finish(&end)?;
     }
     let d = solver.diagnostics()?;
+    watch.check(d.max_speed, d.time);
     print_summary(&d, solver.steps(), wall, solver.time())?;
     if let Some(path) = &path {
         outln!("states     {written} stored in {}", path.display())?;
@@ -233,11 +236,32 @@ enum Stop {
     Interrupted,
 }
 
-fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
+/// Warns once when a measured speed breaks the CFL bound the run started under
+/// (docs/model.md, time integration); checked at the log lines and at the end.
+struct SpeedWatch {
+    limit: f64,
+    warned: bool,
+}
+
+impl SpeedWatch {
+    fn check(&mut self, speed: f64, time: f64) {
+        if !self.warned && speed > self.limit {
+            self.warned = true;
+            note!(
+                "warning: at t = {time:.4} s the speed {speed:.3} m/s breaks the CFL bound of dt, \
+                 0.25 h/dt − c = {:.3} m/s; the run may be unstable (see `sphview check`)",
+                self.limit
+            );
+        }
+    }
+}
+
+fn log_line(solver: &mut dyn Solver, watch: &mut SpeedWatch) -> anyhow::Result<()> {
     let d = solver.diagnostics()?;
+    watch.check(d.max_speed, d.time);
     let c = d.centre_of_mass;
     outln!(
-        "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  ρerr max {:.2} % mean {:.2} %  vmax {:.3}  out {}",
+        "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  compression max {:.2} % mean {:.3} %  under-dense {:.1} %  vmax {:.3}  out {}",
         d.time,
         d.kinetic_energy,
         d.potential_energy,
@@ -245,8 +269,9 @@ fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
         c[1],
         c[2],
         d.radius_of_gyration,
-        100.0 * d.max_density_error,
-        100.0 * d.mean_density_error,
+        100.0 * d.max_compression,
+        100.0 * d.mean_compression,
+        100.0 * d.under_dense_fraction,
         d.max_speed,
         d.outside
     )
@@ -260,7 +285,12 @@ fn print_summary(d: &Diagnostics, steps: u64, wall: f64, time: f64) -> anyhow::R
     outln!("steps/s    {:.1}", per_s(steps as f64))?;
     outln!("particle-steps/s  {:.4e}", per_s(steps as f64 * d.particles as f64))?;
     outln!("simulated s per wall s  {:.4}", per_s(time))?;
-    outln!("density error  max {:.3} %, mean {:.3} %", 100.0 * d.max_density_error, 100.0 * d.mean_density_error)?;
+    outln!(
+        "compression    max {:.3} %, mean {:.4} % (ρ/ρ0 − 1 above 0)",
+        100.0 * d.max_compression,
+        100.0 * d.mean_compression
+    )?;
+    outln!("under-dense    {:.2} % of the particles below 0.99 ρ0 (free surface)", 100.0 * d.under_dense_fraction)?;
     // Diagnostics leave non-finite particles out of the sums: say so rather than print
     // the finite particles' figures as if they were all.
     let of_finite = if d.non_finite > 0 {

@@ -5,7 +5,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "density.wgsl",
-    includes: &["kernels.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl"],
     body: include_str!("../../shaders/density.wgsl"),
 };
 
@@ -30,12 +30,20 @@ impl DensityPass {
         pressure: &wgpu::Buffer,
     ) -> Self {
         use Bind::*;
-        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite]);
+        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read]);
         let bg = bind_group(
             ctx,
             "density",
             &bgl,
-            &[(&b.sim, None), (&b.count, None), (&b.cell_s, None), (&b.pos_s, None), (density, None), (pressure, None)],
+            &[
+                (&b.sim, None),
+                (&b.count, None),
+                (&b.cell_s, None),
+                (&b.pos_s, None),
+                (density, None),
+                (pressure, None),
+                (&b.wall_table, None),
+            ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
     }

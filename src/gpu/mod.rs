@@ -97,6 +97,8 @@ pub struct Specialisation {
     pub tait: bool,
     pub central: bool,
     pub friction: bool,
+    pub symmetric: bool,
+    pub wall: bool,
 }
 
 impl Specialisation {
@@ -114,12 +116,23 @@ impl Specialisation {
             tait: f.tait,
             central: f.central_force,
             friction: f.friction,
+            symmetric: p.pressure_force == crate::scene::PressureForce::Symmetric,
+            wall: p.wall_density,
         }
     }
 
     /// No optional feature (for passes that use none, and test hooks).
     pub fn plain(dim: u32) -> Self {
-        Self { dim, bspline: false, viscosity: 0, tait: false, central: false, friction: false }
+        Self {
+            dim,
+            bspline: false,
+            viscosity: 0,
+            tait: false,
+            central: false,
+            friction: false,
+            symmetric: false,
+            wall: false,
+        }
     }
 
     /// The overrides the module `src` declares (naga rejects unknown names).
@@ -132,6 +145,8 @@ impl Specialisation {
             ("EOS", flag(self.tait)),
             ("CENTRAL", flag(self.central)),
             ("FRICTION", flag(self.friction)),
+            ("PRESSURE", flag(self.symmetric)),
+            ("WALL", flag(self.wall)),
         ];
         all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
     }

@@ -22,6 +22,7 @@ use crate::sim::real::Vec3;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
 use crate::sim::timeline::{Environment, Overrides};
+use crate::sim::wall::WallTable;
 use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
@@ -51,6 +52,8 @@ pub struct Buffers {
     pub density: wgpu::Buffer,
     pub pressure: wgpu::Buffer,
     pub accel: wgpu::Buffer,
+    /// The wall tables (Φ, Γ) (docs/model.md, walls), bound even when walls do not count.
+    pub wall_table: wgpu::Buffer,
 }
 
 const STORAGE: wgpu::BufferUsages =
@@ -120,8 +123,14 @@ impl Buffers {
             density: storage("density", word),
             pressure: storage("pressure", word),
             accel: storage("accel", vec4),
+            wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
         })
     }
+}
+
+/// The scene's wall tables as f32 pairs, rounded as `Consts<f32>` rounds them.
+fn wall_table(p: &Params) -> Vec<[f32; 2]> {
+    WallTable::of(p).interleaved_f32()
 }
 
 /// Timestamp queries around each pass.

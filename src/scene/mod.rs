@@ -35,7 +35,7 @@ pub struct Scene {
     /// States written per simulated second (default 24).
     #[serde(default = "default_output_rate")]
     pub output_rate: f64,
-    /// Artificial terminal velocity, m/s, or `"off"` (default 10, SPEC §2.6).
+    /// Artificial terminal velocity, m/s, or `"off"` (default 10; docs/model.md, time integration).
     #[serde(default)]
     pub v_max: VMax,
     pub container: Container,
@@ -178,6 +178,21 @@ pub struct Sph {
     pub negative_pressure: NegativePressure,
     #[serde(default)]
     pub viscosity: Viscosity,
+    /// `"symmetric"` (default): a = −Σ m (p_i/ρ_i² + p_j/ρ_j²) ∇W; `"muller"`: the
+    /// thesis's −Σ m (p_i + p_j)/(2ρ_j) ∇W / ρ_i (docs/model.md, pressure force).
+    #[serde(default)]
+    pub pressure_force: PressureForce,
+}
+
+/// The discrete pressure gradient (docs/model.md, pressure force).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PressureForce {
+    /// Monaghan's p_i/ρ_i² + p_j/ρ_j²: recovers ∇p and conserves energy.
+    #[default]
+    Symmetric,
+    /// Müller's (p_i + p_j)/(2ρ_j), divided by ρ_i: about half of ∇p on a lattice.
+    Muller,
 }
 
 /// What the equation of state does below rest density.
@@ -238,7 +253,7 @@ impl Default for Viscosity {
     }
 }
 
-/// The wall's damped spring (SPEC §2.8).
+/// The wall: its damped spring and whether it counts in the density (docs/model.md, walls).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Wall {
@@ -249,6 +264,14 @@ pub struct Wall {
     /// e^(−πξ/√(1−ξ²)).
     #[serde(default = "default_damping_ratio")]
     pub damping_ratio: f64,
+    /// The wall's share of each particle's density and the matching wall pressure
+    /// force, from the distance to the wall (default true; docs/model.md, walls).
+    #[serde(default = "default_wall_density")]
+    pub density: bool,
+}
+
+fn default_wall_density() -> bool {
+    true
 }
 
 fn default_stiffness() -> f64 {
@@ -260,7 +283,7 @@ fn default_damping_ratio() -> f64 {
 
 impl Default for Wall {
     fn default() -> Self {
-        Self { stiffness: default_stiffness(), damping_ratio: default_damping_ratio() }
+        Self { stiffness: default_stiffness(), damping_ratio: default_damping_ratio(), density: default_wall_density() }
     }
 }
 
@@ -293,7 +316,7 @@ impl Default for Timeline {
     }
 }
 
-/// The central force of SPEC §2.9, on during [start, end).
+/// The central force (docs/model.md), on during [start, end).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CentralForce {

@@ -93,6 +93,7 @@ pub struct Trace {
     pub times: Vec<f64>,
     pub com: Vec<[f64; 3]>,
     pub profile: Vec<[f64; PROFILE_BINS]>,
+    /// Mean compression max(ρ/ρ0 − 1, 0) (docs/model.md, metrics).
     pub density_error: Vec<f64>,
     pub particles: usize,
     pub steps: u64,
@@ -207,7 +208,7 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
         t.times.push(solver.time());
         t.com.push(d.centre_of_mass);
         t.profile.push(profile);
-        t.density_error.push(d.mean_density_error);
+        t.density_error.push(d.mean_compression);
     }
     t.steps = solver.steps();
     t.wall_s = wall;

@@ -1,10 +1,12 @@
 //! Studies: what accuracy each numerical choice buys and what it costs (`error`), with
-//! the scene variations they sweep (`vary`) and their plots (`plot`).
+//! the scene variations they sweep (`vary`) and their plots (`plot`); the stability
+//! matrix (`stability`); validation against experiment and theory (`validate`).
 
 pub mod bench;
 pub mod error;
 pub mod plot;
 pub mod stability;
+pub mod validate;
 pub mod vary;
 
 use crate::gpu::{Context, GpuSolver};
