@@ -1,5 +1,6 @@
 //! sphview: SPH fluid simulation with a CPU reference solver and GPU compute passes,
-//! surface extraction and offline rendering. See README.md and SPEC.md.
+//! surface extraction and offline rendering. See README.md and docs/ (model.md: the
+//! simulation; surface.md, viewer.md, health.md).
 
 pub mod cli;
 pub mod gpu;

@@ -1,4 +1,4 @@
-//! The rounded box and the wall response (SPEC §2.7, §2.8), as properties over random
+//! The rounded box and the wall response (docs/model.md, walls), as properties over random
 //! boxes, radii and segments in 2D and 3D.
 
 use proptest::prelude::*;

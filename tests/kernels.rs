@@ -1,4 +1,4 @@
-//! Kernel properties (SPEC §2.2): normalisation, odd gradients that vanish at the
+//! Kernel properties (docs/model.md, kernels): normalisation, odd gradients that vanish at the
 //! support edge, gradients and Laplacians against finite differences.
 
 use sphview::sim::kernels::{KernelSet, Kernels};

@@ -80,3 +80,18 @@ fn the_bench_pair_differs_only_by_the_central_force_code() {
     // Dormant: never on during the timed steps.
     assert!(Params::new(&dormant).timeline.at(10.0).central.is_none());
 }
+
+#[test]
+fn pressure_form_and_wall_terms_follow_the_scene() {
+    let (product, spec) = plan("scenes/default.toml");
+    assert!(product.features.symmetric_pressure && product.features.wall_density);
+    assert!(terms(&product, Stage::Forces).contains(&"symmetric pressure"));
+    assert!(terms(&product, Stage::Forces).contains(&"wall pressure"));
+    assert!(terms(&product, Stage::Density).contains(&"wall density"));
+    assert!(spec.symmetric && spec.wall);
+    let (thesis, spec) = plan("scenes/thesis-3d.toml");
+    assert!(!thesis.features.symmetric_pressure && !thesis.features.wall_density);
+    assert!(terms(&thesis, Stage::Forces).contains(&"müller pressure"));
+    assert!(!terms(&thesis, Stage::Density).contains(&"wall density"));
+    assert!(!spec.symmetric && !spec.wall);
+}

@@ -116,8 +116,8 @@ impl Specialisation {
             tait: f.tait,
             central: f.central_force,
             friction: f.friction,
-            symmetric: p.pressure_force == crate::scene::PressureForce::Symmetric,
-            wall: p.wall_density,
+            symmetric: f.symmetric_pressure,
+            wall: f.wall_density,
         }
     }
 

@@ -1,4 +1,4 @@
-//! POV-Ray scenes, one per stored state (SPEC §3.7).
+//! POV-Ray scenes, one per stored state (README.md, offline rendering).
 //!
 //! Each `frame_NNNNNN.pov` holds a camera and two lights, a checkered plane behind the
 //! box (without it the glass is invisible), the container as the difference of two

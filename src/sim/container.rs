@@ -1,4 +1,4 @@
-//! The rounded-box container (SPEC §2.7) and the damped-spring wall response (§2.8).
+//! The rounded-box container and the damped-spring wall response (docs/model.md, walls).
 //!
 //! The box is analytic, not made of particles. It is the set where
 //! `sdf(p) = ‖max(q, 0)‖ + min(max_k q_k, 0) − r ≤ 0`, `q = |p − c| − (half − r)`.
@@ -6,7 +6,7 @@
 //! along each axis (slabs), the edge cylinders and the corner spheres. Because the
 //! whole shape is convex and the segment start `a` is inside, the segment's exit point
 //! is the largest exit parameter over the pieces — an exact intersection with no
-//! region codes (the thesis's version of this has sign bugs; see SPEC §2.7).
+//! region codes (the thesis's version of this has sign bugs).
 
 use super::real::{Real, Vec3};
 
@@ -232,7 +232,7 @@ fn intersect_intervals<R: Real>(x: Option<(R, R)>, y: Option<(R, R)>) -> Option<
 /// The wall as a damped spring: how much of the normal velocity survives one contact.
 #[derive(Clone, Copy, Debug)]
 pub struct WallResponse<R> {
-    /// e^(−πξ/√(1−ξ²)), precomputed once (SPEC §2.8).
+    /// e^(−πξ/√(1−ξ²)), precomputed once (docs/model.md, walls).
     pub factor: R,
 }
 

@@ -1,4 +1,4 @@
-//! SPH smoothing kernels (SPEC §2.2), in 2D and 3D.
+//! SPH smoothing kernels (docs/model.md, kernels), in 2D and 3D.
 //!
 //! Müller's kernels have support `h`; the cubic B-spline has smoothing length `h` and
 //! support `2h`. In B-spline mode the Müller viscosity Laplacian (used when Laplacian
@@ -17,7 +17,7 @@ use super::real::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// The kernel family of a scene (SPEC §3.1 modes).
+/// The kernel family of a scene (docs/model.md, kernels).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KernelSet {
@@ -61,7 +61,7 @@ pub fn muller_constants(dim: u32, s: f64) -> [f64; 4] {
     }
 }
 
-/// The cubic B-spline normalisation for smoothing length `h` (SPEC §2.2; 2D with the π).
+/// The cubic B-spline normalisation for smoothing length `h` (docs/model.md; 2D with the π).
 pub fn bspline_constant(dim: u32, h: f64) -> f64 {
     match dim {
         1 => 2.0 / (3.0 * h),

@@ -4,7 +4,7 @@
 //! not compiled in), the CPU solver runs the same stages in the same order, `check`
 //! prints the plan and `bench` times its GPU passes.
 
-use crate::scene::{Eos, Viscosity};
+use crate::scene::{Eos, PressureForce, Viscosity};
 use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
 
@@ -51,6 +51,10 @@ pub struct Features {
     /// Some central-force phase has friction.
     pub friction: bool,
     pub v_max: bool,
+    /// Monaghan's symmetric pressure force (else Müller's, the thesis's).
+    pub symmetric_pressure: bool,
+    /// The walls count in the density, with their pressure force.
+    pub wall_density: bool,
 }
 
 /// One stage with the terms it includes.
@@ -81,8 +85,13 @@ impl Plan {
             central_force: !central.is_empty(),
             friction: central.iter().any(|c| c.friction > 0.0),
             v_max: p.v_max.is_some(),
+            symmetric_pressure: p.pressure_force == PressureForce::Symmetric,
+            wall_density: p.wall_density,
         };
-        let mut forces = vec!["pressure"];
+        let mut forces = vec![if f.symmetric_pressure { "symmetric pressure" } else { "müller pressure" }];
+        if f.wall_density {
+            forces.push("wall pressure");
+        }
         match f.viscosity {
             ViscosityTerm::None => {}
             ViscosityTerm::Laplacian => forces.push("laplacian viscosity"),
@@ -100,7 +109,10 @@ impl Plan {
             integrate.push("friction");
         }
         integrate.push("collide");
-        let density = vec![if f.tait { "tait eos" } else { "linear eos" }];
+        let mut density = vec![if f.tait { "tait eos" } else { "linear eos" }];
+        if f.wall_density {
+            density.insert(0, "wall density");
+        }
         let passes = vec![
             Pass { stage: Stage::Sort, terms: vec!["cell index", "count", "prefix sum", "scatter"] },
             Pass { stage: Stage::Density, terms: density },

@@ -1,5 +1,5 @@
 //! The scene's timeline sampled at a time: gravity in the box's frame, the box's
-//! angle, and the central force when it is on (SPEC §2.9, §2.10).
+//! angle, and the central force when it is on (docs/model.md, central force and box rotation).
 
 use crate::scene;
 

@@ -1,6 +1,6 @@
-//! Stage `integrate`: the leapfrog update (SPEC §2.5), the terminal-velocity cap
-//! (§2.6), the central force's friction (§2.9), and the move with exact collision
-//! against the container and the damped-spring response (§2.7, §2.8).
+//! Stage `integrate`: the leapfrog update, the terminal-velocity cap, the central
+//! force's friction, and the move with exact collision against the container and the
+//! damped-spring response (docs/model.md: time integration, central force, walls).
 
 use super::Consts;
 use crate::sim::real::{Real, Vec3};
@@ -8,7 +8,7 @@ use crate::sim::timeline::Environment;
 use rayon::prelude::*;
 
 /// `first`: this is the first step, so v(−dt/2) is not known yet and the velocity gets
-/// a half Euler step v(dt/2) = v(0) + a dt/2 (SPEC §2.5).
+/// a half Euler step v(dt/2) = v(0) + a dt/2 (docs/model.md, time integration).
 pub fn run<R: Real>(
     k: &Consts<R>,
     env: &Environment,
