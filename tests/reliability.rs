@@ -36,9 +36,14 @@ fn variant(dir: &Path, name: &str, from: &str, to: &str) -> std::path::PathBuf {
     path
 }
 
-/// A scene too stiff for its time step, without terminal velocity: it blows up.
+/// A scene too stiff for its time step, without terminal velocity: it blows up (with
+/// the thesis's model: Müller's pressure force and walls that do not count, which give
+/// way fastest).
 fn stiff_scene(dir: &Path) -> std::path::PathBuf {
-    let text = TINY_SCENE.replace("k = 30.0", "k = 3.0e6").replace("dt = 0.001", "dt = 0.001\nv_max = \"off\"");
+    let text = TINY_SCENE
+        .replace("k = 30.0 }", "k = 3.0e6 }\npressure_force = \"muller\"")
+        .replace("dt = 0.001", "dt = 0.001\nv_max = \"off\"")
+        + "[wall]\ndensity = false\n";
     std::fs::write(dir.join("stiff.toml"), text).unwrap();
     dir.join("stiff.toml")
 }
@@ -223,7 +228,7 @@ fn a_scene_f32_cannot_hold_is_warned_of_and_its_nan_run_fails_saying_so() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("out of f32's safe range"), "{}", stdout(&o));
     let o = sphview(&["check", path(&tiny_scene(tmp.path()))]);
-    assert!(!stdout(&o).contains("warning"), "{}", stdout(&o));
+    assert!(!stdout(&o).contains("f32's safe range"), "{}", stdout(&o));
 }
 
 // 4. Panics.

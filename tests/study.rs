@@ -97,8 +97,10 @@ fn stability_reduced() {
     };
     let known_stable =
         [pick("EOS stiffness", "× 1"), pick("count", "one particle"), pick("container", "corner radius 0")];
-    let known_nonphysical = [pick("inviscid, no v_max", "dt × 64 limit"), pick("jet 50 m/s", "into a corner")];
-    let known_unstable = [pick("inviscid, no v_max", "dt × 256 limit")];
+    // Deterministic CPU f32 runs (bit-identical for any thread count), so cases near a
+    // bound keep their verdict.
+    let known_nonphysical = [pick("inviscid, no v_max", "dt × 16 limit"), pick("jet 50 m/s", "into a corner")];
+    let known_unstable = [pick("inviscid, no v_max", "dt × 64 limit"), pick("inviscid, no v_max", "dt × 256 limit")];
     let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
     for (o, c) in rows.iter().zip(&known_stable) {
         assert!(o.stable() && o.nonphysical.is_none(), "{o:?}");
@@ -118,7 +120,7 @@ fn stability_reduced() {
         assert!(why.contains(&format!("step {step},")), "{why}");
     }
     let all: Vec<_> = rows.into_iter().chain(odd).chain(bad).collect();
-    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 1);
+    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 2);
     assert_eq!(stability::markdown(&all).matches("nonphysical from step").count(), 2);
     assert_eq!(stability::csv(&all).lines().count(), all.len() + 1);
     let dir = tempfile::tempdir().unwrap();

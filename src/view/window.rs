@@ -390,7 +390,7 @@ impl App {
         let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note, surfels: live, sensor: live };
         let params = g.controller.params().clone();
         let ctx = g.egui.egui_ctx().clone();
-        let out = ctx.run_pass(input, |c| g.ui.panel(c, &status, &hud, &params, &mut events));
+        let mut out = ctx.run_pass(input, |c| g.ui.panel(c, &status, &hud, &params, &mut events));
         g.egui.handle_platform_output(&g.window, out.platform_output);
         let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
         for (id, deltas) in &out.textures_delta.set {
@@ -422,6 +422,8 @@ impl App {
         for id in &out.textures_delta.free {
             g.egui_renderer.free_texture(id);
         }
+        // Applied above; epaint asserts that no delta is dropped unapplied.
+        out.textures_delta.clear();
         // Keeps the queue's finished work reclaimed without blocking.
         let _ = device.poll(wgpu::PollType::Poll);
         g.fps.tick();
