@@ -142,12 +142,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     if let Some(e) = failed_write {
         return Err(e);
     }
-    let write = |name: &str, text: String| -> anyhow::Result<()> {
-        let p = a.out.join(name);
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
-    };
-    write("error.csv", error::csv(&rows))?;
-    write("error.md", error::markdown(&rows))?;
+    write(&a.out, "error", error::csv(&rows), error::markdown(&rows))?;
     plot::work_precision(&rows, &a.out.join("error.png"))?;
     outln!("wrote {}/error.csv, error.md, error.png", a.out.display())?;
     Ok(())
@@ -197,14 +192,18 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
     if let Some(e) = failed_write {
         return Err(e);
     }
-    let write = |name: &str, text: String| -> anyhow::Result<()> {
-        let p = a.out.join(name);
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
-    };
-    write("stability.csv", stability::csv(&rows))?;
-    write("stability.md", stability::markdown(&rows))?;
+    write(&a.out, "stability", stability::csv(&rows), stability::markdown(&rows))?;
     plot::stability_matrix(&rows, &a.out.join("stability.png"))?;
     let stable = rows.iter().filter(|o| o.stable()).count();
     outln!("{stable} of {} stable; wrote {}/stability.csv, stability.md, stability.png", rows.len(), a.out.display())?;
+    Ok(())
+}
+
+/// Writes a study's `NAME.csv` and `NAME.md` into `dir`.
+fn write(dir: &std::path::Path, name: &str, csv: String, md: String) -> anyhow::Result<()> {
+    for (ext, text) in [("csv", csv), ("md", md)] {
+        let p = dir.join(format!("{name}.{ext}"));
+        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+    }
     Ok(())
 }

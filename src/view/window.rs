@@ -5,6 +5,8 @@
 
 use super::ViewError;
 use super::controller::{Controller, Event};
+use super::render::sensor::SensorSource;
+use super::render::splats::SurfelSource;
 use super::render::{Frame, Renderer};
 use super::snapshot;
 use super::surface::{SurfaceView, sensor_params};
@@ -74,6 +76,29 @@ struct Gfx {
     lost: Arc<AtomicBool>,
     drag: Drag,
     fps: Fps,
+}
+
+/// The surfels and the sensor slice to draw, when shown and produced.
+fn sources<'a>(producer: &'a SurfaceView, ui: &UiState) -> (Option<SurfelSource<'a>>, Option<SensorSource<'a>>) {
+    let sensor = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
+    (producer.surfels(), sensor)
+}
+
+/// What the renderer draws this frame.
+fn frame_of<'a>(
+    controller: &'a Controller,
+    ui: &'a UiState,
+    surfels: Option<&'a SurfelSource<'a>>,
+    sensor: Option<&'a SensorSource<'a>>,
+) -> Frame<'a> {
+    Frame {
+        particles: controller.particles(),
+        camera: &ui.camera,
+        angle_deg: controller.angle_deg(),
+        options: &ui.options,
+        surfels,
+        sensor,
+    }
 }
 
 #[derive(Default)]
@@ -372,16 +397,8 @@ impl App {
         let size = [g.config.width, g.config.height];
         let (device, queue) = (&g.ctx.device, &g.ctx.queue);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        let surfels = g.producer.surfels();
-        let sensor = g.ui.sensor.on.then(|| g.producer.sensor(g.ui.sensor.style)).flatten();
-        let scene = Frame {
-            particles: g.controller.particles(),
-            camera: &g.ui.camera,
-            angle_deg: g.controller.angle_deg(),
-            options: &g.ui.options,
-            surfels: surfels.as_ref(),
-            sensor: sensor.as_ref(),
-        };
+        let (surfels, sensor) = sources(&g.producer, &g.ui);
+        let scene = frame_of(&g.controller, &g.ui, surfels.as_ref(), sensor.as_ref());
         g.renderer.draw(device, queue, &mut enc, &view, size, &scene);
 
         let mut events = Vec::new();
@@ -451,17 +468,9 @@ impl App {
         };
         let params = g.controller.params().clone();
         let shot = g.shot.get_or_insert_with(|| Renderer::new(&g.ctx.device, snapshot::FORMAT, &params));
-        let surfels = g.producer.surfels();
-        let sensor = g.ui.sensor.on.then(|| g.producer.sensor(g.ui.sensor.style)).flatten();
-        let frame = Frame {
-            particles: g.controller.particles(),
-            camera: &g.ui.camera,
-            angle_deg: g.controller.angle_deg(),
-            options: &g.ui.options,
-            surfels: surfels.as_ref(),
-            sensor: sensor.as_ref(),
-        };
-        let img = snapshot::capture(&g.ctx, shot, &frame, [g.config.width, g.config.height])?;
+        let (surfels, sensor) = sources(&g.producer, &g.ui);
+        let picture = frame_of(&g.controller, &g.ui, surfels.as_ref(), sensor.as_ref());
+        let img = snapshot::capture(&g.ctx, shot, &picture, [g.config.width, g.config.height])?;
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
         let path = self.opts.screenshot_dir.join(format!("sphview-{stamp}.png"));
         snapshot::save(&img, &path)?;
