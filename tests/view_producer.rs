@@ -13,13 +13,15 @@ const SIZE: [u32; 2] = [320, 180];
 
 fn picture(ctx: &std::sync::Arc<sphview::gpu::Context>, show: Show, sensor: bool) -> image::RgbaImage {
     let scene = Scene::load(std::path::Path::new("scenes/thesis-3d.toml")).unwrap();
+    let rho0 = sphview::sim::params::Params::new(&scene).rest_density as f32;
     snapshot::of_input(ctx, Input::Scene(scene), 0.5, SIZE, |ui| {
         ui.options.show = show;
         ui.options.colour_by = ColourBy::None;
         ui.options.container = false;
         ui.sensor.on = sensor;
         ui.sensor.quantity = Quantity::Density;
-        ui.sensor.style.range = [0.0, 1.2 * ui.sensor.style.range[1].max(1.0)];
+        // Density on a ramp up to 2 ρ0: the fluid's slice sits mid-ramp.
+        ui.sensor.style.range = [0.0, 2.0 * rho0];
     })
     .unwrap()
 }

@@ -64,7 +64,8 @@ impl UiState {
                 style: SensorStyle {
                     axis: Axis::Z,
                     offset: 0.5 * (lo[2] + hi[2]),
-                    range: [0.0, 0.1 * rho * c2],
+                    // 2 % compression: weakly compressible fluids stay near 1 %.
+                    range: [0.0, 0.02 * rho * c2],
                     ramp: Ramp::Cyan,
                     arrows: false,
                     arrow_scale: 0.05,
