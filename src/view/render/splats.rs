@@ -3,19 +3,9 @@
 //! readback (docs/viewer.md).
 
 use super::{PipelineContext, PipelineDesc};
-use bytemuck::{Pod, Zeroable};
 
-/// `struct Surfel` of the surface passes: 32 bytes.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Surfel {
-    pub pos: [f32; 3],
-    pub radius: f32,
-    pub normal: [f32; 3],
-    pub value: f32,
-}
-
-const _: () = assert!(std::mem::size_of::<Surfel>() == 32);
+/// The surface passes' `struct Surfel` (32 bytes), which the splats draw.
+pub use crate::surface::Surfel;
 
 /// A surfel array (read-only storage) and its `DrawIndirectArgs` (4 vertices, one
 /// instance per surfel).
