@@ -26,3 +26,22 @@ fn copy_bandwidth_is_measured() {
     // Between a slow software adapter and well past any real memory system.
     assert!(bw > 1e7 && bw < 1e14, "{bw} B/s");
 }
+
+#[test]
+fn known_cards_have_a_nominal_bandwidth_and_the_most_specific_name_wins() {
+    let bw = |name| bench::nominal_bandwidth(name).map(|(b, _)| b);
+    assert_eq!(bw("NVIDIA H100 80GB HBM3"), Some(3.35e12));
+    assert_eq!(bw("NVIDIA H100 PCIe"), Some(2.0e12));
+    assert_eq!(bw("NVIDIA H200"), Some(4.8e12));
+    assert_eq!(bw("NVIDIA A100-SXM4-80GB"), Some(2.039e12));
+    assert_eq!(bw("llvmpipe (LLVM 15.0.6, 256 bits)"), None);
+}
+
+#[test]
+fn a_step_moves_the_sum_of_its_passes_bytes() {
+    let plan = Plan::of(&Params::new(&bench::block(1000).unwrap()));
+    let passes = plan.gpu_passes();
+    let sum: u64 = passes.iter().map(|p| bench::compulsory_bytes(p, 5000, 700)).sum();
+    assert_eq!(bench::step_bytes(passes.iter().copied(), 5000, 700), sum);
+    assert!(sum > bench::compulsory_bytes("forces", 5000, 700));
+}

@@ -59,18 +59,25 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
             outln!("gpu: {}{}", c.describe(), if c.timestamps { "" } else { " (no timestamp queries)" })?;
             let bw = bench::copy_bandwidth(c)?;
             outln!("gpu: copy bandwidth {:.1} GB/s (one 64 MiB buffer copy, read + write)", bw / 1e9)?;
-            bw
+            let nominal = bench::nominal_bandwidth(&c.info.name);
+            if let Some((nbw, card)) = nominal {
+                outln!("gpu: nominal memory bandwidth {:.0} GB/s ({card}, from the adapter's name)", nbw / 1e9)?;
+            }
+            Bandwidth { copy: bw, nominal: nominal.map(|(b, _)| b) }
         }
-        None => 0.0,
+        None => Bandwidth { copy: 0.0, nominal: None },
     };
     outln!("cpu: {} threads, f32", rayon::current_num_threads())?;
+    let limit_head = if bandwidth.nominal.is_some() { "limit % (copy, nominal)" } else { "limit % (copy)" };
+    let w = limit_head.len();
     outln!(
-        "{:>9} {:>8} {:>10} {:>14} {:>9}  per pass, ms (% of copy bandwidth): {}",
+        "{:>9} {:>8} {:>10} {:>14} {:>9}  {}  per pass, ms (% of copy bandwidth): {}",
         "particles",
         "backend",
         "steps/s",
         "particle-st/s",
         "gpu/cpu",
+        limit_head,
         Plan::of(&Params::new(&block(1000)?)).gpu_passes().join(" ")
     )?;
     for &size in &a.sizes {
@@ -80,15 +87,15 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         let n = points.len();
         let mut cpu_rate = None;
         for b in &a.backend {
-            let (rate, passes) = match (b, &ctx) {
+            let (rate, limit, passes) = match (b, &ctx) {
                 (Backend::Cpu, _) => {
                     let mut s = CpuSolver::<f32>::new(params.clone(), &points);
-                    (time_steps(&mut s, a.seconds)?, String::new())
+                    (time_steps(&mut s, a.seconds)?, "-".into(), String::new())
                 }
                 (Backend::Gpu, Some(c)) => {
                     let mut s = GpuSolver::new(c.clone(), params.clone(), &points)?;
                     let rate = time_steps(&mut s, a.seconds)?;
-                    (rate, pass_times(&mut s, bandwidth)?)
+                    (rate, step_limit(&s, rate, &bandwidth), pass_times(&mut s, bandwidth.copy)?)
                 }
                 (Backend::Gpu, None) => continue,
             };
@@ -100,13 +107,30 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 _ => "-".into(),
             };
             outln!(
-                "{n:>9} {:>8} {rate:>10.2} {:>14.4e} {ratio:>9}  {passes}",
+                "{n:>9} {:>8} {rate:>10.2} {:>14.4e} {ratio:>9}  {limit:>w$}  {passes}",
                 format!("{b:?}").to_lowercase(),
                 rate * n as f64
             )?;
         }
     }
     Ok(())
+}
+
+/// The measured and, where the card is known, the nominal memory bandwidth, bytes/s.
+struct Bandwidth {
+    copy: f64,
+    nominal: Option<f64>,
+}
+
+/// How close the whole step comes to its memory-bound limit: the step's compulsory
+/// bytes over each bandwidth, divided by the measured time per step, in percent.
+fn step_limit(s: &GpuSolver, rate: f64, bw: &Bandwidth) -> String {
+    let bytes = bench::step_bytes(s.passes().iter().copied(), u64::from(s.particle_count()), u64::from(s.cell_count()));
+    let pct = |b: f64| 100.0 * bytes as f64 / b.max(1.0) * rate;
+    match bw.nominal {
+        Some(n) => format!("{:.1}, {:.1}", pct(bw.copy), pct(n)),
+        None => format!("{:.1}", pct(bw.copy)),
+    }
 }
 
 /// Mean per-pass times over a few timed steps, in ms, each with the fraction of the

@@ -81,3 +81,26 @@ pub fn copy_bandwidth(ctx: &crate::gpu::Context) -> Result<f64, crate::gpu::cont
     }
     Ok(2.0 * size as f64 / best)
 }
+
+/// Nominal peak memory bandwidth, bytes/s, of a few cards recognised by the adapter's
+/// name (vendors' data sheets), with the name it was matched as. Beside the measured
+/// copy bandwidth it says how far a pass is from the memory system's physical limit.
+pub fn nominal_bandwidth(adapter: &str) -> Option<(f64, &'static str)> {
+    // Most specific first: "H100 PCIe" must not match as the SXM part.
+    const CARDS: &[(&[&str], f64, &str)] = &[
+        (&["H200"], 4.8e12, "H200 (HBM3e)"),
+        (&["H100", "PCIE"], 2.0e12, "H100 PCIe (HBM2e)"),
+        (&["H100", "NVL"], 3.9e12, "H100 NVL (HBM3)"),
+        (&["H100"], 3.35e12, "H100 SXM (HBM3)"),
+        (&["A100", "80GB"], 2.039e12, "A100 80 GB (HBM2e)"),
+        (&["A100"], 1.555e12, "A100 40 GB (HBM2)"),
+        (&["RTX 4090"], 1.008e12, "RTX 4090 (GDDR6X)"),
+    ];
+    let name = adapter.to_uppercase();
+    CARDS.iter().find(|(keys, _, _)| keys.iter().all(|k| name.contains(k))).map(|&(_, bw, label)| (bw, label))
+}
+
+/// The compulsory bytes of a whole step: the sum over its passes.
+pub fn step_bytes<'a>(passes: impl IntoIterator<Item = &'a str>, n: u64, cells: u64) -> u64 {
+    passes.into_iter().map(|p| compulsory_bytes(p, n, cells)).sum()
+}
