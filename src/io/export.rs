@@ -41,7 +41,7 @@ pub fn state_path(dir: &Path, index: usize, format: ExportFormat) -> PathBuf {
 }
 
 /// Writes one state in `format`.
-pub fn write_state(path: &Path, s: &State, format: ExportFormat) -> anyhow::Result<()> {
+pub fn write_state(path: &Path, s: &State, format: ExportFormat) -> Result<(), crate::io::IoError> {
     write_atomic(path, |w| match format {
         ExportFormat::Vtk => state_file::write_vtk(w, s),
         ExportFormat::Vtu => write_vtu(w, s),
@@ -52,7 +52,11 @@ pub fn write_state(path: &Path, s: &State, format: ExportFormat) -> anyhow::Resu
 
 /// Writes the index of a series (`states.vtk.series` or `states.pvd`) for the formats
 /// that have one; `entries` are (file name, simulated time). Returns its path.
-pub fn write_index(dir: &Path, format: ExportFormat, entries: &[(String, f64)]) -> anyhow::Result<Option<PathBuf>> {
+pub fn write_index(
+    dir: &Path,
+    format: ExportFormat,
+    entries: &[(String, f64)],
+) -> Result<Option<PathBuf>, crate::io::IoError> {
     let path = match format {
         ExportFormat::Vtk => dir.join("states.vtk.series"),
         ExportFormat::Vtu => dir.join("states.pvd"),

@@ -219,7 +219,7 @@ pub fn write_frame_file(
     angle_deg: f64,
     particles: bool,
     caption: &str,
-) -> anyhow::Result<bool> {
+) -> Result<bool, crate::io::IoError> {
     let mut text = Vec::new();
     write_frame(&mut text, view, s, angle_deg, particles, caption).expect("writing to memory cannot fail");
     if std::fs::read(path).is_ok_and(|old| old == text) {
@@ -231,7 +231,7 @@ pub fn write_frame_file(
 
 /// Writes the materials include into `dir` unless one is there (users may have edited
 /// it). Returns whether it was written.
-pub fn write_materials(dir: &Path) -> anyhow::Result<bool> {
+pub fn write_materials(dir: &Path) -> Result<bool, crate::io::IoError> {
     let path = dir.join(MATERIALS_FILE);
     if path.exists() {
         return Ok(false);

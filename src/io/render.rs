@@ -5,13 +5,16 @@
 //! is complete. A frame whose image exists, is not older than its .pov file and has the
 //! requested size is skipped: a render that was interrupted resumes where it stopped.
 
-use anyhow::{Context, bail};
+use crate::io::{IoError, os};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Results of this module.
+type Result<T, E = IoError> = std::result::Result<T, E>;
 
 /// How to render.
 #[derive(Clone, Debug)]
@@ -47,13 +50,13 @@ fn partial_path(pov: &Path) -> PathBuf {
 
 /// Fails with the Debian package to install when `program` cannot be run; `probe` is an
 /// argument that makes it print its version and exit.
-pub fn require_tool(program: &str, probe: &str, package: &str) -> anyhow::Result<()> {
+pub fn require_tool(program: &str, probe: &str, package: &str) -> Result<()> {
     match Command::new(program).arg(probe).output() {
         Ok(_) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            bail!("{program} is not installed (on Debian or Ubuntu: apt-get install {package})")
+            Err(IoError::Tool(format!("{program} is not installed (on Debian or Ubuntu: apt-get install {package})")))
         }
-        Err(e) => bail!("cannot run {program}: {e}"),
+        Err(e) => Err(IoError::Tool(format!("cannot run {program}: {e}"))),
     }
 }
 
@@ -79,12 +82,12 @@ fn png_size(path: &Path) -> Option<(u32, u32)> {
 }
 
 /// Renders the frames (each a .pov path) that are not current.
-pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<RenderReport> {
+pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> Result<RenderReport> {
     if o.width == 0 || o.height == 0 {
-        bail!("the image size must be at least 1×1");
+        return Err(IoError::Invalid("the image size must be at least 1×1".into()));
     }
     if !(o.antialias.is_finite() && o.antialias >= 0.0) {
-        bail!("the anti-aliasing threshold must be ≥ 0, got {}", o.antialias);
+        return Err(IoError::Invalid(format!("the anti-aliasing threshold must be ≥ 0, got {}", o.antialias)));
     }
     let todo: Vec<&PathBuf> = frames.iter().filter(|p| o.force || !is_current(p, o.width, o.height)).collect();
     let skipped = frames.len() - todo.len();
@@ -105,25 +108,32 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> anyhow::Result<Re
     if skipped > 0 {
         bar.set_message(format!("({skipped} already rendered)"));
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("cannot start render threads")?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| IoError::Tool(format!("cannot start render threads: {e}")))?;
     let done = AtomicUsize::new(0);
     pool.install(|| {
         todo.par_iter().try_for_each(|pov| {
             render_one(pov, o, threads)?;
             done.fetch_add(1, Ordering::Relaxed);
             bar.inc(1);
-            anyhow::Ok(())
+            Ok::<(), IoError>(())
         })
     })?;
     bar.finish_and_clear();
     Ok(RenderReport { rendered: done.into_inner(), skipped })
 }
 
-fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<()> {
+fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> Result<()> {
     let dir = pov.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = pov.file_name().context("a frame path has a file name")?;
+    let name = pov
+        .file_name()
+        .ok_or_else(|| IoError::Invalid(format!("{}: a frame path needs a file name", pov.display())))?;
     let partial = partial_path(pov);
-    let partial_name = partial.file_name().context("a file name")?;
+    let partial_name = partial
+        .file_name()
+        .ok_or_else(|| IoError::Invalid(format!("{}: a frame path needs a file name", pov.display())))?;
     let out = Command::new("povray")
         .current_dir(dir)
         .arg(format!("+I{}", name.to_string_lossy()))
@@ -134,7 +144,7 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<(
         .arg(if o.antialias > 0.0 { format!("+A{}", o.antialias) } else { "-A".into() })
         .arg(format!("+WT{threads}"))
         .output()
-        .context("cannot run povray")?;
+        .map_err(os("run", "povray"))?;
     if !out.status.success() || png_size(&partial) != Some((o.width, o.height)) {
         let _ = std::fs::remove_file(&partial);
         let err = String::from_utf8_lossy(&out.stderr);
@@ -145,10 +155,10 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> anyhow::Result<(
             .find(|l| l.contains("Error"))
             .or_else(|| err.lines().rev().map(str::trim).find(|l| !l.is_empty()))
             .unwrap_or("no message");
-        bail!("povray failed on {}: {why}", pov.display());
+        return Err(IoError::Tool(format!("povray failed on {}: {why}", pov.display())));
     }
     let png = image_path(pov);
-    std::fs::rename(&partial, &png).with_context(|| format!("cannot write {}", png.display()))
+    std::fs::rename(&partial, &png).map_err(os("write", png.display()))
 }
 
 /// A frame rate as ffmpeg's rational `NUM/DEN`: the closest fraction with a
@@ -179,12 +189,12 @@ pub fn frame_rate_arg(fps: f64) -> String {
 
 /// Assembles `dir/frame_%06d.png` (frames 0 .. count) into a video at `fps` with ffmpeg
 /// (H.264 in the container the extension of `out` names), written atomically.
-pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow::Result<()> {
+pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> Result<()> {
     if count == 0 {
-        bail!("no frames to make a video of");
+        return Err(IoError::Invalid("no frames to make a video of".into()));
     }
     if !(fps.is_finite() && fps > 0.0) {
-        bail!("the video frame rate must be > 0, got {fps}");
+        return Err(IoError::Invalid(format!("the video frame rate must be > 0, got {fps}")));
     }
     require_tool("ffmpeg", "-version", "ffmpeg")?;
     let ext = out.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_else(|| "mp4".into());
@@ -201,12 +211,16 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> anyhow:
         .arg(frame_rate_arg(fps))
         .arg(&partial)
         .output()
-        .context("cannot run ffmpeg")?;
+        .map_err(os("run", "ffmpeg"))?;
     if !result.status.success() {
         let _ = std::fs::remove_file(&partial);
         let err = String::from_utf8_lossy(&result.stderr);
         let why = err.lines().map(str::trim).find(|l| !l.is_empty());
-        bail!("ffmpeg failed to write {}: {}", out.display(), why.unwrap_or("no message"));
+        return Err(IoError::Tool(format!(
+            "ffmpeg failed to write {}: {}",
+            out.display(),
+            why.unwrap_or("no message")
+        )));
     }
-    std::fs::rename(&partial, out).with_context(|| format!("cannot write {}", out.display()))
+    std::fs::rename(&partial, out).map_err(os("write", out.display()))
 }

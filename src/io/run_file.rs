@@ -57,12 +57,15 @@
 //! than the file holds.
 
 use crate::io::state_file;
+use crate::io::{IoError, os};
 use crate::scene::MAX_PARTICLES;
 use crate::sim::state::State;
-use anyhow::{Context, bail};
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
+
+/// Results of this module.
+type Result<T, E = IoError> = std::result::Result<T, E>;
 
 pub const MAGIC: &[u8; 8] = b"SPHVRUN\n";
 pub const VERSION: u32 = 2;
@@ -139,23 +142,22 @@ pub struct RunFolder {
 
 impl RunFolder {
     /// Fails, saying so, when another process holds the folder's lock.
-    pub fn lock(dir: &Path) -> anyhow::Result<Self> {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    pub fn lock(dir: &Path) -> Result<Self> {
+        std::fs::create_dir_all(dir).map_err(os("create", dir.display()))?;
         let path = dir.join(LOCK_NAME);
         let lock = std::fs::OpenOptions::new()
             .create(true)
             .truncate(false)
             .write(true)
             .open(&path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
-        // Called through the trait: newer std has an inherent `File::try_lock` that
-        // rust-version 1.87 does not.
-        match fs4::FileExt::try_lock(&lock) {
+            .map_err(os("create", path.display()))?;
+        match lock.try_lock() {
             Ok(()) => Ok(Self { dir: dir.to_path_buf(), _lock: lock }),
-            Err(fs4::TryLockError::WouldBlock) => {
-                bail!("{}: another sphview run is writing into this folder (it holds {LOCK_NAME})", dir.display())
-            }
-            Err(fs4::TryLockError::Error(e)) => Err(e).with_context(|| format!("cannot lock {}", path.display())),
+            Err(std::fs::TryLockError::WouldBlock) => Err(IoError::Invalid(format!(
+                "{}: another sphview run is writing into this folder (it holds {LOCK_NAME})",
+                dir.display()
+            ))),
+            Err(std::fs::TryLockError::Error(e)) => Err(os("lock", path.display())(e)),
         }
     }
 
@@ -170,13 +172,13 @@ impl RunFolder {
 
     /// Removes the `state_NNNNNN.{bin,vtk,csv}` files an earlier run left (a new run
     /// replaces them all); returns how many there were.
-    pub fn remove_old_states(&self) -> anyhow::Result<usize> {
+    pub fn remove_old_states(&self) -> Result<usize> {
         let name = self.dir.display();
         let mut removed = 0;
-        for entry in std::fs::read_dir(&self.dir).with_context(|| format!("cannot list {name}"))? {
-            let path = entry.with_context(|| format!("cannot list {name}"))?.path();
+        for entry in std::fs::read_dir(&self.dir).map_err(os("list", &name))? {
+            let path = entry.map_err(os("list", &name))?.path();
             if is_numbered_state(&path) {
-                std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+                std::fs::remove_file(&path).map_err(os("remove", path.display()))?;
                 removed += 1;
             }
         }
@@ -211,29 +213,32 @@ impl RunWriter {
     /// Writes the header into a new file and renames it over `path`: an earlier run
     /// there stays whole until then, and a header that cannot be encoded (a scene text
     /// too long) leaves it untouched.
-    pub fn create(path: &Path, scene: &str, dim: u32, particles: usize) -> anyhow::Result<Self> {
+    pub fn create(path: &Path, scene: &str, dim: u32, particles: usize) -> Result<Self> {
         let header = encode_header(scene, dim, particles as u64)?;
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let mut tmp = crate::io::temp_file(dir)?;
-        tmp.write_all(&header).and_then(|_| tmp.flush()).with_context(|| format!("cannot write {}", path.display()))?;
-        let file = tmp.persist(path).with_context(|| format!("cannot create {}", path.display()))?;
+        tmp.write_all(&header).and_then(|_| tmp.flush()).map_err(os("write", path.display()))?;
+        let file = tmp.persist(path).map_err(|e| e.error).map_err(os("create", path.display()))?;
         Ok(Self { file: BufWriter::new(file), path: path.to_path_buf(), particles, dim, written: 0, finished: false })
     }
 
     /// Appends one state and flushes it to the file.
-    pub fn append(&mut self, s: &State) -> anyhow::Result<()> {
+    pub fn append(&mut self, s: &State) -> Result<()> {
         if self.finished {
-            bail!("{}: the run has ended; no state can follow its end record", self.path.display());
+            return Err(IoError::Invalid(format!(
+                "{}: the run has ended; no state can follow its end record",
+                self.path.display()
+            )));
         }
         if s.len() != self.particles || s.dim != self.dim {
-            bail!(
+            return Err(IoError::Invalid(format!(
                 "{}: state of {} particles in {}D does not match the run's {} in {}D",
                 self.path.display(),
                 s.len(),
                 s.dim,
                 self.particles,
                 self.dim
-            );
+            )));
         }
         let mut payload = Vec::with_capacity(40 + 32 * s.len());
         state_file::write_bin(&mut payload, s).expect("writing to memory cannot fail");
@@ -243,9 +248,9 @@ impl RunWriter {
     }
 
     /// Writes the end record; nothing may be appended after it.
-    pub fn finish(&mut self, end: &RunEnd) -> anyhow::Result<()> {
+    pub fn finish(&mut self, end: &RunEnd) -> Result<()> {
         if std::mem::replace(&mut self.finished, true) {
-            bail!("{}: the run has already ended", self.path.display());
+            return Err(IoError::Invalid(format!("{}: the run has already ended", self.path.display())));
         }
         let (code, reason) = match &end.ending {
             Ending::Planned => (0u32, ""),
@@ -270,16 +275,13 @@ impl RunWriter {
         &self.path
     }
 
-    fn put_record(&mut self, tag: &[u8; 4], payload: &[u8]) -> anyhow::Result<()> {
+    fn put_record(&mut self, tag: &[u8; 4], payload: &[u8]) -> Result<()> {
         let mut record = Vec::with_capacity(RECORD_HEADER + payload.len());
         record.extend_from_slice(tag);
         record.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         record.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
         record.extend_from_slice(payload);
-        self.file
-            .write_all(&record)
-            .and_then(|_| self.file.flush())
-            .with_context(|| format!("cannot write {}", self.path.display()))
+        self.file.write_all(&record).and_then(|_| self.file.flush()).map_err(os("write", self.path.display()))
     }
 }
 
@@ -289,11 +291,14 @@ fn prefix_len(s: &str, max: usize) -> usize {
     (0..=max.min(s.len())).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0)
 }
 
-fn encode_header(scene: &str, dim: u32, particles: u64) -> anyhow::Result<Vec<u8>> {
+fn encode_header(scene: &str, dim: u32, particles: u64) -> Result<Vec<u8>> {
     let version = env!("CARGO_PKG_VERSION");
     let len = |s: &str| u32::try_from(s.len()).ok().filter(|&l| l <= MAX_TEXT);
     let (Some(a), Some(b)) = (len(version), len(scene)) else {
-        bail!("the scene text is too long for a run file ({} bytes, at most {MAX_TEXT})", scene.len());
+        return Err(IoError::Invalid(format!(
+            "the scene text is too long for a run file ({} bytes, at most {MAX_TEXT})",
+            scene.len()
+        )));
     };
     let mut h = Vec::with_capacity(FIXED_HEADER + version.len() + scene.len() + 4);
     h.extend_from_slice(MAGIC);
@@ -329,47 +334,54 @@ pub struct RunReader {
 
 impl RunReader {
     /// Opens a run file and checks its header.
-    pub fn open(path: &Path) -> anyhow::Result<Self> {
+    pub fn open(path: &Path) -> Result<Self> {
         let name = path.display();
-        let file = File::open(path).with_context(|| format!("cannot open {name}"))?;
-        let len = file.metadata().with_context(|| format!("cannot read {name}"))?.len();
+        let file = File::open(path).map_err(os("open", &name))?;
+        let len = file.metadata().map_err(os("read", &name))?.len();
         let mut file = BufReader::new(file);
         let mut fixed = [0u8; FIXED_HEADER];
-        let full = read_full(&mut file, &mut fixed).with_context(|| format!("cannot read {name}"))?;
+        let full = read_full(&mut file, &mut fixed).map_err(os("read", &name))?;
         if !full || &fixed[..8] != MAGIC {
-            bail!("{name}: not a sphview run file (no SPHVRUN header)");
+            return Err(IoError::Damaged(format!("{name}: not a sphview run file (no SPHVRUN header)")));
         }
         let u32_at = |o: usize| u32::from_le_bytes(fixed[o..o + 4].try_into().expect("4 bytes"));
         let format_version = u32_at(8);
         if !(1..=VERSION).contains(&format_version) {
-            bail!("{name}: run file format version {format_version}, this program reads 1 to {VERSION}");
+            return Err(IoError::Damaged(format!(
+                "{name}: run file format version {format_version}, this program reads 1 to {VERSION}"
+            )));
         }
         let dim = u32_at(12);
         let particles = u64::from_le_bytes(fixed[16..24].try_into().expect("8 bytes"));
         let (a, b) = (u32_at(24), u32_at(28));
         let texts_len = u64::from(a) + u64::from(b) + 4;
         if a > MAX_TEXT || b > MAX_TEXT || texts_len > len.saturating_sub(FIXED_HEADER as u64) {
-            bail!("{name}: run file header is truncated or damaged (text lengths {a}, {b} in a file of {len} bytes)");
+            return Err(IoError::Damaged(format!(
+                "{name}: run file header is truncated or damaged (text lengths {a}, {b} in a file of {len} bytes)"
+            )));
         }
         let mut texts = vec![0u8; texts_len as usize];
-        if !read_full(&mut file, &mut texts).with_context(|| format!("cannot read {name}"))? {
-            bail!("{name}: run file header is truncated");
+        if !read_full(&mut file, &mut texts).map_err(os("read", &name))? {
+            return Err(IoError::Damaged(format!("{name}: run file header is truncated")));
         }
         let (body, crc) = texts.split_at(texts.len() - 4);
         let mut hasher = crc32fast::Hasher::new();
         hasher.update(&fixed);
         hasher.update(body);
         if hasher.finalize().to_le_bytes() != crc {
-            bail!("{name}: run file header is damaged (checksum mismatch)");
+            return Err(IoError::Damaged(format!("{name}: run file header is damaged (checksum mismatch)")));
         }
         if !(dim == 2 || dim == 3) {
-            bail!("{name}: run file header says {dim} dimensions (2 or 3)");
+            return Err(IoError::Damaged(format!("{name}: run file header says {dim} dimensions (2 or 3)")));
         }
         if particles > MAX_PARTICLES {
-            bail!("{name}: run file header claims {particles} particles, beyond any scene's {MAX_PARTICLES}");
+            return Err(IoError::Damaged(format!(
+                "{name}: run file header claims {particles} particles, beyond any scene's {MAX_PARTICLES}"
+            )));
         }
         let text = |bytes: &[u8], what: &str| {
-            String::from_utf8(bytes.to_vec()).with_context(|| format!("{name}: the {what} in the header is not UTF-8"))
+            String::from_utf8(bytes.to_vec())
+                .map_err(|_| IoError::Damaged(format!("{name}: the {what} in the header is not UTF-8")))
         };
         let header = RunHeader {
             format_version,
@@ -415,7 +427,7 @@ impl RunReader {
 
     /// The next state; `None` at the end record or a clean end of file; an error at
     /// damage (then `None` for ever after).
-    pub fn next_state(&mut self) -> anyhow::Result<Option<State>> {
+    pub fn next_state(&mut self) -> Result<Option<State>> {
         if self.done {
             return Ok(None);
         }
@@ -426,11 +438,11 @@ impl RunReader {
         result
     }
 
-    fn read_record(&mut self) -> anyhow::Result<Option<State>> {
+    fn read_record(&mut self) -> Result<Option<State>> {
         let (name, i, at) = (self.path.display().to_string(), self.index, self.offset);
-        let damaged = |why: String| anyhow::anyhow!("{name}: state {i} at byte {at}: {why}");
+        let damaged = |why: String| IoError::Damaged(format!("{name}: state {i} at byte {at}: {why}"));
         let mut head = [0u8; RECORD_HEADER];
-        let got = read_some(&mut self.file, &mut head).with_context(|| format!("cannot read {name}"))?;
+        let got = read_some(&mut self.file, &mut head).map_err(os("read", &name))?;
         if got == 0 {
             return Ok(None);
         }
@@ -459,10 +471,9 @@ impl RunReader {
         if len > left {
             return Err(damaged("truncated (the run was cut short)".into()));
         }
-        let payload = read_checked(&mut self.file, len, crc)
-            .with_context(|| format!("cannot read {name}"))?
-            .map_err(|why| damaged(why.into()))?;
-        let state = state_file::read_bin(&payload).map_err(|e| damaged(format!("{e:#}")))?;
+        let payload =
+            read_checked(&mut self.file, len, crc).map_err(os("read", &name))?.map_err(|why| damaged(why.into()))?;
+        let state = state_file::read_bin(&payload).map_err(|e| damaged(e.to_string()))?;
         if state.dim != self.header.dim {
             return Err(damaged(format!("a {}D state in a {}D run", state.dim, self.header.dim)));
         }
@@ -532,14 +543,14 @@ pub struct Run {
 
 /// Reads every intact state. Only an unreadable header is an error; damage later in the
 /// file is reported in [`Run::damage`].
-pub fn read(path: &Path) -> anyhow::Result<Run> {
+pub fn read(path: &Path) -> Result<Run> {
     let mut r = RunReader::open(path)?;
     let mut states = Vec::new();
     let damage = loop {
         match r.next_state() {
             Ok(Some(s)) => states.push(s),
             Ok(None) => break None,
-            Err(e) => break Some(format!("{e:#}")),
+            Err(e) => break Some(e.to_string()),
         }
     };
     Ok(Run { header: r.header.clone(), states, damage, end: r.end.clone() })

@@ -20,11 +20,14 @@
 //!
 //! **csv**: header `x,y,z,vx,vy,vz,density,pressure`, one particle per line.
 
+use crate::io::IoError;
 use crate::io::write_atomic;
 use crate::sim::state::State;
-use anyhow::{Context, bail};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// Results of this module.
+type Result<T, E = IoError> = std::result::Result<T, E>;
 
 pub const MAGIC: &[u8; 8] = b"SPHSTATE";
 pub const VERSION: u32 = 1;
@@ -53,7 +56,7 @@ pub fn numbered_path(dir: &Path, index: usize, format: Format) -> PathBuf {
     dir.join(format!("state_{index:06}.{}", format.extension()))
 }
 
-pub fn write(path: &Path, s: &State, format: Format) -> anyhow::Result<()> {
+pub fn write(path: &Path, s: &State, format: Format) -> Result<()> {
     write_atomic(path, |w| match format {
         Format::Bin => write_bin(w, s),
         Format::Vtk => write_vtk(w, s),
@@ -75,25 +78,28 @@ pub fn write_bin(w: &mut dyn Write, s: &State) -> std::io::Result<()> {
 }
 
 /// Reads a state written by `write_bin`; a short or damaged file is an error.
-pub fn read_bin(bytes: &[u8]) -> anyhow::Result<State> {
+pub fn read_bin(bytes: &[u8]) -> Result<State> {
     if bytes.len() < HEADER || &bytes[..8] != MAGIC {
-        bail!("not a sphview state file (no SPHSTATE header)");
+        return Err(IoError::Damaged("not a sphview state file (no SPHSTATE header)".into()));
     }
     let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
     let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().expect("8 bytes"));
     let version = u32_at(8);
     if version != VERSION {
-        bail!("state file version {version}, this program reads version {VERSION}");
+        return Err(IoError::Damaged(format!("state file version {version}, this program reads version {VERSION}")));
     }
     let dim = u32_at(12);
-    let n = usize::try_from(u64_at(16)).context("particle count too large")?;
-    let need = n.checked_mul(32).and_then(|b| b.checked_add(HEADER)).context("particle count too large")?;
+    let n = usize::try_from(u64_at(16)).ok().ok_or_else(|| IoError::Damaged("particle count too large".into()))?;
+    let need = n
+        .checked_mul(32)
+        .and_then(|b| b.checked_add(HEADER))
+        .ok_or_else(|| IoError::Damaged("particle count too large".into()))?;
     if bytes.len() != need {
-        bail!("state file holds {} bytes, {n} particles need {need}", bytes.len());
+        return Err(IoError::Damaged(format!("state file holds {} bytes, {n} particles need {need}", bytes.len())));
     }
     let time = f64::from_le_bytes(bytes[24..32].try_into().expect("8 bytes"));
     if !(time.is_finite() && time >= 0.0) {
-        bail!("the state's time is {time} (not a time ≥ 0)");
+        return Err(IoError::Damaged(format!("the state's time is {time} (not a time ≥ 0)")));
     }
     let floats: Vec<f32> =
         bytes[HEADER..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect();
