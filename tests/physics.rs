@@ -208,27 +208,13 @@ fn thesis_3d_forms_falls_and_follows_the_turning_box() {
     assert!(end.centre_of_mass[1] > 0.75, "180°: centre of mass y {}", end.centre_of_mass[1]);
 }
 
-/// The default scene at `factor` × its spacing, h and dt, with the same acceleration
-/// from the central force (F scales with the particle mass) and the same friction per
-/// second: the same story with factor³ fewer particles and factor fewer steps.
-fn coarsened(s: &Scene, factor: f64) -> Scene {
-    let mut c = s.clone();
-    c.fluid.spacing *= factor;
-    c.sph.h *= factor;
-    c.dt *= factor;
-    for f in &mut c.timeline.central_force {
-        f.force *= factor.powi(c.dimension as i32);
-        f.friction *= factor;
-    }
-    c
-}
-
 #[test]
 fn default_scene_forms_a_ball_and_drops_it() {
     let full = scene("default.toml");
     assert!(init::particle_count(&full) >= 20_000);
-    // The story at twice the spacing (2 800 particles): 1/16 of the full scene's work.
-    let s = coarsened(&full, 2.0);
+    // The story at twice the spacing (2 800 particles): 1/16 of the full scene's work
+    // (`Scene::coarsened` keeps the central force's acceleration and the friction per second).
+    let s = full.coarsened(2.0).expect("a valid coarsened scene");
     let mut sv = solver::<f32>(&s);
     let (at10, at12) = ball_forms_then_falls(&mut sv);
     assert!(at10.mean_compression < 0.01, "ball mean compression {}", at10.mean_compression);
