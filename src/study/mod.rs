@@ -1,6 +1,7 @@
 //! Studies: what accuracy each numerical choice buys and what it costs (`error`), with
 //! the scene variations they sweep (`vary`) and their plots (`plot`); the stability
-//! matrix (`stability`); validation against experiment and theory (`validate`).
+//! matrix (`stability`); validation against experiment and theory (`validate`); the
+//! GPU checked against the CPU reference (`verify`).
 
 pub mod bench;
 pub mod error;
@@ -8,6 +9,7 @@ pub mod plot;
 pub mod stability;
 pub mod validate;
 pub mod vary;
+pub mod verify;
 
 use crate::gpu::{Context, GpuSolver};
 use crate::sim::cpu::CpuSolver;

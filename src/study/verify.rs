@@ -1,0 +1,217 @@
+//! Verification of the GPU against the CPU reference: the CPU f64 solver and the GPU
+//! (f32) side by side, per pass and field after one step, bounded by what f32 gives on
+//! the CPU (the CPU f32 solver's own error against f64); then the drift of the
+//! integrals after N steps (docs/model.md, verification).
+
+use super::StudyError;
+use crate::gpu::{Context, GpuSolver};
+use crate::scene::Scene;
+use crate::sim::cpu::CpuSolver;
+use crate::sim::diagnostics::Diagnostics;
+use crate::sim::init;
+use crate::sim::params::Params;
+use crate::sim::real::Real;
+use crate::sim::solver::Solver;
+use std::sync::Arc;
+
+/// One compared field: the GPU's max abs error, the CPU f32's max abs error (both
+/// against the CPU f64), the scale they are relative to, and the bound on the GPU's.
+#[derive(Clone, Debug)]
+pub struct FieldRow {
+    pub pass: &'static str,
+    pub field: &'static str,
+    pub abs: f64,
+    pub cpu32: f64,
+    pub scale: f64,
+    /// The floor of the bound, relative to `scale`.
+    pub floor: f64,
+}
+
+impl FieldRow {
+    /// The GPU may differ from the f64 reference by what f32 arithmetic gives on the CPU,
+    /// summed in another order: up to 8 × the CPU f32's own error, and never less than
+    /// the floor (a CPU f32 that happens to agree exactly is no bound).
+    pub fn bound(&self) -> f64 {
+        (8.0 * self.cpu32).max(self.floor * self.scale)
+    }
+
+    /// `x` relative to the row's scale.
+    pub fn rel(&self, x: f64) -> f64 {
+        if self.scale > 0.0 { x / self.scale } else { x }
+    }
+
+    pub fn passed(&self) -> bool {
+        self.abs.is_finite() && self.abs <= self.bound()
+    }
+}
+
+/// One integral after N steps on both solvers, and the bound on their difference.
+#[derive(Clone, Debug)]
+pub struct DriftRow {
+    pub name: &'static str,
+    pub gpu: f64,
+    pub cpu: f64,
+    pub bound: f64,
+}
+
+impl DriftRow {
+    pub fn diff(&self) -> f64 {
+        (self.gpu - self.cpu).abs()
+    }
+
+    pub fn passed(&self) -> bool {
+        self.diff().is_finite() && self.diff() <= self.bound
+    }
+}
+
+/// The whole comparison.
+#[derive(Clone, Debug)]
+pub struct Verification {
+    pub particles: usize,
+    pub fields: Vec<FieldRow>,
+    pub steps: u64,
+    pub drift: Vec<DriftRow>,
+    /// Particles outside the container after `steps`: GPU, CPU.
+    pub outside: (usize, usize),
+    pub gpu_non_finite: usize,
+}
+
+impl Verification {
+    /// What exceeded its bound, by name; empty when all passed.
+    pub fn failures(&self) -> Vec<String> {
+        let mut f: Vec<String> =
+            self.fields.iter().filter(|r| !r.passed()).map(|r| format!("{} {}", r.pass, r.field)).collect();
+        f.extend(self.drift.iter().filter(|r| !r.passed()).map(|r| r.name.to_string()));
+        if self.outside.0 > 0 || self.gpu_non_finite > 0 {
+            f.push("particles outside or non-finite".into());
+        }
+        f
+    }
+}
+
+fn vec_err(a: &[[f32; 3]], b: &[[f64; 3]]) -> (f64, f64) {
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    a.iter().zip(b).fold((0.0, 0.0), |(e, s), (x, y)| {
+        let d = [x[0] as f64 - y[0], x[1] as f64 - y[1], x[2] as f64 - y[2]];
+        (f64::max(e, norm(d)), f64::max(s, norm(*y)))
+    })
+}
+
+fn scalar_err(a: &[f32], b: &[f64]) -> (f64, f64) {
+    a.iter().zip(b).fold((0.0, 0.0), |(e, s), (x, y)| (f64::max(e, (*x as f64 - y).abs()), f64::max(s, y.abs())))
+}
+
+/// A CPU solver's fields of the last step by id, widened to f64.
+struct CpuFields {
+    pos: Vec<[f64; 3]>,
+    vel: Vec<[f64; 3]>,
+    density: Vec<f64>,
+    pressure: Vec<f64>,
+    accel: Vec<[f64; 3]>,
+}
+
+fn cpu_fields<R: Real>(cpu: &CpuSolver<R>) -> CpuFields {
+    let p = &cpu.particles;
+    let n = p.pos.len();
+    let mut f = CpuFields {
+        pos: vec![[0.0; 3]; n],
+        vel: vec![[0.0; 3]; n],
+        density: vec![0.0; n],
+        pressure: vec![0.0; n],
+        accel: vec![[0.0; 3]; n],
+    };
+    for (i, &id) in p.id.iter().enumerate() {
+        let k = id as usize;
+        f.pos[k] = p.pos[i].to_f64();
+        f.vel[k] = p.vel[i].to_f64();
+        f.density[k] = p.density[i].f64();
+        f.pressure[k] = p.pressure[i].f64();
+        f.accel[k] = p.accel[i].to_f64();
+    }
+    f
+}
+
+/// Runs the scene one step on the GPU, the CPU f64 and the CPU f32 solvers and
+/// compares the fields, then `steps` − 1 more on the GPU and the CPU f64 and compares
+/// the integrals.
+pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verification, StudyError> {
+    let run = |case: &str| {
+        let case = case.to_string();
+        move |e: anyhow::Error| StudyError::Run { case, message: format!("{e:#}") }
+    };
+    let params = Params::new(scene);
+    let points = init::lattice_points(scene);
+    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).map_err(run("gpu"))?;
+    let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
+    let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
+    if init::starts_moving(scene) {
+        let v = init::initial_velocities(scene);
+        gpu.set_velocities(&v).map_err(run("gpu"))?;
+        cpu.set_velocities(&v).map_err(run("cpu f64"))?;
+        cpu32.set_velocities(&v).map_err(run("cpu f32"))?;
+    }
+    gpu.advance(1).map_err(run("gpu"))?;
+    cpu.step();
+    cpu32.step();
+    let g = gpu.fields().map_err(run("gpu"))?;
+    let (c, f) = (cpu_fields(&cpu), cpu_fields(&cpu32));
+    let narrow = |v: &[[f64; 3]]| v.iter().map(|x| x.map(|c| c as f32)).collect::<Vec<_>>();
+    let narrow1 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<_>>();
+    let box_size = params.container.half.to_f64().iter().fold(0.0, |m: f64, h| m.max(2.0 * h));
+    let (e_rho, _) = scalar_err(&g.density, &c.density);
+    let (e_p, s_p) = scalar_err(&g.pressure, &c.pressure);
+    // A fluid near rest has |p| ≈ 0 (and clamped); then the pressure of 1 % compression
+    // (c² ρ0 / 100) is the scale.
+    let s_p = s_p.max(0.01 * params.speed_of_sound.powi(2) * params.rest_density);
+    let (e_a, s_a) = vec_err(&g.accel, &c.accel);
+    let (e_v, s_v) = vec_err(&g.vel, &c.vel);
+    let (e_x, _) = vec_err(&g.pos, &c.pos);
+    let row = |pass, field, abs, cpu32, scale, floor| FieldRow { pass, field, abs, cpu32, scale, floor };
+    // After one step from rest v = a dt/2, so velocity and acceleration share a floor.
+    let fields = vec![
+        row(
+            "density",
+            "density / ρ0",
+            e_rho,
+            scalar_err(&narrow1(&f.density), &c.density).0,
+            params.rest_density,
+            1e-5,
+        ),
+        row("density", "pressure / p scale", e_p, scalar_err(&narrow1(&f.pressure), &c.pressure).0, s_p, 1e-3),
+        row("forces", "accel / max|a|", e_a, vec_err(&narrow(&f.accel), &c.accel).0, s_a, 1e-3),
+        row("integrate", "vel / max|v|", e_v, vec_err(&narrow(&f.vel), &c.vel).0, s_v, 1e-3),
+        row("integrate", "pos / box size", e_x, vec_err(&narrow(&f.pos), &c.pos).0, box_size, 1e-6),
+    ];
+    let steps = steps.max(1);
+    gpu.advance(steps - 1).map_err(run("gpu"))?;
+    cpu.advance(steps - 1).map_err(run("cpu f64"))?;
+    let dg = gpu.diagnostics().map_err(run("gpu"))?;
+    let dc = Solver::diagnostics(&mut cpu).map_err(run("cpu f64"))?;
+    Ok(Verification {
+        particles: points.len(),
+        fields,
+        steps,
+        drift: drift(&dg, &dc, box_size, params.mass),
+        outside: (dg.outside, dc.outside),
+        gpu_non_finite: dg.non_finite,
+    })
+}
+
+/// The integrals after N steps and their bounds: mass identical; centre of mass within
+/// 1e-3 of the box size; kinetic energy within 2 % (+ 1e-9 J); momentum within 2 % of
+/// m·N·max speed; max compression within 0.5 percentage points — f32 rounding grows
+/// along the trajectories, slowly while the flow is smooth (the 500-step thesis-3d run
+/// measures ≈ 1e-6 … 1e-4).
+fn drift(g: &Diagnostics, c: &Diagnostics, box_size: f64, mass: f64) -> Vec<DriftRow> {
+    let dist =
+        |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    let p_scale = mass * c.particles as f64 * c.max_speed.max(1e-12);
+    let row = |name, gpu, cpu, bound| DriftRow { name, gpu, cpu, bound };
+    vec![
+        row("mass", g.mass, c.mass, 0.0),
+        row("centre of mass", dist(g.centre_of_mass, c.centre_of_mass), 0.0, 1e-3 * box_size),
+        row("kinetic energy", g.kinetic_energy, c.kinetic_energy, 0.02 * c.kinetic_energy.abs() + 1e-9),
+        row("momentum", dist(g.momentum, c.momentum), 0.0, 0.02 * p_scale),
+        row("max compression", g.max_compression, c.max_compression, 0.005),
+    ]
+}
