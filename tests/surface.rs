@@ -191,3 +191,31 @@ fn bad_parameters_are_errors() {
     let frame = SliceFrame::new(&SensorParams { k: 0, ..Default::default() }, 3, [0.0; 3], [1.0; 3]);
     assert!(frame.is_err());
 }
+
+#[test]
+fn the_sensor_range_fits_the_middle_of_the_non_zero_samples() {
+    use sphview::surface::sensor::fit_range;
+    // Zeros (outside the fluid) are left out; 2 % at each end is cut.
+    let mut samples: Vec<[f32; 4]> = (1..=100).map(|i| [i as f32, 0.0, 0.0, 0.0]).collect();
+    samples.extend([[0.0; 4]; 50]);
+    samples.push([f32::NAN, 0.0, 0.0, 0.0]);
+    let [lo, hi] = fit_range(&samples).expect("non-zero samples");
+    assert!((2.0..=4.0).contains(&lo) && (97.0..=99.0).contains(&hi), "{lo} … {hi}");
+    // All equal: a range around the value, not an empty one.
+    let [lo, hi] = fit_range(&[[5.0, 0.0, 0.0, 0.0]; 10]).expect("one value");
+    assert!(lo < 5.0 && hi > 5.0);
+    assert_eq!(fit_range(&[[0.0; 4]; 10]), None);
+}
+
+#[test]
+fn each_sensor_quantity_has_its_own_default_range() {
+    use sphview::surface::sensor::Quantity;
+    let p = sphview::sim::params::Params::new(&sphview::scene::Scene::builtin_default());
+    let rho = p.rest_density as f32;
+    let density = Quantity::Density.default_range(&p);
+    assert!(density[0] < rho && rho < density[1], "{density:?}");
+    for q in Quantity::ALL {
+        let r = q.default_range(&p);
+        assert!(r[0] < r[1] && r.iter().all(|x| x.is_finite()), "{q:?}: {r:?}");
+    }
+}

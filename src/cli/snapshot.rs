@@ -116,6 +116,7 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
                 SensorArg::Speed => Quantity::Speed,
                 SensorArg::Acceleration => Quantity::Acceleration,
             };
+            ui.sensor.style.range = ui.sensor.quantity.default_range(&params);
             ui.sensor.style.axis = match a.sensor_axis {
                 AxisArg::X => Axis::X,
                 AxisArg::Y => Axis::Y,

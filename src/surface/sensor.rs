@@ -5,6 +5,7 @@
 
 use super::SurfaceError;
 use super::field::Cloud;
+use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -41,6 +42,25 @@ impl Quantity {
         self as u32
     }
 
+    /// A colour range that shows a scene's typical values: the pressure of 2 %
+    /// compression (weakly compressible fluids stay near 1 %), density within −5 % … +2 %
+    /// of ρ0 (the interpolated density falls off near the surface), a third of the speed
+    /// of sound, three times the strongest gravity of the timeline.
+    pub fn default_range(self, p: &Params) -> [f32; 2] {
+        let (rho, c) = (p.rest_density, p.speed_of_sound);
+        let g = (0..=100)
+            .map(|i| p.timeline.at(p.duration * f64::from(i) / 100.0).gravity)
+            .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+            .fold(0.0, f64::max);
+        let r = match self {
+            Quantity::Pressure => [0.0, 0.02 * rho * c * c],
+            Quantity::Density => [0.95 * rho, 1.02 * rho],
+            Quantity::Speed => [0.0, (c / 3.0).max(1e-6)],
+            Quantity::Acceleration => [0.0, (3.0 * g).max(1.0)],
+        };
+        r.map(|x| x as f32)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Quantity::Pressure => "pressure",
@@ -49,6 +69,24 @@ impl Quantity {
             Quantity::Acceleration => "|acceleration|",
         }
     }
+}
+
+/// A colour range fitted to sampled values (scalar channel): the 2nd to 98th percentile
+/// of the non-zero samples (the corners outside the fluid are exactly zero), widened a
+/// little when they are all equal; `None` when no sample is non-zero.
+pub fn fit_range(samples: &[[f32; 4]]) -> Option<[f32; 2]> {
+    let mut v: Vec<f32> = samples.iter().map(|s| s[0]).filter(|x| x.is_finite() && *x != 0.0).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f32::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    let (lo, hi) = (at(0.02), at(0.98));
+    if hi > lo {
+        return Some([lo, hi]);
+    }
+    let pad = (0.01 * lo.abs()).max(f32::MIN_POSITIVE);
+    Some([lo - pad, hi + pad])
 }
 
 /// Where the slice is and what it shows. `offset`: the world coordinate along `axis`

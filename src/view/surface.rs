@@ -83,6 +83,15 @@ impl SurfaceView {
         self.passes.as_ref().map(|p| SurfelSource { surfels: p.surfels(), indirect: p.indirect() })
     }
 
+    /// The slice's samples, read back (a one-off: fitting the colour range); `None`
+    /// when no slice is produced.
+    pub fn read_sensor(&self, ctx: &crate::gpu::Context) -> Result<Option<Vec<[f32; 4]>>, ViewError> {
+        match &self.passes {
+            Some(p) if p.samples().is_some() => Ok(Some(p.read_samples(ctx)?)),
+            _ => Ok(None),
+        }
+    }
+
     pub fn sensor(&self, style: SensorStyle) -> Option<SensorSource<'_>> {
         let p = self.passes.as_ref()?;
         Some(SensorSource { samples: p.samples()?, k: p.k()?, lo: self.lo, hi: self.hi, style })

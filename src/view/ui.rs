@@ -16,6 +16,8 @@ pub struct SensorUi {
     pub on: bool,
     pub quantity: Quantity,
     pub style: SensorStyle,
+    /// Asked for: fit the range to the slice's current samples (read back once).
+    pub fit: bool,
 }
 
 /// Everything the view keeps apart from the simulation.
@@ -52,8 +54,6 @@ impl UiState {
         let (lo, hi) = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
         let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
         let (lo, hi) = (f(lo), f(hi));
-        let rho = p.rest_density as f32;
-        let c2 = (p.speed_of_sound * p.speed_of_sound) as f32;
         Self {
             options: ViewOptions::for_params(p),
             camera,
@@ -64,12 +64,12 @@ impl UiState {
                 style: SensorStyle {
                     axis: Axis::Z,
                     offset: 0.5 * (lo[2] + hi[2]),
-                    // 2 % compression: weakly compressible fluids stay near 1 %.
-                    range: [0.0, 0.02 * rho * c2],
+                    range: Quantity::Pressure.default_range(p),
                     ramp: Ramp::Cyan,
                     arrows: false,
                     arrow_scale: 0.05,
                 },
+                fit: false,
             },
             panel: true,
             screenshot: false,
@@ -118,6 +118,7 @@ impl UiState {
                 "y" => self.sensor.style.axis = Axis::Y,
                 "z" => self.sensor.style.axis = Axis::Z,
                 "w" => self.sensor.style.arrows = !self.sensor.style.arrows,
+                "f" => self.sensor.fit = self.sensor.on,
                 "p" => self.screenshot = true,
                 "h" => self.camera = self.home,
                 _ => {}
@@ -194,7 +195,7 @@ impl UiState {
             ui.separator();
             self.view_controls(ui, hud, p);
             ui.separator();
-            self.sensor_controls(ui, hud);
+            self.sensor_controls(ui, hud, p);
             ui.small("drag: orbit · right drag: pan · wheel: zoom · h: home · p: screenshot · tab: panel");
         });
     }
@@ -230,7 +231,7 @@ impl UiState {
         ui.add(egui::Slider::new(&mut o.radius, 0.1 * p.spacing as f32..=2.0 * p.spacing as f32).text("radius, m"));
     }
 
-    fn sensor_controls(&mut self, ui: &mut egui::Ui, hud: &Hud) {
+    fn sensor_controls(&mut self, ui: &mut egui::Ui, hud: &Hud, p: &Params) {
         let s = &mut self.sensor;
         ui.horizontal(|ui| {
             ui.checkbox(&mut s.on, "sensor (s)");
@@ -250,12 +251,21 @@ impl UiState {
         });
         let k = s.style.axis.index();
         ui.add(egui::Slider::new(&mut s.style.offset, self.lo[k]..=self.hi[k]).text("offset, m (PgUp/PgDn)"));
+        let before = s.quantity;
         egui::ComboBox::from_label("quantity").selected_text(s.quantity.name()).show_ui(ui, |ui| {
             for q in Quantity::ALL {
                 ui.selectable_value(&mut s.quantity, q, q.name());
             }
         });
-        range(ui, &mut s.style.range);
+        if s.quantity != before {
+            s.style.range = s.quantity.default_range(p);
+        }
+        ui.horizontal(|ui| {
+            range(ui, &mut s.style.range);
+            if ui.button("fit (f)").on_hover_text("the range of the slice's values now").clicked() {
+                s.fit = true;
+            }
+        });
         legend(ui, s.style.ramp, s.style.range);
     }
 }

@@ -453,6 +453,11 @@ impl App {
             simulated: status.time - first.2,
             particles: status.particles,
         };
+        if std::mem::take(&mut g.ui.sensor.fit)
+            && let Some(r) = g.producer.read_sensor(&g.ctx)?.as_deref().and_then(crate::surface::sensor::fit_range)
+        {
+            g.ui.sensor.style.range = r;
+        }
         if g.ui.screenshot {
             g.ui.screenshot = false;
             self.screenshot()?;
