@@ -223,17 +223,20 @@ impl SurfacePasses {
         Ok(Self { density, extract, out, sensor, _buffers: [rho_s, p_s, surf, points] })
     }
 
-    /// Encodes the re-sort, the density, the extraction and the sensor after whatever
-    /// `enc` already holds (the steps).
-    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, solver: &GpuSolver) {
-        enc.clear_buffer(&self.out.counter, 0, None);
+    /// Encodes the re-sort, the density, the extraction (when `surfels`) and the sensor
+    /// after whatever `enc` already holds (the steps).
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, solver: &GpuSolver, surfels: bool) {
         solver.encode_sort(enc);
+        if surfels {
+            enc.clear_buffer(&self.out.counter, 0, None);
+        }
         let mut pass =
             enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("surface"), timestamp_writes: None });
         self.density.encode(&mut pass);
         match &self.extract {
-            Extract::Spheres(s) => s.encode(&mut pass),
-            Extract::Curve(c) => c.encode(&mut pass),
+            Extract::Spheres(s) if surfels => s.encode(&mut pass),
+            Extract::Curve(c) if surfels => c.encode(&mut pass),
+            _ => {}
         }
         if let Some(s) = &self.sensor {
             s.pass.encode(&mut pass);
@@ -244,7 +247,7 @@ impl SurfacePasses {
     pub fn run(&self, solver: &GpuSolver) -> Result<(), GpuError> {
         let ctx = solver.context();
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("surface") });
-        self.encode(&mut enc, solver);
+        self.encode(&mut enc, solver, true);
         ctx.queue.submit([enc.finish()]);
         ctx.wait()
     }

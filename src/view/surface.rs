@@ -42,8 +42,9 @@ impl SurfaceView {
         }
     }
 
-    /// Encodes and submits this frame's passes after the steps: surfels when `surfels`,
-    /// the slice when `sensor` is given. `live` is the controller's solver and generation.
+    /// Encodes and submits this frame's passes after the steps: surfels only when
+    /// `surfels` (marching spheres are the expensive part), the slice when `sensor` is
+    /// given. `live` is the controller's solver and generation.
     pub fn update(
         &mut self,
         live: Option<(&GpuSolver, u64)>,
@@ -74,7 +75,7 @@ impl SurfaceView {
         }
         let mut enc =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
-        passes.encode(&mut enc, solver);
+        passes.encode(&mut enc, solver, surfels);
         ctx.queue.submit([enc.finish()]);
         Ok(())
     }
