@@ -58,7 +58,7 @@ fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
         })
         .fold(0.0, f64::max);
     let outward = outward_share(&surf);
-    let mesh = marching_cubes(&cloud, FieldKind::Colour, sp.iso, p.support / 8.0);
+    let mesh = marching_cubes(&cloud, FieldKind::Colour, sp.iso, p.support / 8.0).unwrap();
     let q = Quality::measure(&mesh, &surf, p.h);
     println!("{} surfels; worst |r − r_iso| = {worst:.3} h; outward {outward:.4}; {q:?}", surf.len());
     assert!(worst <= 0.1, "a surfel is {worst} h from the level set");
@@ -72,7 +72,7 @@ fn refinement_brings_surfels_closer_to_the_reference_surface() {
     let (p, pts) = points(&ball(0.2));
     let cloud = Cloud::<f64>::new(&p, &SurfaceParams::default(), &pts);
     for (refine, iso) in [(Refine::Descent, 0.001), (Refine::Newton, 0.05)] {
-        let mesh = marching_cubes(&cloud, FieldKind::Colour, iso, p.support / 8.0);
+        let mesh = marching_cubes(&cloud, FieldKind::Colour, iso, p.support / 8.0).unwrap();
         let distance = |steps| {
             let sp = SurfaceParams { refine, iso, descent_steps: steps, ..Default::default() };
             Quality::measure(&mesh, &spheres::extract(&cloud, &sp).unwrap(), p.h).mean_distance
@@ -89,7 +89,7 @@ fn zhu_bridson_surfels_sit_on_its_zero_level_and_face_out() {
     let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
     let cloud = Cloud::<f64>::new(&p, &sp, &pts);
     let surf = spheres::extract(&cloud, &sp).unwrap();
-    let mesh = marching_cubes(&cloud, FieldKind::ZhuBridson, 0.0, p.support / 8.0);
+    let mesh = marching_cubes(&cloud, FieldKind::ZhuBridson, 0.0, p.support / 8.0).unwrap();
     let q = Quality::measure(&mesh, &surf, p.h);
     let outward = outward_share(&surf);
     println!("Zhu–Bridson: outward {outward:.4}; {q:?}");
@@ -218,4 +218,34 @@ fn each_sensor_quantity_has_its_own_default_range() {
         let r = q.default_range(&p);
         assert!(r[0] < r[1] && r.iter().all(|x| x.is_finite()), "{q:?}: {r:?}");
     }
+}
+
+#[test]
+fn the_reference_mesh_of_a_ball_is_closed_and_faces_out() {
+    let (p, pts) = shell_ball(0.2, 0.05);
+    let cloud = Cloud::<f64>::new(&p, &SurfaceParams::default(), &pts);
+    let mesh = marching_cubes(&cloud, FieldKind::Colour, 0.05, p.support / 4.0).unwrap();
+    assert!(mesh.triangles.len() > 500, "{} triangles", mesh.triangles.len());
+    // Closed: every edge is shared by exactly two triangles, once in each direction.
+    let mut edges = std::collections::HashMap::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    let open = edges.iter().filter(|&(&(a, b), &n)| n != 1 || edges.get(&(b, a)) != Some(&1)).count();
+    assert_eq!(open, 0, "{open} of {} directed edges have no single opposite", edges.len());
+    // Out: each triangle's normal points away from the ball's centre.
+    let centre = [0.5, 0.5, 0.5];
+    let out = mesh
+        .triangles
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
+            let (u, v) = ([0, 1, 2].map(|x| b[x] - a[x]), [0, 1, 2].map(|x| c[x] - a[x]));
+            let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+            (0..3).map(|x| n[x] * (a[x] - centre[x])).sum::<f64>() > 0.0
+        })
+        .count();
+    assert_eq!(out, mesh.triangles.len(), "triangles facing in");
 }

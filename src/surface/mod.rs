@@ -20,6 +20,8 @@ pub enum SurfaceError {
     Param { what: &'static str, expected: &'static str, got: String },
     #[error("marching spheres needs a 3D scene and the level curve a 2D one; this scene is {0}D")]
     Dimension(u32),
+    #[error("the reference surface: {0}")]
+    Reference(String),
 }
 
 /// One surface element, as the GPU passes write it (`struct Surfel` in

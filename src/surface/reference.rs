@@ -1,12 +1,14 @@
 //! The reference surface and the quality figures (docs/surface.md): marching cubes of
-//! the same field (each cube split into six tetrahedra about its main diagonal, so no
-//! case is ambiguous and the mesh is closed), then the distance of each surfel to that
-//! mesh and the share of the mesh's area that surfels cover.
+//! the same field (splashsurf_lib's), then the distance of each surfel to that mesh and
+//! the share of the mesh's area that surfels cover.
 
 use super::field::Cloud;
-use super::{FieldKind, Surfel};
+use super::{FieldKind, SurfaceError, Surfel};
 use crate::sim::real::Vec3;
 use rayon::prelude::*;
+use splashsurf_lib::marching_cubes::triangulate_density_map;
+use splashsurf_lib::nalgebra::Vector3;
+use splashsurf_lib::{DensityMap, UniformGrid};
 use std::collections::HashMap;
 
 /// A triangle mesh.
@@ -15,13 +17,6 @@ pub struct Mesh {
     pub vertices: Vec<[f64; 3]>,
     pub triangles: Vec<[u32; 3]>,
 }
-
-/// A mesh vertex on the grid edge between two grid vertices (their ids, smaller first).
-type EdgeVertex = (usize, usize, [f64; 3]);
-type Tri = [EdgeVertex; 3];
-
-/// Cube corners as (x, y, z) bits; the six tetrahedra share the diagonal 0–7.
-const TETS: [[usize; 4]; 6] = [[0, 1, 3, 7], [0, 3, 2, 7], [0, 2, 6, 7], [0, 6, 4, 7], [0, 4, 5, 7], [0, 5, 1, 7]];
 
 /// The value whose positive side is the inside: c − iso, or iso − φ.
 fn inside_value(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, q: Vec3<f64>) -> f64 {
@@ -33,8 +28,13 @@ fn inside_value(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, q: Vec3<f64>) -> 
 }
 
 /// The level set `field = iso` over the particles' bounding box grown by the support,
-/// within the container's bounding box, on cubes of side `cell`. Triangles face out.
-pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) -> Mesh {
+/// within the container's bounding box, on cubes of side `cell`: the field sampled at
+/// the grid points here, triangulated by splashsurf_lib's marching cubes (a well-kept
+/// implementation, rather than our own).
+pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) -> Result<Mesh, SurfaceError> {
+    if cloud.pos.is_empty() {
+        return Ok(Mesh::default());
+    }
     let support = cloud.consts.kernels.support;
     let c = &cloud.container;
     let (blo, bhi) = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
@@ -46,93 +46,25 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
             hi[a] = hi[a].max(x + support + cell).min(bhi[a]);
         }
     }
-    if cloud.pos.is_empty() {
-        return Mesh::default();
-    }
-    let n: [usize; 3] = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / cell).ceil() as usize).max(1));
-    let vid = |i: usize, j: usize, k: usize| i + (n[0] + 1) * (j + (n[1] + 1) * k);
-    let point = |v: usize| {
-        let (i, j, k) = (v % (n[0] + 1), (v / (n[0] + 1)) % (n[1] + 1), v / ((n[0] + 1) * (n[1] + 1)));
-        [lo[0] + i as f64 * cell, lo[1] + j as f64 * cell, lo[2] + k as f64 * cell]
-    };
-    let total = (n[0] + 1) * (n[1] + 1) * (n[2] + 1);
-    let values: Vec<f64> =
-        (0..total).into_par_iter().map(|v| inside_value(cloud, kind, iso, Vec3::from_f64(point(v)))).collect();
-    // Each z layer of cubes on its own thread; edge vertices are merged afterwards.
-    let layers: Vec<Vec<Tri>> = (0..n[2])
+    let cubes: [i64; 3] = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / cell).ceil() as i64).max(1));
+    let reference = |e: String| SurfaceError::Reference(e);
+    let grid = UniformGrid::<i64, f64>::new(&Vector3::new(lo[0], lo[1], lo[2]), &cubes, cell)
+        .map_err(|e| reference(e.to_string()))?;
+    // splashsurf's point order: z fastest, then y, then x.
+    let np = cubes.map(|n| (n + 1) as usize);
+    let values: Vec<f64> = (0..np[0] * np[1] * np[2])
         .into_par_iter()
-        .map(|k| {
-            let mut tris = Vec::new();
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let corner = |b: usize| vid(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1));
-                    for tet in TETS {
-                        let ids = tet.map(corner);
-                        tet_triangles(&ids, &values, &point, &mut tris);
-                    }
-                }
-            }
-            tris
+        .map(|v| {
+            let (i, j, k) = (v / (np[1] * np[2]), (v / np[2]) % np[1], v % np[2]);
+            let q = [lo[0] + i as f64 * cell, lo[1] + j as f64 * cell, lo[2] + k as f64 * cell];
+            inside_value(cloud, kind, iso, Vec3::from_f64(q))
         })
         .collect();
-    let mut mesh = Mesh::default();
-    let mut index: HashMap<(usize, usize), u32> = HashMap::new();
-    for tri in layers.into_iter().flatten() {
-        let t = tri.map(|(a, b, p)| {
-            *index.entry((a, b)).or_insert_with(|| {
-                mesh.vertices.push(p);
-                (mesh.vertices.len() - 1) as u32
-            })
-        });
-        if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-            mesh.triangles.push(t);
-        }
-    }
-    mesh
-}
-
-/// The triangles of one tetrahedron (vertices keyed by their grid edge), facing from
-/// the inside corners to the outside ones.
-fn tet_triangles(ids: &[usize; 4], values: &[f64], point: &impl Fn(usize) -> [f64; 3], out: &mut Vec<Tri>) {
-    let inside: Vec<usize> = (0..4).filter(|&t| values[ids[t]] > 0.0).collect();
-    let outside: Vec<usize> = (0..4).filter(|&t| values[ids[t]] <= 0.0).collect();
-    if inside.is_empty() || outside.is_empty() {
-        return;
-    }
-    let cross = |a: usize, b: usize| {
-        let (va, vb) = (ids[a], ids[b]);
-        let (fa, fb) = (values[va], values[vb]);
-        let t = fa / (fa - fb);
-        let (pa, pb) = (point(va), point(vb));
-        let p = [0, 1, 2].map(|x| pa[x] + t * (pb[x] - pa[x]));
-        (va.min(vb), va.max(vb), p)
-    };
-    let centroid = |set: &[usize]| {
-        let mut c = [0.0; 3];
-        for &t in set {
-            let p = point(ids[t]);
-            (0..3).for_each(|x| c[x] += p[x] / set.len() as f64);
-        }
-        c
-    };
-    let (ci, co) = (centroid(&inside), centroid(&outside));
-    let out_dir = [co[0] - ci[0], co[1] - ci[1], co[2] - ci[2]];
-    let mut emit = |mut t: Tri| {
-        if dot(normal(t[0].2, t[1].2, t[2].2), out_dir) < 0.0 {
-            t.swap(1, 2);
-        }
-        out.push(t);
-    };
-    match (inside.len(), outside.len()) {
-        (1, 3) => emit([cross(inside[0], outside[0]), cross(inside[0], outside[1]), cross(inside[0], outside[2])]),
-        (3, 1) => emit([cross(outside[0], inside[0]), cross(outside[0], inside[1]), cross(outside[0], inside[2])]),
-        _ => {
-            let (a, b, c, d) = (inside[0], inside[1], outside[0], outside[1]);
-            let (ac, ad, bc, bd) = (cross(a, c), cross(a, d), cross(b, c), cross(b, d));
-            emit([ac, ad, bd]);
-            emit([ac, bd, bc]);
-        }
-    }
+    let tri = triangulate_density_map(&grid, &DensityMap::from(values), 0.0).map_err(|e| reference(e.to_string()))?;
+    Ok(Mesh {
+        vertices: tri.vertices.iter().map(|v| [v.x, v.y, v.z]).collect(),
+        triangles: tri.triangles.iter().map(|t| t.map(|i| i as u32)).collect(),
+    })
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

@@ -109,7 +109,7 @@ pub fn analyse(
                 .into());
             }
             let t = Instant::now();
-            let mesh = marching_cubes(&Cloud::<f64>::new(p, sp, pos), sp.field, iso, cell);
+            let mesh = marching_cubes(&Cloud::<f64>::new(p, sp, pos), sp.field, iso, cell)?;
             let seconds = t.elapsed().as_secs_f64();
             let q = Quality::measure(&mesh, &surfels, p.h);
             (Some((mesh, seconds)), Some(q))
