@@ -1,6 +1,7 @@
 // Stage `density`: ρ_i = m Σ_j W(r_ij) over the 3 × 3 (× 3) cells (itself included),
 // plus the walls' share ρ0 Φ(d) when they count, then the equation of state
-// (docs/model.md).
+// (docs/model.md). With NLIST it also records the neighbours (within the support,
+// itself excluded) for `forces`, as the CPU stage does.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<storage, read> start: array<u32>;
@@ -10,6 +11,10 @@
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
 // (Φ, Γ) at the WALL_N + 1 table distances.
 @group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
+// The neighbour lists (neighbours.wgsl) and how many neighbours each particle has
+// (more than NLIST: its list overflowed and holds nothing forces may use).
+@group(0) @binding(7) var<storage, read_write> nbr: array<u32>;
+@group(0) @binding(8) var<storage, read_write> nbr_count: array<u32>;
 
 fn wall_density(xi: vec3<f32>) -> f32 {
     if WALL == 0u {
@@ -45,19 +50,49 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let xi = pos_s[i].xyz;
-    let c = cell_unlinear(sim, cell_s[i]);
-    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
-    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
+    var count = 0u;
     var sum = 0.0;
-    for (var z = lo.z; z <= hi.z; z++) {
-        for (var y = lo.y; y <= hi.y; y++) {
-            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
-            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
-            for (var j = first; j < last; j++) {
-                let d = xi - pos_s[j].xyz;
-                sum += density_kernel(sim, dot(d, d));
+    for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+        for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+            let run = row_range(sim, rows, y, z);
+            for (var s = run.x; s < run.y; s += 32u) {
+                // The neighbours among 32 candidates as bits, then one store per
+                // neighbour: a store inside the candidate loop would cost on every lane
+                // of every candidate (docs/gpu.md, neighbour lists).
+                var bits = 0u;
+                for (var j = s; j < min(s + 32u, run.y); j++) {
+                    let d = xi - pos_s[j].xyz;
+                    let r2 = dot(d, d);
+                    sum += density_kernel(sim, r2);
+                    bits |= select(0u, 1u << (j - s), r2 < sim.support2 && j != i);
+                }
+                if NLIST != 0u {
+                    record(i, s, bits, &count);
+                }
             }
         }
+    }
+    finish(i, xi, sum, count);
+}
+
+// Appends the neighbours marked in `bits` (candidate s + b for bit b) to particle i's
+// list from slot *count on, counting past NLIST.
+fn record(i: u32, s: u32, bits_in: u32, count: ptr<function, u32>) {
+    var bits = bits_in;
+    while bits != 0u {
+        if *count < NLIST {
+            nbr[i * NLIST + *count] = s + firstTrailingBit(bits);
+        }
+        bits &= bits - 1u;
+        *count += 1u;
+    }
+}
+
+// Density and pressure of particle i, its neighbour count recorded.
+fn finish(i: u32, xi: vec3<f32>, sum: f32, count: u32) {
+    if NLIST != 0u {
+        nbr_count[i] = count;
     }
     let rho = sum * sim.mass + wall_density(xi);
     density[i] = rho;

@@ -1,6 +1,8 @@
 // Stage `forces` (docs/model.md): the symmetric or Müller pressure force, the wall
 // pressure force when walls count, Laplacian or Monaghan viscosity, gravity and the
-// central force, as an acceleration.
+// central force, as an acceleration. It walks the neighbour lists `density` recorded
+// (NLIST), or, without them or for a particle whose list overflowed, scans the cells;
+// both visit the neighbours in the same (cell) order, so they give the same sums.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> step: Step;
@@ -13,6 +15,43 @@
 @group(0) @binding(8) var<storage, read_write> accel: array<vec4<f32>>;
 // (Φ, Γ) at the WALL_N + 1 table distances.
 @group(0) @binding(9) var<storage, read> wall_table: array<vec2<f32>>;
+@group(0) @binding(10) var<storage, read> nbr: array<u32>;
+@group(0) @binding(11) var<storage, read> nbr_count: array<u32>;
+
+// Particle i's own values, read once.
+struct Own {
+    x: vec3<f32>,
+    v: vec3<f32>,
+    rho: f32,
+    p: f32,
+    p_rho2: f32,
+}
+
+// What neighbour j adds: to f, forces per volume (divided by ρ_i at the end), and to
+// a, accelerations.
+fn pair(o: Own, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: ptr<function, vec3<f32>>) {
+    let r = sqrt(r2);
+    let grad = grad_kernel(sim, d, r);
+    let rhoj = density[j];
+    let pj = pressure[j];
+    if PRESSURE == 1u {
+        *a -= grad * (sim.mass * (o.p_rho2 + pj / (rhoj * rhoj)));
+    } else {
+        *f -= grad * (sim.mass * (o.p + pj) / (2.0 * rhoj));
+    }
+    let vj = vel_s[j].xyz;
+    if VISC == 0u {
+        *f += (vj - o.v) * (sim.mu * sim.mass * visc_laplacian(sim, r) / rhoj);
+    } else if VISC == 1u {
+        let vr = dot(o.v - vj, d);
+        if vr < 0.0 {
+            let mu = sim.h * vr / (r2 + sim.eta2);
+            let rho_bar = 0.5 * (o.rho + rhoj);
+            let pi_ij = (-sim.alpha * sim.speed_of_sound * mu + sim.beta * mu * mu) / rho_bar;
+            *a -= grad * (sim.mass * pi_ij);
+        }
+    }
+}
 
 // −c (p/ρ²) ρ0 Γ(d) n: the mirror-particle pressure force of the wall's continuum.
 fn wall_accel(xi: vec3<f32>, p: f32, rho: f32) -> vec3<f32> {
@@ -37,46 +76,30 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if i >= sim.n {
         return;
     }
-    let xi = pos_s[i].xyz;
-    let vi = vel_s[i].xyz;
     let rhoi = density[i];
     let pi = pressure[i];
-    let pi_rho2 = pi / (rhoi * rhoi);
-    let c = cell_unlinear(sim, cell_s[i]);
-    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
-    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
-    // f: forces per volume (divided by ρ_i at the end); a: accelerations.
+    let o = Own(pos_s[i].xyz, vel_s[i].xyz, rhoi, pi, pi / (rhoi * rhoi));
+    let xi = o.x;
     var f = vec3<f32>(0.0);
     var a = vec3<f32>(0.0);
-    for (var z = lo.z; z <= hi.z; z++) {
-        for (var y = lo.y; y <= hi.y; y++) {
-            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
-            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
-            for (var j = first; j < last; j++) {
-                let d = xi - pos_s[j].xyz;
-                let r2 = dot(d, d);
-                if r2 >= sim.support2 || j == i {
-                    continue;
-                }
-                let r = sqrt(r2);
-                let grad = grad_kernel(sim, d, r);
-                let rhoj = density[j];
-                let pj = pressure[j];
-                if PRESSURE == 1u {
-                    a -= grad * (sim.mass * (pi_rho2 + pj / (rhoj * rhoj)));
-                } else {
-                    f -= grad * (sim.mass * (pi + pj) / (2.0 * rhoj));
-                }
-                let vj = vel_s[j].xyz;
-                if VISC == 0u {
-                    f += (vj - vi) * (sim.mu * sim.mass * visc_laplacian(sim, r) / rhoj);
-                } else if VISC == 1u {
-                    let vr = dot(vi - vj, d);
-                    if vr < 0.0 {
-                        let mu = sim.h * vr / (r2 + sim.eta2);
-                        let rho_bar = 0.5 * (rhoi + rhoj);
-                        let pi_ij = (-sim.alpha * sim.speed_of_sound * mu + sim.beta * mu * mu) / rho_bar;
-                        a -= grad * (sim.mass * pi_ij);
+    let count = select(0u, nbr_count[i], NLIST != 0u);
+    if NLIST != 0u && count <= NLIST {
+        let base = i * NLIST;
+        for (var k = 0u; k < count; k++) {
+            let j = nbr[base + k];
+            let d = xi - pos_s[j].xyz;
+            pair(o, j, d, dot(d, d), &f, &a);
+        }
+    } else {
+        let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
+        for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+            for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+                let run = row_range(sim, rows, y, z);
+                for (var j = run.x; j < run.y; j++) {
+                    let d = xi - pos_s[j].xyz;
+                    let r2 = dot(d, d);
+                    if r2 < sim.support2 && j != i {
+                        pair(o, j, d, r2, &f, &a);
                     }
                 }
             }

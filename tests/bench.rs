@@ -10,13 +10,25 @@ use sphview::study::bench;
 #[test]
 fn every_planned_pass_has_a_traffic_model_that_grows_with_n() {
     let plan = Plan::of(&Params::new(&bench::block(1000).unwrap()));
-    for pass in plan.gpu_passes() {
-        let (small, large) = (bench::compulsory_bytes(pass, 1000, 100), bench::compulsory_bytes(pass, 2000, 100));
-        assert!(small > 0 && large >= small, "{pass}: {small} → {large}");
+    for listed in [0, 30] {
+        for pass in plan.gpu_passes() {
+            let (small, large) = (
+                bench::compulsory_bytes(pass, 1000, 100, 1000 * listed),
+                bench::compulsory_bytes(pass, 2000, 100, 2000 * listed),
+            );
+            assert!(small > 0 && large >= small, "{pass}: {small} → {large}");
+        }
     }
-    assert_eq!(bench::compulsory_bytes("no such pass", 1000, 100), 0);
+    // The lists' entries (4 bytes each) count where they are written and read; forces
+    // then reads no cell starts.
+    let (n, cells, listed) = (1000, 100, 30_000);
+    let d = |l| bench::compulsory_bytes("density", n, cells, l);
+    assert_eq!(d(listed) - d(0), 4 * listed + 4 * n);
+    let f = |l| bench::compulsory_bytes("forces", n, cells, l);
+    assert_eq!(f(listed) + 4 * (cells + 1), f(0) + 4 * listed);
+    assert_eq!(bench::compulsory_bytes("no such pass", 1000, 100, 0), 0);
     // Integrate reads and writes position and velocity: at least 4 vec4 per particle.
-    assert!(bench::compulsory_bytes("integrate", 1, 0) >= 64);
+    assert!(bench::compulsory_bytes("integrate", 1, 0, 0) >= 64);
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), in 2D and 3D and
-//! for every specialisation, and the Rust uniform structs match naga's layouts.
+//! for every specialisation (neighbour lists on and off), and the Rust uniform structs
+//! match naga's layouts.
 
 use sphview::gpu::{SHADERS, Specialisation};
 use wgpu::naga;
@@ -29,16 +30,19 @@ fn specialisations() -> Vec<Specialisation> {
                     for central in [false, true] {
                         for friction in [false, true] {
                             for (symmetric, wall) in [(false, false), (false, true), (true, false), (true, true)] {
-                                out.push(Specialisation {
-                                    dim,
-                                    bspline,
-                                    viscosity,
-                                    tait,
-                                    central,
-                                    friction,
-                                    symmetric,
-                                    wall,
-                                });
+                                for neighbours in [0, 56] {
+                                    out.push(Specialisation {
+                                        dim,
+                                        bspline,
+                                        viscosity,
+                                        tait,
+                                        central,
+                                        friction,
+                                        symmetric,
+                                        wall,
+                                        neighbours,
+                                    });
+                                }
                             }
                         }
                     }

@@ -120,14 +120,14 @@ fn pass_times(s: &mut GpuSolver, bandwidth: f64) -> anyhow::Result<String> {
             None => return Ok("(no timestamps)".into()),
         }
     }
-    let (n, cells) = (u64::from(s.particle_count()), u64::from(s.cell_count()));
+    let (n, cells, listed) = (u64::from(s.particle_count()), u64::from(s.cell_count()), s.neighbour_entries()?);
     let cols: Vec<String> = s
         .passes()
         .iter()
         .zip(&sum)
         .map(|(pass, t)| {
             let t = t / runs as f64;
-            let frac = bench::compulsory_bytes(pass, n, cells) as f64 / t.max(1e-12) / bandwidth.max(1.0);
+            let frac = bench::compulsory_bytes(pass, n, cells, listed) as f64 / t.max(1e-12) / bandwidth.max(1.0);
             format!("{:.3} ({:.0}%)", 1e3 * t, 100.0 * frac)
         })
         .collect();

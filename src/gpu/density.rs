@@ -5,7 +5,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "density.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
     body: include_str!("../../shaders/density.wgsl"),
 };
 
@@ -17,11 +17,12 @@ pub struct DensityPass {
 
 impl DensityPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
-        Self::with_outputs(ctx, spec, b, &b.density, &b.pressure)
+        Self::build(ctx, spec, b, &b.density, &b.pressure)
     }
 
     /// The same pass writing into other buffers (the surface passes keep the solver's
-    /// own density and pressure in the step's order for the renderer).
+    /// own density and pressure in the step's order for the renderer), without the
+    /// neighbour lists, which only `forces` reads.
     pub fn with_outputs(
         ctx: &Context,
         spec: Specialisation,
@@ -29,8 +30,19 @@ impl DensityPass {
         density: &wgpu::Buffer,
         pressure: &wgpu::Buffer,
     ) -> Self {
+        Self::build(ctx, Specialisation { neighbours: 0, ..spec }, b, density, pressure)
+    }
+
+    fn build(
+        ctx: &Context,
+        spec: Specialisation,
+        b: &Buffers,
+        density: &wgpu::Buffer,
+        pressure: &wgpu::Buffer,
+    ) -> Self {
         use Bind::*;
-        let bgl = layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read]);
+        let bgl =
+            layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite]);
         let bg = bind_group(
             ctx,
             "density",
@@ -43,6 +55,8 @@ impl DensityPass {
                 (density, None),
                 (pressure, None),
                 (&b.wall_table, None),
+                (&b.nbr, None),
+                (&b.nbr_count, None),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

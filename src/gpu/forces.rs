@@ -6,7 +6,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "forces.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
     body: include_str!("../../shaders/forces.wgsl"),
 };
 
@@ -21,7 +21,7 @@ impl ForcesPass {
         use Bind::*;
         let mut binds = vec![Uniform, StepUniform];
         binds.extend([Read; 6]);
-        binds.extend([ReadWrite, Read]);
+        binds.extend([ReadWrite, Read, Read, Read]);
         let bgl = layout(ctx, "forces", &binds);
         let bg = bind_group(
             ctx,
@@ -38,6 +38,8 @@ impl ForcesPass {
                 (&b.pressure, None),
                 (&b.accel, None),
                 (&b.wall_table, None),
+                (&b.nbr, None),
+                (&b.nbr_count, None),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

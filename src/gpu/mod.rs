@@ -11,6 +11,7 @@ pub mod forces;
 pub mod grid;
 pub mod health;
 pub mod integrate;
+pub mod neighbours;
 pub mod params;
 pub mod particles;
 pub mod prefix_sum;
@@ -33,10 +34,16 @@ const KERNELS: &str = include_str!("../../shaders/kernels.wgsl");
 const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
 const FIELD: &str = include_str!("../../shaders/field.wgsl");
 const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
+const NEIGHBOURS: &str = include_str!("../../shaders/neighbours.wgsl");
 
 /// The shared files a stage may include, by name.
-pub const INCLUDES: [(&str, &str); 4] =
-    [("kernels.wgsl", KERNELS), ("container.wgsl", CONTAINER), ("field.wgsl", FIELD), ("surfels.wgsl", SURFELS)];
+pub const INCLUDES: [(&str, &str); 5] = [
+    ("kernels.wgsl", KERNELS),
+    ("container.wgsl", CONTAINER),
+    ("field.wgsl", FIELD),
+    ("surfels.wgsl", SURFELS),
+    ("neighbours.wgsl", NEIGHBOURS),
+];
 
 /// A stage's shader: the file it is written in and the shared files it needs.
 #[derive(Clone, Copy, Debug)]
@@ -99,6 +106,9 @@ pub struct Specialisation {
     pub friction: bool,
     pub symmetric: bool,
     pub wall: bool,
+    /// Neighbour-list slots per particle (NLIST); 0: `forces` scans the cells
+    /// (src/gpu/neighbours.rs picks it for the solver's buffers).
+    pub neighbours: u32,
 }
 
 impl Specialisation {
@@ -118,6 +128,7 @@ impl Specialisation {
             friction: f.friction,
             symmetric: f.symmetric_pressure,
             wall: f.wall_density,
+            neighbours: 0,
         }
     }
 
@@ -132,6 +143,7 @@ impl Specialisation {
             friction: false,
             symmetric: false,
             wall: false,
+            neighbours: 0,
         }
     }
 
@@ -147,6 +159,7 @@ impl Specialisation {
             ("FRICTION", flag(self.friction)),
             ("PRESSURE", flag(self.symmetric)),
             ("WALL", flag(self.wall)),
+            ("NLIST", f64::from(self.neighbours)),
         ];
         all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
     }

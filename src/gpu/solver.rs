@@ -9,6 +9,7 @@ use super::forces::ForcesPass;
 use super::grid::GridPass;
 use super::health::HealthPass;
 use super::integrate::IntegratePass;
+use super::neighbours;
 use super::params::{Sim, Step};
 use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
@@ -54,13 +55,20 @@ pub struct Buffers {
     pub accel: wgpu::Buffer,
     /// The wall tables (Φ, Γ) (docs/model.md, walls), bound even when walls do not count.
     pub wall_table: wgpu::Buffer,
+    /// Neighbour-list slots per particle (0: no lists; src/gpu/neighbours.rs).
+    pub slots: u32,
+    /// `slots` neighbours per particle, written by `density`, read by `forces`.
+    pub nbr: wgpu::Buffer,
+    /// Neighbours per particle (above `slots`: the list overflowed, and `forces`
+    /// scans the cells for that particle).
+    pub nbr_count: wgpu::Buffer,
 }
 
 const STORAGE: wgpu::BufferUsages =
     wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
 
 impl Buffers {
-    fn new(ctx: &Context, p: &Params, points: &[[f64; 3]]) -> Result<Self, GpuError> {
+    fn new(ctx: &Context, p: &Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
         let n = u32::try_from(points.len()).map_err(|_| GpuError::Limit {
             what: "the particle count".into(),
             needed: points.len() as u64,
@@ -71,7 +79,11 @@ impl Buffers {
         let cells = sim.dims[3];
         let vec4 = 16 * u64::from(n.max(1));
         let word = 4 * u64::from(n.max(1));
-        for (what, bytes) in [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1))] {
+        let slots = slots.unwrap_or_else(|| neighbours::choose(ctx, p, n));
+        let list = neighbours::list_bytes(n, slots);
+        for (what, bytes) in
+            [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1)), ("neighbour lists", list)]
+        {
             ctx.check_storage(what, bytes)?;
         }
         let d = &ctx.device;
@@ -124,6 +136,9 @@ impl Buffers {
             pressure: storage("pressure", word),
             accel: storage("accel", vec4),
             wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
+            slots,
+            nbr: storage("neighbour lists", list),
+            nbr_count: storage("neighbour counts", word),
         })
     }
 }
@@ -185,8 +200,23 @@ pub struct GpuSolver {
 
 impl GpuSolver {
     pub fn new(ctx: Arc<Context>, params: Params, points: &[[f64; 3]]) -> anyhow::Result<Self> {
-        let spec = Specialisation::of(&params);
-        let buffers = Buffers::new(&ctx, &params, points)?;
+        Self::build(ctx, params, points, None)
+    }
+
+    /// The solver with `slots` neighbour-list slots per particle instead of the
+    /// scene's (0: `forces` scans the cells), for the tests of both paths.
+    pub fn with_neighbour_slots(
+        ctx: Arc<Context>,
+        params: Params,
+        points: &[[f64; 3]],
+        slots: u32,
+    ) -> anyhow::Result<Self> {
+        Self::build(ctx, params, points, Some(slots))
+    }
+
+    fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> anyhow::Result<Self> {
+        let buffers = Buffers::new(&ctx, &params, points, slots)?;
+        let spec = Specialisation { neighbours: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let grid = GridPass::new(&ctx, spec, &buffers);
         let scan = PrefixSum::new(&ctx, &buffers.count, buffers.cells + 1);
@@ -252,7 +282,7 @@ impl GpuSolver {
     }
 
     pub fn specialisation(&self) -> Specialisation {
-        Specialisation::of(&self.params)
+        Specialisation { neighbours: self.buffers.slots, ..Specialisation::of(&self.params) }
     }
 
     /// Re-sorts the particles at their current positions (the `grid`, `prefix_sum` and
@@ -435,6 +465,27 @@ impl GpuSolver {
             f.accel[k] = acc[i];
         }
         Ok(f)
+    }
+
+    /// Neighbour-list slots per particle (0: `forces` scans the cells).
+    pub fn neighbour_slots(&self) -> u32 {
+        self.buffers.slots
+    }
+
+    /// Each sorted particle's neighbour count from the last step's `density` (above
+    /// `neighbour_slots()`: its list overflowed); empty without lists.
+    pub fn neighbour_counts(&self) -> anyhow::Result<Vec<u32>> {
+        if self.buffers.slots == 0 {
+            return Ok(Vec::new());
+        }
+        self.read_words(&self.buffers.nbr_count, u64::from(self.buffers.n))
+    }
+
+    /// The entries the last step's `density` wrote into the neighbour lists (each
+    /// particle's count, at most the slots; 0 without lists).
+    pub fn neighbour_entries(&self) -> anyhow::Result<u64> {
+        let slots = self.buffers.slots;
+        Ok(self.neighbour_counts()?.iter().map(|&c| u64::from(c.min(slots))).sum())
     }
 
     /// The sorted grid of the last step.
