@@ -53,7 +53,9 @@ fn known_cards_have_a_nominal_bandwidth_and_the_most_specific_name_wins() {
 fn a_step_moves_the_sum_of_its_passes_bytes() {
     let plan = Plan::of(&Params::new(&bench::block(1000).unwrap()));
     let passes = plan.gpu_passes();
-    let sum: u64 = passes.iter().map(|p| bench::compulsory_bytes(p, 5000, 700)).sum();
-    assert_eq!(bench::step_bytes(passes.iter().copied(), 5000, 700), sum);
-    assert!(sum > bench::compulsory_bytes("forces", 5000, 700));
+    for listed in [0, 5000 * 30] {
+        let sum: u64 = passes.iter().map(|p| bench::compulsory_bytes(p, 5000, 700, listed)).sum();
+        assert_eq!(bench::step_bytes(passes.iter().copied(), 5000, 700, listed), sum);
+        assert!(sum > bench::compulsory_bytes("forces", 5000, 700, listed));
+    }
 }

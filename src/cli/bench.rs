@@ -95,7 +95,7 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
                 (Backend::Gpu, Some(c)) => {
                     let mut s = GpuSolver::new(c.clone(), params.clone(), &points)?;
                     let rate = time_steps(&mut s, a.seconds)?;
-                    (rate, step_limit(&s, rate, &bandwidth), pass_times(&mut s, bandwidth.copy)?)
+                    (rate, step_limit(&s, rate, &bandwidth)?, pass_times(&mut s, bandwidth.copy)?)
                 }
                 (Backend::Gpu, None) => continue,
             };
@@ -124,13 +124,14 @@ struct Bandwidth {
 
 /// How close the whole step comes to its memory-bound limit: the step's compulsory
 /// bytes over each bandwidth, divided by the measured time per step, in percent.
-fn step_limit(s: &GpuSolver, rate: f64, bw: &Bandwidth) -> String {
-    let bytes = bench::step_bytes(s.passes().iter().copied(), u64::from(s.particle_count()), u64::from(s.cell_count()));
+fn step_limit(s: &GpuSolver, rate: f64, bw: &Bandwidth) -> anyhow::Result<String> {
+    let (n, cells, listed) = (u64::from(s.particle_count()), u64::from(s.cell_count()), s.neighbour_entries()?);
+    let bytes = bench::step_bytes(s.passes().iter().copied(), n, cells, listed);
     let pct = |b: f64| 100.0 * bytes as f64 / b.max(1.0) * rate;
-    match bw.nominal {
+    Ok(match bw.nominal {
         Some(n) => format!("{:.1}, {:.1}", pct(bw.copy), pct(n)),
         None => format!("{:.1}", pct(bw.copy)),
-    }
+    })
 }
 
 /// Mean per-pass times over a few timed steps, in ms, each with the fraction of the

@@ -106,6 +106,6 @@ pub fn nominal_bandwidth(adapter: &str) -> Option<(f64, &'static str)> {
 }
 
 /// The compulsory bytes of a whole step: the sum over its passes.
-pub fn step_bytes<'a>(passes: impl IntoIterator<Item = &'a str>, n: u64, cells: u64) -> u64 {
-    passes.into_iter().map(|p| compulsory_bytes(p, n, cells)).sum()
+pub fn step_bytes<'a>(passes: impl IntoIterator<Item = &'a str>, n: u64, cells: u64, listed: u64) -> u64 {
+    passes.into_iter().map(|p| compulsory_bytes(p, n, cells, listed)).sum()
 }
