@@ -11,10 +11,11 @@
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
 // (Φ, Γ) at the WALL_N + 1 table distances.
 @group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
-// The neighbour lists (neighbours.wgsl) and how many neighbours each particle has
-// (more than NLIST: its list overflowed and holds nothing forces may use).
+// The neighbour lists' two halves (neighbours.wgsl) and how many neighbours each
+// particle has (more than NLIST: its list overflowed and holds nothing forces may use).
 @group(0) @binding(7) var<storage, read_write> nbr: array<u32>;
-@group(0) @binding(8) var<storage, read_write> nbr_count: array<u32>;
+@group(0) @binding(8) var<storage, read_write> nbr_hi: array<u32>;
+@group(0) @binding(9) var<storage, read_write> nbr_count: array<u32>;
 
 fn wall_density(xi: vec3<f32>) -> f32 {
     if WALL == 0u {
@@ -81,8 +82,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
 fn record(i: u32, s: u32, bits_in: u32, count: ptr<function, u32>) {
     var bits = bits_in;
     while bits != 0u {
-        if *count < NLIST {
-            nbr[i * NLIST + *count] = s + firstTrailingBit(bits);
+        let j = s + firstTrailingBit(bits);
+        let half = NLIST / 2u;
+        if *count < half {
+            nbr[i * half + *count] = j;
+        } else if *count < NLIST {
+            nbr_hi[i * half + *count - half] = j;
         }
         bits &= bits - 1u;
         *count += 1u;

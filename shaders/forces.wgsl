@@ -16,7 +16,8 @@
 // (Φ, Γ) at the WALL_N + 1 table distances.
 @group(0) @binding(9) var<storage, read> wall_table: array<vec2<f32>>;
 @group(0) @binding(10) var<storage, read> nbr: array<u32>;
-@group(0) @binding(11) var<storage, read> nbr_count: array<u32>;
+@group(0) @binding(11) var<storage, read> nbr_hi: array<u32>;
+@group(0) @binding(12) var<storage, read> nbr_count: array<u32>;
 
 // Particle i's own values, read once.
 struct Own {
@@ -84,9 +85,15 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     var a = vec3<f32>(0.0);
     let count = select(0u, nbr_count[i], NLIST != 0u);
     if NLIST != 0u && count <= NLIST {
-        let base = i * NLIST;
-        for (var k = 0u; k < count; k++) {
+        let half = NLIST / 2u;
+        let base = i * half;
+        for (var k = 0u; k < min(count, half); k++) {
             let j = nbr[base + k];
+            let d = xi - pos_s[j].xyz;
+            pair(o, j, d, dot(d, d), &f, &a);
+        }
+        for (var k = half; k < count; k++) {
+            let j = nbr_hi[base + k - half];
             let d = xi - pos_s[j].xyz;
             pair(o, j, d, dot(d, d), &f, &a);
         }

@@ -2,9 +2,9 @@
 // records the list) and `forces` (which walks it). The stage declares `start`, the cell
 // starts. docs/gpu.md, neighbour lists.
 
-// Neighbours recorded per particle (slots i · NLIST ..), in cell order; 0: no list,
-// forces scans the cells. A particle with more sets its overflow flag, and forces
-// scans the cells for it.
+// Neighbours recorded per particle, in cell order, NLIST / 2 slots in each of two
+// buffers (so that each fits one storage binding); 0: no lists, forces scans the cells.
+// A particle with more keeps only its count, and forces scans the cells for it.
 override NLIST: u32 = 0u;
 
 // The squared gaps from p to the slabs of cells n along each axis.

@@ -44,7 +44,7 @@ fn same_as_scan(dim: u32, kernel: &str, viscosity: &str, thesis: bool) {
     // Lists half the typical neighbour count: interior particles overflow and scan, the
     // surface's fit; both kinds must be there for the test to mean something.
     let mean = counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len() as f64;
-    let small = (mean / 2.0) as u32;
+    let small = (mean / 2.0) as u32 & !1;
     let (mixed, counts, _) = run(&params, &points, Some(small), steps).expect("adapter");
     let over = counts.iter().filter(|&&c| c > small).count();
     assert!(over > 0 && over < counts.len(), "{over} of {} overflow {small} slots", counts.len());

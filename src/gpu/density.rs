@@ -41,8 +41,11 @@ impl DensityPass {
         pressure: &wgpu::Buffer,
     ) -> Self {
         use Bind::*;
-        let bgl =
-            layout(ctx, "density", &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite]);
+        let bgl = layout(
+            ctx,
+            "density",
+            &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite],
+        );
         let bg = bind_group(
             ctx,
             "density",
@@ -56,6 +59,7 @@ impl DensityPass {
                 (pressure, None),
                 (&b.wall_table, None),
                 (&b.nbr, None),
+                (&b.nbr_hi, None),
                 (&b.nbr_count, None),
             ],
         );

@@ -21,7 +21,7 @@ impl ForcesPass {
         use Bind::*;
         let mut binds = vec![Uniform, StepUniform];
         binds.extend([Read; 6]);
-        binds.extend([ReadWrite, Read, Read, Read]);
+        binds.extend([ReadWrite, Read, Read, Read, Read]);
         let bgl = layout(ctx, "forces", &binds);
         let bg = bind_group(
             ctx,
@@ -39,6 +39,7 @@ impl ForcesPass {
                 (&b.accel, None),
                 (&b.wall_table, None),
                 (&b.nbr, None),
+                (&b.nbr_hi, None),
                 (&b.nbr_count, None),
             ],
         );

@@ -19,16 +19,18 @@ pub fn slots(p: &Params) -> u32 {
     s.div_ceil(8) * 8
 }
 
-/// Bytes of the lists of `n` particles with `slots` each.
-pub fn list_bytes(n: u32, slots: u32) -> u64 {
-    4 * u64::from(n.max(1)) * u64::from(slots.max(1))
+/// Bytes of each half of the lists of `n` particles with `slots` (even) each: the
+/// slots are split over two buffers, so that each fits one storage binding at twice
+/// the particles (1 M particles on lavapipe's 128 MiB).
+pub fn half_bytes(n: u32, slots: u32) -> u64 {
+    4 * u64::from(n.max(1)) * u64::from((slots / 2).max(1))
 }
 
 /// The slots the solver uses: `slots(p)`, or 0 (the cell scan) when that is above
-/// MAX_SLOTS or the lists of `n` particles do not fit one storage binding.
+/// MAX_SLOTS or the halves of the lists of `n` particles do not fit one storage binding each.
 pub fn choose(ctx: &Context, p: &Params, n: u32) -> u32 {
     let s = slots(p);
-    if s == 0 || s > MAX_SLOTS || ctx.check_storage("neighbour lists", list_bytes(n, s)).is_err() {
+    if s == 0 || s > MAX_SLOTS || ctx.check_storage("neighbour lists", half_bytes(n, s)).is_err() {
         return 0;
     }
     s

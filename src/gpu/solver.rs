@@ -57,8 +57,10 @@ pub struct Buffers {
     pub wall_table: wgpu::Buffer,
     /// Neighbour-list slots per particle (0: no lists; src/gpu/neighbours.rs).
     pub slots: u32,
-    /// `slots` neighbours per particle, written by `density`, read by `forces`.
+    /// `slots` neighbours per particle, half in each buffer (one storage binding each),
+    /// written by `density`, read by `forces`.
     pub nbr: wgpu::Buffer,
+    pub nbr_hi: wgpu::Buffer,
     /// Neighbours per particle (above `slots`: the list overflowed, and `forces`
     /// scans the cells for that particle).
     pub nbr_count: wgpu::Buffer,
@@ -79,8 +81,8 @@ impl Buffers {
         let cells = sim.dims[3];
         let vec4 = 16 * u64::from(n.max(1));
         let word = 4 * u64::from(n.max(1));
-        let slots = slots.unwrap_or_else(|| neighbours::choose(ctx, p, n));
-        let list = neighbours::list_bytes(n, slots);
+        let slots = slots.map_or_else(|| neighbours::choose(ctx, p, n), |s| s.div_ceil(2) * 2);
+        let list = neighbours::half_bytes(n, slots);
         for (what, bytes) in
             [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1)), ("neighbour lists", list)]
         {
@@ -137,7 +139,8 @@ impl Buffers {
             accel: storage("accel", vec4),
             wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
             slots,
-            nbr: storage("neighbour lists", list),
+            nbr: storage("neighbour lists, first half", list),
+            nbr_hi: storage("neighbour lists, second half", list),
             nbr_count: storage("neighbour counts", word),
         })
     }
@@ -203,8 +206,8 @@ impl GpuSolver {
         Self::build(ctx, params, points, None)
     }
 
-    /// The solver with `slots` neighbour-list slots per particle instead of the
-    /// scene's (0: `forces` scans the cells), for the tests of both paths.
+    /// The solver with `slots` neighbour-list slots per particle (rounded up to even)
+    /// instead of the scene's (0: `forces` scans the cells), for the tests of both paths.
     pub fn with_neighbour_slots(
         ctx: Arc<Context>,
         params: Params,
