@@ -115,3 +115,45 @@ fn a_compressed_block_past_the_lists_matches_the_cpu() {
     assert!(rel_rho < 1e-5, "density error {rel_rho:e}");
     assert!(e_a <= 1e-3 * s_a, "acceleration error {:e}", e_a / s_a);
 }
+
+/// On an adapter with subgroups `density` runs its subgroup entry (shaders/density_sg.wgsl),
+/// whose lanes walk the union of their rows: the same fields and neighbour counts as the
+/// plain entry after one step (the counts from the same positions), in 3D and 2D, with
+/// lists and with the scan.
+#[test]
+fn subgroup_density_equals_the_plain_one() {
+    let Some(ctx) = gpu_common::context() else { return };
+    if !ctx.subgroups {
+        assert!(std::env::var_os("CI").is_none(), "CI is set and {} has no subgroups", ctx.describe());
+        eprintln!("skipping: {} has no subgroups", ctx.describe());
+        return;
+    }
+    let mut plain = sphview::gpu::Context::new().expect("second context");
+    plain.subgroups = false;
+    let plain = std::sync::Arc::new(plain);
+    for (dim, kernel, viscosity) in [(3, "muller", LAPLACIAN), (2, "bspline", MONAGHAN)] {
+        let scene = gpu_common::block_scene(dim, kernel, viscosity, false, false);
+        let params = Params::new(&scene);
+        let points = init::lattice_points(&scene);
+        for slots in [None, Some(0)] {
+            let fields = |c: &std::sync::Arc<sphview::gpu::Context>| {
+                let mut g = match slots {
+                    Some(s) => GpuSolver::with_neighbour_slots(c.clone(), params.clone(), &points, s),
+                    None => GpuSolver::new(c.clone(), params.clone(), &points),
+                }
+                .expect("gpu solver");
+                g.advance(1).expect("gpu step");
+                let mut counts = g.neighbour_counts().expect("counts");
+                counts.sort_unstable();
+                (g.fields().expect("readback"), counts)
+            };
+            let (a, ca) = fields(&ctx);
+            let (b, cb) = fields(&plain);
+            let what = format!("{dim}D {kernel}, slots {slots:?}, subgroups against plain");
+            assert_eq!(ca, cb, "{what}: neighbour counts");
+            same(&a.density, &b.density, &format!("{what}: density"));
+            same(&flat(&a.accel), &flat(&b.accel), &format!("{what}: acceleration"));
+            same(&flat(&a.pos), &flat(&b.pos), &format!("{what}: position"));
+        }
+    }
+}

@@ -31,6 +31,9 @@ pub struct Context {
     pub info: wgpu::AdapterInfo,
     /// Timestamp queries inside compute passes are available.
     pub timestamps: bool,
+    /// Subgroup operations are enabled, so `density` runs its subgroup entry (docs/gpu.md,
+    /// subgroups); off when the adapter lacks them or `SPHVIEW_NO_SUBGROUPS` is set.
+    pub subgroups: bool,
 }
 
 /// The instance for `backends`, unless `WGPU_BACKEND` names others. The default tries
@@ -118,7 +121,11 @@ impl Context {
     fn open(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let subgroups =
+            adapter.features().contains(wgpu::Features::SUBGROUP) && std::env::var_os("SPHVIEW_NO_SUBGROUPS").is_none();
+        let mut required_features = wgpu::Features::empty();
+        required_features.set(wgpu::Features::TIMESTAMP_QUERY, timestamps);
+        required_features.set(wgpu::Features::SUBGROUP, subgroups);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("sphview device"),
             required_features,
@@ -126,7 +133,7 @@ impl Context {
             ..Default::default()
         }))
         .map_err(|source| GpuError::Device { adapter: info.name.clone(), source })?;
-        Ok(Self { adapter, device, queue, info, timestamps })
+        Ok(Self { adapter, device, queue, info, timestamps, subgroups })
     }
 
     /// "name (backend, device type)".

@@ -9,6 +9,13 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/density.wgsl"),
 };
 
+/// The same stage on adapters with subgroups: entry `main_sg` (docs/gpu.md, subgroups).
+pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
+    name: "density_sg.wgsl",
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "density.wgsl"],
+    body: include_str!("../../shaders/density_sg.wgsl"),
+};
+
 pub struct DensityPass {
     pipe: wgpu::ComputePipeline,
     bg: wgpu::BindGroup,
@@ -63,7 +70,12 @@ impl DensityPass {
                 (&b.nbr_count, None),
             ],
         );
-        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }
+        let pipe = if ctx.subgroups {
+            pipeline(ctx, &SHADER_SUBGROUPS, "main_sg", spec, &bgl)
+        } else {
+            pipeline(ctx, &SHADER, "main", spec, &bgl)
+        };
+        Self { pipe, bg, n: b.n }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {

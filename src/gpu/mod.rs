@@ -35,14 +35,16 @@ const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
 const FIELD: &str = include_str!("../../shaders/field.wgsl");
 const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
 const NEIGHBOURS: &str = include_str!("../../shaders/neighbours.wgsl");
+const DENSITY: &str = include_str!("../../shaders/density.wgsl");
 
 /// The shared files a stage may include, by name.
-pub const INCLUDES: [(&str, &str); 5] = [
+pub const INCLUDES: [(&str, &str); 6] = [
     ("kernels.wgsl", KERNELS),
     ("container.wgsl", CONTAINER),
     ("field.wgsl", FIELD),
     ("surfels.wgsl", SURFELS),
     ("neighbours.wgsl", NEIGHBOURS),
+    ("density.wgsl", DENSITY),
 ];
 
 /// A stage's shader: the file it is written in and the shared files it needs.
@@ -79,11 +81,12 @@ impl ShaderSource {
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 11] = [
+pub const SHADERS: [ShaderSource; 12] = [
     grid::SHADER,
     prefix_sum::SHADER,
     scatter::SHADER,
     density::SHADER,
+    density::SHADER_SUBGROUPS,
     forces::SHADER,
     integrate::SHADER,
     collide::SHADER,
