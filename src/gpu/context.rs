@@ -32,7 +32,8 @@ pub struct Context {
     /// Timestamp queries inside compute passes are available.
     pub timestamps: bool,
     /// Subgroup operations are enabled, so `density` runs its subgroup entry (docs/gpu.md,
-    /// subgroups); off when the adapter lacks them or `SPHVIEW_NO_SUBGROUPS` is set.
+    /// subgroups); off when the adapter lacks them (or has subgroups under 8 lanes) or
+    /// `SPHVIEW_NO_SUBGROUPS` is set.
     pub subgroups: bool,
 }
 
@@ -121,8 +122,10 @@ impl Context {
     fn open(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let subgroups =
-            adapter.features().contains(wgpu::Features::SUBGROUP) && std::env::var_os("SPHVIEW_NO_SUBGROUPS").is_none();
+        // density_sg.wgsl broadcasts from lanes 0..7.
+        let subgroups = adapter.features().contains(wgpu::Features::SUBGROUP)
+            && info.subgroup_min_size >= 8
+            && std::env::var_os("SPHVIEW_NO_SUBGROUPS").is_none();
         let mut required_features = wgpu::Features::empty();
         required_features.set(wgpu::Features::TIMESTAMP_QUERY, timestamps);
         required_features.set(wgpu::Features::SUBGROUP, subgroups);
