@@ -249,3 +249,16 @@ fn the_reference_mesh_of_a_ball_is_closed_and_faces_out() {
         .count();
     assert_eq!(out, mesh.triangles.len(), "triangles facing in");
 }
+
+#[test]
+fn zhu_bridson_surfels_agree_with_splashsurf_on_a_ball() {
+    // An independent implementation (splashsurf_lib: its own SPH density, level 0.6 ρ0)
+    // must find the same ball where the Zhu–Bridson zero level is.
+    let (p, pts) = points(&ball(0.2));
+    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let surf = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
+    let s = sphview::surface::report::splashsurf(&p, &pts, p.support / 4.0, &surf).unwrap();
+    let q = s.agreement;
+    println!("splashsurf: {} triangles in {:.3} s; {q:?}", s.mesh.triangles.len(), s.seconds);
+    assert!(q.mean_distance < 0.1 && q.coverage > 0.95, "{q:?}");
+}

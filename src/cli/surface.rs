@@ -55,6 +55,10 @@ pub struct SurfaceArgs {
     /// Write the marching-cubes reference here (OBJ; 3D).
     #[arg(long)]
     pub mesh: Option<PathBuf>,
+    /// Also reconstruct with splashsurf_lib (its own density field, the reference's
+    /// cube side) and measure the surfels against its mesh (3D).
+    #[arg(long)]
+    pub splashsurf: bool,
     /// Where to extract (default: both when an adapter exists).
     #[arg(long, value_enum)]
     pub devices: Option<Devices>,
@@ -144,7 +148,10 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         bail!("--mesh: the marching-cubes reference is 3D only; this scene is 2D");
     }
     let cell = (a.cell > 0.0).then_some(a.cell * params.support);
-    let r = analyse(&params, &sp, &state.pos, gpu, cell, a.repeats)?;
+    if a.splashsurf && (params.dim != 3 || cell.is_none()) {
+        bail!("--splashsurf: needs a 3D scene and a reference cube side (--cell > 0)");
+    }
+    let r = analyse(&params, &sp, &state.pos, gpu, cell, a.repeats, a.splashsurf)?;
     let what = if params.dim == 3 { "marching spheres" } else { "level curve" };
     outln!(
         "state      t = {:.4} s (step {}), {} particles ({}D), h = {}",
@@ -185,6 +192,21 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             q.max_distance,
             100.0 * q.coverage,
             q.surfels
+        )?;
+    }
+    if let Some(s) = &r.splashsurf {
+        let q = &s.agreement;
+        outln!(
+            "splashsurf splashsurf_lib (its own density field, level 0.6 ρ0, same cube side): {} triangles, area {:.4} m², {:.0} ms",
+            s.mesh.triangles.len(),
+            q.mesh_area,
+            s.seconds * 1e3
+        )?;
+        outln!(
+            "agreement  surfel distance to its mesh: mean {:.4} h, max {:.4} h; coverage {:.2} %",
+            q.mean_distance,
+            q.max_distance,
+            100.0 * q.coverage
         )?;
     }
     if let Some(path) = &a.out {

@@ -1,7 +1,7 @@
 //! One surface extraction measured (docs/surface.md): the surfels on the CPU (f32) and,
 //! when a device is given, on the GPU from the same positions, the marching-cubes
-//! reference of the same field, the quality figures and the time each part took. What
-//! `sphview surface` prints.
+//! reference of the same field, the quality figures and the time each part took, and
+//! splashsurf_lib's own reconstruction beside them. What `sphview surface` prints.
 
 use super::field::Cloud;
 use super::reference::{Mesh, Quality, marching_cubes};
@@ -35,6 +35,43 @@ pub struct Report {
     /// The reference's level and cube side.
     pub iso: f64,
     pub cell: f64,
+    /// splashsurf_lib's own reconstruction, when asked for.
+    pub splashsurf: Option<Splashsurf>,
+}
+
+/// splashsurf_lib's reconstruction of the same particles, side by side with marching
+/// spheres: its own SPH density field (cubic spline of the same compact support, the
+/// particle volume of the lattice spacing, its default level 0.6 ρ0), marching cubes
+/// on cubes of the reference's side, single precision, all threads.
+#[derive(Clone, Debug)]
+pub struct Splashsurf {
+    pub mesh: Mesh,
+    pub seconds: f64,
+    /// Our surfels measured against its mesh (the two fields differ, so this is their
+    /// agreement, not an error).
+    pub agreement: Quality,
+}
+
+/// Runs splashsurf_lib on `pos` and measures `surfels` against its mesh.
+pub fn splashsurf(p: &Params, pos: &[[f32; 3]], cell: f64, surfels: &[Surfel]) -> Result<Splashsurf, SurfaceError> {
+    use splashsurf_lib::nalgebra::Vector3;
+    let points: Vec<Vector3<f32>> = pos.iter().map(|q| Vector3::new(q[0], q[1], q[2])).collect();
+    // The radius of a sphere of the lattice cell's volume, so splashsurf's particle
+    // volume (4/3 π r³) is ours (spacing³).
+    let radius = (3.0 / (4.0 * std::f64::consts::PI)).cbrt() * p.spacing;
+    let mut params = splashsurf_lib::Parameters::new(radius as f32, p.support as f32, cell as f32);
+    params.rest_density = p.rest_density as f32;
+    let t = Instant::now();
+    let r = splashsurf_lib::reconstruct_surface::<i64, f32>(&points, &params)
+        .map_err(|e| SurfaceError::Reference(format!("splashsurf_lib: {e}")))?;
+    let seconds = t.elapsed().as_secs_f64();
+    let m = &r.mesh;
+    let mesh = Mesh {
+        vertices: m.vertices.iter().map(|v| [v.x, v.y, v.z].map(f64::from)).collect(),
+        triangles: m.triangles.iter().map(|t| t.map(|i| i as u32)).collect(),
+    };
+    let agreement = Quality::measure(&mesh, surfels, p.h);
+    Ok(Splashsurf { mesh, seconds, agreement })
 }
 
 /// The reference level: `iso` for the colour field, 0 for Zhu–Bridson.
@@ -93,6 +130,7 @@ pub fn analyse(
     ctx: Option<Arc<Context>>,
     cell: Option<f64>,
     repeats: u32,
+    with_splashsurf: bool,
 ) -> anyhow::Result<Report> {
     sp.validate()?;
     let (surfels, cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
@@ -116,5 +154,9 @@ pub fn analyse(
         }
         _ => (None, None),
     };
-    Ok(Report { surfels, cpu_seconds, gpu, mesh, quality, iso, cell: cell.unwrap_or(0.0) })
+    let splashsurf = match cell {
+        Some(cell) if with_splashsurf && p.dim == 3 => Some(splashsurf(p, pos, cell, &surfels)?),
+        _ => None,
+    };
+    Ok(Report { surfels, cpu_seconds, gpu, mesh, quality, iso, cell: cell.unwrap_or(0.0), splashsurf })
 }
