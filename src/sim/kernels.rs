@@ -112,8 +112,10 @@ impl<R: Real> Kernels<R> {
     /// poly6: C (s² − r²)³.
     #[inline]
     pub fn poly6(&self, r2: R) -> R {
-        // Branch-free so the neighbour loop vectorises: d = 0 outside the support.
-        let d = (self.support2 - r2).max(R::zero());
+        // Branch-free so the neighbour loop vectorises: d = 0 outside the support (a
+        // select, not `max`, which would add NaN handling; NaN gives 0 either way).
+        let d = self.support2 - r2;
+        let d = if d > R::zero() { d } else { R::zero() };
         self.poly6_c * d * d * d
     }
 
@@ -143,8 +145,16 @@ impl<R: Real> Kernels<R> {
         if r >= self.support || r <= R::zero() {
             return Vec3::zero();
         }
+        d * self.spiky_grad_factor(r)
+    }
+
+    /// g(r) with ∇ spiky = d g(r) for 0 < r < s; zero elsewhere, without a branch, so
+    /// that the forces stage's lanes vectorise.
+    #[inline(always)]
+    pub fn spiky_grad_factor(&self, r: R) -> R {
         let w = self.support - r;
-        d * (R::c(-3.0) * self.spiky_c * w * w / r)
+        let g = R::c(-3.0) * self.spiky_c * w * w / r;
+        if r < self.support && r > R::zero() { g } else { R::zero() }
     }
 
     /// The viscosity kernel C(−r³/(2s³) + r²/s² + s/(2r) − 1) (only its Laplacian is
@@ -161,10 +171,8 @@ impl<R: Real> Kernels<R> {
     /// ∇² of the viscosity kernel, L (s − r) (see the module note for 2D).
     #[inline]
     pub fn visc_laplacian(&self, r: R) -> R {
-        if r >= self.support {
-            return R::zero();
-        }
-        self.visc_lap_c * (self.support - r)
+        let l = self.visc_lap_c * (self.support - r);
+        if r < self.support { l } else { R::zero() }
     }
 
     /// Cubic B-spline W(r, h), support 2h.

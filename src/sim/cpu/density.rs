@@ -4,6 +4,7 @@
 //! particle's neighbours (within the support, itself excluded, in cell order) for the
 //! `forces` stage, which then needs no second scan of the cells.
 
+use super::simd::Isa;
 use super::{Consts, Eos};
 use crate::sim::cpu::grid::Grid;
 use crate::sim::kernels::KernelSet;
@@ -16,7 +17,8 @@ pub const CHUNK: usize = 256;
 /// The neighbour lists of one chunk of sorted particles.
 #[derive(Clone, Debug, Default)]
 pub struct Chunk {
-    /// `list[offsets[l]..offsets[l + 1]]` are the neighbours of particle c · CHUNK + l.
+    /// `list[offsets[l]..offsets[l + 1]]` are the neighbours of particle c · CHUNK + l;
+    /// `list` may be longer (room kept from step to step).
     pub offsets: Vec<u32>,
     pub list: Vec<u32>,
 }
@@ -36,12 +38,22 @@ impl Neighbours {
     }
 }
 
-/// Partial sums per particle: one running sum would make every candidate wait for the
-/// previous addition; four keep the adder busy, in a fixed order.
-const LANES: usize = 4;
-/// Candidates whose distances are computed in one go.
+/// Positions by axis, so that consecutive candidates load as one vector.
+#[derive(Clone, Debug, Default)]
+pub struct Axes<R> {
+    x: Vec<R>,
+    y: Vec<R>,
+    z: Vec<R>,
+}
+
+/// Partial sums per particle, in fixed lanes: one running sum would make every
+/// candidate wait for the previous addition, and fixed lanes make the vectorised and
+/// the portable builds add in the same order.
+const LANES: usize = 8;
+/// Candidates gathered before their distances are computed in one go.
 const BLOCK: usize = 64;
 
+/// ρ, p and the neighbour lists (fresh buffers; the solver reuses its own).
 pub fn compute<R: Real>(
     grid: &Grid,
     pos: &[Vec3<R>],
@@ -49,79 +61,173 @@ pub fn compute<R: Real>(
     density: &mut [R],
     pressure: &mut [R],
 ) -> Neighbours {
+    let mut nb = Neighbours::default();
+    compute_into(grid, pos, k, density, pressure, &mut Axes::default(), &mut nb, Isa::detect());
+    nb
+}
+
+/// [`compute`] into buffers kept from the previous step.
+#[allow(clippy::too_many_arguments)]
+pub fn compute_into<R: Real>(
+    grid: &Grid,
+    pos: &[Vec3<R>],
+    k: &Consts<R>,
+    density: &mut [R],
+    pressure: &mut [R],
+    axes: &mut Axes<R>,
+    nb: &mut Neighbours,
+    isa: Isa,
+) {
     let kern = k.kernels;
     match kern.set {
-        KernelSet::Muller => scan(grid, pos, k, density, pressure, |r2| kern.poly6(r2)),
-        KernelSet::Bspline => scan(grid, pos, k, density, pressure, |r2| kern.bspline(r2.sqrt())),
+        KernelSet::Muller => scan(grid, pos, k, density, pressure, axes, nb, isa, |r2| kern.poly6(r2)),
+        KernelSet::Bspline => scan(grid, pos, k, density, pressure, axes, nb, isa, |r2| kern.bspline(r2.sqrt())),
     }
 }
 
 /// The density sum and neighbour lists with the kernel `w(r²)` fixed at compile time.
+#[allow(clippy::too_many_arguments)]
 fn scan<R: Real>(
     grid: &Grid,
     pos: &[Vec3<R>],
     k: &Consts<R>,
     density: &mut [R],
     pressure: &mut [R],
-    w: impl Fn(R) -> R + Sync,
-) -> Neighbours {
-    // Coordinates by axis, so that consecutive candidates load as one vector.
-    let axis = |a: fn(&Vec3<R>) -> R| pos.par_iter().map(a).collect::<Vec<R>>();
-    let (xs, ys, zs) = (axis(|p| p.x), axis(|p| p.y), axis(|p| p.z));
-    let support2 = k.support2;
-    let chunks = density
+    axes: &mut Axes<R>,
+    nb: &mut Neighbours,
+    isa: Isa,
+    w: impl Fn(R) -> R + Sync + Copy,
+) {
+    let n = pos.len();
+    // LANES of padding, for the candidates' whole-group copies.
+    for v in [&mut axes.x, &mut axes.y, &mut axes.z] {
+        v.resize(n + LANES, R::infinity());
+    }
+    (&mut axes.x[..n], &mut axes.y[..n], &mut axes.z[..n]).into_par_iter().zip(pos).for_each(|((x, y, z), p)| {
+        (*x, *y, *z) = (p.x, p.y, p.z);
+    });
+    nb.chunks.resize_with(n.div_ceil(CHUNK), Chunk::default);
+    let axes = &*axes;
+    density
         .par_chunks_mut(CHUNK)
         .zip(pressure.par_chunks_mut(CHUNK))
+        .zip(nb.chunks.par_iter_mut())
         .enumerate()
-        .map(|(c, (rho_c, p_c))| {
-            let mut chunk = Chunk { offsets: Vec::with_capacity(rho_c.len() + 1), list: Vec::new() };
-            chunk.offsets.push(0);
-            for (l, (rho, p)) in rho_c.iter_mut().zip(p_c.iter_mut()).enumerate() {
-                let i = c * CHUNK + l;
-                let xi = pos[i];
-                let mut sum = [R::zero(); LANES];
-                let mut len = chunk.list.len();
-                let mut r2 = [R::zero(); BLOCK];
-                grid.for_each_neighbour_run(xi, |run| {
-                    // Room for the whole run, then a branch-free append: neighbours are a
-                    // small, unpredictable fraction of the candidates.
-                    chunk.list.resize(len + run.len(), 0);
-                    for start in run.clone().step_by(BLOCK) {
-                        let n = BLOCK.min(run.end - start);
-                        let r2 = &mut r2[..n];
-                        // Distances, then kernel sums, then the append: three plain loops
-                        // the compiler can vectorise, instead of one that it cannot.
-                        let (x, y, z) = (&xs[start..start + n], &ys[start..start + n], &zs[start..start + n]);
-                        for (((r, &xj), &yj), &zj) in r2.iter_mut().zip(x).zip(y).zip(z) {
-                            let (dx, dy, dz) = (xi.x - xj, xi.y - yj, xi.z - zj);
-                            *r = dx * dx + dy * dy + dz * dz;
-                        }
-                        let mut lanes = r2.chunks_exact(LANES);
-                        for quad in &mut lanes {
-                            for t in 0..LANES {
-                                sum[t] = sum[t] + w(quad[t]);
-                            }
-                        }
-                        for (t, &r) in lanes.remainder().iter().enumerate() {
-                            sum[t] = sum[t] + w(r);
-                        }
-                        for (t, &r) in r2.iter().enumerate() {
-                            let j = start + t;
-                            chunk.list[len] = j as u32;
-                            len += usize::from((r < support2) & (j != i));
-                        }
-                    }
-                });
-                chunk.list.truncate(len);
-                chunk.offsets.push(len as u32);
-                let sum = (sum[0] + sum[1]) + (sum[2] + sum[3]);
-                *rho = sum * k.mass + k.wall_density(xi);
-                *p = k.pressure(*rho);
+        .for_each(|(c, ((rho, p), chunk))| {
+            isa.run(
+                #[inline(always)]
+                || scan_chunk(grid, axes, k, c * CHUNK, rho, p, chunk, w),
+            )
+        });
+}
+
+/// Candidates waiting for their distances: positions by axis and sorted indices.
+struct Candidates<R> {
+    x: [R; BLOCK],
+    y: [R; BLOCK],
+    z: [R; BLOCK],
+    j: [u32; BLOCK],
+    n: usize,
+}
+
+/// One chunk of particles from sorted index `first`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_chunk<R: Real>(
+    grid: &Grid,
+    axes: &Axes<R>,
+    k: &Consts<R>,
+    first: usize,
+    rho_c: &mut [R],
+    p_c: &mut [R],
+    chunk: &mut Chunk,
+    w: impl Fn(R) -> R,
+) {
+    chunk.offsets.clear();
+    chunk.offsets.push(0);
+    let mut len = 0;
+    // Padding beyond `n` sits at x = +∞: r² = ∞, beyond the support, W = 0.
+    let mut cand =
+        Candidates { x: [R::infinity(); BLOCK], y: [R::zero(); BLOCK], z: [R::zero(); BLOCK], j: [0; BLOCK], n: 0 };
+    for (l, (rho, p)) in rho_c.iter_mut().zip(p_c.iter_mut()).enumerate() {
+        let i = first + l;
+        let xi = Vec3::new(axes.x[i], axes.y[i], axes.z[i]);
+        let mut sum = [R::zero(); LANES];
+        grid.for_each_neighbour_run(xi, |run| {
+            // Whole groups of LANES, read past the run's end (the axes are padded): the
+            // next run's copy overwrites what lies beyond, and the last is never counted.
+            let mut s = run.start;
+            while s < run.end {
+                if cand.n + LANES > BLOCK {
+                    len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+                }
+                let (a, b) = (cand.n, cand.n + LANES);
+                cand.x[a..b].copy_from_slice(&axes.x[s..s + LANES]);
+                cand.y[a..b].copy_from_slice(&axes.y[s..s + LANES]);
+                cand.z[a..b].copy_from_slice(&axes.z[s..s + LANES]);
+                for (t, j) in cand.j[a..b].iter_mut().enumerate() {
+                    *j = (s + t) as u32;
+                }
+                let take = LANES.min(run.end - s);
+                cand.n += take;
+                s += take;
             }
-            chunk
-        })
-        .collect();
-    Neighbours { chunks }
+        });
+        if cand.n > 0 {
+            len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+        }
+        chunk.offsets.push(len as u32);
+        let sum = ((sum[0] + sum[1]) + (sum[2] + sum[3])) + ((sum[4] + sum[5]) + (sum[6] + sum[7]));
+        *rho = sum * k.mass + k.wall_density(xi);
+        *p = k.pressure(*rho);
+    }
+}
+
+/// Adds the kernel terms of the waiting candidates to `sum`, appends those within the
+/// support (other than `i`) to `list` after its first `len` entries, returns the new
+/// length and empties `cand`. (A function, not a closure, so that it is always inlined
+/// into the instruction set's build.)
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn flush<R: Real>(
+    cand: &mut Candidates<R>,
+    xi: Vec3<R>,
+    i: u32,
+    support2: R,
+    w: &impl Fn(R) -> R,
+    sum: &mut [R; LANES],
+    list: &mut Vec<u32>,
+    len: usize,
+) -> usize {
+    if list.len() < len + BLOCK {
+        list.resize(2 * (len + BLOCK), 0);
+    }
+    let out = &mut list[len..len + BLOCK];
+    let n = cand.n;
+    let used = n.div_ceil(LANES) * LANES;
+    cand.x[n..used].fill(R::infinity());
+    let mut r2 = [R::zero(); BLOCK];
+    for ((((r, x), y), z), _) in r2
+        .chunks_exact_mut(LANES)
+        .zip(cand.x.chunks_exact(LANES))
+        .zip(cand.y.chunks_exact(LANES))
+        .zip(cand.z.chunks_exact(LANES))
+        .zip(0..used / LANES)
+    {
+        for t in 0..LANES {
+            let (dx, dy, dz) = (xi.x - x[t], xi.y - y[t], xi.z - z[t]);
+            r[t] = dx * dx + dy * dy + dz * dz;
+            sum[t] = sum[t] + w(r[t]);
+        }
+    }
+    // Branch-free append: neighbours are a small, unpredictable fraction.
+    let mut m = 0;
+    for (&r, &j) in r2[..n].iter().zip(&cand.j[..n]) {
+        out[m] = j;
+        m += usize::from((r < support2) & (j != i));
+    }
+    cand.n = 0;
+    len + m
 }
 
 impl<R: Real> Consts<R> {

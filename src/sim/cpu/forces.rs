@@ -3,8 +3,10 @@
 //! Monaghan viscosity, gravity, and the central force. It walks the neighbour lists the
 //! `density` stage recorded (same cell order).
 
+use super::simd::Isa;
 use super::{Consts, Visc};
-use crate::sim::cpu::density::Neighbours;
+use crate::sim::cpu::density::{CHUNK, Neighbours};
+use crate::sim::kernels::KernelSet;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use crate::sim::wall::wall_accel;
@@ -18,57 +20,206 @@ pub struct Inputs<'a, R> {
     pub pressure: &'a [R],
 }
 
+/// What a particle contributes to its neighbours' sums, packed so that one read (one
+/// cache line) brings it all.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
+pub struct Packed<R> {
+    pos: Vec3<R>,
+    /// p/ρ² for the symmetric pressure force, p for Müller's.
+    pterm: R,
+    vel: Vec3<R>,
+    rho: R,
+}
+
+/// The packed inputs, kept between steps.
+#[derive(Clone, Debug, Default)]
+pub struct Buffers<R> {
+    packed: Vec<Packed<R>>,
+}
+
 pub fn compute<R: Real>(nb: &Neighbours, inp: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
+    compute_into(nb, inp, k, env, accel, &mut Buffers::default(), Isa::detect());
+}
+
+/// [`compute`] with buffers kept from the previous step.
+pub fn compute_into<R: Real>(
+    nb: &Neighbours,
+    inp: &Inputs<R>,
+    k: &Consts<R>,
+    env: &Environment,
+    accel: &mut [Vec3<R>],
+    b: &mut Buffers<R>,
+    isa: Isa,
+) {
+    b.packed.resize(inp.pos.len(), Packed::default());
+    b.packed.par_iter_mut().enumerate().for_each(|(j, q)| {
+        let (rho, p) = (inp.density[j], inp.pressure[j]);
+        let pterm = if k.symmetric { p / (rho * rho) } else { p };
+        *q = Packed { pos: inp.pos[j], pterm, vel: inp.vel[j], rho };
+    });
+    let packed = &b.packed[..];
     let gravity = Vec3::<R>::from_f64(env.gravity);
     let central = env.central.map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
-    let eps = k.kernels.h * R::c(1e-3);
-    let accel_of = |i: usize, neighbours: &[u32]| {
-        let (xi, vi, rhoi, pi) = (inp.pos[i], inp.vel[i], inp.density[i], inp.pressure[i]);
-        let pi_rho2 = pi / (rhoi * rhoi);
-        // f: forces per volume (divided by ρ_i at the end); a: accelerations.
-        let mut f = Vec3::zero();
-        let mut a = Vec3::zero();
-        for &j in neighbours {
-            let j = j as usize;
-            let d = xi - inp.pos[j];
-            let r2 = d.norm2();
-            let r = r2.sqrt();
-            let grad = k.kernels.grad(d, r);
-            let (rhoj, pj) = (inp.density[j], inp.pressure[j]);
-            if k.symmetric {
-                a -= grad * (k.mass * (pi_rho2 + pj / (rhoj * rhoj)));
-            } else {
-                f -= grad * (k.mass * (pi + pj) / (R::c(2.0) * rhoj));
-            }
-            match k.visc {
-                Visc::Laplacian { mu } => {
-                    f += (inp.vel[j] - vi) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
-                }
-                Visc::Monaghan { alpha, beta, eta2 } => {
-                    let vr = (vi - inp.vel[j]).dot(d);
-                    if vr < R::zero() {
-                        let mu = k.kernels.h * vr / (r2 + eta2);
-                        let rho_bar = R::c(0.5) * (rhoi + rhoj);
-                        let pi_ij = (-alpha * k.speed_of_sound * mu + beta * mu * mu) / rho_bar;
-                        a -= grad * (k.mass * pi_ij);
-                    }
-                }
-            }
-        }
-        let mut acc = f / rhoi + a + gravity;
-        if let Some(t) = &k.wall_table {
-            let c = if k.symmetric { R::c(2.0) } else { R::one() };
-            let d = -k.container.sdf(xi);
-            acc += wall_accel(t, c, pi, rhoi, k.rest_density, d, k.container.normal(xi));
-        }
-        if let Some((c, fm, radius)) = central {
-            let to = c - xi;
-            let dist = to.norm();
-            if dist > eps && dist <= radius {
-                acc += to * (fm / dist);
-            }
-        }
-        acc
+    let cx = Context { packed, pressure: inp.pressure, k, gravity, central };
+    // Müller's kernels with Laplacian viscosity (the usual scenes) run in lanes; the
+    // rest one neighbour at a time.
+    let lanes = match (k.kernels.set, k.visc) {
+        (KernelSet::Muller, Visc::Laplacian { mu }) => Some(mu),
+        _ => None,
     };
-    accel.par_iter_mut().enumerate().for_each(|(i, a)| *a = accel_of(i, nb.of(i)));
+    accel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+        isa.run(
+            #[inline(always)]
+            || {
+                for (l, a) in out.iter_mut().enumerate() {
+                    let i = c * CHUNK + l;
+                    *a = match lanes {
+                        Some(mu) => accel_of(
+                            &cx,
+                            i,
+                            #[inline(always)]
+                            |pi, pi_rho2| sums_in_lanes(&cx, i, nb.of(i), pi, pi_rho2, mu),
+                        ),
+                        None => accel_of(
+                            &cx,
+                            i,
+                            #[inline(always)]
+                            |pi, pi_rho2| sums(&cx, i, nb.of(i), pi, pi_rho2),
+                        ),
+                    };
+                }
+            },
+        )
+    });
+}
+
+/// What every particle's acceleration reads.
+struct Context<'a, R> {
+    packed: &'a [Packed<R>],
+    pressure: &'a [R],
+    k: &'a Consts<R>,
+    gravity: Vec3<R>,
+    /// Centre, acceleration and radius of the central force, when it acts.
+    central: Option<(Vec3<R>, R, R)>,
+}
+
+/// Partial sums per particle in fixed lanes (see density.rs).
+const LANES: usize = 8;
+
+/// Σ over the neighbours of (f, a): forces per volume (divided by ρ_i later) and
+/// accelerations, for Müller's kernels and Laplacian viscosity `mu`, LANES neighbours
+/// at a time: each lane's arithmetic is the scalar loop's, in a fixed order.
+#[inline(always)]
+fn sums_in_lanes<R: Real>(
+    cx: &Context<R>,
+    i: usize,
+    neighbours: &[u32],
+    pi: R,
+    pi_rho2: R,
+    mu: R,
+) -> (Vec3<R>, Vec3<R>) {
+    let k = cx.k;
+    let me = cx.packed[i];
+    let (two, zero) = (R::c(2.0), R::zero());
+    // Lanes past the last neighbour: twice the support away, so every term is zero.
+    let far = Packed {
+        pos: me.pos + Vec3::new(two * k.kernels.support, zero, zero),
+        pterm: zero,
+        vel: me.vel,
+        rho: R::one(),
+    };
+    let mut f = [[zero; LANES]; 3];
+    let mut a = [[zero; LANES]; 3];
+    for group in neighbours.chunks(LANES) {
+        // Transposed into one array per quantity, so the lane loop reads vectors.
+        let mut q = [[zero; LANES]; 8];
+        for t in 0..LANES {
+            let p = group.get(t).map_or(&far, |&j| &cx.packed[j as usize]);
+            for (q, v) in q.iter_mut().zip([p.pos.x, p.pos.y, p.pos.z, p.pterm, p.vel.x, p.vel.y, p.vel.z, p.rho]) {
+                q[t] = v;
+            }
+        }
+        for t in 0..LANES {
+            let d = me.pos - Vec3::new(q[0][t], q[1][t], q[2][t]);
+            let r = d.norm2().sqrt();
+            let grad = d * k.kernels.spiky_grad_factor(r);
+            let rhoj = q[7][t];
+            let (mut ft, mut at) = (Vec3::new(f[0][t], f[1][t], f[2][t]), Vec3::new(a[0][t], a[1][t], a[2][t]));
+            if k.symmetric {
+                at -= grad * (k.mass * (pi_rho2 + q[3][t]));
+            } else {
+                ft -= grad * (k.mass * (pi + q[3][t]) / (two * rhoj));
+            }
+            ft += (Vec3::new(q[4][t], q[5][t], q[6][t]) - me.vel) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
+            (f[0][t], f[1][t], f[2][t]) = (ft.x, ft.y, ft.z);
+            (a[0][t], a[1][t], a[2][t]) = (at.x, at.y, at.z);
+        }
+    }
+    let total = |s: &[R; LANES]| ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+    (Vec3::new(total(&f[0]), total(&f[1]), total(&f[2])), Vec3::new(total(&a[0]), total(&a[1]), total(&a[2])))
+}
+
+/// Σ over the neighbours of (f, a), one at a time, for any kernels and viscosity.
+#[inline(always)]
+fn sums<R: Real>(cx: &Context<R>, i: usize, neighbours: &[u32], pi: R, pi_rho2: R) -> (Vec3<R>, Vec3<R>) {
+    let (packed, k) = (cx.packed, cx.k);
+    let Packed { pos: xi, vel: vi, rho: rhoi, .. } = packed[i];
+    let mut f = Vec3::zero();
+    let mut a = Vec3::zero();
+    for &j in neighbours {
+        let q = &packed[j as usize];
+        let d = xi - q.pos;
+        let r2 = d.norm2();
+        let r = r2.sqrt();
+        let grad = k.kernels.grad(d, r);
+        let rhoj = q.rho;
+        if k.symmetric {
+            a -= grad * (k.mass * (pi_rho2 + q.pterm));
+        } else {
+            f -= grad * (k.mass * (pi + q.pterm) / (R::c(2.0) * rhoj));
+        }
+        match k.visc {
+            Visc::Laplacian { mu } => {
+                f += (q.vel - vi) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
+            }
+            Visc::Monaghan { alpha, beta, eta2 } => {
+                let vr = (vi - q.vel).dot(d);
+                if vr < R::zero() {
+                    let mu = k.kernels.h * vr / (r2 + eta2);
+                    let rho_bar = R::c(0.5) * (rhoi + rhoj);
+                    let pi_ij = (-alpha * k.speed_of_sound * mu + beta * mu * mu) / rho_bar;
+                    a -= grad * (k.mass * pi_ij);
+                }
+            }
+        }
+    }
+    (f, a)
+}
+
+/// The acceleration of sorted particle `i`, with `sums(p_i, p_i/ρ_i²)` the neighbours'
+/// (f, a). (Functions, not closures, so that they are always inlined into the
+/// instruction set's build.)
+#[inline(always)]
+fn accel_of<R: Real>(cx: &Context<R>, i: usize, sums: impl FnOnce(R, R) -> (Vec3<R>, Vec3<R>)) -> Vec3<R> {
+    let k = cx.k;
+    let Packed { pos: xi, rho: rhoi, .. } = cx.packed[i];
+    let pi = cx.pressure[i];
+    let pi_rho2 = pi / (rhoi * rhoi);
+    let (f, a) = sums(pi, pi_rho2);
+    let mut acc = f / rhoi + a + cx.gravity;
+    if let Some(t) = &k.wall_table {
+        let c = if k.symmetric { R::c(2.0) } else { R::one() };
+        let d = -k.container.sdf(xi);
+        acc += wall_accel(t, c, pi, rhoi, k.rest_density, d, k.container.normal(xi));
+    }
+    if let Some((c, fm, radius)) = cx.central {
+        let eps = k.kernels.h * R::c(1e-3);
+        let to = c - xi;
+        let dist = to.norm();
+        if dist > eps && dist <= radius {
+            acc += to * (fm / dist);
+        }
+    }
+    acc
 }

@@ -1,46 +1,76 @@
-//! Stage `grid`: the uniform grid of cells of side = kernel support, built by a
-//! counting sort (count per cell, prefix sum, scatter) that reorders the particles
-//! into cell order. No cap on particles per cell; O(N + cells).
+//! Stage `grid`: a uniform grid of cubic cells, built by a counting sort (count per
+//! cell, prefix sum, scatter) that reorders the particles into cell order. No cap on
+//! particles per cell; O(N + cells).
+//!
+//! The cell side is the caller's choice. The GPU and the surface code use cells of side
+//! = support ([`Grid::new`]); the CPU solver uses half that ([`Grid::fine`]): with the
+//! rows clipped to the support sphere, a particle then scans ≈ 84 candidates for ≈ 33
+//! neighbours instead of ≈ 164 (docs/benchmarks.md, CPU step).
 
 use super::Particles;
+use crate::scene::MAX_CELLS;
 use crate::sim::container::RoundedBox;
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The grid geometry and, after `build`, where each cell's particles start.
 #[derive(Clone, Debug)]
 pub struct Grid {
     /// The container's lower corner.
     pub origin: [f64; 3],
-    /// Cell side (the kernel support).
+    /// Cell side.
     pub cell: f64,
+    inv_cell: f64,
+    /// The radius of the neighbour search (the kernel support).
+    pub support: f64,
     /// Cells per axis (1 along z in 2D).
     pub dims: [u32; 3],
     /// `cell_start[c]..cell_start[c + 1]` are the sorted particles in cell c.
     pub cell_start: Vec<u32>,
 }
 
+/// Cells per support in the CPU solver's grid.
+pub const FINE: f64 = 2.0;
+
 impl Grid {
+    /// Cells of side = support: the GPU's geometry.
     pub fn new(p: &Params) -> Self {
-        let (origin, dims) = geometry(p.dim, &p.container, p.support);
+        Self::with_cell(p, p.support)
+    }
+
+    /// The CPU solver's grid: cells of side support / [`FINE`], or of side = support
+    /// where the finer grid would exceed [`MAX_CELLS`].
+    pub fn fine(p: &Params) -> Self {
+        let fine = Self::with_cell(p, p.support / FINE);
+        if fine.cell_count() as u64 <= MAX_CELLS { fine } else { Self::new(p) }
+    }
+
+    fn with_cell(p: &Params, cell: f64) -> Self {
+        let (origin, dims) = geometry(p.dim, &p.container, cell);
         let cells = dims.iter().map(|&d| d as usize).product::<usize>();
-        Self { origin, cell: p.support, dims, cell_start: vec![0; cells + 1] }
+        Self { origin, cell, inv_cell: 1.0 / cell, support: p.support, dims, cell_start: vec![0; cells + 1] }
     }
 
     pub fn cell_count(&self) -> usize {
         self.cell_start.len() - 1
     }
 
+    /// Integer cell coordinate of `x` along axis `k`, clamped to the grid. A product
+    /// with the inverse side, not a division: this runs twice per row of every search;
+    /// the sort and the search use the same rounding, which is all they need.
+    #[inline(always)]
+    fn coord(&self, k: usize, x: f64) -> u32 {
+        // After max(0), `as` truncates like floor; it also saturates.
+        ((x - self.origin[k]) * self.inv_cell).max(0.0).min((self.dims[k] - 1) as f64) as u32
+    }
+
     /// Integer cell coordinates of a point, clamped to the grid.
     #[inline]
     pub fn coords<R: Real>(&self, p: Vec3<R>) -> [u32; 3] {
         let p = p.to_f64();
-        let f = |k: usize| {
-            let c = ((p[k] - self.origin[k]) / self.cell).floor();
-            c.clamp(0.0, (self.dims[k] - 1) as f64) as u32
-        };
-        [f(0), f(1), f(2)]
+        [self.coord(0, p[0]), self.coord(1, p[1]), self.coord(2, p[2])]
     }
 
     #[inline]
@@ -48,46 +78,64 @@ impl Grid {
         c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
     }
 
+    /// The cells along axis `k` that meet [x − r, x + r].
+    #[inline(always)]
+    fn span(&self, k: usize, x: f64, r: f64) -> Range<u32> {
+        self.coord(k, x - r)..self.coord(k, x + r) + 1
+    }
+
+    /// Squared distance from `x` to the slab of each cell of `span` along axis `k`
+    /// (at most [`SPAN`] cells: the side is at least support / [`FINE`]); the end cells
+    /// reach to infinity, as they hold the particles that `coords` clamps into them.
+    #[inline(always)]
+    fn gaps2(&self, k: usize, span: Range<u32>, x: f64) -> [f64; SPAN] {
+        let mut g2 = [0.0; SPAN];
+        for (g2, n) in g2.iter_mut().zip(span) {
+            let a = self.origin[k] + n as f64 * self.cell;
+            let below = if n == 0 { 0.0 } else { a - x };
+            let above = if n + 1 == self.dims[k] { 0.0 } else { x - (a + self.cell) };
+            let g = below.max(above).max(0.0);
+            *g2 = g * g;
+        }
+        g2
+    }
+
     /// Calls `f` with each contiguous run of sorted particle indices that can hold a
-    /// neighbour of a particle at `p` (within `support`): of the 3 × 3 (× 3) cells
-    /// around it, along x the three cells are adjacent in memory, so each (y, z) row is
-    /// one range; rows, and the end cells of rows, that lie wholly beyond the support
-    /// are left out (about a quarter of the cells in 3D). What is left out holds only
-    /// particles at distance ≥ support, whose kernel terms are exactly zero.
-    #[inline]
-    pub fn for_each_neighbour_run<R: Real>(&self, p: Vec3<R>, mut f: impl FnMut(std::ops::Range<usize>)) {
-        let c = self.coords(p);
+    /// neighbour of a particle at `p` (within the support): one run per (y, z) row of
+    /// cells that meets the support sphere, the row's cells along x (adjacent in memory)
+    /// cut to those that meet the sphere's chord at the row's nearest point. What is
+    /// left out holds only particles at distance ≥ support, whose kernel terms are
+    /// exactly zero.
+    #[inline(always)]
+    pub fn for_each_neighbour_run<R: Real>(&self, p: Vec3<R>, mut f: impl FnMut(Range<usize>)) {
         let p = p.to_f64();
         // A hair over the support, so rounding in R never drops a true neighbour.
-        let reach2 = self.cell * self.cell * (1.0 + 1e-6);
-        let lo = |k: usize| c[k].saturating_sub(1);
-        let hi = |k: usize| (c[k] + 1).min(self.dims[k] - 1);
-        // Squared distance from p to cell n's slab along axis k.
-        let gap2 = |k: usize, n: u32| {
-            let a = self.origin[k] + n as f64 * self.cell;
-            let g = (a - p[k]).max(p[k] - (a + self.cell)).max(0.0);
-            g * g
-        };
-        for z in lo(2)..=hi(2) {
-            let gz = gap2(2, z);
-            for y in lo(1)..=hi(1) {
-                let gyz = gz + gap2(1, y);
+        let reach2 = self.support * self.support * (1.0 + 1e-6);
+        let (zs, ys) = (self.span(2, p[2], self.support), self.span(1, p[1], self.support));
+        debug_assert!(zs.len() <= SPAN && ys.len() <= SPAN);
+        let (gz, gy) = (self.gaps2(2, zs.clone(), p[2]), self.gaps2(1, ys.clone(), p[1]));
+        for (z, &gz) in zs.zip(&gz) {
+            for (y, &gy) in ys.clone().zip(&gy) {
+                let gyz = gz + gy;
                 if gyz >= reach2 {
                     continue;
                 }
-                let x0 = if gyz + gap2(0, lo(0)) < reach2 { lo(0) } else { c[0] };
-                let x1 = if gyz + gap2(0, hi(0)) < reach2 { hi(0) } else { c[0] };
-                let first = self.linear([x0, y, z]) as usize;
-                let last = self.linear([x1, y, z]) as usize;
-                f(self.cell_start[first] as usize..self.cell_start[last + 1] as usize);
+                let x = self.span(0, p[0], (reach2 - gyz).sqrt());
+                let row = self.linear([0, y, z]) as usize;
+                f(self.cell_start[row + x.start as usize] as usize..self.cell_start[row + x.end as usize] as usize);
             }
         }
     }
 }
 
+/// The most cells a search spans along one axis: 2 · [`FINE`] + 1, one more where the
+/// span's ends fall on cell faces, rounded up.
+const SPAN: usize = 8;
+
 /// The grid over the container's bounding box with cells of side `cell`: its lower
-/// corner and the cells per axis (1 along z in 2D). Validation keeps the total under
-/// [`crate::scene::MAX_CELLS`], so the counts fit in u32 on the CPU and the GPU.
+/// corner and the cells per axis (1 along z in 2D). Validation keeps the total for
+/// cells of side = support under [`MAX_CELLS`], so the counts fit in u32 on the CPU and
+/// the GPU.
 pub fn geometry(dim: u32, c: &RoundedBox<f64>, cell: f64) -> ([f64; 3], [u32; 3]) {
     let lo = (c.centre - c.half).to_f64();
     let ext = (c.half * 2.0).to_f64();
@@ -95,26 +143,53 @@ pub fn geometry(dim: u32, c: &RoundedBox<f64>, cell: f64) -> ([f64; 3], [u32; 3]
     (lo, [n(0), n(1), if dim == 3 { n(2) } else { 1 }])
 }
 
+/// The sort's buffers, kept between steps so that a step allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct SortBuffers<R> {
+    cell: Vec<u32>,
+    source: Vec<u32>,
+    next: Vec<u32>,
+    pos: Vec<Vec3<R>>,
+    vel: Vec<Vec3<R>>,
+    id: Vec<u32>,
+}
+
 /// Sorts the particles into cell order (stable, so deterministic) and fills the cell
 /// ranges.
 pub fn build<R: Real>(grid: &mut Grid, p: &mut Particles<R>) {
-    let cells: Vec<u32> = p.pos.par_iter().map(|&x| grid.linear(grid.coords(x))).collect();
+    build_with(grid, p, &mut SortBuffers::default());
+}
+
+/// [`build`] with buffers reused from the previous step.
+pub fn build_with<R: Real>(grid: &mut Grid, p: &mut Particles<R>, b: &mut SortBuffers<R>) {
+    let n = p.pos.len();
+    b.cell.resize(n, 0);
+    b.cell.par_iter_mut().zip(p.pos.par_iter()).for_each(|(c, &x)| *c = grid.linear(grid.coords(x)));
     let start = &mut grid.cell_start;
-    start.iter_mut().for_each(|s| *s = 0);
-    for &c in &cells {
+    start.fill(0);
+    for &c in &b.cell {
         start[c as usize + 1] += 1;
     }
     for i in 1..start.len() {
         start[i] += start[i - 1];
     }
-    let mut next = start.clone();
-    let mut source = vec![0u32; cells.len()];
-    for (i, &c) in cells.iter().enumerate() {
-        let slot = &mut next[c as usize];
-        source[*slot as usize] = i as u32;
+    b.next.clear();
+    b.next.extend_from_slice(&start[..start.len() - 1]);
+    b.source.resize(n, 0);
+    for (i, &c) in b.cell.iter().enumerate() {
+        let slot = &mut b.next[c as usize];
+        b.source[*slot as usize] = i as u32;
         *slot += 1;
     }
-    p.pos = source.par_iter().map(|&i| p.pos[i as usize]).collect();
-    p.vel = source.par_iter().map(|&i| p.vel[i as usize]).collect();
-    p.id = source.par_iter().map(|&i| p.id[i as usize]).collect();
+    // One parallel pass for the three arrays: each pass ends in a join.
+    b.pos.resize(n, Vec3::zero());
+    b.vel.resize(n, Vec3::zero());
+    b.id.resize(n, 0);
+    (&mut b.pos, &mut b.vel, &mut b.id).into_par_iter().zip(&b.source).for_each(|((x, v, id), &s)| {
+        let s = s as usize;
+        (*x, *v, *id) = (p.pos[s], p.vel[s], p.id[s]);
+    });
+    std::mem::swap(&mut p.pos, &mut b.pos);
+    std::mem::swap(&mut p.vel, &mut b.vel);
+    std::mem::swap(&mut p.id, &mut b.id);
 }

@@ -7,6 +7,7 @@ pub mod density;
 pub mod forces;
 pub mod grid;
 pub mod integrate;
+pub mod simd;
 
 use crate::scene;
 use crate::sim::container::{RoundedBox, WallResponse};
@@ -18,6 +19,7 @@ use crate::sim::state::State;
 use crate::sim::timeline::Environment;
 use crate::sim::wall::WallTable;
 use grid::Grid;
+use simd::Isa;
 
 /// Equation of state in precision R.
 #[derive(Clone, Copy, Debug)]
@@ -111,12 +113,26 @@ impl<R: Real> Particles<R> {
     }
 }
 
+/// Buffers the stages keep from step to step, so that a step allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace<R> {
+    pub sort: grid::SortBuffers<R>,
+    pub axes: density::Axes<R>,
+    /// Recorded by `density`, walked by `forces`.
+    pub neighbours: density::Neighbours,
+    pub forces: forces::Buffers<R>,
+}
+
 /// The CPU solver: parameters, constants, the particles and the grid.
 pub struct CpuSolver<R> {
     pub params: Params,
     pub consts: Consts<R>,
     pub particles: Particles<R>,
+    /// Cells of half the support ([`Grid::fine`]), not the GPU's.
     pub grid: Grid,
+    pub work: Workspace<R>,
+    /// The instruction set of the hot loops (AVX2 where the CPU has it).
+    pub isa: Isa,
     /// The stages a step runs, in order (the GPU encodes the same plan).
     pub plan: Plan,
     /// Simulated time, s.
@@ -128,9 +144,20 @@ pub struct CpuSolver<R> {
 impl<R: Real> CpuSolver<R> {
     pub fn new(params: Params, points: &[[f64; 3]]) -> Self {
         let consts = Consts::new(&params);
-        let grid = Grid::new(&params);
+        let grid = Grid::fine(&params);
         let plan = Plan::of(&params);
-        Self { consts, grid, plan, particles: Particles::new(points), params, time: 0.0, step: 0 }
+        let particles = Particles::new(points);
+        Self {
+            consts,
+            grid,
+            plan,
+            particles,
+            params,
+            work: Workspace::default(),
+            isa: Isa::detect(),
+            time: 0.0,
+            step: 0,
+        }
     }
 
     /// The timeline's values at the current time.
@@ -141,24 +168,30 @@ impl<R: Real> CpuSolver<R> {
     /// One time step: the plan's stages in order.
     pub fn step(&mut self) {
         let env = self.environment();
-        let p = &mut self.particles;
-        // The density stage records the neighbour lists the forces stage reuses.
-        let mut neighbours = None;
+        let (p, w, k, isa) = (&mut self.particles, &mut self.work, &self.consts, self.isa);
         for pass in &self.plan.passes {
             match pass.stage {
-                Stage::Sort => grid::build(&mut self.grid, p),
+                Stage::Sort => grid::build_with(&mut self.grid, p, &mut w.sort),
+                // The density stage records the neighbour lists the forces stage reuses.
                 Stage::Density => {
-                    neighbours =
-                        Some(density::compute(&self.grid, &p.pos, &self.consts, &mut p.density, &mut p.pressure));
+                    density::compute_into(
+                        &self.grid,
+                        &p.pos,
+                        k,
+                        &mut p.density,
+                        &mut p.pressure,
+                        &mut w.axes,
+                        &mut w.neighbours,
+                        isa,
+                    );
                 }
                 Stage::Forces => {
-                    let nb = neighbours.as_ref().expect("the plan runs density before forces");
                     let inputs =
                         forces::Inputs { pos: &p.pos, vel: &p.vel, density: &p.density, pressure: &p.pressure };
-                    forces::compute(nb, &inputs, &self.consts, &env, &mut p.accel);
+                    forces::compute_into(&w.neighbours, &inputs, k, &env, &mut p.accel, &mut w.forces, isa);
                 }
                 Stage::Integrate => {
-                    integrate::run(&self.consts, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
+                    integrate::run(k, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
                 }
             }
         }
