@@ -1,11 +1,15 @@
 //! The neighbour search: the grid's counting sort is a stable permutation with correct
-//! cell ranges, and the neighbours the density stage records (with whole rows and end
-//! cells beyond the support left out) are exactly those a brute-force search finds.
+//! cell ranges, and the neighbours the density stage records (with rows cut to the
+//! support sphere's chord) are exactly those a brute-force search finds, on the GPU's
+//! cells (side = support) and on the CPU solver's finer ones; and the runs never leave
+//! out a true neighbour of any point, on cell faces and beyond the container included.
 
+use proptest::prelude::*;
 use sphview::scene::Scene;
 use sphview::sim::cpu::{Consts, Particles, density, grid};
 use sphview::sim::init;
 use sphview::sim::params::Params;
+use sphview::sim::real::Vec3;
 
 fn scene(dim: u32, kernel: &str) -> Scene {
     let (zmin, zmax) = if dim == 3 { (", 0.0", ", 0.5") } else { ("", "") };
@@ -41,12 +45,20 @@ eos = {{ kind = "linear", k = 100.0 }}
 
 #[test]
 fn sort_and_neighbours_match_brute_force() {
-    for (dim, kernel) in [(2, "muller"), (3, "muller"), (3, "bspline")] {
+    for (dim, kernel, fine) in [
+        (2, "muller", false),
+        (3, "muller", false),
+        (3, "bspline", false),
+        (2, "muller", true),
+        (3, "muller", true),
+        (3, "bspline", true),
+    ] {
         let s = scene(dim, kernel);
         let params = Params::new(&s);
         let consts = Consts::<f32>::new(&params);
         let mut p = Particles::<f32>::new(&init::lattice_points(&s));
-        let mut g = grid::Grid::new(&params);
+        let mut g = if fine { grid::Grid::fine(&params) } else { grid::Grid::new(&params) };
+        assert_eq!(g.cell, params.support / if fine { grid::FINE } else { 1.0 });
         grid::build(&mut g, &mut p);
         // A permutation, sorted by cell, with every cell range right.
         let mut ids = p.id.clone();
@@ -65,9 +77,50 @@ fn sort_and_neighbours_match_brute_force() {
                 .filter(|&j| j != i && (p.pos[i] - p.pos[j]).norm2() < consts.support2)
                 .map(|j| j as u32)
                 .collect();
-            assert_eq!(nb.of(i), &brute[..], "{dim}D {kernel}: neighbours of {i}");
+            assert_eq!(nb.of(i), &brute[..], "{dim}D {kernel} fine {fine}: neighbours of {i}");
             total += brute.len();
         }
         assert!(total > 5 * p.pos.len(), "{dim}D: too few neighbours ({total}) for a meaningful test");
+    }
+}
+
+/// A sorted grid of the test scene's particles, jittered off the lattice.
+fn sorted(dim: u32, fine: bool) -> (Params, grid::Grid, Particles<f32>) {
+    let params = Params::new(&scene(dim, "muller"));
+    let mut p = Particles::<f32>::new(&init::lattice_points(&scene(dim, "muller")));
+    let mut g = if fine { grid::Grid::fine(&params) } else { grid::Grid::new(&params) };
+    grid::build(&mut g, &mut p);
+    (params, g, p)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Every particle within the support of a query point lies in one of its runs:
+    /// points anywhere in and around the container (0.1 beyond each side), or snapped
+    /// to a cell face, where the chord's rounding matters most.
+    #[test]
+    fn runs_hold_every_true_neighbour(
+        dim in 2u32..=3,
+        fine in any::<bool>(),
+        u in prop::array::uniform3(-0.1f64..1.1),
+        snap in prop::array::uniform3(any::<bool>()),
+    ) {
+        let (params, g, p) = sorted(dim, fine);
+        let support2 = Consts::<f32>::new(&params).support2;
+        let ext = [0.6, 0.5, if dim == 3 { 0.5 } else { 0.0 }];
+        let mut q = [0.0f64; 3];
+        for k in 0..dim as usize {
+            q[k] = g.origin[k] + u[k] * ext[k];
+            if snap[k] {
+                q[k] = g.origin[k] + ((q[k] - g.origin[k]) / g.cell).round() * g.cell;
+            }
+        }
+        let q = Vec3::<f32>::from_f64(q);
+        let mut seen = vec![false; p.pos.len()];
+        g.for_each_neighbour_run(q, |run| run.for_each(|j| seen[j] = true));
+        for (j, x) in p.pos.iter().enumerate() {
+            prop_assert!(seen[j] || (q - *x).norm2() >= support2, "{dim}D fine {fine}: {j} at {x:?} missed from {q:?}");
+        }
     }
 }

@@ -153,26 +153,30 @@ fn scan_chunk<R: Real>(
         let i = first + l;
         let xi = Vec3::new(axes.x[i], axes.y[i], axes.z[i]);
         let mut sum = [R::zero(); LANES];
-        grid.for_each_neighbour_run(xi, |run| {
-            // Whole groups of LANES, read past the run's end (the axes are padded): the
-            // next run's copy overwrites what lies beyond, and the last is never counted.
-            let mut s = run.start;
-            while s < run.end {
-                if cand.n + LANES > BLOCK {
-                    len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+        grid.for_each_neighbour_run(
+            xi,
+            #[inline(always)]
+            |run| {
+                // Whole groups of LANES, read past the run's end (the axes are padded): the
+                // next run's copy overwrites what lies beyond, and the last is never counted.
+                let mut s = run.start;
+                while s < run.end {
+                    if cand.n + LANES > BLOCK {
+                        len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+                    }
+                    let (a, b) = (cand.n, cand.n + LANES);
+                    cand.x[a..b].copy_from_slice(&axes.x[s..s + LANES]);
+                    cand.y[a..b].copy_from_slice(&axes.y[s..s + LANES]);
+                    cand.z[a..b].copy_from_slice(&axes.z[s..s + LANES]);
+                    for (t, j) in cand.j[a..b].iter_mut().enumerate() {
+                        *j = (s + t) as u32;
+                    }
+                    let take = LANES.min(run.end - s);
+                    cand.n += take;
+                    s += take;
                 }
-                let (a, b) = (cand.n, cand.n + LANES);
-                cand.x[a..b].copy_from_slice(&axes.x[s..s + LANES]);
-                cand.y[a..b].copy_from_slice(&axes.y[s..s + LANES]);
-                cand.z[a..b].copy_from_slice(&axes.z[s..s + LANES]);
-                for (t, j) in cand.j[a..b].iter_mut().enumerate() {
-                    *j = (s + t) as u32;
-                }
-                let take = LANES.min(run.end - s);
-                cand.n += take;
-                s += take;
-            }
-        });
+            },
+        );
         if cand.n > 0 {
             len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
         }
@@ -202,7 +206,7 @@ fn flush<R: Real>(
     if list.len() < len + BLOCK {
         list.resize(2 * (len + BLOCK), 0);
     }
-    let out = &mut list[len..len + BLOCK];
+    let out: &mut [u32; BLOCK] = (&mut list[len..len + BLOCK]).try_into().expect("BLOCK entries");
     let n = cand.n;
     let used = n.div_ceil(LANES) * LANES;
     cand.x[n..used].fill(R::infinity());
@@ -220,10 +224,12 @@ fn flush<R: Real>(
             sum[t] = sum[t] + w(r[t]);
         }
     }
-    // Branch-free append: neighbours are a small, unpredictable fraction.
+    // Branch-free append: neighbours are a small, unpredictable fraction. m ≤ t <
+    // BLOCK, a power of two, so the mask only spares the bounds check.
+    const _: () = assert!(BLOCK.is_power_of_two());
     let mut m = 0;
     for (&r, &j) in r2[..n].iter().zip(&cand.j[..n]) {
-        out[m] = j;
+        out[m & (BLOCK - 1)] = j;
         m += usize::from((r < support2) & (j != i));
     }
     cand.n = 0;

@@ -1,0 +1,36 @@
+//! The AVX2 builds of the CPU step's hot loops (picked at run time) give the same bits
+//! as the portable build, in f32 and f64, on the lane path (Müller kernels, Laplacian
+//! viscosity) and the one-neighbour-at-a-time path (B-spline, Monaghan viscosity).
+
+use sphview::scene::Scene;
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::cpu::simd::Isa;
+use sphview::sim::init;
+use sphview::sim::params::Params;
+use sphview::sim::real::Real;
+use std::path::Path;
+
+fn states_after<R: Real>(s: &Scene, isa: Isa, steps: usize) -> sphview::sim::state::State {
+    let mut sv = CpuSolver::<R>::new(Params::new(s), &init::lattice_points(s));
+    sv.isa = isa;
+    (0..steps).for_each(|_| sv.step());
+    sv.state()
+}
+
+#[test]
+fn dispatched_and_portable_builds_agree_bit_for_bit() {
+    let best = Isa::detect();
+    if best == Isa::portable() {
+        eprintln!("this CPU has no AVX2: only the portable build runs, nothing to compare");
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for name in ["thesis-3d.toml", "dam-break-2d.toml"] {
+        let s = Scene::load(&root.join(name)).expect("a shipped scene");
+        for steps in [1, 40] {
+            let (a, b) = (states_after::<f32>(&s, Isa::portable(), steps), states_after::<f32>(&s, best, steps));
+            assert!(a == b, "{name}, f32, {steps} steps: {} and portable builds differ", best.name());
+        }
+        let (a, b) = (states_after::<f64>(&s, Isa::portable(), 10), states_after::<f64>(&s, best, 10));
+        assert!(a == b, "{name}, f64: {} and portable builds differ", best.name());
+    }
+}
