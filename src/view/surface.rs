@@ -42,8 +42,9 @@ impl SurfaceView {
         }
     }
 
-    /// Encodes and submits this frame's passes after the steps: surfels when `surfels`,
-    /// the slice when `sensor` is given. `live` is the controller's solver and generation.
+    /// Encodes and submits this frame's passes after the steps: surfels only when
+    /// `surfels` (marching spheres are the expensive part), the slice when `sensor` is
+    /// given. `live` is the controller's solver and generation.
     pub fn update(
         &mut self,
         live: Option<(&GpuSolver, u64)>,
@@ -74,13 +75,22 @@ impl SurfaceView {
         }
         let mut enc =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
-        passes.encode(&mut enc, solver);
+        passes.encode(&mut enc, solver, surfels);
         ctx.queue.submit([enc.finish()]);
         Ok(())
     }
 
     pub fn surfels(&self) -> Option<SurfelSource<'_>> {
         self.passes.as_ref().map(|p| SurfelSource { surfels: p.surfels(), indirect: p.indirect() })
+    }
+
+    /// The slice's samples, read back (a one-off: fitting the colour range); `None`
+    /// when no slice is produced.
+    pub fn read_sensor(&self, ctx: &crate::gpu::Context) -> Result<Option<Vec<[f32; 4]>>, ViewError> {
+        match &self.passes {
+            Some(p) if p.samples().is_some() => Ok(Some(p.read_samples(ctx)?)),
+            _ => Ok(None),
+        }
     }
 
     pub fn sensor(&self, style: SensorStyle) -> Option<SensorSource<'_>> {
