@@ -4,8 +4,9 @@
 //!
 //! The cell side is the caller's choice. The GPU and the surface code use cells of side
 //! = support ([`Grid::new`]); the CPU solver uses half that ([`Grid::fine`]): with the
-//! rows clipped to the support sphere, a particle then scans ≈ 84 candidates for ≈ 33
-//! neighbours instead of ≈ 164 (docs/benchmarks.md, CPU step).
+//! rows cut to the support sphere, a particle of the bench block then scans ≈ 76
+//! candidates in ≈ 21 rows for ≈ 33 neighbours instead of ≈ 164 in 8 (docs/benchmarks.md,
+//! CPU step).
 
 use super::Particles;
 use crate::scene::MAX_CELLS;
