@@ -10,15 +10,15 @@
 const EMPTY: vec2<u32> = vec2<u32>(0xffffffffu, 0u);
 
 // Candidate j at xj for particle i: its kernel term when it is in i's own row range
-// `own`, and its bit (j - s) when it is a neighbour. Past the row's end j is in no
+// `own`, and its bit (j - s) when it is within the support (itself too). Past the row's end j is in no
 // lane's range, so a short last chunk adds nothing.
-fn visit(xi: vec3<f32>, i: u32, own: vec2<u32>, s: u32, j: u32, xj: vec3<f32>,
+fn visit(xi: vec3<f32>, own: vec2<u32>, s: u32, j: u32, xj: vec3<f32>,
          sum: ptr<function, f32>, bits: ptr<function, u32>) {
     let d = xi - xj;
     let r2 = dot(d, d);
     let in_own = j >= own.x && j < own.y;
     *sum += select(0.0, density_kernel(sim, r2), in_own);
-    *bits |= select(0u, 1u << (j - s), r2 < sim.support2 && in_own && j != i);
+    *bits |= select(0u, 1u << (j - s), r2 < sim.support2 && in_own);
 }
 
 @compute @workgroup_size(WG)
@@ -45,16 +45,18 @@ fn main_sg(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
                 var bits = 0u;
                 for (var c = s; c < e; c += 8u) {
                     let m = pos_s[min(c + (lane & 7u), e - 1u)];
-                    visit(xi, i, own, s, c, subgroupBroadcast(m, 0u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 1u, subgroupBroadcast(m, 1u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 2u, subgroupBroadcast(m, 2u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 3u, subgroupBroadcast(m, 3u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 4u, subgroupBroadcast(m, 4u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 5u, subgroupBroadcast(m, 5u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 6u, subgroupBroadcast(m, 6u).xyz, &sum, &bits);
-                    visit(xi, i, own, s, c + 7u, subgroupBroadcast(m, 7u).xyz, &sum, &bits);
+                    visit(xi, own, s, c, subgroupBroadcast(m, 0u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 1u, subgroupBroadcast(m, 1u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 2u, subgroupBroadcast(m, 2u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 3u, subgroupBroadcast(m, 3u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 4u, subgroupBroadcast(m, 4u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 5u, subgroupBroadcast(m, 5u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 6u, subgroupBroadcast(m, 6u).xyz, &sum, &bits);
+                    visit(xi, own, s, c + 7u, subgroupBroadcast(m, 7u).xyz, &sum, &bits);
                 }
                 if NLIST != 0u {
+                    // Itself is no neighbour: its bit cleared once per block, not tested per candidate.
+                    bits &= ~select(0u, 1u << (i - s), i - s < 32u);
                     record(i, s, bits, &count);
                 }
             }
