@@ -40,7 +40,7 @@ pub fn gpu_for_run(
         None if f64_precision => Ok(None),
         None => match Context::new()
             .map_err(anyhow::Error::from)
-            .and_then(|ctx| GpuSolver::new(Arc::new(ctx), params.clone(), points))
+            .and_then(|ctx| Ok(GpuSolver::new(Arc::new(ctx), params.clone(), points)?))
         {
             Ok(g) => Ok(Some(g)),
             Err(e) => {

@@ -20,7 +20,7 @@ use crate::sim::health;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
 use crate::sim::real::Vec3;
-use crate::sim::solver::Solver;
+use crate::sim::solver::{Solver, SolverError};
 use crate::sim::state::State;
 use crate::sim::timeline::{Environment, Overrides};
 use crate::sim::wall::WallTable;
@@ -202,7 +202,7 @@ pub struct GpuSolver {
 }
 
 impl GpuSolver {
-    pub fn new(ctx: Arc<Context>, params: Params, points: &[[f64; 3]]) -> anyhow::Result<Self> {
+    pub fn new(ctx: Arc<Context>, params: Params, points: &[[f64; 3]]) -> Result<Self, GpuError> {
         Self::build(ctx, params, points, None)
     }
 
@@ -213,11 +213,11 @@ impl GpuSolver {
         params: Params,
         points: &[[f64; 3]],
         slots: u32,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self, GpuError> {
         Self::build(ctx, params, points, Some(slots))
     }
 
-    fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> anyhow::Result<Self> {
+    fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
         let buffers = Buffers::new(&ctx, &params, points, slots)?;
         let spec = Specialisation { neighbours: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -229,7 +229,7 @@ impl GpuSolver {
         let integrate = IntegratePass::new(&ctx, spec, &buffers);
         let health = HealthPass::new(&ctx, spec, &buffers);
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Wgpu(e.to_string()).into());
+            return Err(GpuError::Wgpu(e.to_string()));
         }
         let passes = Plan::of(&params).gpu_passes();
         let timer = ctx.timestamps.then(|| {
@@ -382,7 +382,7 @@ impl GpuSolver {
         self.overrides.apply(self.params.timeline.at(self.time))
     }
 
-    fn advance_steps(&mut self, n: u64) -> anyhow::Result<()> {
+    fn advance_steps(&mut self, n: u64) -> Result<(), GpuError> {
         let mut left = n;
         while left > 0 {
             let mut enc =
@@ -396,13 +396,13 @@ impl GpuSolver {
         Ok(())
     }
 
-    fn wait(&self) -> anyhow::Result<()> {
-        Ok(self.ctx.wait()?)
+    fn wait(&self) -> Result<(), GpuError> {
+        self.ctx.wait()
     }
 
     /// One step with a timestamp around each pass: seconds per pass, in `passes()`
     /// order; `None` when the adapter has no timestamp queries.
-    pub fn timed_step(&mut self) -> anyhow::Result<Option<Vec<f64>>> {
+    pub fn timed_step(&mut self) -> Result<Option<Vec<f64>>, GpuError> {
         if self.timer.is_none() {
             self.advance_steps(1)?;
             return Ok(None);
@@ -422,24 +422,24 @@ impl GpuSolver {
         Ok(Some(ticks.chunks(2).map(|c| c[1].saturating_sub(c[0]) as f64 * period).collect()))
     }
 
-    fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> anyhow::Result<Vec<u8>> {
-        Ok(self.ctx.read(buf, offset, size)?)
+    fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
+        self.ctx.read(buf, offset, size)
     }
 
-    fn read_vec4(&self, buf: &wgpu::Buffer) -> anyhow::Result<Vec<[f32; 3]>> {
+    fn read_vec4(&self, buf: &wgpu::Buffer) -> Result<Vec<[f32; 3]>, GpuError> {
         let n = u64::from(self.buffers.n);
         let raw = self.read(buf, 0, 16 * n)?;
         Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw).iter().map(|v| [v[0], v[1], v[2]]).collect())
     }
 
-    fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> anyhow::Result<Vec<T>> {
+    fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> Result<Vec<T>, GpuError> {
         let raw = self.read(buf, 0, 4 * n)?;
         Ok(bytemuck::cast_slice(&raw).to_vec())
     }
 
     /// Positions, velocities, densities, pressures and accelerations, by id. Density,
     /// pressure and acceleration are those of the last step (computed at its start).
-    pub fn fields(&self) -> anyhow::Result<Fields> {
+    pub fn fields(&self) -> Result<Fields, GpuError> {
         let n = u64::from(self.buffers.n);
         if n == 0 {
             return Ok(Fields::default());
@@ -459,7 +459,7 @@ impl GpuSolver {
         for (i, &k) in id.iter().enumerate() {
             let k = k as usize;
             if k >= len {
-                return Err(GpuError::Wgpu(format!("particle id {k} out of range")).into());
+                return Err(GpuError::Wgpu(format!("particle id {k} out of range")));
             }
             f.pos[k] = pos[i];
             f.vel[k] = vel[i];
@@ -477,7 +477,7 @@ impl GpuSolver {
 
     /// Each sorted particle's neighbour count from the last step's `density` (above
     /// `neighbour_slots()`: its list overflowed); empty without lists.
-    pub fn neighbour_counts(&self) -> anyhow::Result<Vec<u32>> {
+    pub fn neighbour_counts(&self) -> Result<Vec<u32>, GpuError> {
         if self.buffers.slots == 0 {
             return Ok(Vec::new());
         }
@@ -486,13 +486,13 @@ impl GpuSolver {
 
     /// The entries the last step's `density` wrote into the neighbour lists (each
     /// particle's count, at most the slots; 0 without lists).
-    pub fn neighbour_entries(&self) -> anyhow::Result<u64> {
+    pub fn neighbour_entries(&self) -> Result<u64, GpuError> {
         let slots = self.buffers.slots;
         Ok(self.neighbour_counts()?.iter().map(|&c| u64::from(c.min(slots))).sum())
     }
 
     /// The sorted grid of the last step.
-    pub fn sorted_grid(&self) -> anyhow::Result<SortedGrid> {
+    pub fn sorted_grid(&self) -> Result<SortedGrid, GpuError> {
         let b = &self.buffers;
         let n = u64::from(b.n);
         Ok(SortedGrid {
@@ -504,9 +504,15 @@ impl GpuSolver {
     }
 }
 
+impl From<GpuError> for SolverError {
+    fn from(e: GpuError) -> Self {
+        SolverError::Device(e.to_string())
+    }
+}
+
 impl Solver for GpuSolver {
-    fn advance(&mut self, n: u64) -> anyhow::Result<()> {
-        self.advance_steps(n)
+    fn advance(&mut self, n: u64) -> Result<(), SolverError> {
+        Ok(self.advance_steps(n)?)
     }
     fn time(&self) -> f64 {
         self.time
@@ -514,7 +520,7 @@ impl Solver for GpuSolver {
     fn steps(&self) -> u64 {
         self.step
     }
-    fn state(&mut self) -> anyhow::Result<State> {
+    fn state(&mut self) -> Result<State, SolverError> {
         let f = self.fields()?;
         Ok(State {
             dim: self.params.dim,
@@ -526,19 +532,22 @@ impl Solver for GpuSolver {
             pressure: f.pressure,
         })
     }
-    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
         let f = self.fields()?;
         let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
         Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
     }
-    fn health(&mut self) -> anyhow::Result<health::Summary> {
+    fn health(&mut self) -> Result<health::Summary, SolverError> {
         let (n, m) = (self.buffers.n, self.params.mass);
         Ok(self.health.run(&self.ctx, n, m, self.step, self.time)?)
     }
-    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {
         if self.step != 0 || vel.len() != self.buffers.n as usize {
-            anyhow::bail!("initial velocities need {} values before the first step", self.buffers.n);
+            return Err(SolverError::Invalid(format!(
+                "initial velocities need {} values before the first step",
+                self.buffers.n
+            )));
         }
         // Before the first step the buffers are in id order.
         let v4: Vec<[f32; 4]> = vel.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0]).collect();

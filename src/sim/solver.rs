@@ -6,32 +6,44 @@ use crate::sim::health;
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
+use thiserror::Error;
+
+/// Why a backend could not step or report.
+#[derive(Debug, Error)]
+pub enum SolverError {
+    /// The device failed (the message says how).
+    #[error("{0}")]
+    Device(String),
+    /// A request that does not fit the solver's state.
+    #[error("{0}")]
+    Invalid(String),
+}
 
 /// A backend that advances the particles and reports on them.
 pub trait Solver {
     /// Advances `n` time steps.
-    fn advance(&mut self, n: u64) -> anyhow::Result<()>;
+    fn advance(&mut self, n: u64) -> Result<(), SolverError>;
     /// Simulated time, s.
     fn time(&self) -> f64;
     /// Steps taken so far.
     fn steps(&self) -> u64;
     /// The particles in id order (reads back from the device where there is one).
-    fn state(&mut self) -> anyhow::Result<State>;
+    fn state(&mut self) -> Result<State, SolverError>;
     /// Integral quantities of the current state.
-    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics>;
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError>;
     /// The health check's summary of the current state (on the GPU a reduction: a few
     /// bytes read back, not the state).
-    fn health(&mut self) -> anyhow::Result<health::Summary>;
+    fn health(&mut self) -> Result<health::Summary, SolverError>;
     /// Sets the initial velocities, by particle id (the order the solver was built
     /// from); only before the first step.
-    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()>;
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError>;
     /// One line naming the backend, precision and device.
     fn describe(&self) -> String;
     fn params(&self) -> &Params;
 }
 
 impl<R: Real> Solver for CpuSolver<R> {
-    fn advance(&mut self, n: u64) -> anyhow::Result<()> {
+    fn advance(&mut self, n: u64) -> Result<(), SolverError> {
         for _ in 0..n {
             self.step();
         }
@@ -43,21 +55,24 @@ impl<R: Real> Solver for CpuSolver<R> {
     fn steps(&self) -> u64 {
         self.step
     }
-    fn state(&mut self) -> anyhow::Result<State> {
+    fn state(&mut self) -> Result<State, SolverError> {
         Ok(CpuSolver::state(self))
     }
-    fn diagnostics(&mut self) -> anyhow::Result<Diagnostics> {
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
         let p = &self.particles;
         Ok(Diagnostics::of(&self.params, self.time, &p.pos, &p.vel, if self.step == 0 { &[] } else { &p.density }))
     }
-    fn health(&mut self) -> anyhow::Result<health::Summary> {
+    fn health(&mut self) -> Result<health::Summary, SolverError> {
         let p = &self.particles;
         Ok(health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0))
     }
-    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> anyhow::Result<()> {
+    fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {
         let p = &mut self.particles;
         if self.step != 0 || vel.len() != p.vel.len() {
-            anyhow::bail!("initial velocities need {} values before the first step", p.vel.len());
+            return Err(SolverError::Invalid(format!(
+                "initial velocities need {} values before the first step",
+                p.vel.len()
+            )));
         }
         // Before the first step the particles are still in id order.
         for (v, &x) in p.vel.iter_mut().zip(vel) {

@@ -184,7 +184,7 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
     let bin = width / PROFILE_BINS as f64;
     let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
     let health = Health::new(&case.scene, &params, points.len());
-    let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
+    let err = |e: crate::sim::solver::SolverError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
     let mut t = Trace { particles: points.len(), ..Default::default() };
     let mut wall = 0.0;
     for k in 1..=study.samples {

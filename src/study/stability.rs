@@ -226,7 +226,7 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
     let vel = if case.points.is_none() { init::initial_velocities(&case.scene) } else { vec![[0.0; 3]; points.len()] };
     let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
     let health = Health::new(&case.scene, &params, points.len());
-    let err = |e: anyhow::Error| StudyError::Run { case: case.label.clone(), message: e.to_string() };
+    let err = |e: crate::sim::solver::SolverError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
     solver.set_velocities(&vel).map_err(err)?;
     let d0 = solver.diagnostics().map_err(err)?;
     // Total energy and the largest compression max(ρ/ρ0 − 1, 0) of a state.

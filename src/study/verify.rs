@@ -11,7 +11,7 @@ use crate::sim::diagnostics::Diagnostics;
 use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::real::Real;
-use crate::sim::solver::Solver;
+use crate::sim::solver::{Solver, SolverError};
 use std::sync::Arc;
 
 /// One compared field: the GPU's max abs error, the CPU f32's max abs error (both
@@ -137,11 +137,11 @@ fn cpu_fields<R: Real>(cpu: &CpuSolver<R>) -> CpuFields {
 pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verification, StudyError> {
     let run = |case: &str| {
         let case = case.to_string();
-        move |e: anyhow::Error| StudyError::Run { case, message: format!("{e:#}") }
+        move |e: SolverError| StudyError::Run { case, message: e.to_string() }
     };
     let params = Params::new(scene);
     let points = init::lattice_points(scene);
-    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).map_err(run("gpu"))?;
+    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).map_err(|e| run("gpu")(e.into()))?;
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
     let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
     if init::starts_moving(scene) {
@@ -153,7 +153,7 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
     gpu.advance(1).map_err(run("gpu"))?;
     cpu.step();
     cpu32.step();
-    let g = gpu.fields().map_err(run("gpu"))?;
+    let g = gpu.fields().map_err(|e| run("gpu")(e.into()))?;
     let (c, f) = (cpu_fields(&cpu), cpu_fields(&cpu32));
     let narrow = |v: &[[f64; 3]]| v.iter().map(|x| x.map(|c| c as f32)).collect::<Vec<_>>();
     let narrow1 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<_>>();

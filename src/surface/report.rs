@@ -107,7 +107,7 @@ pub fn gpu_surfels(
     sp: &SurfaceParams,
     pos: &[[f32; 3]],
     repeats: u32,
-) -> anyhow::Result<GpuRun> {
+) -> Result<GpuRun, GpuError> {
     let points: Vec<[f64; 3]> = pos.iter().map(|q| q.map(f64::from)).collect();
     let solver = GpuSolver::new(ctx.clone(), p.clone(), &points)?;
     let passes = SurfacePasses::new(&solver, sp, &Options::default())?;
@@ -131,7 +131,7 @@ pub fn analyse(
     cell: Option<f64>,
     repeats: u32,
     with_splashsurf: bool,
-) -> anyhow::Result<Report> {
+) -> Result<Report, GpuError> {
     sp.validate()?;
     let (surfels, cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;

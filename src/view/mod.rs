@@ -35,8 +35,8 @@ pub enum ViewError {
 }
 
 impl ViewError {
-    /// The library's anyhow-based parts (solver, run files), as one line.
-    pub fn sim(e: anyhow::Error) -> Self {
-        ViewError::Sim(format!("{e:#}"))
+    /// A solver's error, as one line.
+    pub fn sim(e: impl std::fmt::Display) -> Self {
+        ViewError::Sim(e.to_string())
     }
 }
