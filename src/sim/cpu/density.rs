@@ -62,42 +62,36 @@ pub fn compute<R: Real>(
     pressure: &mut [R],
 ) -> Neighbours {
     let mut nb = Neighbours::default();
-    compute_into(grid, pos, k, density, pressure, &mut Axes::default(), &mut nb, Isa::detect());
+    let axes = &mut Axes::default();
+    compute_into(Io { grid, pos, k, density, pressure, axes, nb: &mut nb, isa: Isa::detect() });
     nb
 }
 
+/// What the stage reads (grid, positions, constants) and writes (density, pressure,
+/// the neighbour lists), with the buffers kept from the previous step.
+pub struct Io<'a, R> {
+    pub grid: &'a Grid,
+    pub pos: &'a [Vec3<R>],
+    pub k: &'a Consts<R>,
+    pub density: &'a mut [R],
+    pub pressure: &'a mut [R],
+    pub axes: &'a mut Axes<R>,
+    pub nb: &'a mut Neighbours,
+    pub isa: Isa,
+}
+
 /// [`compute`] into buffers kept from the previous step.
-#[allow(clippy::too_many_arguments)]
-pub fn compute_into<R: Real>(
-    grid: &Grid,
-    pos: &[Vec3<R>],
-    k: &Consts<R>,
-    density: &mut [R],
-    pressure: &mut [R],
-    axes: &mut Axes<R>,
-    nb: &mut Neighbours,
-    isa: Isa,
-) {
-    let kern = k.kernels;
+pub fn compute_into<R: Real>(io: Io<R>) {
+    let kern = io.k.kernels;
     match kern.set {
-        KernelSet::Muller => scan(grid, pos, k, density, pressure, axes, nb, isa, |r2| kern.poly6(r2)),
-        KernelSet::Bspline => scan(grid, pos, k, density, pressure, axes, nb, isa, |r2| kern.bspline(r2.sqrt())),
+        KernelSet::Muller => scan(io, |r2| kern.poly6(r2)),
+        KernelSet::Bspline => scan(io, |r2| kern.bspline(r2.sqrt())),
     }
 }
 
 /// The density sum and neighbour lists with the kernel `w(r²)` fixed at compile time.
-#[allow(clippy::too_many_arguments)]
-fn scan<R: Real>(
-    grid: &Grid,
-    pos: &[Vec3<R>],
-    k: &Consts<R>,
-    density: &mut [R],
-    pressure: &mut [R],
-    axes: &mut Axes<R>,
-    nb: &mut Neighbours,
-    isa: Isa,
-    w: impl Fn(R) -> R + Sync + Copy,
-) {
+fn scan<R: Real>(io: Io<R>, w: impl Fn(R) -> R + Sync + Copy) {
+    let Io { grid, pos, k, density, pressure, axes, nb, isa } = io;
     let n = pos.len();
     // LANES of padding, for the candidates' whole-group copies.
     for v in [&mut axes.x, &mut axes.y, &mut axes.z] {

@@ -174,16 +174,16 @@ impl<R: Real> CpuSolver<R> {
                 Stage::Sort => grid::build_with(&mut self.grid, p, &mut w.sort),
                 // The density stage records the neighbour lists the forces stage reuses.
                 Stage::Density => {
-                    density::compute_into(
-                        &self.grid,
-                        &p.pos,
+                    density::compute_into(density::Io {
+                        grid: &self.grid,
+                        pos: &p.pos,
                         k,
-                        &mut p.density,
-                        &mut p.pressure,
-                        &mut w.axes,
-                        &mut w.neighbours,
+                        density: &mut p.density,
+                        pressure: &mut p.pressure,
+                        axes: &mut w.axes,
+                        nb: &mut w.neighbours,
                         isa,
-                    );
+                    });
                 }
                 Stage::Forces => {
                     let inputs =
