@@ -28,16 +28,13 @@ struct FieldSample {
 }
 
 fn colour(q: vec3<f32>) -> FieldSample {
-    let c = cell_coords(sim, q);
-    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
-    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    let rows = rows_of(sim, q, cell_coords(sim, q));
     var value = 0.0;
     var grad = vec3<f32>(0.0);
-    for (var z = lo.z; z <= hi.z; z++) {
-        for (var y = lo.y; y <= hi.y; y++) {
-            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
-            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
-            for (var j = first; j < last; j++) {
+    for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+        for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+            let run = row_range(sim, rows, y, z);
+            for (var j = run.x; j < run.y; j++) {
                 let d = q - pos_s[j].xyz;
                 let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
                 if r2 < sim.support2 {
@@ -70,9 +67,7 @@ fn colour_own_cell(q: vec3<f32>) -> f32 {
 
 // Weights k(s) = (1 − s²)³; ∇q̄ from the weights' gradients (docs/surface.md).
 fn zhu_bridson(q: vec3<f32>) -> FieldSample {
-    let c = cell_coords(sim, q);
-    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
-    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    let rows = rows_of(sim, q, cell_coords(sim, q));
     let inv2 = 1.0 / sim.support2;
     var s = 0.0;
     var sd = vec3<f32>(0.0);
@@ -80,11 +75,10 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
     var m0 = vec3<f32>(0.0);
     var m1 = vec3<f32>(0.0);
     var m2 = vec3<f32>(0.0);
-    for (var z = lo.z; z <= hi.z; z++) {
-        for (var y = lo.y; y <= hi.y; y++) {
-            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
-            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
-            for (var j = first; j < last; j++) {
+    for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+        for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+            let run = row_range(sim, rows, y, z);
+            for (var j = run.x; j < run.y; j++) {
                 let d = pos_s[j].xyz - q;
                 let t = 1.0 - (d.x * d.x + d.y * d.y + d.z * d.z) * inv2;
                 if t > 0.0 {

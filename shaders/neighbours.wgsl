@@ -1,6 +1,7 @@
-// The candidate rows of a particle and its neighbour list, shared by `density` (which
-// records the list) and `forces` (which walks it). The stage declares `start`, the cell
-// starts. docs/gpu.md, neighbour lists.
+// The candidate rows of a particle (or of any point: the surface fields and the sensor
+// use them too) and its neighbour list, shared by `density` (which records the list)
+// and `forces` (which walks it). The stage declares `start`, the cell starts.
+// docs/gpu.md, neighbour lists.
 
 // Neighbours recorded per particle, in cell order, NLIST / 2 slots in each of two
 // buffers (so that each fits one storage binding); 0: no lists, forces scans the cells.

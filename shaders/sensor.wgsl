@@ -47,16 +47,13 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let q = sensor.origin.xyz + sensor.du.xyz * f32(t % side) + sensor.dv.xyz * f32(t / side);
-    let c = cell_coords(sim, q);
-    let lo = max(c, vec3<u32>(1u)) - vec3<u32>(1u);
-    let hi = min(c + vec3<u32>(1u), sim.dims.xyz - vec3<u32>(1u));
+    let rows = rows_of(sim, q, cell_coords(sim, q));
     var a = 0.0;
     var v = vec3<f32>(0.0);
-    for (var z = lo.z; z <= hi.z; z++) {
-        for (var y = lo.y; y <= hi.y; y++) {
-            let first = start[cell_linear(sim, vec3<u32>(lo.x, y, z))];
-            let last = start[cell_linear(sim, vec3<u32>(hi.x, y, z)) + 1u];
-            for (var j = first; j < last; j++) {
+    for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+        for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+            let run = row_range(sim, rows, y, z);
+            for (var j = run.x; j < run.y; j++) {
                 let d = q - pos_s[j].xyz;
                 let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
                 if r2 < sim.support2 {

@@ -6,8 +6,11 @@ use super::solver::Buffers;
 use super::surface::Inputs;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
-pub const SHADER: ShaderSource =
-    ShaderSource { name: "sensor.wgsl", includes: &[], body: include_str!("../../shaders/sensor.wgsl") };
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "sensor.wgsl",
+    includes: &["neighbours.wgsl"],
+    body: include_str!("../../shaders/sensor.wgsl"),
+};
 
 pub struct SensorPass {
     scatter: wgpu::ComputePipeline,

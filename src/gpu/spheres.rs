@@ -6,7 +6,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "spheres.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "field.wgsl", "surfels.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "field.wgsl", "surfels.wgsl"],
     body: include_str!("../../shaders/spheres.wgsl"),
 };
 
