@@ -1,6 +1,7 @@
-//! The AVX2 builds of the CPU step's hot loops (picked at run time) give the same bits
-//! as the portable build, in f32 and f64, on the lane path (Müller kernels, Laplacian
-//! viscosity) and the one-neighbour-at-a-time path (B-spline, Monaghan viscosity).
+//! Every build of the CPU step's hot loops that this CPU runs (picked at run time)
+//! gives the same bits as the portable build, in f32 and f64, on the lane path (Müller
+//! kernels, Laplacian viscosity) and the one-neighbour-at-a-time path (B-spline,
+//! Monaghan viscosity).
 
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;
@@ -19,18 +20,22 @@ fn states_after<R: Real>(s: &Scene, isa: Isa, steps: usize) -> sphview::sim::sta
 
 #[test]
 fn dispatched_and_portable_builds_agree_bit_for_bit() {
-    let best = Isa::detect();
-    if best == Isa::portable() {
+    let builds = Isa::available();
+    assert_eq!(builds[0], Isa::portable());
+    assert_eq!(*builds.last().expect("at least the portable build"), Isa::detect());
+    if builds.len() == 1 {
         eprintln!("this CPU has no AVX2: only the portable build runs, nothing to compare");
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     for name in ["thesis-3d.toml", "dam-break-2d.toml"] {
         let s = Scene::load(&root.join(name)).expect("a shipped scene");
-        for steps in [1, 40] {
-            let (a, b) = (states_after::<f32>(&s, Isa::portable(), steps), states_after::<f32>(&s, best, steps));
-            assert!(a == b, "{name}, f32, {steps} steps: {} and portable builds differ", best.name());
+        for &isa in &builds[1..] {
+            for steps in [1, 40] {
+                let (a, b) = (states_after::<f32>(&s, Isa::portable(), steps), states_after::<f32>(&s, isa, steps));
+                assert!(a == b, "{name}, f32, {steps} steps: {} and portable builds differ", isa.name());
+            }
+            let (a, b) = (states_after::<f64>(&s, Isa::portable(), 10), states_after::<f64>(&s, isa, 10));
+            assert!(a == b, "{name}, f64: {} and portable builds differ", isa.name());
         }
-        let (a, b) = (states_after::<f64>(&s, Isa::portable(), 10), states_after::<f64>(&s, best, 10));
-        assert!(a == b, "{name}, f64: {} and portable builds differ", best.name());
     }
 }

@@ -110,7 +110,7 @@ fn scan<R: Real>(io: Io<R>, w: impl Fn(R) -> R + Sync + Copy) {
         .for_each(|(c, ((rho, p), chunk))| {
             isa.run(
                 #[inline(always)]
-                || scan_chunk(grid, axes, k, c * CHUNK, rho, p, chunk, w),
+                || scan_chunk(grid, axes, k, c * CHUNK, rho, p, chunk, w, isa),
             )
         });
 }
@@ -136,6 +136,7 @@ fn scan_chunk<R: Real>(
     p_c: &mut [R],
     chunk: &mut Chunk,
     w: impl Fn(R) -> R,
+    isa: Isa,
 ) {
     chunk.offsets.clear();
     chunk.offsets.push(0);
@@ -156,7 +157,7 @@ fn scan_chunk<R: Real>(
                 let mut s = run.start;
                 while s < run.end {
                     if cand.n + LANES > BLOCK {
-                        len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+                        len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len, isa);
                     }
                     let (a, b) = (cand.n, cand.n + LANES);
                     cand.x[a..b].copy_from_slice(&axes.x[s..s + LANES]);
@@ -172,7 +173,7 @@ fn scan_chunk<R: Real>(
             },
         );
         if cand.n > 0 {
-            len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len);
+            len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len, isa);
         }
         chunk.offsets.push(len as u32);
         let sum = ((sum[0] + sum[1]) + (sum[2] + sum[3])) + ((sum[4] + sum[5]) + (sum[6] + sum[7]));
@@ -196,6 +197,7 @@ fn flush<R: Real>(
     sum: &mut [R; LANES],
     list: &mut Vec<u32>,
     len: usize,
+    isa: Isa,
 ) -> usize {
     if list.len() < len + BLOCK {
         list.resize(2 * (len + BLOCK), 0);
@@ -204,27 +206,29 @@ fn flush<R: Real>(
     let n = cand.n;
     let used = n.div_ceil(LANES) * LANES;
     cand.x[n..used].fill(R::infinity());
-    let mut r2 = [R::zero(); BLOCK];
-    for ((((r, x), y), z), _) in r2
+    // Which candidates are neighbours (all ones) or not (0): the padding's r² is ∞.
+    let mut keep = [0u32; BLOCK];
+    for ((((k, x), y), z), (j, _)) in keep
         .chunks_exact_mut(LANES)
         .zip(cand.x.chunks_exact(LANES))
         .zip(cand.y.chunks_exact(LANES))
         .zip(cand.z.chunks_exact(LANES))
-        .zip(0..used / LANES)
+        .zip(cand.j.chunks_exact(LANES).zip(0..used / LANES))
     {
         for t in 0..LANES {
             let (dx, dy, dz) = (xi.x - x[t], xi.y - y[t], xi.z - z[t]);
-            r[t] = dx * dx + dy * dy + dz * dz;
-            sum[t] = sum[t] + w(r[t]);
+            let r2 = dx * dx + dy * dy + dz * dz;
+            sum[t] = sum[t] + w(r2);
+            k[t] = 0u32.wrapping_sub(u32::from((r2 < support2) & (j[t] != i)));
         }
     }
-    // Branch-free append: neighbours are a small, unpredictable fraction. m ≤ t <
-    // BLOCK, a power of two, so the mask only spares the bounds check.
-    const _: () = assert!(BLOCK.is_power_of_two());
+    // Neighbours are a small, unpredictable fraction: appended a vector at a time
+    // without branches. m ≤ g · LANES, so each group's LANES entries fit in `out`.
+    const _: () = assert!(BLOCK.is_multiple_of(LANES));
     let mut m = 0;
-    for (&r, &j) in r2[..n].iter().zip(&cand.j[..n]) {
-        out[m & (BLOCK - 1)] = j;
-        m += usize::from((r < support2) & (j != i));
+    for (k, j) in keep.chunks_exact(LANES).zip(cand.j.chunks_exact(LANES)).take(used / LANES) {
+        let out = (&mut out[m..m + LANES]).try_into().expect("LANES entries");
+        m += isa.compress(j.try_into().expect("LANES entries"), k.try_into().expect("LANES entries"), out);
     }
     cand.n = 0;
     len + m

@@ -2,31 +2,53 @@
 //! has only SSE2; where the CPU has AVX2 the same generic code is compiled a second
 //! time with it enabled (FMA stays off: fused rounding would change the bits). The
 //! loops are written in fixed lanes, so both builds do the same operations in the same
-//! order and give identical results (tests/simd.rs).
+//! order and give identical results (tests/simd.rs). One step is written with
+//! intrinsics, [`Isa::compress`], as the compiler does not find it from scalar code.
+//! An AVX-512 build of the same code was slower than the AVX2 one on the bench block,
+//! its compress no faster than AVX2's (docs/benchmarks.md, CPU step).
 
-/// The instruction set the hot loops run with; only [`Isa::detect`] can pick AVX2.
+/// The instruction set the hot loops run with; only [`Isa::detect`] and
+/// [`Isa::available`] pick AVX2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Isa {
-    avx2: bool,
+    level: Level,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Level {
+    Portable,
+    Avx2,
 }
 
 impl Isa {
     /// The best this CPU has.
     pub fn detect() -> Self {
+        *Self::available().last().expect("the portable build is always available")
+    }
+
+    /// Every build this CPU can run, from the portable one to the best.
+    pub fn available() -> Vec<Self> {
+        let mut all = vec![Self::portable()];
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return Self { avx2: true };
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx2") && has!("popcnt") {
+                all.push(Self { level: Level::Avx2 });
+            }
         }
-        Self { avx2: false }
+        all
     }
 
     /// The build's default target only.
     pub fn portable() -> Self {
-        Self { avx2: false }
+        Self { level: Level::Portable }
     }
 
     pub fn name(self) -> &'static str {
-        if self.avx2 { "avx2" } else { "portable" }
+        match self.level {
+            Level::Portable => "portable",
+            Level::Avx2 => "avx2",
+        }
     }
 
     /// Runs `f` in a function compiled for this instruction set; `f` must be an
@@ -34,16 +56,73 @@ impl Isa {
     #[inline(always)]
     pub fn run<T>(self, f: impl FnOnce() -> T) -> T {
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is only set by `detect`, after the CPU reported AVX2.
+        if self.level == Level::Avx2 {
+            // SAFETY: `Avx2` is only set by `available`, after the CPU reported AVX2
+            // and POPCNT.
             return unsafe { with_avx2(f) };
         }
         f()
     }
+
+    /// Writes the entries of `j` whose `keep` is all ones (else 0) to the front of
+    /// `out`, in order, and returns how many; what `out` holds after them is
+    /// unspecified. With AVX2 a permutation from a table; else branch-free, as `keep`
+    /// is unpredictable. (`keep` is lanes, not bits: from scalar code the compiler
+    /// packs bits one at a time.)
+    #[inline(always)]
+    pub fn compress(self, j: &[u32; 8], keep: &[u32; 8], out: &mut [u32; 8]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if self.level == Level::Avx2 {
+            // SAFETY: `Avx2` is only set after the CPU reported AVX2 and POPCNT.
+            return unsafe { compress_avx2(j, keep, out) };
+        }
+        let mut m = 0;
+        for (&j, &keep) in j.iter().zip(keep) {
+            // m ≤ t < 8, so the mask only spares the bounds check.
+            out[m & 7] = j;
+            m += (keep & 1) as usize;
+        }
+        m
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 fn with_avx2<T>(f: impl FnOnce() -> T) -> T {
     f()
 }
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,popcnt")]
+#[inline]
+fn compress_avx2(j: &[u32; 8], keep: &[u32; 8], out: &mut [u32; 8]) -> usize {
+    use std::arch::x86_64::*;
+    // SAFETY: the three arrays hold 8 u32, one 256-bit vector each (unaligned access);
+    // a mask of 8 bits indexes the table's 256 entries.
+    unsafe {
+        let keep = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_loadu_si256(keep.as_ptr().cast()))) as usize;
+        let order = _mm256_loadu_si256(COMPRESS[keep].as_ptr().cast());
+        let v = _mm256_loadu_si256(j.as_ptr().cast());
+        _mm256_storeu_si256(out.as_mut_ptr().cast(), _mm256_permutevar8x32_epi32(v, order));
+        keep.count_ones() as usize
+    }
+}
+
+/// For each mask of 8 lanes, the lanes it keeps, in order (then zeros).
+#[cfg(target_arch = "x86_64")]
+static COMPRESS: [[u32; 8]; 256] = {
+    let mut table = [[0; 8]; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let (mut t, mut m) = (0, 0);
+        while t < 8 {
+            if mask >> t & 1 == 1 {
+                table[mask][m] = t as u32;
+                m += 1;
+            }
+            t += 1;
+        }
+        mask += 1;
+    }
+    table
+};
