@@ -11,6 +11,7 @@ use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use crate::sim::wall::wall_accel;
 use rayon::prelude::*;
+use std::any::TypeId;
 
 /// Inputs of the forces stage, all in sorted order.
 pub struct Inputs<'a, R> {
@@ -79,7 +80,7 @@ pub fn compute_into<R: Real>(
                             &cx,
                             i,
                             #[inline(always)]
-                            |pi, pi_rho2| sums_in_lanes(&cx, i, nb.of(i), pi, pi_rho2, mu),
+                            |pi, pi_rho2| sums_in_lanes(&cx, i, nb.of(i), pi, pi_rho2, mu, isa),
                         ),
                         None => accel_of(
                             &cx,
@@ -118,6 +119,7 @@ fn sums_in_lanes<R: Real>(
     pi: R,
     pi_rho2: R,
     mu: R,
+    isa: Isa,
 ) -> (Vec3<R>, Vec3<R>) {
     let k = cx.k;
     let me = cx.packed[i];
@@ -132,14 +134,7 @@ fn sums_in_lanes<R: Real>(
     let mut f = [[zero; LANES]; 3];
     let mut a = [[zero; LANES]; 3];
     for group in neighbours.chunks(LANES) {
-        // Transposed into one array per quantity, so the lane loop reads vectors.
-        let mut q = [[zero; LANES]; 8];
-        for t in 0..LANES {
-            let p = group.get(t).map_or(&far, |&j| &cx.packed[j as usize]);
-            for (q, v) in q.iter_mut().zip([p.pos.x, p.pos.y, p.pos.z, p.pterm, p.vel.x, p.vel.y, p.vel.z, p.rho]) {
-                q[t] = v;
-            }
-        }
+        let q = gather(std::array::from_fn(|t| group.get(t).map_or(&far, |&j| &cx.packed[j as usize])), isa);
         for t in 0..LANES {
             let d = me.pos - Vec3::new(q[0][t], q[1][t], q[2][t]);
             let r = d.norm2().sqrt();
@@ -158,6 +153,28 @@ fn sums_in_lanes<R: Real>(
     }
     let total = |s: &[R; LANES]| ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
     (Vec3::new(total(&f[0]), total(&f[1]), total(&f[2])), Vec3::new(total(&a[0]), total(&a[1]), total(&a[2])))
+}
+
+/// The records transposed into one array per quantity, so that the lane loop reads
+/// vectors.
+#[inline(always)]
+fn gather<R: Real>(rows: [&Packed<R>; LANES], isa: Isa) -> [[R; LANES]; 8] {
+    if TypeId::of::<R>() == TypeId::of::<f32>() {
+        // SAFETY: R is f32, so each `Packed<R>` (repr(C), 8 fields of R) is 8 f32; the
+        // array of references keeps its size.
+        let rows: [&[f32; 8]; LANES] = unsafe { std::mem::transmute(rows) };
+        if let Some(q) = isa.transpose8(rows) {
+            // SAFETY: R is f32, so both types are 64 f32.
+            return unsafe { std::mem::transmute_copy(&q) };
+        }
+    }
+    let mut q = [[R::zero(); LANES]; 8];
+    for (t, p) in rows.iter().enumerate() {
+        for (q, v) in q.iter_mut().zip([p.pos.x, p.pos.y, p.pos.z, p.pterm, p.vel.x, p.vel.y, p.vel.z, p.rho]) {
+            q[t] = v;
+        }
+    }
+    q
 }
 
 /// Σ over the neighbours of (f, a), one at a time, for any kernels and viscosity.

@@ -84,6 +84,19 @@ impl Isa {
         }
         m
     }
+
+    /// The records `rows` (8 f32 each) transposed, `out[k][t] = rows[t][k]`, with AVX2
+    /// (16 shuffles instead of 64 single-lane moves); `None` in the portable build.
+    #[inline(always)]
+    pub fn transpose8(self, rows: [&[f32; 8]; 8]) -> Option<[[f32; 8]; 8]> {
+        #[cfg(target_arch = "x86_64")]
+        if self.level == Level::Avx2 {
+            // SAFETY: `Avx2` is only set after the CPU reported AVX2.
+            return Some(unsafe { transpose8_avx2(rows) });
+        }
+        let _ = rows;
+        None
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -106,6 +119,35 @@ fn compress_avx2(j: &[u32; 8], keep: &[u32; 8], out: &mut [u32; 8]) -> usize {
         _mm256_storeu_si256(out.as_mut_ptr().cast(), _mm256_permutevar8x32_epi32(v, order));
         keep.count_ones() as usize
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn transpose8_avx2(rows: [&[f32; 8]; 8]) -> [[f32; 8]; 8] {
+    use std::arch::x86_64::*;
+    let mut out = [[0.0; 8]; 8];
+    // SAFETY: every row holds 8 f32 (two 128-bit halves), and every row of `out` one
+    // 256-bit vector (unaligned access).
+    unsafe {
+        // Half h of rows t and t + 4 in one vector, so that 4 × 4 transposes within
+        // each 128-bit lane give lanes 0..8 in order.
+        let pair = |t: usize, h: usize| {
+            let lo = _mm256_castps128_ps256(_mm_loadu_ps(rows[t].as_ptr().add(4 * h)));
+            _mm256_insertf128_ps::<1>(lo, _mm_loadu_ps(rows[t + 4].as_ptr().add(4 * h)))
+        };
+        for h in 0..2 {
+            let (a0, a1, a2, a3) = (pair(0, h), pair(1, h), pair(2, h), pair(3, h));
+            let (t0, t1) = (_mm256_unpacklo_ps(a0, a1), _mm256_unpackhi_ps(a0, a1));
+            let (t2, t3) = (_mm256_unpacklo_ps(a2, a3), _mm256_unpackhi_ps(a2, a3));
+            let k = 4 * h;
+            _mm256_storeu_ps(out[k].as_mut_ptr(), _mm256_shuffle_ps::<0x44>(t0, t2));
+            _mm256_storeu_ps(out[k + 1].as_mut_ptr(), _mm256_shuffle_ps::<0xEE>(t0, t2));
+            _mm256_storeu_ps(out[k + 2].as_mut_ptr(), _mm256_shuffle_ps::<0x44>(t1, t3));
+            _mm256_storeu_ps(out[k + 3].as_mut_ptr(), _mm256_shuffle_ps::<0xEE>(t1, t3));
+        }
+    }
+    out
 }
 
 /// For each mask of 8 lanes, the lanes it keeps, in order (then zeros).
