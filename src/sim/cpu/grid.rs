@@ -1,6 +1,6 @@
-//! Stage `grid`: a uniform grid of cubic cells, built by a counting sort (count per
-//! cell, prefix sum, scatter) that reorders the particles into cell order. No cap on
-//! particles per cell; O(N + cells).
+//! Stage `grid`: a uniform grid of cubic cells, built by sorting the particles into
+//! cell order (a parallel sort of (cell, index) keys), then each cell's first index.
+//! No cap on particles per cell; O(N log N + cells).
 //!
 //! The cell side is the caller's choice. The GPU and the surface code use cells of side
 //! = support ([`Grid::new`]); the CPU solver uses half that ([`Grid::fine`]): with the
@@ -147,9 +147,8 @@ pub fn geometry(dim: u32, c: &RoundedBox<f64>, cell: f64) -> ([f64; 3], [u32; 3]
 /// The sort's buffers, kept between steps so that a step allocates nothing.
 #[derive(Clone, Debug, Default)]
 pub struct SortBuffers<R> {
-    cell: Vec<u32>,
-    source: Vec<u32>,
-    next: Vec<u32>,
+    /// Cell · 2³² + index: unique keys, so their order is that of a stable sort by cell.
+    keys: Vec<u64>,
     pos: Vec<Vec3<R>>,
     vel: Vec<Vec3<R>>,
     id: Vec<u32>,
@@ -161,33 +160,38 @@ pub fn build<R: Real>(grid: &mut Grid, p: &mut Particles<R>) {
     build_with(grid, p, &mut SortBuffers::default());
 }
 
-/// [`build`] with buffers reused from the previous step.
+/// Cells per unit of parallel work when filling the cell ranges.
+const CELLS_PER_TASK: usize = 4096;
+
+/// [`build`] with buffers reused from the previous step. A parallel sort of the keys
+/// rather than a counting sort, whose count and scatter are serial; the particles are
+/// nearly in order from the previous step.
 pub fn build_with<R: Real>(grid: &mut Grid, p: &mut Particles<R>, b: &mut SortBuffers<R>) {
     let n = p.pos.len();
-    b.cell.resize(n, 0);
-    b.cell.par_iter_mut().zip(p.pos.par_iter()).for_each(|(c, &x)| *c = grid.linear(grid.coords(x)));
-    let start = &mut grid.cell_start;
-    start.fill(0);
-    for &c in &b.cell {
-        start[c as usize + 1] += 1;
-    }
-    for i in 1..start.len() {
-        start[i] += start[i - 1];
-    }
-    b.next.clear();
-    b.next.extend_from_slice(&start[..start.len() - 1]);
-    b.source.resize(n, 0);
-    for (i, &c) in b.cell.iter().enumerate() {
-        let slot = &mut b.next[c as usize];
-        b.source[*slot as usize] = i as u32;
-        *slot += 1;
-    }
+    b.keys.resize(n, 0);
+    b.keys.par_iter_mut().zip(p.pos.par_iter()).enumerate().for_each(|(i, (key, &x))| {
+        *key = u64::from(grid.linear(grid.coords(x))) << 32 | i as u64;
+    });
+    b.keys.par_sort_unstable();
+    let keys = &b.keys;
+    let cell = |i: usize| (keys[i] >> 32) as usize;
+    // cell_start[c] = how many particles lie in cells before c.
+    grid.cell_start.par_chunks_mut(CELLS_PER_TASK).enumerate().for_each(|(t, starts)| {
+        let first = t * CELLS_PER_TASK;
+        let mut i = keys.partition_point(|&k| ((k >> 32) as usize) < first);
+        for (c, start) in (first..).zip(starts) {
+            while i < n && cell(i) < c {
+                i += 1;
+            }
+            *start = i as u32;
+        }
+    });
     // One parallel pass for the three arrays: each pass ends in a join.
     b.pos.resize(n, Vec3::zero());
     b.vel.resize(n, Vec3::zero());
     b.id.resize(n, 0);
-    (&mut b.pos, &mut b.vel, &mut b.id).into_par_iter().zip(&b.source).for_each(|((x, v, id), &s)| {
-        let s = s as usize;
+    (&mut b.pos, &mut b.vel, &mut b.id).into_par_iter().zip(keys).for_each(|((x, v, id), &key)| {
+        let s = key as u32 as usize;
         (*x, *v, *id) = (p.pos[s], p.vel[s], p.id[s]);
     });
     std::mem::swap(&mut p.pos, &mut b.pos);
