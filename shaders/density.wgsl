@@ -11,11 +11,18 @@
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
 // (Φ, Γ) at the WALL_N + 1 table distances.
 @group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
-// The neighbour lists' two halves (neighbours.wgsl) and how many neighbours each
-// particle has (more than NLIST: its list overflowed and holds nothing forces may use).
-@group(0) @binding(7) var<storage, read_write> nbr: array<u32>;
-@group(0) @binding(8) var<storage, read_write> nbr_hi: array<u32>;
+// The neighbour lists' two halves, as words (s, bits), and each particle's neighbour
+// and word counts (neighbours.wgsl list_counts; more words than fit: its list holds
+// nothing forces may use).
+@group(0) @binding(7) var<storage, read_write> nbr: array<vec2<u32>>;
+@group(0) @binding(8) var<storage, read_write> nbr_hi: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read_write> nbr_count: array<u32>;
+@group(0) @binding(10) var<storage, read> vel_s: array<vec4<f32>>;
+// What forces reads of each neighbour, in two vec4s (two loads instead of four; a
+// load at a per-lane index is a loop over the lanes on llvmpipe, docs/gpu.md):
+// (position, pressure term) and (velocity, density); see `packed`.
+@group(0) @binding(11) var<storage, read_write> xq_s: array<vec4<f32>>;
+@group(0) @binding(12) var<storage, read_write> vr_s: array<vec4<f32>>;
 
 fn wall_density(xi: vec3<f32>) -> f32 {
     if WALL == 0u {
@@ -52,15 +59,15 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     let xi = pos_s[i].xyz;
     let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
-    var count = 0u;
+    var count = vec2<u32>(0u);
     var sum = 0.0;
     for (var z = rows.lo.z; z <= rows.hi.z; z++) {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var s = run.x; s < run.y; s += 32u) {
-                // The neighbours among 32 candidates as bits, then one store per
-                // neighbour: a store inside the candidate loop would cost on every lane
-                // of every candidate (docs/gpu.md, neighbour lists).
+                // The neighbours among 32 candidates as bits, stored as one word: a
+                // store per candidate, or per neighbour, costs on every lane each time
+                // (docs/gpu.md, neighbour lists).
                 var bits = 0u;
                 for (var j = s; j < min(s + 32u, run.y); j++) {
                     let d = xi - pos_s[j].xyz;
@@ -78,28 +85,35 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
 }
 
 // Appends the neighbours marked in `bits` (candidate s + b for bit b) to particle i's
-// list from slot *count on, counting past NLIST.
-fn record(i: u32, s: u32, bits_in: u32, count: ptr<function, u32>) {
-    var bits = bits_in;
-    while bits != 0u {
-        let j = s + firstTrailingBit(bits);
-        let half = NLIST / 2u;
-        if *count < half {
-            nbr[i * half + *count] = j;
-        } else if *count < NLIST {
-            nbr_hi[i * half + *count - half] = j;
-        }
-        bits &= bits - 1u;
-        *count += 1u;
+// list as one word; count: (neighbours, words) so far, counting past the slots.
+fn record(i: u32, s: u32, bits: u32, count: ptr<function, vec2<u32>>) {
+    if bits == 0u {
+        return;
     }
+    let half = list_half();
+    let w = (*count).y;
+    if w < half {
+        nbr[i * half + w] = vec2<u32>(s, bits);
+    } else if w < 2u * half {
+        nbr_hi[i * half + w - half] = vec2<u32>(s, bits);
+    }
+    *count += vec2<u32>(countOneBits(bits), 1u);
 }
 
-// Density and pressure of particle i, its neighbour count recorded.
-fn finish(i: u32, xi: vec3<f32>, sum: f32, count: u32) {
+// Density and pressure of particle i, its neighbour and word counts recorded.
+fn finish(i: u32, xi: vec3<f32>, sum: f32, count: vec2<u32>) {
     if NLIST != 0u {
-        nbr_count[i] = count;
+        nbr_count[i] = list_counts(count.x, count.y);
     }
     let rho = sum * sim.mass + wall_density(xi);
+    let p = eos(rho);
     density[i] = rho;
-    pressure[i] = eos(rho);
+    pressure[i] = p;
+    xq_s[i] = vec4<f32>(xi, pressure_term(p, rho));
+    vr_s[i] = vec4<f32>(vel_s[i].xyz, rho);
+}
+
+// The pressure term forces sums: p/ρ² for the symmetric force, p for Müller's.
+fn pressure_term(p: f32, rho: f32) -> f32 {
+    return select(p, p / (rho * rho), PRESSURE == 1u);
 }

@@ -29,7 +29,7 @@ fn main_sg(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
     let i = min(i0, sim.n - 1u);
     let xi = pos_s[i].xyz;
     let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
-    var count = 0u;
+    var count = vec2<u32>(0u);
     var sum = 0.0;
     for (var z = subgroupMin(rows.lo.z); z <= subgroupMax(rows.hi.z); z++) {
         for (var y = subgroupMin(rows.lo.y); y <= subgroupMax(rows.hi.y); y++) {

@@ -8,24 +8,23 @@
 @group(0) @binding(1) var<uniform> step: Step;
 @group(0) @binding(2) var<storage, read> start: array<u32>;
 @group(0) @binding(3) var<storage, read> cell_s: array<u32>;
-@group(0) @binding(4) var<storage, read> pos_s: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read> vel_s: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read> density: array<f32>;
-@group(0) @binding(7) var<storage, read> pressure: array<f32>;
-@group(0) @binding(8) var<storage, read_write> accel: array<vec4<f32>>;
+// Per sorted particle, written by density: (position, pressure term: p/ρ² for the
+// symmetric force, p for Müller's) and (velocity, density).
+@group(0) @binding(4) var<storage, read> xq_s: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> vr_s: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> accel: array<vec4<f32>>;
 // (Φ, Γ) at the WALL_N + 1 table distances.
-@group(0) @binding(9) var<storage, read> wall_table: array<vec2<f32>>;
-@group(0) @binding(10) var<storage, read> nbr: array<u32>;
-@group(0) @binding(11) var<storage, read> nbr_hi: array<u32>;
-@group(0) @binding(12) var<storage, read> nbr_count: array<u32>;
+@group(0) @binding(7) var<storage, read> wall_table: array<vec2<f32>>;
+@group(0) @binding(8) var<storage, read> nbr: array<vec2<u32>>;
+@group(0) @binding(9) var<storage, read> nbr_hi: array<vec2<u32>>;
+@group(0) @binding(10) var<storage, read> nbr_count: array<u32>;
 
-// Particle i's own values, read once.
+// Particle i's own values, read once; q: its pressure term (as xq_s).
 struct Own {
     x: vec3<f32>,
     v: vec3<f32>,
     rho: f32,
-    p: f32,
-    p_rho2: f32,
+    q: f32,
 }
 
 // What neighbour j adds: to f, forces per volume (divided by ρ_i at the end), and to
@@ -33,14 +32,15 @@ struct Own {
 fn pair(o: Own, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: ptr<function, vec3<f32>>) {
     let r = sqrt(r2);
     let grad = grad_kernel(sim, d, r);
-    let rhoj = density[j];
-    let pj = pressure[j];
+    let vr = vr_s[j];
+    let rhoj = vr.w;
+    let qj = xq_s[j].w;
     if PRESSURE == 1u {
-        *a -= grad * (sim.mass * (o.p_rho2 + pj / (rhoj * rhoj)));
+        *a -= grad * (sim.mass * (o.q + qj));
     } else {
-        *f -= grad * (sim.mass * (o.p + pj) / (2.0 * rhoj));
+        *f -= grad * (sim.mass * (o.q + qj) / (2.0 * rhoj));
     }
-    let vj = vel_s[j].xyz;
+    let vj = vr.xyz;
     if VISC == 0u {
         *f += (vj - o.v) * (sim.mu * sim.mass * visc_laplacian(sim, r) / rhoj);
     } else if VISC == 1u {
@@ -54,8 +54,9 @@ fn pair(o: Own, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: p
     }
 }
 
-// −c (p/ρ²) ρ0 Γ(d) n: the mirror-particle pressure force of the wall's continuum.
-fn wall_accel(xi: vec3<f32>, p: f32, rho: f32) -> vec3<f32> {
+// −c (p/ρ²) ρ0 Γ(d) n: the mirror-particle pressure force of the wall's continuum
+// (q: the pressure term).
+fn wall_accel(xi: vec3<f32>, q: f32, rho: f32) -> vec3<f32> {
     if WALL == 0u {
         return vec3<f32>(0.0);
     }
@@ -66,8 +67,9 @@ fn wall_accel(xi: vec3<f32>, p: f32, rho: f32) -> vec3<f32> {
     let k = u32(s.x);
     let a = wall_table[k].y;
     let gamma = a + s.y * (wall_table[k + 1u].y - a);
+    let p_rho2 = select(q / (rho * rho), q, PRESSURE == 1u);
     let c = select(1.0, 2.0, PRESSURE == 1u);
-    return box_normal(sim, xi) * (-(c * p / (rho * rho)) * sim.rest_density * gamma);
+    return box_normal(sim, xi) * (-(c * p_rho2) * sim.rest_density * gamma);
 }
 
 @compute @workgroup_size(WG)
@@ -77,24 +79,36 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if i >= sim.n {
         return;
     }
-    let rhoi = density[i];
-    let pi = pressure[i];
-    let o = Own(pos_s[i].xyz, vel_s[i].xyz, rhoi, pi, pi / (rhoi * rhoi));
+    let xq = xq_s[i];
+    let vr = vr_s[i];
+    let o = Own(xq.xyz, vr.xyz, vr.w, xq.w);
     let xi = o.x;
     var f = vec3<f32>(0.0);
     var a = vec3<f32>(0.0);
-    let count = select(0u, nbr_count[i], NLIST != 0u);
-    if NLIST != 0u && count <= NLIST {
-        let half = NLIST / 2u;
+    let counts = select(0u, nbr_count[i], NLIST != 0u);
+    if NLIST != 0u && list_fits(counts) {
+        // One loop over the neighbours, the next word loaded when a word's bits run
+        // out: the lanes stay in step (a loop per word diverged; docs/gpu.md).
+        let half = list_half();
         let base = i * half;
-        for (var k = 0u; k < min(count, half); k++) {
-            let j = nbr[base + k];
-            let d = xi - pos_s[j].xyz;
-            pair(o, j, d, dot(d, d), &f, &a);
-        }
-        for (var k = half; k < count; k++) {
-            let j = nbr_hi[base + k - half];
-            let d = xi - pos_s[j].xyz;
+        var w = 0u;
+        var s = 0u;
+        var bits = 0u;
+        for (var k = 0u; k < (counts & 0xffffu); k++) {
+            if bits == 0u {
+                var e: vec2<u32>;
+                if w < half {
+                    e = nbr[base + w];
+                } else {
+                    e = nbr_hi[base + w - half];
+                }
+                s = e.x;
+                bits = e.y;
+                w++;
+            }
+            let j = s + firstTrailingBit(bits);
+            bits &= bits - 1u;
+            let d = xi - xq_s[j].xyz;
             pair(o, j, d, dot(d, d), &f, &a);
         }
     } else {
@@ -103,7 +117,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             for (var y = rows.lo.y; y <= rows.hi.y; y++) {
                 let run = row_range(sim, rows, y, z);
                 for (var j = run.x; j < run.y; j++) {
-                    let d = xi - pos_s[j].xyz;
+                    let d = xi - xq_s[j].xyz;
                     let r2 = dot(d, d);
                     if r2 < sim.support2 && j != i {
                         pair(o, j, d, r2, &f, &a);
@@ -112,7 +126,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
         }
     }
-    var acc = f / rhoi + a + step.gravity.xyz + wall_accel(xi, pi, rhoi);
+    var acc = f / o.rho + a + step.gravity.xyz + wall_accel(xi, o.q, o.rho);
     if CENTRAL != 0u && step.central_on != 0u {
         let to = step.central.xyz - xi;
         let dist = sqrt(dot(to, to));

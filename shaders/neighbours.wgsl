@@ -3,10 +3,27 @@
 // and `forces` (which walks it). The stage declares `start`, the cell starts.
 // docs/gpu.md, neighbour lists.
 
-// Neighbours recorded per particle, in cell order, NLIST / 2 slots in each of two
-// buffers (so that each fits one storage binding); 0: no lists, forces scans the cells.
-// A particle with more keeps only its count, and forces scans the cells for it.
+// u32 slots per particle for its neighbours, NLIST / 2 in each of two buffers (so that
+// each fits one storage binding); 0: no lists, forces scans the cells. A list is words
+// (s, bits): neighbour s + b for each set bit b, in cell order; a particle with more than
+// NLIST / 2 words keeps only its counts, and forces scans the cells for it.
 override NLIST: u32 = 0u;
+
+// Words of a list in each buffer.
+fn list_half() -> u32 {
+    return NLIST / 4u;
+}
+
+// A particle's neighbour count (bits 0–15) and its list's words (16–31), as
+// nbr_count holds them.
+fn list_counts(count: u32, words: u32) -> u32 {
+    return min(count, 0xffffu) | (min(words, 0xffffu) << 16u);
+}
+
+// Whether the list of a particle with these counts holds its neighbours.
+fn list_fits(c: u32) -> bool {
+    return (c >> 16u) <= 2u * list_half();
+}
 
 // The squared gaps from p to the slabs of cells n along each axis.
 fn slab_gap2(sim: Sim, p: vec3<f32>, n: vec3<u32>) -> vec3<f32> {

@@ -1,6 +1,7 @@
-//! The neighbour lists `density` records for `forces` (src/gpu/neighbours.rs): the list
-//! path gives the cell-scan path's fields (up to the order of the sums), with lists that hold every particle,
-//! that overflow for some particles, or none; and a fluid compressed past the lists'
+//! The neighbour lists `density` records for `forces` (src/gpu/neighbours.rs; words of
+//! a first index and 32 bits): the list path gives the cell-scan path's fields (up to
+//! the order of the sums), with lists that hold every particle, that overflow for some
+//! particles, or none; and a fluid compressed past the lists'
 //! capacity still matches the CPU reference (f64) within the parity bounds of
 //! tests/gpu_parity.rs (density 1e-5 of ρ0, acceleration 1e-3 of its largest magnitude).
 
@@ -16,9 +17,10 @@ use sphview::sim::solver::Solver;
 const LAPLACIAN: &str = "{ kind = \"laplacian\", mu = 0.5 }";
 const MONAGHAN: &str = "{ kind = \"monaghan\", alpha = 0.01, beta = 0.0, eta2 = 0.01 }";
 
-/// The fields after `steps` steps with `slots` list slots (None: the scene's), and the
-/// last step's neighbour counts.
-fn run(params: &Params, points: &[[f64; 3]], slots: Option<u32>, steps: u64) -> Option<(Fields, Vec<u32>, u32)> {
+/// The fields after `steps` steps with `slots` list slots (None: the scene's), the
+/// last step's neighbour counts, and which particles' lists overflowed (more words than
+/// half the slots).
+fn run(params: &Params, points: &[[f64; 3]], slots: Option<u32>, steps: u64) -> Option<(Fields, Vec<u32>, Vec<bool>)> {
     let ctx = gpu_common::context()?;
     let mut gpu = match slots {
         Some(s) => GpuSolver::with_neighbour_slots(ctx, params.clone(), points, s),
@@ -27,8 +29,13 @@ fn run(params: &Params, points: &[[f64; 3]], slots: Option<u32>, steps: u64) -> 
     .expect("gpu solver");
     gpu.advance(steps).expect("gpu steps");
     let counts = gpu.neighbour_counts().expect("counts");
-    let slots = gpu.neighbour_slots();
-    Some((gpu.fields().expect("readback"), counts, slots))
+    let words = gpu.neighbour_words().expect("words");
+    assert_eq!(words.len(), counts.len(), "a word count per neighbour count");
+    for (&w, &c) in words.iter().zip(&counts) {
+        assert!(w <= c && c <= 32 * w, "{c} neighbours in {w} words of 32 bits");
+    }
+    let half = gpu.neighbour_slots() / 2;
+    Some((gpu.fields().expect("readback"), counts, words.iter().map(|&w| w > half).collect()))
 }
 
 fn same_as_scan(dim: u32, kernel: &str, viscosity: &str, thesis: bool) {
@@ -38,16 +45,16 @@ fn same_as_scan(dim: u32, kernel: &str, viscosity: &str, thesis: bool) {
     let steps = 3;
     let Some((scan, none, _)) = run(&params, &points, Some(0), steps) else { return };
     assert!(none.is_empty(), "the scan path keeps no counts");
-    let (listed, counts, slots) = run(&params, &points, None, steps).expect("adapter");
-    assert!(slots > 0, "the scene's lists fit");
-    assert!(counts.iter().all(|&c| c <= slots), "a resting block fits its lists (max {:?})", counts.iter().max());
+    let (listed, counts, over) = run(&params, &points, None, steps).expect("adapter");
+    assert!(!counts.is_empty(), "the scene's lists fit");
+    assert!(!over.contains(&true), "a resting block fits its lists");
     // Lists half the typical neighbour count: interior particles overflow and scan, the
     // surface's fit; both kinds must be there for the test to mean something.
     let mean = counts.iter().map(|&c| f64::from(c)).sum::<f64>() / counts.len() as f64;
     let small = (mean / 2.0) as u32 & !1;
-    let (mixed, counts, _) = run(&params, &points, Some(small), steps).expect("adapter");
-    let over = counts.iter().filter(|&&c| c > small).count();
-    assert!(over > 0 && over < counts.len(), "{over} of {} overflow {small} slots", counts.len());
+    let (mixed, _, over) = run(&params, &points, Some(small), steps).expect("adapter");
+    let n_over = over.iter().filter(|&&o| o).count();
+    assert!(n_over > 0 && n_over < over.len(), "{n_over} of {} overflow {small} slots", over.len());
     for (name, f) in [("full lists", &listed), ("overflowing lists", &mixed)] {
         let what = format!("{dim}D {kernel}, {name} against the scan");
         same(&f.density, &scan.density, &format!("{what}: density"));
@@ -85,8 +92,10 @@ fn lists_equal_the_scan_2d_bspline_monaghan() {
     same_as_scan(2, "bspline", MONAGHAN, false);
 }
 
-/// A block squeezed to 0.7 of its spacing (≈ 3× the neighbours at rest) overflows the
-/// scene's lists in its interior; one step still matches the CPU.
+/// A block squeezed to 0.7 of its spacing (≈ 3× the neighbours at rest) overflows
+/// lists of 4 words in its interior (the scene's 28 words hold even 8× the neighbours:
+/// a word covers 32 candidates, mostly neighbours when compressed); one step still
+/// matches the CPU.
 #[test]
 fn a_compressed_block_past_the_lists_matches_the_cpu() {
     let scene = gpu_common::block_scene(3, "muller", LAPLACIAN, false, false);
@@ -95,9 +104,10 @@ fn a_compressed_block_past_the_lists_matches_the_cpu() {
         .iter()
         .map(|p| [0.1 + 0.7 * (p[0] - 0.1), 0.7 * p[1], 0.1 + 0.7 * (p[2] - 0.1)])
         .collect();
-    let Some((g, counts, slots)) = run(&params, &points, None, 1) else { return };
-    let over = counts.iter().filter(|&&c| c > slots).count();
-    assert!(over > counts.len() / 4, "{over} of {} overflow {slots} slots", counts.len());
+    let Some((g, _, over)) = run(&params, &points, Some(8), 1) else { return };
+    let n = over.len();
+    let over = over.iter().filter(|&&o| o).count();
+    assert!(over > n / 4, "{over} of {n} overflow 4 words");
     let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
     cpu.step();
     let p = &cpu.particles;
@@ -111,7 +121,7 @@ fn a_compressed_block_past_the_lists_matches_the_cpu() {
         s_a = s_a.max((0..3).map(|c| a[c] * a[c]).sum::<f64>().sqrt());
     }
     let rel_rho = e_rho / params.rest_density;
-    println!("compressed block, {over} of {} overflow: density {rel_rho:.2e}, accel {:.2e}", counts.len(), e_a / s_a);
+    println!("compressed block, {over} of {n} overflow: density {rel_rho:.2e}, accel {:.2e}", e_a / s_a);
     assert!(rel_rho < 1e-5, "density error {rel_rho:e}");
     assert!(e_a <= 1e-3 * s_a, "acceleration error {:e}", e_a / s_a);
 }

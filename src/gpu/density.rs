@@ -29,7 +29,8 @@ impl DensityPass {
 
     /// The same pass writing into other buffers (the surface passes keep the solver's
     /// own density and pressure in the step's order for the renderer), without the
-    /// neighbour lists, which only `forces` reads.
+    /// neighbour lists, which only `forces` reads. It still writes the packed `xq_s`,
+    /// `vr_s`, harmlessly: each step's `density` rewrites them before its `forces`.
     pub fn with_outputs(
         ctx: &Context,
         spec: Specialisation,
@@ -51,7 +52,10 @@ impl DensityPass {
         let bgl = layout(
             ctx,
             "density",
-            &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite],
+            &[
+                Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite, Read,
+                ReadWrite, ReadWrite,
+            ],
         );
         let bg = bind_group(
             ctx,
@@ -68,6 +72,9 @@ impl DensityPass {
                 (&b.nbr, None),
                 (&b.nbr_hi, None),
                 (&b.nbr_count, None),
+                (&b.vel_s, None),
+                (&b.xq_s, None),
+                (&b.vr_s, None),
             ],
         );
         let pipe = if ctx.subgroups {

@@ -20,7 +20,7 @@ impl ForcesPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
         let mut binds = vec![Uniform, StepUniform];
-        binds.extend([Read; 6]);
+        binds.extend([Read; 4]);
         binds.extend([ReadWrite, Read, Read, Read, Read]);
         let bgl = layout(ctx, "forces", &binds);
         let bg = bind_group(
@@ -32,10 +32,8 @@ impl ForcesPass {
                 (&b.steps, Some(b.step_size)),
                 (&b.count, None),
                 (&b.cell_s, None),
-                (&b.pos_s, None),
-                (&b.vel_s, None),
-                (&b.density, None),
-                (&b.pressure, None),
+                (&b.xq_s, None),
+                (&b.vr_s, None),
                 (&b.accel, None),
                 (&b.wall_table, None),
                 (&b.nbr, None),

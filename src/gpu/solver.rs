@@ -53,6 +53,10 @@ pub struct Buffers {
     pub density: wgpu::Buffer,
     pub pressure: wgpu::Buffer,
     pub accel: wgpu::Buffer,
+    /// Per sorted particle, written by `density` for `forces`: (position, pressure
+    /// term) and (velocity, density), so that a neighbour costs two loads.
+    pub xq_s: wgpu::Buffer,
+    pub vr_s: wgpu::Buffer,
     /// The wall tables (Φ, Γ) (docs/model.md, walls), bound even when walls do not count.
     pub wall_table: wgpu::Buffer,
     /// Neighbour-list slots per particle (0: no lists; src/gpu/neighbours.rs).
@@ -61,8 +65,8 @@ pub struct Buffers {
     /// written by `density`, read by `forces`.
     pub nbr: wgpu::Buffer,
     pub nbr_hi: wgpu::Buffer,
-    /// Neighbours per particle (above `slots`: the list overflowed, and `forces`
-    /// scans the cells for that particle).
+    /// Neighbours (bits 0–15) and list words (16–31) per particle (more words than
+    /// `slots / 2`: the list overflowed, and `forces` scans the cells for that particle).
     pub nbr_count: wgpu::Buffer,
 }
 
@@ -81,7 +85,7 @@ impl Buffers {
         let cells = sim.dims[3];
         let vec4 = 16 * u64::from(n.max(1));
         let word = 4 * u64::from(n.max(1));
-        let slots = slots.map_or_else(|| neighbours::choose(ctx, p, n), |s| s.div_ceil(2) * 2);
+        let slots = slots.map_or_else(|| neighbours::choose(ctx, p, n), |s| s.div_ceil(4) * 4);
         let list = neighbours::half_bytes(n, slots);
         for (what, bytes) in
             [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1)), ("neighbour lists", list)]
@@ -137,6 +141,8 @@ impl Buffers {
             density: storage("density", word),
             pressure: storage("pressure", word),
             accel: storage("accel", vec4),
+            xq_s: storage("sorted position, pressure term", vec4),
+            vr_s: storage("sorted velocity, density", vec4),
             wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
             slots,
             nbr: storage("neighbour lists, first half", list),
@@ -206,7 +212,7 @@ impl GpuSolver {
         Self::build(ctx, params, points, None)
     }
 
-    /// The solver with `slots` neighbour-list slots per particle (rounded up to even)
+    /// The solver with `slots` neighbour-list slots per particle (rounded up to a multiple of 4)
     /// instead of the scene's (0: `forces` scans the cells), for the tests of both paths.
     pub fn with_neighbour_slots(
         ctx: Arc<Context>,
@@ -475,20 +481,32 @@ impl GpuSolver {
         self.buffers.slots
     }
 
-    /// Each sorted particle's neighbour count from the last step's `density` (above
-    /// `neighbour_slots()`: its list overflowed); empty without lists.
+    /// Each sorted particle's neighbour count from the last step's `density`; empty
+    /// without lists.
     pub fn neighbour_counts(&self) -> Result<Vec<u32>, GpuError> {
+        Ok(self.list_counts()?.iter().map(|&c| c & 0xffff).collect())
+    }
+
+    /// Each sorted particle's list words (s, bits) from the last step's `density`
+    /// (above half the slots: its list overflowed, and `forces` scanned the cells for
+    /// it); empty without lists.
+    pub fn neighbour_words(&self) -> Result<Vec<u32>, GpuError> {
+        Ok(self.list_counts()?.iter().map(|&c| c >> 16).collect())
+    }
+
+    /// Neighbour and word counts as `density` packs them (shaders/neighbours.wgsl).
+    fn list_counts(&self) -> Result<Vec<u32>, GpuError> {
         if self.buffers.slots == 0 {
             return Ok(Vec::new());
         }
         self.read_words(&self.buffers.nbr_count, u64::from(self.buffers.n))
     }
 
-    /// The entries the last step's `density` wrote into the neighbour lists (each
-    /// particle's count, at most the slots; 0 without lists).
+    /// The u32 entries the last step's `density` wrote into the neighbour lists (two
+    /// per word, at most the slots per particle; 0 without lists).
     pub fn neighbour_entries(&self) -> Result<u64, GpuError> {
         let slots = self.buffers.slots;
-        Ok(self.neighbour_counts()?.iter().map(|&c| u64::from(c.min(slots))).sum())
+        Ok(self.neighbour_words()?.iter().map(|&w| u64::from((2 * w).min(slots))).sum())
     }
 
     /// The sorted grid of the last step.
