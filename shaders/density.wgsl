@@ -59,6 +59,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     let xi = pos_s[i].xyz;
     let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
+    let k = kernel_of(sim);
     var count = vec2<u32>(0u);
     var sum = 0.0;
     for (var z = rows.lo.z; z <= rows.hi.z; z++) {
@@ -72,8 +73,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 for (var j = s; j < min(s + 32u, run.y); j++) {
                     let d = xi - pos_s[j].xyz;
                     let r2 = dot(d, d);
-                    sum += density_kernel(sim, r2);
-                    bits |= select(0u, 1u << (j - s), r2 < sim.support2 && j != i);
+                    sum += density_kernel(k, r2);
+                    bits |= select(0u, 1u << (j - s), r2 < k.support2 && j != i);
                 }
                 if NLIST != 0u {
                     record(i, s, bits, &count);

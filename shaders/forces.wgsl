@@ -19,6 +19,18 @@
 @group(0) @binding(9) var<storage, read> nbr_hi: array<vec2<u32>>;
 @group(0) @binding(10) var<storage, read> nbr_count: array<u32>;
 
+// The constants the pair terms use, read from the uniform once per invocation
+// (kernels.wgsl, Kernel).
+struct Consts {
+    k: Kernel,
+    mass: f32,
+    mu: f32,
+    eta2: f32,
+    alpha: f32,
+    sound: f32,
+    beta: f32,
+}
+
 // Particle i's own values, read once; q: its pressure term (as xq_s).
 struct Own {
     x: vec3<f32>,
@@ -29,27 +41,27 @@ struct Own {
 
 // What neighbour j adds: to f, forces per volume (divided by ρ_i at the end), and to
 // a, accelerations.
-fn pair(o: Own, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: ptr<function, vec3<f32>>) {
+fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: ptr<function, vec3<f32>>) {
     let r = sqrt(r2);
-    let grad = grad_kernel(sim, d, r);
+    let grad = grad_kernel(c.k, d, r);
     let vr = vr_s[j];
     let rhoj = vr.w;
     let qj = xq_s[j].w;
     if PRESSURE == 1u {
-        *a -= grad * (sim.mass * (o.q + qj));
+        *a -= grad * (c.mass * (o.q + qj));
     } else {
-        *f -= grad * (sim.mass * (o.q + qj) / (2.0 * rhoj));
+        *f -= grad * (c.mass * (o.q + qj) / (2.0 * rhoj));
     }
     let vj = vr.xyz;
     if VISC == 0u {
-        *f += (vj - o.v) * (sim.mu * sim.mass * visc_laplacian(sim, r) / rhoj);
+        *f += (vj - o.v) * (c.mu * c.mass * visc_laplacian(c.k, r) / rhoj);
     } else if VISC == 1u {
         let vr = dot(o.v - vj, d);
         if vr < 0.0 {
-            let mu = sim.h * vr / (r2 + sim.eta2);
+            let mu = c.k.h * vr / (r2 + c.eta2);
             let rho_bar = 0.5 * (o.rho + rhoj);
-            let pi_ij = (-sim.alpha * sim.speed_of_sound * mu + sim.beta * mu * mu) / rho_bar;
-            *a -= grad * (sim.mass * pi_ij);
+            let pi_ij = (-c.alpha * c.sound * mu + c.beta * mu * mu) / rho_bar;
+            *a -= grad * (c.mass * pi_ij);
         }
     }
 }
@@ -82,6 +94,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let xq = xq_s[i];
     let vr = vr_s[i];
     let o = Own(xq.xyz, vr.xyz, vr.w, xq.w);
+    let c = Consts(kernel_of(sim), sim.mass, sim.mu, sim.eta2, sim.alpha, sim.speed_of_sound, sim.beta);
     let xi = o.x;
     var f = vec3<f32>(0.0);
     var a = vec3<f32>(0.0);
@@ -109,7 +122,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             let j = s + firstTrailingBit(bits);
             bits &= bits - 1u;
             let d = xi - xq_s[j].xyz;
-            pair(o, j, d, dot(d, d), &f, &a);
+            pair(o, c, j, d, dot(d, d), &f, &a);
         }
     } else {
         let rows = rows_of(sim, xi, cell_unlinear(sim, cell_s[i]));
@@ -119,8 +132,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 for (var j = run.x; j < run.y; j++) {
                     let d = xi - xq_s[j].xyz;
                     let r2 = dot(d, d);
-                    if r2 < sim.support2 && j != i {
-                        pair(o, j, d, r2, &f, &a);
+                    if r2 < c.k.support2 && j != i {
+                        pair(o, c, j, d, r2, &f, &a);
                     }
                 }
             }

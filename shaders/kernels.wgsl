@@ -1,16 +1,33 @@
 // The smoothing kernels (src/sim/kernels.rs), for the set chosen by KERNEL.
 
-fn poly6(sim: Sim, r2: f32) -> f32 {
-    if r2 >= sim.support2 {
-        return 0.0;
-    }
-    let d = sim.support2 - r2;
-    return sim.poly6_c * d * d * d;
+// The kernels' constants, read from the uniform once per invocation and passed in:
+// read inside a neighbour loop, llvmpipe loads them there again for every candidate,
+// lane by lane (docs/gpu.md, uniforms in loops).
+struct Kernel {
+    h: f32,
+    support: f32,
+    support2: f32,
+    poly6_c: f32,
+    spiky_c: f32,
+    visc_lap_c: f32,
+    bspline_c: f32,
 }
 
-fn bspline(sim: Sim, r: f32) -> f32 {
-    let q = r / sim.h;
-    let c = sim.bspline_c;
+fn kernel_of(sim: Sim) -> Kernel {
+    return Kernel(sim.h, sim.support, sim.support2, sim.poly6_c, sim.spiky_c, sim.visc_lap_c, sim.bspline_c);
+}
+
+fn poly6(k: Kernel, r2: f32) -> f32 {
+    if r2 >= k.support2 {
+        return 0.0;
+    }
+    let d = k.support2 - r2;
+    return k.poly6_c * d * d * d;
+}
+
+fn bspline(k: Kernel, r: f32) -> f32 {
+    let q = r / k.h;
+    let c = k.bspline_c;
     if q < 1.0 {
         return c * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
     } else if q < 2.0 {
@@ -20,27 +37,27 @@ fn bspline(sim: Sim, r: f32) -> f32 {
     return 0.0;
 }
 
-fn density_kernel(sim: Sim, r2: f32) -> f32 {
+fn density_kernel(k: Kernel, r2: f32) -> f32 {
     if KERNEL == 0u {
-        return poly6(sim, r2);
+        return poly6(k, r2);
     }
-    return bspline(sim, sqrt(r2));
+    return bspline(k, sqrt(r2));
 }
 
-fn spiky_grad(sim: Sim, d: vec3<f32>, r: f32) -> vec3<f32> {
-    if r >= sim.support || r <= 0.0 {
+fn spiky_grad(k: Kernel, d: vec3<f32>, r: f32) -> vec3<f32> {
+    if r >= k.support || r <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let w = sim.support - r;
-    return d * (-3.0 * sim.spiky_c * w * w / r);
+    let w = k.support - r;
+    return d * (-3.0 * k.spiky_c * w * w / r);
 }
 
-fn bspline_grad(sim: Sim, d: vec3<f32>, r: f32) -> vec3<f32> {
+fn bspline_grad(k: Kernel, d: vec3<f32>, r: f32) -> vec3<f32> {
     if r <= 0.0 {
         return vec3<f32>(0.0);
     }
-    let q = r / sim.h;
-    let c = sim.bspline_c;
+    let q = r / k.h;
+    let c = k.bspline_c;
     var dwdq: f32;
     if q < 1.0 {
         dwdq = c * (-3.0 * q + 2.25 * q * q);
@@ -50,21 +67,21 @@ fn bspline_grad(sim: Sim, d: vec3<f32>, r: f32) -> vec3<f32> {
     } else {
         return vec3<f32>(0.0);
     }
-    return d * (dwdq / (sim.h * r));
+    return d * (dwdq / (k.h * r));
 }
 
-fn grad_kernel(sim: Sim, d: vec3<f32>, r: f32) -> vec3<f32> {
+fn grad_kernel(k: Kernel, d: vec3<f32>, r: f32) -> vec3<f32> {
     if KERNEL == 0u {
-        return spiky_grad(sim, d, r);
+        return spiky_grad(k, d, r);
     }
-    return bspline_grad(sim, d, r);
+    return bspline_grad(k, d, r);
 }
 
-fn visc_laplacian(sim: Sim, r: f32) -> f32 {
-    if r >= sim.support {
+fn visc_laplacian(k: Kernel, r: f32) -> f32 {
+    if r >= k.support {
         return 0.0;
     }
-    return sim.visc_lap_c * (sim.support - r);
+    return k.visc_lap_c * (k.support - r);
 }
 
 // Where distance d inside the wall falls in the wall tables Φ, Γ: (interval, fraction),
