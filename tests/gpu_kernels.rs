@@ -2,8 +2,8 @@
 //! - the container code (shaders/container.wgsl: `intersect`, `respond`, `advance`, as
 //!   the `integrate` stage runs it) on 4 900 random segments per dimension in one
 //!   dispatch (gpu::collide), against `RoundedBox<f32>` and `RoundedBox<f64>`;
-//! - the multi-level prefix sum, exactly, at sizes around the block boundaries and at
-//!   10 000 000 entries;
+//! - the multi-level prefix sum, exactly, at sizes around the block boundaries (with
+//!   and without subgroups) and at 10 000 000 entries;
 //! - a dispatch of more than 65 535 workgroups, split over y (the scan of 16 777 217
 //!   entries: 65 537 workgroups at its first level, four levels).
 //!
@@ -402,9 +402,17 @@ fn check_scan(ctx: &Context, n: usize, max: u32, seed: u64) {
 fn prefix_sum_is_exact_around_block_boundaries_and_at_10m() {
     let Some(ctx) = gpu_common::context() else { return };
     let b = WORKGROUP as usize;
+    // The block scan without subgroups too, where the adapter has them (shaders/prefix_sum_sg.wgsl).
+    let mut plain = sphview::gpu::Context::new().expect("second context");
+    let both = plain.subgroups;
+    plain.subgroups = false;
+    let plain = std::sync::Arc::new(plain);
     // One level up to 256, two up to 65 536, three up to 16 777 216.
     for n in [1, 2, b - 1, b, b + 1, 2 * b - 1, 2 * b + 1, b * b - 1, b * b, b * b + 1, b * b + b + 1, 3 * b * b + 7] {
         check_scan(&ctx, n, 7, n as u64);
+        if both {
+            check_scan(&plain, n, 7, n as u64);
+        }
     }
     check_scan(&ctx, 10_000_000, 15, 10);
 }

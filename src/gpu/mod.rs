@@ -36,15 +36,17 @@ const FIELD: &str = include_str!("../../shaders/field.wgsl");
 const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
 const NEIGHBOURS: &str = include_str!("../../shaders/neighbours.wgsl");
 const DENSITY: &str = include_str!("../../shaders/density.wgsl");
+const PREFIX_SUM: &str = include_str!("../../shaders/prefix_sum.wgsl");
 
 /// The shared files a stage may include, by name.
-pub const INCLUDES: [(&str, &str); 6] = [
+pub const INCLUDES: [(&str, &str); 7] = [
     ("kernels.wgsl", KERNELS),
     ("container.wgsl", CONTAINER),
     ("field.wgsl", FIELD),
     ("surfels.wgsl", SURFELS),
     ("neighbours.wgsl", NEIGHBOURS),
     ("density.wgsl", DENSITY),
+    ("prefix_sum.wgsl", PREFIX_SUM),
 ];
 
 /// A stage's shader: the file it is written in and the shared files it needs.
@@ -81,9 +83,10 @@ impl ShaderSource {
 
 /// Every stage's shader (and the collision test hook's), for the passes and for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 12] = [
+pub const SHADERS: [ShaderSource; 13] = [
     grid::SHADER,
     prefix_sum::SHADER,
+    prefix_sum::SHADER_SUBGROUPS,
     scatter::SHADER,
     density::SHADER,
     density::SHADER_SUBGROUPS,

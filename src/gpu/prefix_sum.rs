@@ -10,6 +10,13 @@ use wgpu::util::DeviceExt;
 pub const SHADER: ShaderSource =
     ShaderSource { name: "prefix_sum.wgsl", includes: &[], body: include_str!("../../shaders/prefix_sum.wgsl") };
 
+/// The block scan on adapters with subgroups: entry `scan_blocks_sg` (docs/gpu.md, subgroups).
+pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
+    name: "prefix_sum_sg.wgsl",
+    includes: &["prefix_sum.wgsl"],
+    body: include_str!("../../shaders/prefix_sum_sg.wgsl"),
+};
+
 pub struct PrefixSum {
     scan: wgpu::ComputePipeline,
     add: wgpu::ComputePipeline,
@@ -64,7 +71,11 @@ impl PrefixSum {
         }
         buffers.extend(sums);
         Self {
-            scan: pipeline(ctx, &SHADER, "scan_blocks", spec, &bgl),
+            scan: if ctx.subgroups {
+                pipeline(ctx, &SHADER_SUBGROUPS, "scan_blocks_sg", spec, &bgl)
+            } else {
+                pipeline(ctx, &SHADER, "scan_blocks", spec, &bgl)
+            },
             add: pipeline(ctx, &SHADER, "add_sums", spec, &bgl),
             levels,
             _buffers: buffers,

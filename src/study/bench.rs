@@ -34,7 +34,7 @@ pub fn block_with_dormant_central_force(n: u64) -> Result<Scene, SceneError> {
 }
 
 /// Bytes a GPU pass must move at least, for `n` particles and `cells` grid cells, with
-/// `listed` neighbour-list entries in all (0 without lists; src/gpu/neighbours.rs):
+/// `listed` neighbour-list u32 entries in all (two per word; 0 without lists; src/gpu/neighbours.rs):
 /// every buffer it reads or writes, once (neighbour reads assumed served from cache).
 /// Divided by a pass's time and the device's bandwidth, this is how close the pass is
 /// to its memory-bound limit — an upper bound on its efficiency.
@@ -50,12 +50,13 @@ pub fn compulsory_bytes(pass: &str, n: u64, cells: u64, listed: u64) -> u64 {
         "prefix_sum" => 2 * 2 * starts,
         // Read cell, rank, pos, vel, id and the starts; write the four sorted arrays.
         "scatter" => 3 * word + 2 * vec4 + starts + (2 * vec4 + 2 * word),
-        // Read sorted pos and cell and the starts; write density, pressure and the lists.
-        "density" => vec4 + word + starts + 2 * word + lists,
-        // Read pos, vel, density, pressure and the lists (without lists: cell and the
-        // starts); write accel.
-        "forces" if listed > 0 => 2 * vec4 + 2 * word + lists + vec4,
-        "forces" => 2 * vec4 + 3 * word + starts + vec4,
+        // Read sorted pos, vel and cell and the starts; write density, pressure, the
+        // packed (position, pressure term) and (velocity, density), and the lists.
+        "density" => 2 * vec4 + word + starts + 2 * word + 2 * vec4 + lists,
+        // Read the two packed vec4s and the lists (without lists: cell and the starts);
+        // write accel.
+        "forces" if listed > 0 => 2 * vec4 + lists + vec4,
+        "forces" => 2 * vec4 + word + starts + vec4,
         // Read pos, vel, id, accel; write pos, vel, id.
         "integrate" => 3 * vec4 + word + 2 * vec4 + word,
         _ => 0,
