@@ -381,6 +381,19 @@ fn record(payload: &[u8]) -> Vec<u8> {
     r
 }
 
+/// The tiny scene's run file written again from `run`'s states, each state's encoding
+/// passed through `edit` (with its index) before it is framed: no end record.
+fn rewritten(run: &run_file::Run, mut edit: impl FnMut(usize, &mut Vec<u8>)) -> Vec<u8> {
+    let mut bytes = header(TINY_SCENE, 3, 384);
+    for (i, s) in run.states.iter().enumerate() {
+        let mut payload = Vec::new();
+        sphview::io::state_file::write_bin(&mut payload, s).unwrap();
+        edit(i, &mut payload);
+        bytes.extend_from_slice(&record(&payload));
+    }
+    bytes
+}
+
 #[test]
 fn a_header_claiming_billions_of_particles_is_refused_before_allocating() {
     let tmp = tempfile::tempdir().unwrap();
@@ -412,15 +425,11 @@ fn a_state_with_time_nan_is_damage_everywhere() {
     store_run(&scene, &dir, &["--backend", "cpu"]);
     let file = dir.join(run_file::FILE_NAME);
     let run = run_file::read(&file).unwrap();
-    let mut bytes = header(TINY_SCENE, 3, 384);
-    for (i, s) in run.states.iter().enumerate() {
-        let mut payload = Vec::new();
-        sphview::io::state_file::write_bin(&mut payload, s).unwrap();
+    let bytes = rewritten(&run, |i, payload| {
         if i == 2 {
             payload[24..32].copy_from_slice(&f64::NAN.to_le_bytes());
         }
-        bytes.extend_from_slice(&record(&payload));
-    }
+    });
     std::fs::write(&file, &bytes).unwrap();
     let read = run_file::read(&file).unwrap();
     assert_eq!(read.states.len(), 2);
@@ -460,17 +469,9 @@ fn replay_checks_every_state_not_only_the_last() {
     let dir = tmp.path().join("run");
     store_run(&scene, &dir, &["--backend", "cpu"]);
     let file = dir.join(run_file::FILE_NAME);
-    let run = run_file::read(&file).unwrap();
-    let mut bytes = header(TINY_SCENE, 3, 384);
-    for (i, s) in run.states.iter().enumerate() {
-        let mut s = s.clone();
-        if i == 1 {
-            s.pos[17][1] = f32::NAN;
-        }
-        let mut payload = Vec::new();
-        sphview::io::state_file::write_bin(&mut payload, &s).unwrap();
-        bytes.extend_from_slice(&record(&payload));
-    }
+    let mut run = run_file::read(&file).unwrap();
+    run.states[1].pos[17][1] = f32::NAN;
+    let mut bytes = rewritten(&run, |_, _| {});
     let mut w = std::fs::read(&file).unwrap();
     bytes.extend_from_slice(&w.split_off(w.len() - 36));
     std::fs::write(&file, &bytes).unwrap();

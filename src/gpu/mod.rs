@@ -3,6 +3,7 @@
 //! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
 //! constants, many steps per submission.
 
+pub mod append;
 pub mod collide;
 pub mod context;
 pub mod curve;

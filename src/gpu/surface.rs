@@ -5,13 +5,12 @@
 //! a buffer of fixed capacity through an atomic counter and the indirect draw arguments
 //! are written on the GPU, so drawing needs no readback.
 
+use super::append::AppendPass;
 use super::context::GpuError;
-use super::curve::CurvePass;
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
 use super::sensor::SensorPass;
-use super::spheres::SpheresPass;
-use super::{Context, GpuSolver};
+use super::{Context, GpuSolver, curve, spheres};
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::surface::curve::Corners;
@@ -101,11 +100,6 @@ pub fn default_capacity(dim: u32, n: u32, sp: &SurfaceParams) -> u32 {
     all.min((all / 4).max(1 << 16)).min(1 << 22) as u32
 }
 
-enum Extract {
-    Spheres(SpheresPass),
-    Curve(CurvePass),
-}
-
 struct SensorState {
     pass: SensorPass,
     uniform: wgpu::Buffer,
@@ -118,7 +112,8 @@ struct SensorState {
 
 pub struct SurfacePasses {
     density: DensityPass,
-    extract: Extract,
+    /// Marching spheres in 3D, the level curve in 2D.
+    extract: AppendPass,
     out: SurfelBuffers,
     sensor: Option<SensorState>,
     _buffers: [wgpu::Buffer; 4],
@@ -195,9 +190,9 @@ impl SurfacePasses {
                 limit: "u32 thread index (particles × template points)",
                 max: u64::from(u32::MAX),
             })?;
-            Extract::Spheres(SpheresPass::new(ctx, spec, &inputs, &points, &out, threads))
+            spheres::pass(ctx, spec, &inputs, &points, &out, threads)
         } else {
-            Extract::Curve(CurvePass::new(ctx, spec, &inputs, &out, sp.resolution))
+            curve::pass(ctx, spec, &inputs, &out, sp.resolution)
         };
         let sensor = match opts.sensor {
             None => None,
@@ -233,10 +228,8 @@ impl SurfacePasses {
         let mut pass =
             enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("surface"), timestamp_writes: None });
         self.density.encode(&mut pass);
-        match &self.extract {
-            Extract::Spheres(s) if surfels => s.encode(&mut pass),
-            Extract::Curve(c) if surfels => c.encode(&mut pass),
-            _ => {}
+        if surfels {
+            self.extract.encode(&mut pass);
         }
         if let Some(s) = &self.sensor {
             s.pass.encode(&mut pass);
