@@ -15,6 +15,9 @@ override PRESSURE: u32 = 1u;
 override WALL: u32 = 1u;
 // Intervals of the wall tables Φ, Γ over [0, support] (src/sim/wall.rs WALL_N).
 const WALL_N: u32 = 64u;
+// Intervals per axis of the edge and corner tables (src/sim/wall.rs EDGE_N, CORNER_N).
+const EDGE_N: u32 = 32u;
+const CORNER_N: u32 = 16u;
 // 1 when the timeline has a central-force phase (forces), and one with friction
 // (integrate); 0 leaves that code out of the pipeline.
 override CENTRAL: u32 = 1u;

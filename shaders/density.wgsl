@@ -9,7 +9,7 @@
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> density: array<f32>;
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
-// (Φ, Γ) at the WALL_N + 1 table distances.
+// The wall tables (wall.wgsl).
 @group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
 // The neighbour lists' two halves (neighbours.wgsl) and how many neighbours each
 // particle has (more than NLIST: its list overflowed and holds nothing forces may use).
@@ -21,13 +21,7 @@ fn wall_density(xi: vec3<f32>) -> f32 {
     if WALL == 0u {
         return 0.0;
     }
-    let s = wall_slot(sim, -sdf(sim, xi));
-    if s.x < 0.0 {
-        return 0.0;
-    }
-    let k = u32(s.x);
-    let a = wall_table[k].x;
-    return sim.rest_density * (a + s.y * (wall_table[k + 1u].x - a));
+    return sim.rest_density * wall_share(xi).x;
 }
 
 fn eos(rho: f32) -> f32 {

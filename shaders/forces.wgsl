@@ -13,7 +13,7 @@
 @group(0) @binding(6) var<storage, read> density: array<f32>;
 @group(0) @binding(7) var<storage, read> pressure: array<f32>;
 @group(0) @binding(8) var<storage, read_write> accel: array<vec4<f32>>;
-// (Φ, Γ) at the WALL_N + 1 table distances.
+// The wall tables (wall.wgsl).
 @group(0) @binding(9) var<storage, read> wall_table: array<vec2<f32>>;
 @group(0) @binding(10) var<storage, read> nbr: array<u32>;
 @group(0) @binding(11) var<storage, read> nbr_hi: array<u32>;
@@ -54,20 +54,13 @@ fn pair(o: Own, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<f32>>, a: p
     }
 }
 
-// −c (p/ρ²) ρ0 Γ(d) n: the mirror-particle pressure force of the wall's continuum.
+// −c (p/ρ²) ρ0 Γ⃗: the mirror-particle pressure force of the walls (wall.wgsl).
 fn wall_accel(xi: vec3<f32>, p: f32, rho: f32) -> vec3<f32> {
     if WALL == 0u {
         return vec3<f32>(0.0);
     }
-    let s = wall_slot(sim, -sdf(sim, xi));
-    if s.x < 0.0 {
-        return vec3<f32>(0.0);
-    }
-    let k = u32(s.x);
-    let a = wall_table[k].y;
-    let gamma = a + s.y * (wall_table[k + 1u].y - a);
     let c = select(1.0, 2.0, PRESSURE == 1u);
-    return box_normal(sim, xi) * (-(c * p / (rho * rho)) * sim.rest_density * gamma);
+    return wall_share(xi).yzw * (-(c * p / (rho * rho)) * sim.rest_density);
 }
 
 @compute @workgroup_size(WG)

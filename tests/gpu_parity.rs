@@ -14,6 +14,7 @@ mod gpu_common;
 
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;
+use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::init;
 use sphview::sim::params::Params;
@@ -59,18 +60,23 @@ fn cpu_fields(params: &Params, points: &[[f64; 3]], steps: u64) -> CpuFields {
 }
 
 fn parity(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool) {
+    let scene = gpu_common::block_scene(dim, kernel, viscosity, central, thesis);
+    let label = format!("{dim}D {kernel} {viscosity} central={central} thesis={thesis}");
+    parity_of(&scene, &label);
+}
+
+fn parity_of(scene: &Scene, label: &str) {
     // After one step velocities are still v0 = 0 (viscosity inactive); after ten the
     // viscosity terms act, and the bounds widen by 10 for the ten steps' rounding.
     for (steps, widen) in [(1, 1.0), (10, 10.0)] {
-        parity_after(dim, kernel, viscosity, central, thesis, steps, widen);
+        parity_after(scene, label, steps, widen);
     }
 }
 
-fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool, steps: u64, widen: f64) {
+fn parity_after(scene: &Scene, label: &str, steps: u64, widen: f64) {
     let Some(ctx) = gpu_common::context() else { return };
-    let scene = gpu_common::block_scene(dim, kernel, viscosity, central, thesis);
-    let params = Params::new(&scene);
-    let points = init::lattice_points(&scene);
+    let params = Params::new(scene);
+    let points = init::lattice_points(scene);
     assert!(points.len() >= 4096, "{} particles", points.len());
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points).expect("gpu solver");
     sphview::sim::solver::Solver::advance(&mut gpu, steps).expect("gpu step");
@@ -84,7 +90,7 @@ fn parity_after(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: 
     let (e_v, s_v) = max_abs(&g.vel, &vel);
     let rel_rho = e_rho / params.rest_density;
     println!(
-        "{steps} steps {dim}D {kernel} {viscosity} central={central} thesis={thesis} n={}: density {rel_rho:.2e}, pressure {:.2e}, accel {:.2e}, pos {e_x:.2e} m, vel {:.2e}",
+        "{steps} steps {label} n={}: density {rel_rho:.2e}, pressure {:.2e}, accel {:.2e}, pos {e_x:.2e} m, vel {:.2e}",
         points.len(),
         e_p / s_p,
         e_a / s_a,
@@ -151,4 +157,19 @@ fn parity_3d_muller_monaghan() {
 #[test]
 fn parity_2d_bspline_laplacian() {
     parity(2, "bspline", LAPLACIAN, false, true);
+}
+
+/// Walls counted along the box's edges and in its corners (the sharp box's share,
+/// docs/model.md, walls): a block filling the floor from wall to wall along x and
+/// against the back wall along z, in a box with a narrow rounding.
+#[test]
+fn parity_along_edges_and_in_corners() {
+    for dim in [2, 3] {
+        let mut s = gpu_common::block_scene(dim, "bspline", LAPLACIAN, false, false);
+        s.container.corner_radius = 0.005;
+        let b = &mut s.fluid.block[0];
+        b.min = vec![0.0; dim as usize];
+        b.max = if dim == 3 { vec![1.0, 0.25, 0.4] } else { vec![1.0, 0.15] };
+        parity_of(&s, &format!("{dim}D edges and corners"));
+    }
 }

@@ -194,3 +194,21 @@ fn every_include_resolves_and_an_unknown_one_fails() {
     assert_eq!(bad.try_text(), Err("kernel.wgsl"));
     assert!(std::panic::catch_unwind(|| bad.text()).is_err());
 }
+
+/// The value of a WGSL `const NAME: u32` of a module.
+fn u32_const(m: &naga::Module, name: &str) -> u32 {
+    let (_, c) = m.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+    match m.global_expressions[c.init] {
+        naga::Expression::Literal(naga::Literal::U32(v)) => v,
+        ref e => panic!("{name} = {e:?}"),
+    }
+}
+
+#[test]
+fn the_wall_table_sizes_match_the_rust_tables() {
+    use sphview::sim::wall::{CORNER_N, EDGE_N, WALL_N};
+    let m = module(&text_of("forces.wgsl"), "forces");
+    assert_eq!(u32_const(&m, "WALL_N") as usize, WALL_N);
+    assert_eq!(u32_const(&m, "EDGE_N") as usize, EDGE_N);
+    assert_eq!(u32_const(&m, "CORNER_N") as usize, CORNER_N);
+}

@@ -1,7 +1,8 @@
 //! The pressure force forms and the walls' share of the density (docs/model.md): the
 //! symmetric force returns ∇p on a lattice, Müller's half of it; the wall tables tend to
 //! half the kernel at the wall on fine lattices and hold Γ = −Φ′ where the gradient is
-//! the density kernel's; a lattice particle resting on the floor reads ρ0.
+//! the density kernel's; a lattice particle resting on the floor reads ρ0, and one in
+//! an edge or a corner of the box reads what a particle inside the lattice reads.
 
 use sphview::scene::Scene;
 use sphview::sim::cpu::{CpuSolver, density, forces, grid};
@@ -9,7 +10,7 @@ use sphview::sim::init;
 use sphview::sim::kernels::{KernelSet, Kernels};
 use sphview::sim::params::Params;
 use sphview::sim::timeline::Environment;
-use sphview::sim::wall::{WALL_N, WallTable};
+use sphview::sim::wall::{CORNER_N, EDGE_N, WALL_N, WallTable};
 
 /// A 1 m box in zero gravity, a block of fluid at spacing 0.02 filling `block`.
 fn scene(dim: u32, kernel: &str, h: f64, force: &str, wall_density: bool, block: (&str, &str)) -> Scene {
@@ -130,6 +131,109 @@ fn a_particle_resting_on_the_floor_reads_rest_density() {
             let without = floor_density(dim, kernel, h, false);
             println!("{dim}D {kernel}: ρ/ρ0 on the floor {with:.4} with the wall, {without:.4} without");
             assert!(without < 0.9, "{dim}D {kernel}: without the wall ρ/ρ0 = {without:.4}");
+        }
+    }
+}
+
+/// ρ/ρ0 of the particles nearest each of `targets`, in a lattice block filling `block`
+/// in a box rounded by `radius`, the walls counted in the density; and the part of it
+/// the nearest plane alone would give (the walls' share taken as Φ(−sdf)).
+fn densities_at(
+    dim: u32,
+    kernel: &str,
+    h: f64,
+    radius: f64,
+    block: (&str, &str),
+    targets: &[[f64; 3]],
+) -> Vec<(f64, f64)> {
+    let mut s = scene(dim, kernel, h, "symmetric", true, block);
+    s.container.corner_radius = radius;
+    let mut sv = CpuSolver::<f64>::new(Params::new(&s), &init::lattice_points(&s));
+    let p = &mut sv.particles;
+    grid::build(&mut sv.grid, p);
+    density::compute(&sv.grid, &p.pos, &sv.consts, &mut p.density, &mut p.pressure);
+    let (k, rho0) = (&sv.consts, sv.params.rest_density);
+    let table = k.wall_table.as_ref().expect("walls count");
+    targets
+        .iter()
+        .map(|target| {
+            let d = |i: usize| (0..3).map(|a| (p.pos[i].to_f64()[a] - target[a]).powi(2)).sum::<f64>();
+            let i = (0..p.pos.len()).min_by(|&a, &b| d(a).total_cmp(&d(b))).expect("particles");
+            assert!(d(i) < 1e-12, "no particle at {target:?}");
+            let x = p.pos[i];
+            let plane = rho0 * table.phi(-k.container.sdf(x));
+            let share = rho0 * table.share(&k.container, x).0;
+            (p.density[i] / rho0, (p.density[i] - share + plane) / rho0)
+        })
+        .collect()
+}
+
+#[test]
+fn a_particle_in_an_edge_or_a_corner_reads_what_the_lattice_reads_inside() {
+    for dim in [2, 3] {
+        for (kernel, h) in [("bspline", 0.026), ("muller", 0.05)] {
+            // A block filling the corner at the origin; lattice sites at (i + ½) spacing.
+            let (block, targets) = if dim == 3 {
+                (
+                    ("[0.0, 0.0, 0.0]", "[0.4, 0.4, 0.4]"),
+                    vec![[0.21, 0.21, 0.21], [0.01, 0.21, 0.21], [0.01, 0.01, 0.21], [0.01, 0.01, 0.01]],
+                )
+            } else {
+                (("[0.0, 0.0]", "[0.4, 0.4]"), vec![[0.21, 0.21, 0.0], [0.01, 0.21, 0.0], [0.01, 0.01, 0.0]])
+            };
+            for radius in [0.0, 0.005] {
+                let r = densities_at(dim, kernel, h, radius, block, &targets);
+                println!("{dim}D {kernel} r = {radius}: inside, face, edge(, corner) {r:.4?}");
+                let inside = r[0].0;
+                for (&(rho, plane), at) in r.iter().zip(&targets).skip(1) {
+                    assert!(
+                        (rho / inside - 1.0).abs() < 1e-3,
+                        "{dim}D {kernel} r = {radius} at {at:?}: {rho:.5} vs {inside:.5}"
+                    );
+                    // What the edges fix: the nearest plane alone under-reads beyond a face.
+                    if at.iter().filter(|&&c| c == 0.01).count() > 1 {
+                        assert!(plane < 0.95 * inside, "{dim}D {kernel} at {at:?}: the nearest plane gives {plane:.4}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn edge_and_corner_tables_are_symmetric_and_their_gamma_is_minus_the_slope() {
+    for dim in [2, 3] {
+        let k = Kernels::<f64>::new(KernelSet::Bspline, dim, 0.026);
+        let dx = 0.02;
+        let t = WallTable::new(&k, dx, dx.powi(dim as i32));
+        let e = EDGE_N + 1;
+        let edge = |a: usize, b: usize| t.edge[a * e + b];
+        let scale = t.edge.iter().map(|v| v[1]).fold(0.0, f64::max);
+        let step = k.support / EDGE_N as f64;
+        for a in 0..e {
+            assert_eq!(edge(a, EDGE_N), [0.0; 2], "zero at the support");
+            for b in 0..e {
+                assert!((edge(a, b)[0] - edge(b, a)[0]).abs() < 1e-12, "Φ₂ symmetric");
+                assert!(edge(a, b)[0] <= t.phi[a * WALL_N / EDGE_N] + 1e-12, "Φ₂ within the half-space's Φ");
+                if (1..EDGE_N).contains(&a) {
+                    let slope = -(edge(a + 1, b)[0] - edge(a - 1, b)[0]) / (2.0 * step);
+                    assert!((slope - edge(a, b)[1]).abs() < 5e-3 * scale, "{dim}D: Γ₂({a}, {b}) vs −∂Φ₂/∂a {slope}");
+                }
+            }
+        }
+        if dim == 2 {
+            assert!(t.corner.is_empty());
+            continue;
+        }
+        let c = CORNER_N + 1;
+        let corner = |a: usize, b: usize, d: usize| t.corner[(a * c + b) * c + d][0];
+        for (a, b, d) in [(0, 0, 0), (1, 3, 5), (2, 0, 7), (4, 4, 1)] {
+            let v = corner(a, b, d);
+            assert!(v > 0.0);
+            for w in [corner(a, d, b), corner(b, a, d), corner(b, d, a), corner(d, a, b), corner(d, b, a)] {
+                assert!((v - w).abs() < 1e-12, "Φ₃ symmetric");
+            }
+            assert!(v <= edge(a * EDGE_N / CORNER_N, b * EDGE_N / CORNER_N)[0] + 1e-12, "Φ₃ within Φ₂");
         }
     }
 }

@@ -19,7 +19,7 @@ fn series<'a>(rows: &'a [Row], knob: &str) -> Vec<&'a Row> {
 #[test]
 fn error_study_reduced() {
     let ctx = gpu_common::context();
-    let mut study = ErrorStudy::new(base(), 0.2);
+    let mut study = ErrorStudy::new(base(), 0.1);
     study.samples = 4;
     study.spacing_factors = vec![3.0, 2.0, 1.0];
     if ctx.is_none() {
@@ -36,11 +36,12 @@ fn error_study_reduced() {
     assert_eq!((rows[0].com, rows[0].profile, rows[0].density), (0.0, 0.0, 0.0));
     assert!(rows.iter().all(|r| r.unstable.is_none() && r.wall_s > 0.0), "every case is stable here");
 
-    // Time step: the density measure falls as dt falls; the centre of mass is already
-    // far below the resolution's error at every dt.
+    // Time step: the centre of mass's error falls as dt falls, and at every dt it is far
+    // below the resolution's. (The density measure, a difference of mean compressions,
+    // follows the phase of the acoustic waves, not dt: measured 5e-7, 1e-6, 4e-7.)
     let dt = series(&rows, "dt");
     assert_eq!(dt.len(), 3);
-    assert!(dt[0].density > dt[1].density && dt[1].density > dt[2].density, "{dt:#?}");
+    assert!(dt[0].com > dt[1].com && dt[1].com > dt[2].com, "{dt:#?}");
     // Resolution: the base (finest) beats both coarser lattices on every measure.
     let res = series(&rows, "resolution");
     assert_eq!(res.len(), 3);

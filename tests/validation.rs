@@ -7,9 +7,9 @@ use sphview::scene::{Block, Container, Scene, Timeline};
 use sphview::study::validate::{self, DAM_BREAK_SCENE};
 
 /// The default scene's model and resolution (kernel, h, spacing, EOS, viscosity, walls,
-/// dt, v_max) on a column `height` m of water filling a box of side 0.4 m, gravity 9.81
-/// on. (Along edges sharper than the support the nearest wall alone under-counts the
-/// density: a 10 × 10 × 10 column in a 0.2 m box sinks by 5 %, this one by 2.7 %.)
+/// dt, v_max) on a column `height` m of water filling a box of side 0.4 m with a
+/// narrow rounding, gravity 9.81 on. (With the nearest wall alone counted in the
+/// density, the edges under-read and this column sank by 2.7 % in 3D, 1.4 % in 2D.)
 fn column(dim: u32, height: f64) -> Scene {
     let mut s = Scene::builtin_default();
     s.dimension = dim;
@@ -37,11 +37,8 @@ fn a_settled_column_is_hydrostatic() {
         let dh = r.settled_height / r.initial_height - 1.0;
         // The bottom layer's pressure against the floor's ρ0 g H.
         let dp = r.floor_pressure / r.floor_pressure_expected - 1.0;
-        // 3D misses the 2 % target: along the box's edges only the nearest wall counts in
-        // the density, the edges under-read, and the column sinks into them (docs/model.md,
-        // walls); 3 % holds it to today's −2.7 %.
-        let tol = if dim == 2 { 0.02 } else { 0.03 };
-        assert!(dh.abs() < tol, "{dim}D: height {:.4} → {:.4}", r.initial_height, r.settled_height);
+        // Measured: −0.04 % (2D), −0.16 % (3D).
+        assert!(dh.abs() < 0.01, "{dim}D: height {:.4} → {:.4}", r.initial_height, r.settled_height);
         assert!(
             dp.abs() < 0.05,
             "{dim}D: floor pressure {:.1} against {:.1}",

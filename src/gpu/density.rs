@@ -5,14 +5,14 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "density.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl"],
     body: include_str!("../../shaders/density.wgsl"),
 };
 
 /// The same stage on adapters with subgroups: entry `main_sg` (docs/gpu.md, subgroups).
 pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
     name: "density_sg.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "density.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl", "density.wgsl"],
     body: include_str!("../../shaders/density_sg.wgsl"),
 };
 

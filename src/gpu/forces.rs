@@ -6,7 +6,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "forces.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl"],
     body: include_str!("../../shaders/forces.wgsl"),
 };
 

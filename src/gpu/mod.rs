@@ -36,15 +36,17 @@ const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
 const FIELD: &str = include_str!("../../shaders/field.wgsl");
 const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
 const NEIGHBOURS: &str = include_str!("../../shaders/neighbours.wgsl");
+const WALL: &str = include_str!("../../shaders/wall.wgsl");
 const DENSITY: &str = include_str!("../../shaders/density.wgsl");
 
 /// The shared files a stage may include, by name.
-pub const INCLUDES: [(&str, &str); 6] = [
+pub const INCLUDES: [(&str, &str); 7] = [
     ("kernels.wgsl", KERNELS),
     ("container.wgsl", CONTAINER),
     ("field.wgsl", FIELD),
     ("surfels.wgsl", SURFELS),
     ("neighbours.wgsl", NEIGHBOURS),
+    ("wall.wgsl", WALL),
     ("density.wgsl", DENSITY),
 ];
 

@@ -236,7 +236,7 @@ impl<R: Real> Consts<R> {
     #[inline]
     pub fn wall_density(&self, x: Vec3<R>) -> R {
         match &self.wall_table {
-            Some(t) => self.rest_density * t.phi(-self.container.sdf(x)),
+            Some(t) => self.rest_density * t.share(&self.container, x).0,
             None => R::zero(),
         }
     }

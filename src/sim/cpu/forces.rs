@@ -210,8 +210,7 @@ fn accel_of<R: Real>(cx: &Context<R>, i: usize, sums: impl FnOnce(R, R) -> (Vec3
     let mut acc = f / rhoi + a + cx.gravity;
     if let Some(t) = &k.wall_table {
         let c = if k.symmetric { R::c(2.0) } else { R::one() };
-        let d = -k.container.sdf(xi);
-        acc += wall_accel(t, c, pi, rhoi, k.rest_density, d, k.container.normal(xi));
+        acc += wall_accel(c, pi, rhoi, k.rest_density, t.share(&k.container, xi).1);
     }
     if let Some((c, fm, radius)) = cx.central {
         let eps = k.kernels.h * R::c(1e-3);

@@ -36,7 +36,7 @@ pub enum Visc<R> {
 }
 
 /// The per-step constants of every stage, in precision R.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Consts<R> {
     pub kernels: Kernels<R>,
     pub support2: R,
