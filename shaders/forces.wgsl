@@ -13,7 +13,7 @@
 @group(0) @binding(4) var<storage, read> xq_s: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> vr_s: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> accel: array<vec4<f32>>;
-// (Φ, Γ) at the WALL_N + 1 table distances.
+// The wall tables (wall.wgsl).
 @group(0) @binding(7) var<storage, read> wall_table: array<vec2<f32>>;
 @group(0) @binding(8) var<storage, read> nbr: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read> nbr_hi: array<vec2<u32>>;
@@ -66,22 +66,15 @@ fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<
     }
 }
 
-// −c (p/ρ²) ρ0 Γ(d) n: the mirror-particle pressure force of the wall's continuum
-// (q: the pressure term).
+// −c (p/ρ²) ρ0 Γ⃗: the mirror-particle pressure force of the walls (wall.wgsl; q: the
+// pressure term).
 fn wall_accel(xi: vec3<f32>, q: f32, rho: f32) -> vec3<f32> {
     if WALL == 0u {
         return vec3<f32>(0.0);
     }
-    let s = wall_slot(sim, -sdf(sim, xi));
-    if s.x < 0.0 {
-        return vec3<f32>(0.0);
-    }
-    let k = u32(s.x);
-    let a = wall_table[k].y;
-    let gamma = a + s.y * (wall_table[k + 1u].y - a);
     let p_rho2 = select(q / (rho * rho), q, PRESSURE == 1u);
     let c = select(1.0, 2.0, PRESSURE == 1u);
-    return box_normal(sim, xi) * (-(c * p_rho2) * sim.rest_density * gamma);
+    return wall_share(xi).yzw * (-(c * p_rho2) * sim.rest_density);
 }
 
 @compute @workgroup_size(WG)

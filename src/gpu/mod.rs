@@ -3,6 +3,7 @@
 //! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
 //! constants, many steps per submission.
 
+pub mod append;
 pub mod collide;
 pub mod context;
 pub mod curve;
@@ -35,16 +36,18 @@ const CONTAINER: &str = include_str!("../../shaders/container.wgsl");
 const FIELD: &str = include_str!("../../shaders/field.wgsl");
 const SURFELS: &str = include_str!("../../shaders/surfels.wgsl");
 const NEIGHBOURS: &str = include_str!("../../shaders/neighbours.wgsl");
+const WALL: &str = include_str!("../../shaders/wall.wgsl");
 const DENSITY: &str = include_str!("../../shaders/density.wgsl");
 const PREFIX_SUM: &str = include_str!("../../shaders/prefix_sum.wgsl");
 
 /// The shared files a stage may include, by name.
-pub const INCLUDES: [(&str, &str); 7] = [
+pub const INCLUDES: [(&str, &str); 8] = [
     ("kernels.wgsl", KERNELS),
     ("container.wgsl", CONTAINER),
     ("field.wgsl", FIELD),
     ("surfels.wgsl", SURFELS),
     ("neighbours.wgsl", NEIGHBOURS),
+    ("wall.wgsl", WALL),
     ("density.wgsl", DENSITY),
     ("prefix_sum.wgsl", PREFIX_SUM),
 ];
