@@ -10,7 +10,7 @@
 @group(0) @binding(4) var<storage, read_write> density: array<f32>;
 @group(0) @binding(5) var<storage, read_write> pressure: array<f32>;
 // The wall tables (wall.wgsl).
-@group(0) @binding(6) var<storage, read> wall_table: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read> wall_table: array<vec4<f32>>;
 // The neighbour lists' two halves, as words (s, bits), and each particle's neighbour
 // and word counts (neighbours.wgsl list_counts; more words than fit: its list holds
 // nothing forces may use).
@@ -23,12 +23,18 @@
 // (position, pressure term) and (velocity, density); see `packed`.
 @group(0) @binding(11) var<storage, read_write> xq_s: array<vec4<f32>>;
 @group(0) @binding(12) var<storage, read_write> vr_s: array<vec4<f32>>;
+// The walls' Γ⃗ (wall.wgsl) per sorted particle, for forces: the tables are read here
+// only (llvmpipe runs the table code for every lane, walls near or not, docs/gpu.md).
+@group(0) @binding(13) var<storage, read_write> wall_s: array<vec4<f32>>;
 
-fn wall_density(xi: vec3<f32>) -> f32 {
+// ρ0 Φ at xi, Γ⃗ stored for forces.
+fn wall_density(i: u32, xi: vec3<f32>) -> f32 {
     if WALL == 0u {
         return 0.0;
     }
-    return sim.rest_density * wall_share(xi).x;
+    let share = wall_share(xi);
+    wall_s[i] = vec4<f32>(share.yzw, 0.0);
+    return sim.rest_density * share.x;
 }
 
 fn eos(rho: f32) -> f32 {
@@ -100,7 +106,7 @@ fn finish(i: u32, xi: vec3<f32>, sum: f32, count: vec2<u32>) {
     if NLIST != 0u {
         nbr_count[i] = list_counts(count.x, count.y);
     }
-    let rho = sum * sim.mass + wall_density(xi);
+    let rho = sum * sim.mass + wall_density(i, xi);
     let p = eos(rho);
     density[i] = rho;
     pressure[i] = p;

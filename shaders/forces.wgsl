@@ -13,8 +13,8 @@
 @group(0) @binding(4) var<storage, read> xq_s: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> vr_s: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> accel: array<vec4<f32>>;
-// The wall tables (wall.wgsl).
-@group(0) @binding(7) var<storage, read> wall_table: array<vec2<f32>>;
+// The walls' Γ⃗ per sorted particle, written by density (wall.wgsl).
+@group(0) @binding(7) var<storage, read> wall_s: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read> nbr: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read> nbr_hi: array<vec2<u32>>;
 @group(0) @binding(10) var<storage, read> nbr_count: array<u32>;
@@ -68,13 +68,13 @@ fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<
 
 // −c (p/ρ²) ρ0 Γ⃗: the mirror-particle pressure force of the walls (wall.wgsl; q: the
 // pressure term).
-fn wall_accel(xi: vec3<f32>, q: f32, rho: f32) -> vec3<f32> {
+fn wall_accel(i: u32, q: f32, rho: f32) -> vec3<f32> {
     if WALL == 0u {
         return vec3<f32>(0.0);
     }
     let p_rho2 = select(q / (rho * rho), q, PRESSURE == 1u);
     let c = select(1.0, 2.0, PRESSURE == 1u);
-    return wall_share(xi).yzw * (-(c * p_rho2) * sim.rest_density);
+    return wall_s[i].xyz * (-(c * p_rho2) * sim.rest_density);
 }
 
 @compute @workgroup_size(WG)
@@ -132,7 +132,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
         }
     }
-    var acc = f / o.rho + a + step.gravity.xyz + wall_accel(xi, o.q, o.rho);
+    var acc = f / o.rho + a + step.gravity.xyz + wall_accel(i, o.q, o.rho);
     if CENTRAL != 0u && step.central_on != 0u {
         let to = step.central.xyz - xi;
         let dist = sqrt(dot(to, to));

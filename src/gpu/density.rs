@@ -30,7 +30,8 @@ impl DensityPass {
     /// The same pass writing into other buffers (the surface passes keep the solver's
     /// own density and pressure in the step's order for the renderer), without the
     /// neighbour lists, which only `forces` reads. It still writes the packed `xq_s`,
-    /// `vr_s`, harmlessly: each step's `density` rewrites them before its `forces`.
+    /// `vr_s` and `wall_s`, harmlessly: each step's `density` rewrites them before its
+    /// `forces`.
     pub fn with_outputs(
         ctx: &Context,
         spec: Specialisation,
@@ -54,7 +55,7 @@ impl DensityPass {
             "density",
             &[
                 Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite, Read,
-                ReadWrite, ReadWrite,
+                ReadWrite, ReadWrite, ReadWrite,
             ],
         );
         let bg = bind_group(
@@ -75,6 +76,7 @@ impl DensityPass {
                 (&b.vel_s, None),
                 (&b.xq_s, None),
                 (&b.vr_s, None),
+                (&b.wall_s, None),
             ],
         );
         let pipe = if ctx.subgroups {

@@ -6,7 +6,7 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "forces.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
     body: include_str!("../../shaders/forces.wgsl"),
 };
 
@@ -35,7 +35,7 @@ impl ForcesPass {
                 (&b.xq_s, None),
                 (&b.vr_s, None),
                 (&b.accel, None),
-                (&b.wall_table, None),
+                (&b.wall_s, None),
                 (&b.nbr, None),
                 (&b.nbr_hi, None),
                 (&b.nbr_count, None),

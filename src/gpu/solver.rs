@@ -57,8 +57,11 @@ pub struct Buffers {
     /// term) and (velocity, density), so that a neighbour costs two loads.
     pub xq_s: wgpu::Buffer,
     pub vr_s: wgpu::Buffer,
-    /// The wall tables (Φ, Γ) (docs/model.md, walls), bound even when walls do not count.
+    /// The wall tables (`WallTable::gpu_f32`; docs/model.md, walls), bound even when
+    /// walls do not count.
     pub wall_table: wgpu::Buffer,
+    /// The walls' Γ⃗ per sorted particle: written by density, read by forces.
+    pub wall_s: wgpu::Buffer,
     /// Neighbour-list slots per particle (0: no lists; src/gpu/neighbours.rs).
     pub slots: u32,
     /// `slots` neighbours per particle, half in each buffer (one storage binding each),
@@ -144,6 +147,7 @@ impl Buffers {
             xq_s: storage("sorted position, pressure term", vec4),
             vr_s: storage("sorted velocity, density", vec4),
             wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
+            wall_s: storage("sorted walls' pressure vector", vec4),
             slots,
             nbr: storage("neighbour lists, first half", list),
             nbr_hi: storage("neighbour lists, second half", list),
@@ -152,9 +156,9 @@ impl Buffers {
     }
 }
 
-/// The scene's wall tables as f32 pairs, rounded as `Consts<f32>` rounds them.
-fn wall_table(p: &Params) -> Vec<[f32; 2]> {
-    WallTable::of(p).interleaved_f32()
+/// The scene's wall tables as f32, rounded as `Consts<f32>` rounds them.
+fn wall_table(p: &Params) -> Vec<[f32; 4]> {
+    WallTable::of(p).gpu_f32()
 }
 
 /// Timestamp queries around each pass.

@@ -122,12 +122,26 @@ impl<R: Real> WallTable<R> {
         }
     }
 
-    /// All tables as f32 pairs for the GPU, one after the other: (Φ, Γ) interleaved,
-    /// then the edge tables, then the corner tables.
-    pub fn interleaved_f32(&self) -> Vec<[f32; 2]> {
+    /// All tables as f32 vec4s for the GPU (shaders/wall.wgsl), one after the other,
+    /// each entry holding what one lookup needs, so that a lookup is one load per
+    /// corner of its cell: (Φ, Γ, 0, 0); then the edges' (Φ₂(a, b), Γ₂(a, b), Γ₂(b, a),
+    /// 0); then the corners' (Φ₃(a, b, c), Γ₃(a, b, c), Γ₃(b, a, c), Γ₃(c, a, b)).
+    pub fn gpu_f32(&self) -> Vec<[f32; 4]> {
         let f = |v: R| v.f64() as f32;
-        let plane = self.phi.iter().zip(&self.gamma).map(|(&p, &g)| [f(p), f(g)]);
-        plane.chain(self.edge.iter().chain(self.corner.iter()).map(|p| p.map(f))).collect()
+        let mut out: Vec<[f32; 4]> = self.phi.iter().zip(&self.gamma).map(|(&p, &g)| [f(p), f(g), 0.0, 0.0]).collect();
+        let e = EDGE_N + 1;
+        for i in 0..self.edge.len() {
+            let (a, b) = (i / e, i % e);
+            let (ab, ba) = (self.edge[a * e + b], self.edge[b * e + a]);
+            out.push([f(ab[0]), f(ab[1]), f(ba[1]), 0.0]);
+        }
+        let c = CORNER_N + 1;
+        let at = |a: usize, b: usize, d: usize| self.corner[(a * c + b) * c + d];
+        for i in 0..self.corner.len() {
+            let (a, b, d) = (i / (c * c), i / c % c, i % c);
+            out.push([f(at(a, b, d)[0]), f(at(a, b, d)[1]), f(at(b, a, d)[1]), f(at(d, a, b)[1])]);
+        }
+        out
     }
 }
 
