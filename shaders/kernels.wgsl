@@ -83,15 +83,3 @@ fn visc_laplacian(k: Kernel, r: f32) -> f32 {
     }
     return k.visc_lap_c * (k.support - r);
 }
-
-// Where distance d inside the wall falls in the wall tables Φ, Γ: (interval, fraction),
-// interval −1 beyond the support; the caller interpolates its table entries k, k + 1
-// linearly, as src/sim/wall.rs does.
-fn wall_slot(sim: Sim, d: f32) -> vec2<f32> {
-    let u = max(d, 0.0) / sim.support * f32(WALL_N);
-    if u >= f32(WALL_N) {
-        return vec2<f32>(-1.0, 0.0);
-    }
-    let i = floor(u);
-    return vec2<f32>(i, u - i);
-}

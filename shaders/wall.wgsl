@@ -10,7 +10,8 @@
 const EDGE_AT: u32 = WALL_N + 1u;
 const CORNER_AT: u32 = EDGE_AT + (EDGE_N + 1u) * (EDGE_N + 1u);
 
-// Interval and fraction of d among n intervals over [0, support]; x < 0 beyond it.
+// Where distance d falls among n intervals over [0, support]: (interval, fraction),
+// interval −1 at or beyond the support (WallTable::slot).
 fn wall_slot_n(d: f32, n: u32) -> vec2<f32> {
     let u = max(d, 0.0) / sim.support * f32(n);
     if u >= f32(n) {
@@ -22,7 +23,7 @@ fn wall_slot_n(d: f32, n: u32) -> vec2<f32> {
 
 // (Φ, Γ)(d) of one wall.
 fn wall_plane(d: f32) -> vec2<f32> {
-    let s = wall_slot(sim, d);
+    let s = wall_slot_n(d, WALL_N);
     if s.x < 0.0 {
         return vec2<f32>(0.0);
     }
