@@ -5,14 +5,14 @@ use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, l
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "density.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl"],
     body: include_str!("../../shaders/density.wgsl"),
 };
 
 /// The same stage on adapters with subgroups: entry `main_sg` (docs/gpu.md, subgroups).
 pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
     name: "density_sg.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "density.wgsl"],
+    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl", "density.wgsl"],
     body: include_str!("../../shaders/density_sg.wgsl"),
 };
 
@@ -29,7 +29,9 @@ impl DensityPass {
 
     /// The same pass writing into other buffers (the surface passes keep the solver's
     /// own density and pressure in the step's order for the renderer), without the
-    /// neighbour lists, which only `forces` reads.
+    /// neighbour lists, which only `forces` reads. It still writes the packed `xq_s`,
+    /// `vr_s` and `wall_s`, harmlessly: each step's `density` rewrites them before its
+    /// `forces`.
     pub fn with_outputs(
         ctx: &Context,
         spec: Specialisation,
@@ -51,7 +53,10 @@ impl DensityPass {
         let bgl = layout(
             ctx,
             "density",
-            &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite],
+            &[
+                Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite, Read,
+                ReadWrite, ReadWrite, ReadWrite,
+            ],
         );
         let bg = bind_group(
             ctx,
@@ -68,6 +73,10 @@ impl DensityPass {
                 (&b.nbr, None),
                 (&b.nbr_hi, None),
                 (&b.nbr_count, None),
+                (&b.vel_s, None),
+                (&b.xq_s, None),
+                (&b.vr_s, None),
+                (&b.wall_s, None),
             ],
         );
         let pipe = if ctx.subgroups {
