@@ -123,4 +123,30 @@ proptest! {
             prop_assert!(seen[j] || (q - *x).norm2() >= support2, "{dim}D fine {fine}: {j} at {x:?} missed from {q:?}");
         }
     }
+
+    /// The runs near a box (as density uses for two particles of one row of cells) hold
+    /// every particle within the support of either of its corners.
+    #[test]
+    fn runs_near_a_box_hold_both_corners_neighbours(
+        dim in 2u32..=3,
+        u in prop::array::uniform3(-0.1f64..1.1),
+        across in prop::array::uniform3(0.0f64..1.0),
+    ) {
+        let (params, g, p) = sorted(dim, true);
+        let support2 = Consts::<f32>::new(&params).support2;
+        let ext = [0.6, 0.5, if dim == 3 { 0.5 } else { 0.0 }];
+        let (mut lo, mut hi) = ([0.0f64; 3], [0.0f64; 3]);
+        for k in 0..dim as usize {
+            lo[k] = g.origin[k] + u[k] * ext[k];
+            // At most a cell wide in y and z, as `for_each_run_near` asks (any width in x).
+            hi[k] = lo[k] + across[k] * g.cell * if k == 0 { 2.0 } else { 1.0 };
+        }
+        let (lo, hi) = (Vec3::<f32>::from_f64(lo), Vec3::<f32>::from_f64(hi));
+        let mut seen = vec![false; p.pos.len()];
+        g.for_each_run_near(lo, hi, |run| run.for_each(|j| seen[j] = true));
+        for (j, x) in p.pos.iter().enumerate() {
+            let near = (lo - *x).norm2() < support2 || (hi - *x).norm2() < support2;
+            prop_assert!(seen[j] || !near, "{dim}D: {j} at {x:?} missed from [{lo:?}, {hi:?}]");
+        }
+    }
 }

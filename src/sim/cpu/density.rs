@@ -21,6 +21,8 @@ pub struct Chunk {
     /// `list` may be longer (room kept from step to step).
     pub offsets: Vec<u32>,
     pub list: Vec<u32>,
+    /// The second list of a pair while both are found (see `scan_chunk`).
+    second: Vec<u32>,
 }
 
 /// Every particle's neighbours, chunk by chunk (chunk c starts at particle c · CHUNK).
@@ -124,7 +126,19 @@ struct Candidates<R> {
     n: usize,
 }
 
-/// One chunk of particles from sorted index `first`.
+/// One particle's search: where it is, its sums, and its list so far.
+struct Search<'a, R> {
+    xi: Vec3<R>,
+    i: u32,
+    sum: [R; LANES],
+    list: &'a mut Vec<u32>,
+    len: usize,
+}
+
+/// One chunk of particles from sorted index `first`. Two consecutive particles in the
+/// same (y, z) row of cells (most, as the sort orders cells along x first) search
+/// together: one row set-up and one copy of the candidates (the union of their chords)
+/// serve both.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn scan_chunk<R: Real>(
@@ -144,94 +158,113 @@ fn scan_chunk<R: Real>(
     // Padding beyond `n` sits at x = +∞: r² = ∞, beyond the support, W = 0.
     let mut cand =
         Candidates { x: [R::infinity(); BLOCK], y: [R::zero(); BLOCK], z: [R::zero(); BLOCK], j: [0; BLOCK], n: 0 };
-    for (l, (rho, p)) in rho_c.iter_mut().zip(p_c.iter_mut()).enumerate() {
+    let at = |i: usize| Vec3::new(axes.x[i], axes.y[i], axes.z[i]);
+    let mut l = 0;
+    while l < rho_c.len() {
         let i = first + l;
-        let xi = Vec3::new(axes.x[i], axes.y[i], axes.z[i]);
-        let mut sum = [R::zero(); LANES];
-        grid.for_each_neighbour_run(
-            xi,
+        let row = |i: usize| {
+            let c = grid.coords(at(i));
+            (c[1], c[2])
+        };
+        let pair = l + 1 < rho_c.len() && row(i) == row(i + 1);
+        let (xa, xb) = (at(i), at(i + usize::from(pair)));
+        let (lo, hi) = (xa.zip(xb, |a, b| a.min(b)), xa.zip(xb, |a, b| a.max(b)));
+        let sum = [R::zero(); LANES];
+        let mut searches = [
+            Search { xi: xa, i: i as u32, sum, list: &mut chunk.list, len },
+            Search { xi: xb, i: i as u32 + 1, sum, list: &mut chunk.second, len: 0 },
+        ];
+        let s = &mut searches[..1 + usize::from(pair)];
+        grid.for_each_run_near(
+            lo,
+            hi,
             #[inline(always)]
             |run| {
                 // Whole groups of LANES, read past the run's end (the axes are padded): the
                 // next run's copy overwrites what lies beyond, and the last is never counted.
-                let mut s = run.start;
-                while s < run.end {
+                let mut j = run.start;
+                while j < run.end {
                     if cand.n + LANES > BLOCK {
-                        len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len, isa);
+                        flush(&mut cand, s, k.support2, &w, isa);
                     }
                     let (a, b) = (cand.n, cand.n + LANES);
-                    cand.x[a..b].copy_from_slice(&axes.x[s..s + LANES]);
-                    cand.y[a..b].copy_from_slice(&axes.y[s..s + LANES]);
-                    cand.z[a..b].copy_from_slice(&axes.z[s..s + LANES]);
-                    for (t, j) in cand.j[a..b].iter_mut().enumerate() {
-                        *j = (s + t) as u32;
+                    cand.x[a..b].copy_from_slice(&axes.x[j..j + LANES]);
+                    cand.y[a..b].copy_from_slice(&axes.y[j..j + LANES]);
+                    cand.z[a..b].copy_from_slice(&axes.z[j..j + LANES]);
+                    for (t, c) in cand.j[a..b].iter_mut().enumerate() {
+                        *c = (j + t) as u32;
                     }
-                    let take = LANES.min(run.end - s);
+                    let take = LANES.min(run.end - j);
                     cand.n += take;
-                    s += take;
+                    j += take;
                 }
             },
         );
         if cand.n > 0 {
-            len = flush(&mut cand, xi, i as u32, k.support2, &w, &mut sum, &mut chunk.list, len, isa);
+            flush(&mut cand, s, k.support2, &w, isa);
         }
+        let (sums, m) = ([searches[0].sum, searches[1].sum], searches[1].len);
+        len = searches[0].len;
         chunk.offsets.push(len as u32);
-        let sum = ((sum[0] + sum[1]) + (sum[2] + sum[3])) + ((sum[4] + sum[5]) + (sum[6] + sum[7]));
-        *rho = sum * k.mass + k.wall_density(xi);
-        *p = k.pressure(*rho);
+        if pair {
+            if chunk.list.len() < len + m {
+                chunk.list.resize(2 * (len + m), 0);
+            }
+            chunk.list[len..len + m].copy_from_slice(&chunk.second[..m]);
+            len += m;
+            chunk.offsets.push(len as u32);
+        }
+        for (t, sum) in sums[..1 + usize::from(pair)].iter().enumerate() {
+            let sum = ((sum[0] + sum[1]) + (sum[2] + sum[3])) + ((sum[4] + sum[5]) + (sum[6] + sum[7]));
+            let rho = sum * k.mass + k.wall_density(at(i + t));
+            (rho_c[l + t], p_c[l + t]) = (rho, k.pressure(rho));
+        }
+        l += 1 + usize::from(pair);
     }
 }
 
-/// Adds the kernel terms of the waiting candidates to `sum`, appends those within the
-/// support (other than `i`) to `list` after its first `len` entries, returns the new
-/// length and empties `cand`. (A function, not a closure, so that it is always inlined
-/// into the instruction set's build.)
+/// Adds the kernel terms of the waiting candidates to each search's sums, appends
+/// those within the support (other than the particle itself) to its list, and empties
+/// `cand`. (A function, not a closure, so that it is always inlined into the
+/// instruction set's build.)
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn flush<R: Real>(
-    cand: &mut Candidates<R>,
-    xi: Vec3<R>,
-    i: u32,
-    support2: R,
-    w: &impl Fn(R) -> R,
-    sum: &mut [R; LANES],
-    list: &mut Vec<u32>,
-    len: usize,
-    isa: Isa,
-) -> usize {
-    if list.len() < len + BLOCK {
-        list.resize(2 * (len + BLOCK), 0);
-    }
-    let out: &mut [u32; BLOCK] = (&mut list[len..len + BLOCK]).try_into().expect("BLOCK entries");
+fn flush<R: Real>(cand: &mut Candidates<R>, searches: &mut [Search<R>], support2: R, w: &impl Fn(R) -> R, isa: Isa) {
     let n = cand.n;
     let used = n.div_ceil(LANES) * LANES;
     cand.x[n..used].fill(R::infinity());
-    // Which candidates are neighbours (all ones) or not (0): the padding's r² is ∞.
-    let mut keep = [0u32; BLOCK];
-    for ((((k, x), y), z), (j, _)) in keep
-        .chunks_exact_mut(LANES)
-        .zip(cand.x.chunks_exact(LANES))
-        .zip(cand.y.chunks_exact(LANES))
-        .zip(cand.z.chunks_exact(LANES))
-        .zip(cand.j.chunks_exact(LANES).zip(0..used / LANES))
-    {
-        for t in 0..LANES {
-            let (dx, dy, dz) = (xi.x - x[t], xi.y - y[t], xi.z - z[t]);
-            let r2 = dx * dx + dy * dy + dz * dz;
-            sum[t] = sum[t] + w(r2);
-            k[t] = 0u32.wrapping_sub(u32::from((r2 < support2) & (j[t] != i)));
+    for Search { xi, i, sum, list, len } in searches {
+        let (xi, i) = (*xi, *i);
+        if list.len() < *len + BLOCK {
+            list.resize(2 * (*len + BLOCK), 0);
         }
-    }
-    // Neighbours are a small, unpredictable fraction: appended a vector at a time
-    // without branches. m ≤ g · LANES, so each group's LANES entries fit in `out`.
-    const _: () = assert!(BLOCK.is_multiple_of(LANES));
-    let mut m = 0;
-    for (k, j) in keep.chunks_exact(LANES).zip(cand.j.chunks_exact(LANES)).take(used / LANES) {
-        let out = (&mut out[m..m + LANES]).try_into().expect("LANES entries");
-        m += isa.compress(j.try_into().expect("LANES entries"), k.try_into().expect("LANES entries"), out);
+        let out: &mut [u32; BLOCK] = (&mut list[*len..*len + BLOCK]).try_into().expect("BLOCK entries");
+        // Which candidates are neighbours (all ones) or not (0): the padding's r² is ∞.
+        let mut keep = [0u32; BLOCK];
+        for ((((k, x), y), z), (j, _)) in keep
+            .chunks_exact_mut(LANES)
+            .zip(cand.x.chunks_exact(LANES))
+            .zip(cand.y.chunks_exact(LANES))
+            .zip(cand.z.chunks_exact(LANES))
+            .zip(cand.j.chunks_exact(LANES).zip(0..used / LANES))
+        {
+            for t in 0..LANES {
+                let (dx, dy, dz) = (xi.x - x[t], xi.y - y[t], xi.z - z[t]);
+                let r2 = dx * dx + dy * dy + dz * dz;
+                sum[t] = sum[t] + w(r2);
+                k[t] = 0u32.wrapping_sub(u32::from((r2 < support2) & (j[t] != i)));
+            }
+        }
+        // Neighbours are a small, unpredictable fraction: appended a vector at a time
+        // without branches. m ≤ g · LANES, so each group's LANES entries fit in `out`.
+        const _: () = assert!(BLOCK.is_multiple_of(LANES));
+        let mut m = 0;
+        for (k, j) in keep.chunks_exact(LANES).zip(cand.j.chunks_exact(LANES)).take(used / LANES) {
+            let out = (&mut out[m..m + LANES]).try_into().expect("LANES entries");
+            m += isa.compress(j.try_into().expect("LANES entries"), k.try_into().expect("LANES entries"), out);
+        }
+        *len += m;
     }
     cand.n = 0;
-    len + m
 }
 
 impl<R: Real> Consts<R> {

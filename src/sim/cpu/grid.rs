@@ -79,22 +79,16 @@ impl Grid {
         c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
     }
 
-    /// The cells along axis `k` that meet [x − r, x + r].
-    #[inline(always)]
-    fn span(&self, k: usize, x: f64, r: f64) -> Range<u32> {
-        self.coord(k, x - r)..self.coord(k, x + r) + 1
-    }
-
-    /// Squared distance from `x` to the slab of each cell of `span` along axis `k`
+    /// Squared distance from [lo, hi] to the slab of each cell of `span` along axis `k`
     /// (at most [`SPAN`] cells: the side is at least support / [`FINE`]); the end cells
     /// reach to infinity, as they hold the particles that `coords` clamps into them.
     #[inline(always)]
-    fn gaps2(&self, k: usize, span: Range<u32>, x: f64) -> [f64; SPAN] {
+    fn gaps2(&self, k: usize, span: Range<u32>, lo: f64, hi: f64) -> [f64; SPAN] {
         let mut g2 = [0.0; SPAN];
         for (g2, n) in g2.iter_mut().zip(span) {
             let a = self.origin[k] + n as f64 * self.cell;
-            let below = if n == 0 { 0.0 } else { a - x };
-            let above = if n + 1 == self.dims[k] { 0.0 } else { x - (a + self.cell) };
+            let below = if n == 0 { 0.0 } else { a - hi };
+            let above = if n + 1 == self.dims[k] { 0.0 } else { lo - (a + self.cell) };
             let g = below.max(above).max(0.0);
             *g2 = g * g;
         }
@@ -108,20 +102,31 @@ impl Grid {
     /// left out holds only particles at distance ≥ support, whose kernel terms are
     /// exactly zero.
     #[inline(always)]
-    pub fn for_each_neighbour_run<R: Real>(&self, p: Vec3<R>, mut f: impl FnMut(Range<usize>)) {
-        let p = p.to_f64();
+    pub fn for_each_neighbour_run<R: Real>(&self, p: Vec3<R>, f: impl FnMut(Range<usize>)) {
+        self.for_each_run_near(p, p, f);
+    }
+
+    /// [`Grid::for_each_neighbour_run`] for every point of the box [lo, hi] at once (at
+    /// most a cell wide in y and z, so that the spans fit in [`SPAN`]): the rows that
+    /// meet the support of any of its points, each cut to the union of their chords.
+    #[inline(always)]
+    pub fn for_each_run_near<R: Real>(&self, lo: Vec3<R>, hi: Vec3<R>, mut f: impl FnMut(Range<usize>)) {
+        let (lo, hi) = (lo.to_f64(), hi.to_f64());
         // A hair over the support, so rounding in R never drops a true neighbour.
         let reach2 = self.support * self.support * (1.0 + 1e-6);
-        let (zs, ys) = (self.span(2, p[2], self.support), self.span(1, p[1], self.support));
+        let s = self.support;
+        let span = |k: usize| self.coord(k, lo[k] - s)..self.coord(k, hi[k] + s) + 1;
+        let (zs, ys) = (span(2), span(1));
         debug_assert!(zs.len() <= SPAN && ys.len() <= SPAN);
-        let (gz, gy) = (self.gaps2(2, zs.clone(), p[2]), self.gaps2(1, ys.clone(), p[1]));
+        let (gz, gy) = (self.gaps2(2, zs.clone(), lo[2], hi[2]), self.gaps2(1, ys.clone(), lo[1], hi[1]));
         for (z, &gz) in zs.zip(&gz) {
             for (y, &gy) in ys.clone().zip(&gy) {
                 let gyz = gz + gy;
                 if gyz >= reach2 {
                     continue;
                 }
-                let x = self.span(0, p[0], (reach2 - gyz).sqrt());
+                let r = (reach2 - gyz).sqrt();
+                let x = self.coord(0, lo[0] - r)..self.coord(0, hi[0] + r) + 1;
                 let row = self.linear([0, y, z]) as usize;
                 f(self.cell_start[row + x.start as usize] as usize..self.cell_start[row + x.end as usize] as usize);
             }
@@ -130,7 +135,7 @@ impl Grid {
 }
 
 /// The most cells a search spans along one axis: 2 · [`FINE`] + 1, one more where the
-/// span's ends fall on cell faces, rounded up.
+/// span's ends fall on cell faces, one more for a pair's box (`for_each_run_near`).
 const SPAN: usize = 8;
 
 /// The grid over the container's bounding box with cells of side `cell`: its lower
