@@ -70,7 +70,10 @@ impl Summary {
                 max2 = v2;
                 fast_id = k;
             }
-            ke2 += v2.f64();
+            // In f64 from the components, as a stored state's summary adds them, so the
+            // two differ only by the order of the sum (not by R's rounding of v · v).
+            let [vx, vy, vz] = v.to_f64();
+            ke2 += vx * vx + vy * vy + vz * vz;
         }
         s.first_non_finite = nf_id;
         s.first_outside = out_id;
