@@ -219,6 +219,11 @@ impl<R: Real> WallTable<R> {
             d[k] = half[k] - rel[k].abs();
         }
         let active = |k: usize| k < axes && d[k] < self.support;
+        // Near one face only, the sharp box's share is Φ(d_k) ≤ Φ(−sdf) (−sdf ≤ d_k, Φ
+        // decreases): the nearest plane's, without the edge and corner lookups.
+        if (0..3).filter(|&k| active(k)).count() < 2 {
+            return (plane, c.normal(x) * self.gamma(near));
+        }
         let (mut phi, mut g) = (R::zero(), [R::zero(); 3]);
         for k in (0..3).filter(|&k| active(k)) {
             phi = phi + self.phi(d[k]);
