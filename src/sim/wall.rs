@@ -183,7 +183,6 @@ impl<R: Real> WallTable<R> {
             return [R::zero(); 2];
         };
         let at = |i: usize, j: usize| self.edge[i * (EDGE_N + 1) + j];
-        let lerp = |x: [R; 2], y: [R; 2], t: R| [x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1])];
         lerp(lerp(at(i, j), at(i, j + 1), t), lerp(at(i + 1, j), at(i + 1, j + 1), t), s)
     }
 
@@ -196,7 +195,6 @@ impl<R: Real> WallTable<R> {
         };
         let n = CORNER_N + 1;
         let at = |i: usize, j: usize, k: usize| self.corner[(i * n + j) * n + k];
-        let lerp = |x: [R; 2], y: [R; 2], t: R| [x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1])];
         let plane =
             |i: usize| lerp(lerp(at(i, j, k), at(i, j, k + 1), u), lerp(at(i, j + 1, k), at(i, j + 1, k + 1), u), t);
         lerp(plane(i), plane(i + 1), s)
@@ -210,7 +208,7 @@ impl<R: Real> WallTable<R> {
         if near >= self.support {
             return (R::zero(), Vec3::zero());
         }
-        let plane = self.phi(near);
+        let plane = (self.phi(near), c.normal(x) * self.gamma(near));
         let rel = (x - c.centre).to_array();
         let half = c.half.to_array();
         let axes = self.dim as usize;
@@ -222,7 +220,7 @@ impl<R: Real> WallTable<R> {
         // Near one face only, the sharp box's share is Φ(d_k) ≤ Φ(−sdf) (−sdf ≤ d_k, Φ
         // decreases): the nearest plane's, without the edge and corner lookups.
         if (0..3).filter(|&k| active(k)).count() < 2 {
-            return (plane, c.normal(x) * self.gamma(near));
+            return plane;
         }
         let (mut phi, mut g) = (R::zero(), [R::zero(); 3]);
         for k in (0..3).filter(|&k| active(k)) {
@@ -244,13 +242,19 @@ impl<R: Real> WallTable<R> {
             g[1] = g[1] + self.corner(d[1], d[0], d[2])[1];
             g[2] = g[2] + self.corner(d[2], d[0], d[1])[1];
         }
-        if phi > plane {
+        if phi > plane.0 {
             let sign = |k: usize| if rel[k] < R::zero() { -g[k] } else { g[k] };
             (phi, Vec3::new(sign(0), sign(1), sign(2)))
         } else {
-            (plane, c.normal(x) * self.gamma(near))
+            plane
         }
     }
+}
+
+/// Linear interpolation of (Φ, Γ) table entries.
+#[inline]
+fn lerp<R: Real>(x: [R; 2], y: [R; 2], t: R) -> [R; 2] {
+    [x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1])]
 }
 
 /// The wall pressure acceleration of a particle with the walls' Γ vector `gamma`
