@@ -3,6 +3,7 @@
 //! simulation; surface.md, viewer.md, health.md).
 
 pub mod cli;
+pub mod drive;
 pub mod gpu;
 pub mod io;
 pub mod scene;

@@ -257,7 +257,7 @@ fn zhu_bridson_surfels_agree_with_splashsurf_on_a_ball() {
     let (p, pts) = points(&ball(0.2));
     let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
     let surf = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
-    let s = sphview::surface::report::splashsurf(&p, &pts, p.support / 4.0, &surf).unwrap();
+    let s = sphview::study::surface::splashsurf(&p, &pts, p.support / 4.0, &surf).unwrap();
     let q = s.agreement;
     println!("splashsurf: {} triangles in {:.3} s; {q:?}", s.mesh.triangles.len(), s.seconds);
     assert!(q.mean_distance < 0.1 && q.coverage > 0.95, "{q:?}");

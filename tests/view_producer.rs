@@ -5,7 +5,7 @@ mod gpu_common;
 
 use sphview::scene::Scene;
 use sphview::surface::sensor::Quantity;
-use sphview::view::launch::Input;
+use sphview::drive::{Quiet, Source};
 use sphview::view::render::{ColourBy, Show};
 use sphview::view::snapshot;
 
@@ -14,7 +14,7 @@ const SIZE: [u32; 2] = [320, 180];
 fn picture(ctx: &std::sync::Arc<sphview::gpu::Context>, show: Show, sensor: bool) -> image::RgbaImage {
     let scene = Scene::load(std::path::Path::new("scenes/thesis-3d.toml")).unwrap();
     let rho0 = sphview::sim::params::Params::new(&scene).rest_density as f32;
-    snapshot::of_input(ctx, Input::Scene(scene), 0.5, SIZE, |ui| {
+    snapshot::of_source(ctx, &Source::of_scene(scene), 0.5, SIZE, &mut Quiet, |ui| {
         ui.options.show = show;
         ui.options.colour_by = ColourBy::None;
         ui.options.container = false;
@@ -24,6 +24,7 @@ fn picture(ctx: &std::sync::Arc<sphview::gpu::Context>, show: Show, sensor: bool
         ui.sensor.style.range = [0.0, 2.0 * rho0];
     })
     .unwrap()
+    .0
 }
 
 fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {

@@ -14,7 +14,7 @@ use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::view::colour::{Ramp, to_srgb8};
-use sphview::view::launch::Input;
+use sphview::drive::{Quiet, Source};
 use sphview::view::render::sensor::{Axis, SensorSource, SensorStyle};
 use sphview::view::render::splats::{Surfel, SurfelSource};
 use sphview::view::render::{ColourBy, Frame, Renderer, Show};
@@ -119,7 +119,8 @@ fn replayed_state_looks_like_the_live_one() {
     let scene = small_default();
     let params = Params::new(&scene);
     let at = 0.5;
-    let live = snapshot::of_input(&ctx, Input::Scene(scene.clone()), at, SIZE, |_| {}).expect("live snapshot");
+    let (live, live_t) =
+        snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, |_| {}).expect("live snapshot");
     let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
     s.advance(params.steps_for(at)).expect("steps");
     let state = s.state().expect("state");
@@ -129,8 +130,9 @@ fn replayed_state_looks_like_the_live_one() {
         RunWriter::create(&dir.path().join(run_file::FILE_NAME), &text, scene.dimension, state.len()).expect("writer");
     w.append(&state).expect("append");
     drop(w);
-    let replay = snapshot::of_input(&ctx, Input::load(Some(dir.path())).expect("the run"), at, SIZE, |_| {})
-        .expect("replay snapshot");
+    let stored = Source::open(Some(dir.path())).expect("the run");
+    let (replay, replay_t) = snapshot::of_source(&ctx, &stored, at, SIZE, &mut Quiet, |_| {}).expect("replay snapshot");
+    assert_eq!(live_t, replay_t, "both draw the state at t = {at}");
     let differ = live
         .pixels()
         .zip(replay.pixels())

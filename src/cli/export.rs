@@ -1,8 +1,10 @@
 //! `sphview export`: a stored run's states as VTK, VTU, PLY or CSV files.
 
-use super::pov::{Source, for_each_state};
+use super::progress::Progress;
+use crate::drive::source::{Sim, is_stored_run};
+use crate::drive::{Choice, Source};
 use crate::io::export::{self, ExportFormat};
-use anyhow::{Context, bail};
+use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -22,9 +24,13 @@ pub struct ExportArgs {
 }
 
 pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
-    let source = Source::of(&a.run);
-    let Source::Run(file) = &source else {
-        bail!("{}: not a stored run (give its folder or its .sphrun file)", a.run.display());
+    let not_a_run = || anyhow::anyhow!("{}: not a stored run (give its folder or its .sphrun file)", a.run.display());
+    if !is_stored_run(&a.run) {
+        return Err(not_a_run());
+    }
+    let source = Source::open(Some(&a.run))?;
+    let Source::Stored { path: file, .. } = &source else {
+        return Err(not_a_run());
     };
     let out = match &a.out {
         Some(o) => o.clone(),
@@ -36,7 +42,8 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
     };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut entries = Vec::new();
-    let count = for_each_state(&source, a.every, None, true, |i, _, s| {
+    let sim = Sim { choice: Choice::Auto, gpu: None };
+    let count = source.states(a.every, None, sim, &mut Progress::new(true), |i, _, s| {
         let path = export::state_path(&out, i, a.format);
         export::write_state(&path, s, a.format)?;
         let name = path.file_name().unwrap_or_default().to_string_lossy();

@@ -26,6 +26,7 @@ mod check;
 mod export;
 pub mod interrupt;
 mod pov;
+mod progress;
 mod render;
 mod replay;
 mod run;
@@ -36,6 +37,7 @@ mod validate;
 mod verify;
 mod view;
 
+use crate::drive::Source;
 use crate::scene::Scene;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
@@ -81,22 +83,13 @@ enum Command {
     Study(study::StudyArgs),
 }
 
-/// Loads the scene at `path`, or the built-in default when there is none.
+/// Loads the scene at `path`, or the built-in default when there is none; a stored
+/// run is refused (the command needs a scene).
 pub fn load_scene(path: Option<&PathBuf>) -> anyhow::Result<Scene> {
-    Ok(match path {
-        Some(p) => Scene::load(p)?,
-        None => Scene::builtin_default(),
-    })
-}
-
-/// Loads the scene at `path` (or the built-in default) and the text it was read from.
-pub fn load_scene_text(path: Option<&PathBuf>) -> anyhow::Result<(Scene, String)> {
-    let scene = load_scene(path)?;
-    let text = match path {
-        Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
-        None => crate::scene::DEFAULT_SCENE.to_string(),
-    };
-    Ok((scene, text))
+    match Source::open(path.map(PathBuf::as_path))? {
+        Source::Scene { scene, .. } => Ok(scene),
+        s @ Source::Stored { .. } => anyhow::bail!("{}: a stored run, not a scene file", s.name()),
+    }
 }
 
 /// Runs the program; the error, if any, is printed by `main` on one line.

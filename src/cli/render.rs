@@ -1,6 +1,7 @@
 //! `sphview render`: POV-Ray frames to PNG images (in parallel, resumable), then a video.
 
-use super::pov::{FrameArgs, Source, write_frames};
+use super::pov::{FrameArgs, write_frames};
+use crate::drive::Source;
 use crate::io::pov;
 use crate::io::render::{self, RenderOptions};
 use anyhow::{Context, bail};
@@ -82,7 +83,7 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         let Some(out) = &a.out else {
             bail!("--out DIR is needed for the frames of a run or a scene");
         };
-        let f = write_frames(&Source::of(&a.input), out, &a.frames)?;
+        let f = write_frames(&Source::open(Some(&a.input))?, out, &a.frames)?;
         (out.clone(), f.paths, f.fps)
     };
     let fps = a.fps.unwrap_or(fps);

@@ -4,10 +4,11 @@
 //! run is damaged, was cut short (no end record), stopped early (its health check or an
 //! interrupt) or holds a state that fails the health check.
 
-use super::pov::run_params;
+use crate::drive::source::run_scene;
 use crate::io::run_file::{self, Ending, RunReader};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::{Health, HealthError, Summary};
+use crate::sim::params::Params;
 use crate::sim::real::Vec3;
 use anyhow::bail;
 use clap::Args;
@@ -32,7 +33,8 @@ pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
     }
     let mut reader = RunReader::open(&path)?;
     let h = reader.header().clone();
-    let (scene, params) = run_params(&path, &h)?;
+    let scene = run_scene(&path, &h)?;
+    let params = Params::new(&scene);
     let health = Health::new(&scene, &params, h.particles as usize);
     outln!("run        {}", path.display())?;
     outln!("written by sphview {}", h.program_version)?;

@@ -9,21 +9,18 @@
 //! Every output interval the health check ([`crate::sim::health`]) looks at the
 //! particles; the first violation stops the run, with the states before it stored.
 
-use super::{interrupt, load_scene_text};
-use crate::io::run_file::{Ending, RunEnd, RunFolder, RunWriter};
+use super::progress::Progress;
+use crate::drive::stepping::{Outputs, Tick};
+use crate::drive::{Choice, DriveError, Engine, Source, Stop, drive, start};
+use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
-use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::health::{self, Health, HealthError};
-use crate::sim::init;
 use crate::sim::limits::cfl_speed;
-use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
@@ -36,6 +33,18 @@ pub enum Precision {
     #[default]
     F32,
     F64,
+}
+
+/// The engine `--backend` and `--precision` ask for: by default the GPU when it can run
+/// the scene, else the CPU (f64 is the CPU's only).
+pub fn choice(backend: Option<Backend>, precision: Precision) -> anyhow::Result<Choice> {
+    Ok(match (backend, precision) {
+        (Some(Backend::Gpu), Precision::F64) => bail!("the GPU backend computes in f32 only"),
+        (Some(Backend::Gpu), Precision::F32) => Choice::Only(Engine::Gpu),
+        (Some(Backend::Cpu), Precision::F32) => Choice::Only(Engine::CpuF32),
+        (_, Precision::F64) => Choice::Only(Engine::CpuF64),
+        (None, Precision::F32) => Choice::Auto,
+    })
 }
 
 #[derive(Args, Debug, Default)]
@@ -72,8 +81,11 @@ pub struct RunArgs {
 }
 
 pub fn run(a: &RunArgs) -> anyhow::Result<()> {
-    let (scene, text) = load_scene_text(a.scene.as_ref())?;
-    let params = Params::new(&scene);
+    let source = Source::open(a.scene.as_deref())?;
+    let Source::Scene { scene, text, .. } = &source else {
+        bail!("{}: `run` simulates a scene; this is a stored run (see `sphview replay`)", source.name());
+    };
+    let params = source.params();
     let steps = match (a.steps, a.until) {
         (Some(n), _) => n,
         (None, Some(t)) if t.is_finite() && t >= 0.0 => params.steps_for(t),
@@ -89,6 +101,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         Some(t) => bail!("--log-every must be a time > 0, got {t}"),
         None => None,
     };
+    let choice = choice(a.backend, a.precision)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
         if t == 0 {
@@ -99,22 +112,13 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     let pool = builder.build().context("cannot start worker threads")?;
     let folder = a.out.as_deref().map(RunFolder::lock).transpose()?;
     pool.install(|| {
-        let points = init::lattice_points(&scene);
-        let gpu = super::adapters::gpu_for_run(a.backend, a.precision == Precision::F64, &params, &points)?;
-        let f32_solver = gpu.is_some() || a.precision == Precision::F32;
-        let mut solver: Box<dyn Solver> = match (gpu, a.precision) {
-            (Some(g), _) => Box::new(g),
-            (None, Precision::F32) => Box::new(CpuSolver::<f32>::new(params.clone(), &points)),
-            (None, Precision::F64) => Box::new(CpuSolver::<f64>::new(params.clone(), &points)),
-        };
-        if f32_solver {
-            for w in health::f32_warnings(&params) {
-                note!("warning: {w}");
-            }
+        let mut run = start(scene, choice, None)?;
+        for n in &run.notes {
+            note!("{n}");
         }
         let mut stored = match &folder {
             Some(f) => {
-                let w = RunWriter::create(&f.run_path(), &text, scene.dimension, points.len())?;
+                let w = RunWriter::create(&f.run_path(), text, scene.dimension, run.particles)?;
                 let old = f.remove_old_states()?;
                 if old > 0 {
                     note!("note: removed {old} state files of an earlier run from {}", f.dir().display());
@@ -123,117 +127,55 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
             }
             None => None,
         };
-        if init::starts_moving(&scene) {
-            solver.set_velocities(&init::initial_velocities(&scene))?;
-        }
         outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
-        outln!("backend    {}", solver.describe())?;
-        interrupt::install();
-        let health = Health::new(&scene, &params, points.len());
-        let plan = RunPlan { steps, log_every, health };
-        simulate(solver.as_mut(), &plan, a, stored.as_mut())
+        outln!("backend    {}", run.solver.describe())?;
+        let mut watch = Progress::new(a.quiet);
+        let mut speed = SpeedWatch { limit: cfl_speed(&run.params), warned: false };
+        let bar = watch.bar.clone();
+        let out = Outputs { states: false, file: stored.as_mut() };
+        let report = drive(&mut run, steps, out, &mut watch, &mut |solver, tick: Tick<'_>| {
+            after_stretch(solver, &tick, a, log_every, &mut speed, &bar).map_err(|e| DriveError::Caller(e.into()))
+        });
+        bar.finish_and_clear();
+        let report = report?;
+        let d = run.solver.diagnostics()?;
+        speed.check(d.max_speed, d.time);
+        print_summary(&d, run.solver.steps(), report.wall, run.solver.time())?;
+        if let Some(w) = &stored {
+            outln!("states     {} stored in {}", report.states, w.path().display())?;
+            if let Some(format) = a.format {
+                outln!("           and as state_NNNNNN.{} files", format.extension())?;
+            }
+        }
+        match report.stop {
+            None => Ok(()),
+            Some(Stop::Health(e)) => bail!("the run was stopped by its health check: {e}"),
+            Some(Stop::Interrupted) => {
+                bail!("interrupted at t = {:.4} s (step {})", run.solver.time(), run.solver.steps())
+            }
+        }
     })
 }
 
-/// What `simulate` does: steps, log lines, bounds.
-struct RunPlan {
-    steps: u64,
-    /// Steps between log lines, a multiple of the output interval.
-    log_every: Option<u64>,
-    health: Health,
-}
-
-/// Steps the solver, checking its health and writing states at the output rate, then
-/// writes the end record and prints the summary.
-fn simulate(
+/// After each stretch of steps: the state file of a stored state, the log line.
+fn after_stretch(
     solver: &mut dyn Solver,
-    plan: &RunPlan,
+    tick: &Tick<'_>,
     a: &RunArgs,
-    mut stored: Option<&mut RunWriter>,
+    log_every: Option<u64>,
+    speed: &mut SpeedWatch,
+    bar: &ProgressBar,
 ) -> anyhow::Result<()> {
-    let steps = plan.steps;
-    let interval = solver.params().output_interval();
-    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(steps) };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
-            .expect("a valid progress template"),
-    );
-    let mut watch = SpeedWatch { limit: cfl_speed(solver.params()), warned: false };
-    let mut written = 0;
-    // The health check, then the state stored: a state that fails is not stored.
-    let mut checked = |solver: &mut dyn Solver, store: bool| -> anyhow::Result<Option<HealthError>> {
-        if let Err(e) = plan.health.check(&solver.health()?) {
-            return Ok(Some(e));
-        }
-        if let (Some(run), true) = (stored.as_deref_mut(), store) {
-            let state = solver.state()?;
-            run.append(&state)?;
-            if let (Some(dir), Some(format)) = (&a.out, a.format) {
-                state_file::write(&state_file::numbered_path(dir, written, format), &state, format)?;
-            }
-            written += 1;
-        }
-        Ok(None)
-    };
-    let start = Instant::now();
-    let mut ending = checked(solver, true)?.map(Stop::Health);
-    let mut done = 0;
-    while done < steps && ending.is_none() {
-        if interrupt::requested() {
-            ending = Some(Stop::Interrupted);
-            break;
-        }
-        let n = interval.min(steps - done);
-        solver.advance(n)?;
-        done += n;
-        let at_output = done % interval == 0;
-        if at_output || done == steps {
-            ending = checked(solver, at_output)?.map(Stop::Health);
-        }
-        if let Some(every) = plan.log_every
-            && ending.is_none()
-            && (done % every == 0 || done == steps)
-        {
-            bar.suspend(|| log_line(solver, &mut watch))?;
-        }
-        bar.set_position(done);
-        bar.set_message(format!("{:.3} s", solver.time()));
+    if let (Some((i, state)), Some(dir), Some(format)) = (tick.state, &a.out, a.format) {
+        state_file::write(&state_file::numbered_path(dir, i, format), state, format)?;
     }
-    let wall = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
-    let end = RunEnd {
-        ending: match &ending {
-            None => Ending::Planned,
-            Some(Stop::Health(e)) => Ending::Stopped(e.to_string()),
-            Some(Stop::Interrupted) => Ending::Interrupted,
-        },
-        time: solver.time(),
-        step: solver.steps(),
-    };
-    let path = stored.as_deref().map(|w| w.path().to_path_buf());
-    if let Some(run) = stored {
-        run.finish(&end)?;
+    if let Some(every) = log_every
+        && tick.done > 0
+        && (tick.done.is_multiple_of(every) || tick.done == tick.total)
+    {
+        bar.suspend(|| log_line(solver, speed))?;
     }
-    let d = solver.diagnostics()?;
-    watch.check(d.max_speed, d.time);
-    print_summary(&d, solver.steps(), wall, solver.time())?;
-    if let Some(path) = &path {
-        outln!("states     {written} stored in {}", path.display())?;
-        if let Some(format) = a.format {
-            outln!("           and as state_NNNNNN.{} files", format.extension())?;
-        }
-    }
-    match ending {
-        None => Ok(()),
-        Some(Stop::Health(e)) => bail!("the run was stopped by its health check: {e}"),
-        Some(Stop::Interrupted) => bail!("interrupted at t = {:.4} s (step {})", end.time, end.step),
-    }
-}
-
-/// Why a run stopped early.
-enum Stop {
-    Health(HealthError),
-    Interrupted,
+    Ok(())
 }
 
 /// Warns once when a measured speed breaks the CFL bound the run started under

@@ -1,9 +1,10 @@
 //! `sphview snapshot [SCENE|RUN_DIR] --at T --out file.png`: the viewer's picture,
 //! offscreen, with no window.
 
+use super::progress::Progress;
+use crate::drive::Source;
 use crate::gpu::Context;
 use crate::surface::sensor::{Axis, Quantity};
-use crate::view::launch::Input;
 use crate::view::render::{ColourBy, Show};
 use crate::view::snapshot;
 use clap::{Args, ValueEnum};
@@ -43,7 +44,7 @@ pub enum AxisArg {
 #[derive(Args, Debug)]
 pub struct SnapshotArgs {
     /// A scene file (simulated on the GPU up to --at) or a stored run (its state at
-    /// --at); the built-in default scene when left out.
+    /// --at: the latest at or before it); the built-in default scene when left out.
     pub source: Option<PathBuf>,
     /// Simulated time of the picture, s.
     #[arg(long, default_value_t = 0.0)]
@@ -83,9 +84,9 @@ pub struct SnapshotArgs {
 
 pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
     let size = snapshot::parse_size(&a.size)?;
-    let mut input = Input::load(a.source.as_deref())?;
-    if let (Some(n), Input::Scene(s)) = (a.particles, &input) {
-        input = Input::Scene(crate::view::launch::choose_count(s, n)?);
+    let mut source = Source::open(a.source.as_deref())?;
+    if let Some(n) = a.particles {
+        source = source.with_particles(n)?;
     }
     let ctx = Arc::new(Context::new()?);
     let show = match a.view {
@@ -99,11 +100,11 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Density => ColourBy::Density,
         Colour::Pressure => ColourBy::Pressure,
     };
-    if (show != Show::Particles || a.sensor.is_some()) && matches!(input, Input::Run(..)) {
+    if (show != Show::Particles || a.sensor.is_some()) && matches!(source, Source::Stored { .. }) {
         note!("note: a stored run has no solver to extract surfels or a sensor slice from: they are not drawn");
     }
-    let params = crate::sim::params::Params::new(input.scene());
-    let img = snapshot::of_input(&ctx, input, a.at, size, |ui| {
+    let params = source.params();
+    let (img, time) = snapshot::of_source(&ctx, &source, a.at, size, &mut Progress::new(false), |ui| {
         ui.options.show = show;
         ui.options.colour_by = colour;
         ui.options.range = colour.default_range(&params);
@@ -128,6 +129,6 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         }
     })?;
     snapshot::save(&img, &a.out)?;
-    outln!("wrote {} ({}x{}, t = {} s, {})", a.out.display(), size[0], size[1], a.at, ctx.describe())?;
+    outln!("wrote {} ({}x{}, the state at t = {time:.6} s, {})", a.out.display(), size[0], size[1], ctx.describe())?;
     Ok(())
 }

@@ -3,18 +3,13 @@
 //! quality figures and the timings (src/surface/report.rs); optionally written as PLY
 //! surfels and an OBJ mesh.
 
-use super::pov::{Source, run_params};
-use crate::gpu::{Context, GpuSolver};
+use super::progress::Progress;
+use crate::drive::source::Sim;
+use crate::drive::{Choice, Engine, Source};
+use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
-use crate::io::run_file::RunReader;
 use crate::io::write_atomic;
-use crate::scene::Scene;
-use crate::sim::cpu::CpuSolver;
-use crate::sim::init;
-use crate::sim::params::Params;
-use crate::sim::solver::Solver;
-use crate::sim::state::State;
-use crate::surface::report::analyse;
+use crate::study::surface::analyse;
 use crate::surface::{FieldKind, Refine, SurfaceParams};
 use anyhow::bail;
 use clap::{Args, ValueEnum};
@@ -46,7 +41,7 @@ pub struct SurfaceArgs {
     /// A scene file (TOML, simulated to --at) or a stored run (its folder or run.sphrun);
     /// the built-in default scene when left out.
     pub input: Option<PathBuf>,
-    /// The time of the state, s (a stored run: its first state at or after it).
+    /// The time of the state, s (the latest state at or before it).
     #[arg(long, default_value_t = 0.0)]
     pub at: f64,
     /// Write the CPU surfels here (PLY with normals, radius and field value).
@@ -89,37 +84,6 @@ pub struct SurfaceArgs {
     pub repeats: u32,
 }
 
-/// The state at `t` and its parameters, from a stored run or by simulating a scene.
-fn state_at(a: &SurfaceArgs, gpu: Option<&Arc<Context>>) -> anyhow::Result<(Params, State)> {
-    if !(a.at.is_finite() && a.at >= 0.0) {
-        bail!("--at must be a time ≥ 0, got {}", a.at);
-    }
-    let scene = match a.input.as_ref().map(|p| Source::of(p)) {
-        Some(Source::Run(path)) => {
-            let mut reader = RunReader::open(&path)?;
-            let (_, params) = run_params(&path, reader.header())?;
-            let mut last = None;
-            while let Some(s) = reader.next_state()? {
-                if s.time >= a.at - 1e-9 {
-                    return Ok((params, s));
-                }
-                last = Some(s.time);
-            }
-            bail!("{} has no state at t ≥ {} (its last is at t = {:?})", path.display(), a.at, last);
-        }
-        Some(Source::Scene(path)) => Scene::load(&path)?,
-        None => Scene::builtin_default(),
-    };
-    let params = Params::new(&scene);
-    let points = init::lattice_points(&scene);
-    let mut solver: Box<dyn Solver> = match gpu {
-        Some(ctx) => Box::new(GpuSolver::new(ctx.clone(), params.clone(), &points)?),
-        None => Box::new(CpuSolver::<f32>::new(params.clone(), &points)),
-    };
-    solver.advance(params.steps_for(a.at))?;
-    Ok((params, solver.state()?))
-}
-
 pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     let sp = SurfaceParams {
         field: if a.field == Field::Colour { FieldKind::Colour } else { FieldKind::ZhuBridson },
@@ -143,7 +107,10 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             }
         },
     };
-    let (params, state) = state_at(a, gpu.as_ref())?;
+    let source = Source::open(a.input.as_deref())?;
+    // A scene is simulated where the surface is extracted: on the GPU when there is one.
+    let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });
+    let (params, state) = source.state_at(a.at, Sim { choice, gpu: gpu.as_ref() }, &mut Progress::new(false))?;
     if a.mesh.is_some() && params.dim != 3 {
         bail!("--mesh: the marching-cubes reference is 3D only; this scene is 2D");
     }

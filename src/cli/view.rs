@@ -1,11 +1,13 @@
 //! `sphview view [SCENE|RUN_DIR]` (and `sphview` alone): the live window, or the
 //! headless fallback without a display.
 
+use super::progress::Progress;
+use crate::drive::Source;
 use crate::gpu::Context;
 use crate::view::controller::Event;
 use crate::view::headless;
-use crate::view::launch::{self, Input};
-use crate::view::window::{self, Outcome, WindowOptions};
+use crate::view::launch;
+use crate::view::window::{self, WindowEnd, WindowOptions};
 use clap::Args;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -32,15 +34,15 @@ pub struct ViewArgs {
 }
 
 pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
-    let input = Input::load(a.source.as_deref())?;
-    let title = match (&a.source, input.scene().title.as_str()) {
+    let source = Source::open(a.source.as_deref())?;
+    let title = match (&a.source, source.scene().title.as_str()) {
         (Some(p), _) => format!("sphview — {}", p.display()),
         (None, t) => format!("sphview — {t}"),
     };
     let (particles, paused) = (a.particles, a.paused);
     let out = a.headless_out.clone().unwrap_or_else(|| PathBuf::from("sphview-headless.png"));
     let make: window::MakeController = Box::new(move |ctx: Arc<Context>| {
-        let (mut c, note) = launch::controller(ctx, input, particles)?;
+        let (mut c, note) = launch::controller(ctx, &source, particles, &mut Progress::new(true))?;
         if paused {
             c.handle(Event::TogglePause)?;
         }
@@ -49,8 +51,9 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
         Ok((c, note))
     });
     let opts = WindowOptions { title, exit_after_frames: a.exit_after_frames, screenshot_dir: PathBuf::from(".") };
-    match window::run(opts, make)? {
-        Outcome::Closed(s) => outln!(
+    let stopped = match window::run(opts, make)? {
+        WindowEnd::Closed(s) => {
+            outln!(
             "window closed after {} frames; from the first: {:.1} s, {:.1} frames/s, {:.0} steps/s, {:.4} simulated s \
              per wall s, {} particles",
             s.frames + 1,
@@ -59,8 +62,10 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
             s.steps as f64 / s.wall.max(1e-9),
             s.simulated / s.wall.max(1e-9),
             s.particles
-        )?,
-        Outcome::NoWindow(why, make) => {
+            )?;
+            s.stopped
+        }
+        WindowEnd::NoWindow(why, make) => {
             outln!("{why}: running headless, writing {}", out.display())?;
             let ctx = Arc::new(Context::new()?);
             let (controller, _) = make(ctx)?;
@@ -72,7 +77,11 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
                 r.time,
                 r.frames
             )?;
+            r.stopped
         }
+    };
+    match stopped {
+        Some(why) => anyhow::bail!("the simulation was stopped by its health check: {why}"),
+        None => Ok(()),
     }
-    Ok(())
 }

@@ -12,13 +12,12 @@
 //! Wall time is the time the case's solver took to step, excluding set-up. A case that
 //! leaves the container or turns non-finite is reported unstable with infinite errors.
 
-use super::{Engine, StudyError, vary};
+use super::{StudyError, vary};
+use crate::drive::stepping::advance_to;
+use crate::drive::{Choice, DriveError, Engine, Quiet, Started, start};
 use crate::gpu::Context;
 use crate::scene::Scene;
-use crate::sim::health::Health;
-use crate::sim::init;
 use crate::sim::kernels::KernelSet;
-use crate::sim::params::Params;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -172,45 +171,84 @@ pub fn cases(study: &ErrorStudy) -> Result<(Case, Vec<Case>), StudyError> {
     Ok((reference, out))
 }
 
-/// Runs a case to each sample time and records its observables.
+/// What a case is sampled on at one time: centre of mass, volume profile, mean
+/// compression.
+#[derive(Clone, Copy)]
+struct Sample {
+    time: f64,
+    com: [f64; 3],
+    profile: [f64; PROFILE_BINS],
+    density_error: f64,
+}
+
+impl Sample {
+    /// `a` and `b` mixed linearly to the time `t` between them.
+    fn lerp(a: &Sample, b: &Sample, t: f64) -> Sample {
+        let w = if b.time > a.time { ((t - a.time) / (b.time - a.time)).clamp(0.0, 1.0) } else { 0.0 };
+        let mix = |x: f64, y: f64| x + w * (y - x);
+        Sample {
+            time: t,
+            com: std::array::from_fn(|k| mix(a.com[k], b.com[k])),
+            profile: std::array::from_fn(|k| mix(a.profile[k], b.profile[k])),
+            density_error: mix(a.density_error, b.density_error),
+        }
+    }
+}
+
+/// Runs a case to each sample time and records its observables there: a sample time
+/// that is not a whole number of the case's steps is read between the steps before
+/// and after it, linearly (an error of order dt², where the nearest step's would be
+/// of order dt and read as the case's error).
 pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Result<Trace, StudyError> {
-    let params = Params::new(&case.scene);
-    let points = init::lattice_points(&case.scene);
+    let err = |e: DriveError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
+    let mut run = start(&case.scene, Choice::Only(case.engine), ctx).map_err(err)?;
+    let params = run.params.clone();
     let particle_volume = params.mass / params.rest_density;
     let (x0, width) = (params.container.centre.to_f64()[0] - params.container.half.to_f64()[0], {
         2.0 * params.container.half.to_f64()[0]
     });
     let section = if params.dim == 3 { 2.0 * params.container.half.to_f64()[2] } else { 1.0 };
     let bin = width / PROFILE_BINS as f64;
-    let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
-    let health = Health::new(&case.scene, &params, points.len());
-    let err = |e: crate::sim::solver::SolverError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
-    let mut t = Trace { particles: points.len(), ..Default::default() };
-    let mut wall = 0.0;
-    for k in 1..=study.samples {
-        let target = params.steps_for(study.until * k as f64 / study.samples as f64);
-        let start = Instant::now();
-        solver.advance(target - solver.steps()).map_err(err)?;
-        let d = solver.diagnostics().map_err(err)?;
-        wall += start.elapsed().as_secs_f64();
-        // The rules of `sphview run` (src/sim/health.rs), so both call the same runs
-        // unstable.
-        if let Err(e) = health.check(&solver.health().map_err(err)?) {
-            t.unstable = Some(e.to_string());
-            break;
-        }
-        let state = solver.state().map_err(err)?;
+    let observe = |run: &mut Started| -> Result<Sample, DriveError> {
+        let d = run.solver.diagnostics()?;
+        let state = run.solver.state()?;
         let mut profile = [0.0; PROFILE_BINS];
         for p in &state.pos {
             let b = (((f64::from(p[0]) - x0) / bin).floor().max(0.0) as usize).min(PROFILE_BINS - 1);
             profile[b] += particle_volume / (bin * section);
         }
-        t.times.push(solver.time());
-        t.com.push(d.centre_of_mass);
-        t.profile.push(profile);
-        t.density_error.push(d.mean_compression);
+        Ok(Sample { time: run.solver.time(), com: d.centre_of_mass, profile, density_error: d.mean_compression })
+    };
+    let mut t = Trace { particles: run.particles, ..Default::default() };
+    let mut wall = 0.0;
+    for k in 1..=study.samples {
+        let at = study.until * k as f64 / study.samples as f64;
+        let clock = Instant::now();
+        // The health check of `sphview run` (src/sim/health.rs) at every output time
+        // on the way, so both call the same runs unstable.
+        let sample = advance_to(&mut run, at, &mut Quiet).and_then(|()| {
+            let before = observe(&mut run)?;
+            if before.time >= at - 1e-12 {
+                return Ok(before);
+            }
+            advance_to(&mut run, before.time + params.dt, &mut Quiet)?;
+            Ok(Sample::lerp(&before, &observe(&mut run)?, at))
+        });
+        wall += clock.elapsed().as_secs_f64();
+        let sample = match sample {
+            Ok(s) => s,
+            Err(DriveError::Health(e)) => {
+                t.unstable = Some(e.to_string());
+                break;
+            }
+            Err(e) => return Err(err(e)),
+        };
+        t.times.push(sample.time);
+        t.com.push(sample.com);
+        t.profile.push(sample.profile);
+        t.density_error.push(sample.density_error);
     }
-    t.steps = solver.steps();
+    t.steps = run.solver.steps();
     t.wall_s = wall;
     Ok(t)
 }

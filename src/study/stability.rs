@@ -10,11 +10,12 @@
 //! counting the internal energy keeps a compressed start, such as coincident particles,
 //! from reading as a gain).
 
-use super::{Engine, StudyError};
+use super::StudyError;
+use crate::drive::engine::Initial;
+use crate::drive::{Choice, DriveError, Engine, Started, start_from};
 use crate::gpu::Context;
 use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::health::Health;
 use crate::sim::init;
 use crate::sim::limits;
 use crate::sim::params::Params;
@@ -221,13 +222,15 @@ fn nonphysical(energy: f64, compression: f64, e0: f64, available: f64) -> Option
 
 /// Runs one case, checking every step.
 pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, StudyError> {
-    let params = Params::new(&case.scene);
-    let points = case.points.clone().unwrap_or_else(|| init::lattice_points(&case.scene));
-    let vel = if case.points.is_none() { init::initial_velocities(&case.scene) } else { vec![[0.0; 3]; points.len()] };
-    let mut solver = case.engine.solver(params.clone(), &points, ctx)?;
-    let health = Health::new(&case.scene, &params, points.len());
-    let err = |e: crate::sim::solver::SolverError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
-    solver.set_velocities(&vel).map_err(err)?;
+    let initial = match &case.points {
+        Some(points) => Initial { points: points.clone(), velocities: vec![[0.0; 3]; points.len()] },
+        None => Initial::of(&case.scene),
+    };
+    let err = |e: DriveError| StudyError::Run { case: case.label.clone(), message: e.to_string() };
+    let points = initial.points.clone();
+    let Started { mut solver, params, health, .. } =
+        start_from(&case.scene, initial, Choice::Only(case.engine), ctx).map_err(err)?;
+    let err = |e: crate::sim::solver::SolverError| err(e.into());
     let d0 = solver.diagnostics().map_err(err)?;
     // Total energy and the largest compression max(ρ/ρ0 − 1, 0) of a state.
     let energy = |s: &mut dyn crate::sim::solver::Solver, d: &Diagnostics| -> Result<(f64, f64), StudyError> {

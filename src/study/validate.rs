@@ -6,9 +6,9 @@
 
 use super::StudyError;
 use crate::scene::Scene;
+use crate::drive::start_cpu;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::init;
 use crate::sim::params::Params;
 use std::path::Path;
 
@@ -76,7 +76,7 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
     }
     let time_scale = (2.0 * g / a).sqrt();
     let half = 0.5 * params.spacing;
-    let mut sv = CpuSolver::<f32>::new(params, &init::lattice_points(scene));
+    let mut sv = start_cpu::<f32>(scene)?.solver;
     let front = |sv: &CpuSolver<f32>| {
         let x = sv.particles.pos.iter().map(|p| p.x as f64).fold(f64::NEG_INFINITY, f64::max);
         (x + half - left) / a
@@ -174,7 +174,7 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
     let params = Params::new(scene);
     let g = gravity_magnitude(&params);
     let floor = scene.container.min[1];
-    let mut sv = CpuSolver::<f32>::new(params, &init::lattice_points(scene));
+    let mut sv = start_cpu::<f32>(scene)?.solver;
     let height = |sv: &CpuSolver<f32>| 2.0 * (diag(sv).centre_of_mass[1] - floor);
     let initial_height = height(&sv);
     for _ in 0..sv.params.steps_for(seconds) {

@@ -4,12 +4,11 @@
 //! integrals after N steps (docs/model.md, verification).
 
 use super::StudyError;
-use crate::gpu::{Context, GpuSolver};
+use crate::drive::{DriveError, start_cpu, start_gpu};
+use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::init;
-use crate::sim::params::Params;
 use crate::sim::real::Real;
 use crate::sim::solver::{Solver, SolverError};
 use std::sync::Arc;
@@ -139,17 +138,12 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
         let case = case.to_string();
         move |e: SolverError| StudyError::Run { case, message: e.to_string() }
     };
-    let params = Params::new(scene);
-    let points = init::lattice_points(scene);
-    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).map_err(|e| run("gpu")(e.into()))?;
-    let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
-    let mut cpu32 = CpuSolver::<f32>::new(params.clone(), &points);
-    if init::starts_moving(scene) {
-        let v = init::initial_velocities(scene);
-        gpu.set_velocities(&v).map_err(run("gpu"))?;
-        cpu.set_velocities(&v).map_err(run("cpu f64"))?;
-        cpu32.set_velocities(&v).map_err(run("cpu f32"))?;
-    }
+    let started = |case: &str, e: DriveError| StudyError::Run { case: case.into(), message: e.to_string() };
+    let gpu_run = start_gpu(scene, &ctx).map_err(|e| started("gpu", e))?;
+    let (params, points) = (gpu_run.params, gpu_run.particles);
+    let mut gpu = gpu_run.solver;
+    let mut cpu = start_cpu::<f64>(scene).map_err(|e| started("cpu f64", e))?.solver;
+    let mut cpu32 = start_cpu::<f32>(scene).map_err(|e| started("cpu f32", e))?.solver;
     gpu.advance(1).map_err(run("gpu"))?;
     cpu.step();
     cpu32.step();
@@ -186,9 +180,9 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
     gpu.advance(steps - 1).map_err(run("gpu"))?;
     cpu.advance(steps - 1).map_err(run("cpu f64"))?;
     let dg = gpu.diagnostics().map_err(run("gpu"))?;
-    let dc = Solver::diagnostics(&mut cpu).map_err(run("cpu f64"))?;
+    let dc = Solver::diagnostics(cpu.as_mut()).map_err(run("cpu f64"))?;
     Ok(Verification {
-        particles: points.len(),
+        particles: points,
         fields,
         steps,
         drift: drift(&dg, &dc, box_size, params.mass),

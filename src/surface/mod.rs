@@ -7,7 +7,6 @@
 pub mod curve;
 pub mod field;
 pub mod reference;
-pub mod report;
 pub mod sensor;
 pub mod spheres;
 

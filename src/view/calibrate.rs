@@ -4,6 +4,7 @@
 //! (docs/viewer.md, "Watchable on every machine").
 
 use super::ViewError;
+use crate::drive::start_gpu;
 use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::sim::init;
@@ -39,7 +40,7 @@ pub fn target_ratio(duration: f64, story: f64) -> f64 {
 
 /// Seconds per step of `scene` on `ctx`, after a warm-up batch.
 pub fn step_time(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
-    let mut s = super::controller::solver_for(ctx, scene, &Params::new(scene))?;
+    let mut s = start_gpu(scene, ctx).map_err(ViewError::sim)?.solver;
     s.advance(2).map_err(ViewError::sim)?;
     let t0 = Instant::now();
     s.advance(steps).map_err(ViewError::sim)?;

@@ -4,13 +4,13 @@
 //! (docs/viewer.md).
 
 use super::ViewError;
+use crate::drive::{Started, start_gpu};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
 use crate::gpu::{Context, GpuSolver, solver::BATCH};
-use crate::io::run_file::Run;
 use crate::scene::Scene;
-use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
+use crate::sim::state::State;
 use crate::sim::timeline::Overrides;
 use std::sync::Arc;
 use std::time::Instant;
@@ -55,15 +55,19 @@ pub struct Status {
     pub speed: f64,
     pub overrides: Overrides,
     pub angle_deg: f64,
+    /// The health check's verdict that stopped the live simulation (docs/health.md):
+    /// it stays paused until a restart.
+    pub stopped: Option<String>,
 }
 
-enum Source {
-    Live(Box<GpuSolver>),
+/// What the frames show: a live simulation or stored states.
+enum Feed {
+    Live(Box<Started<GpuSolver>>),
     Replay(Box<Replay>),
 }
 
 struct Replay {
-    run: Run,
+    states: Vec<State>,
     /// The state shown.
     index: usize,
     /// Playback time, s.
@@ -80,8 +84,12 @@ pub struct Controller {
     ctx: Arc<Context>,
     scene: Scene,
     params: Params,
-    source: Source,
+    feed: Feed,
     paused: bool,
+    /// Why the health check stopped the live simulation.
+    stopped: Option<String>,
+    /// The step of the last health check.
+    checked: u64,
     substeps: Option<u32>,
     auto: f64,
     /// Simulated seconds per wall second the automatic pacing aims at.
@@ -119,43 +127,38 @@ impl Rate {
     }
 }
 
-/// The scene's particles on the GPU, with their initial velocities.
-pub fn solver_for(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<GpuSolver, ViewError> {
-    let points = init::lattice_points(scene);
-    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &points).map_err(ViewError::sim)?;
-    s.set_velocities(&init::initial_velocities(scene)).map_err(ViewError::sim)?;
-    Ok(s)
-}
-
-fn new_solver(ctx: &Arc<Context>, scene: &Scene, params: &Params) -> Result<Box<GpuSolver>, ViewError> {
-    Ok(Box::new(solver_for(ctx, scene, params)?))
+fn new_solver(ctx: &Arc<Context>, scene: &Scene) -> Result<Box<Started<GpuSolver>>, ViewError> {
+    Ok(Box::new(start_gpu(scene, ctx).map_err(ViewError::sim)?))
 }
 
 impl Controller {
     /// A live simulation of `scene` on `ctx`.
     pub fn new_live(ctx: Arc<Context>, scene: Scene) -> Result<Self, ViewError> {
         let params = Params::new(&scene);
-        let source = Source::Live(new_solver(&ctx, &scene, &params)?);
-        Ok(Self::with(ctx, scene, params, source))
+        let feed = Feed::Live(new_solver(&ctx, &scene)?);
+        Ok(Self::with(ctx, scene, params, feed))
     }
 
-    /// A stored run played back (its scene gives the box and the timeline's angle).
-    pub fn replay(ctx: Arc<Context>, scene: Scene, run: Run) -> Result<Self, ViewError> {
+    /// Stored states played back (their run's scene gives the box and the timeline's
+    /// angle).
+    pub fn replay(ctx: Arc<Context>, scene: Scene, states: Vec<State>) -> Result<Self, ViewError> {
         let params = Params::new(&scene);
-        let first = run.states.first().ok_or_else(|| ViewError::Run("the run holds no intact state".into()))?;
+        let first = states.first().ok_or_else(|| ViewError::Run("the run holds no intact state".into()))?;
         let upload = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), first);
         let clock = first.time;
-        let source = Source::Replay(Box::new(Replay { run, index: 0, clock, upload }));
-        Ok(Self::with(ctx, scene, params, source))
+        let feed = Feed::Replay(Box::new(Replay { states, index: 0, clock, upload }));
+        Ok(Self::with(ctx, scene, params, feed))
     }
 
-    fn with(ctx: Arc<Context>, scene: Scene, params: Params, source: Source) -> Self {
+    fn with(ctx: Arc<Context>, scene: Scene, params: Params, feed: Feed) -> Self {
         Self {
             ctx,
             scene,
             params,
-            source,
+            feed,
             paused: false,
+            stopped: None,
+            checked: 0,
             substeps: None,
             auto: 1.0,
             target_ratio: 1.0,
@@ -187,59 +190,84 @@ impl Controller {
 
     pub fn handle(&mut self, e: Event) -> Result<(), ViewError> {
         match e {
-            Event::TogglePause => self.paused = !self.paused,
+            // A simulation the health check stopped runs on only from a restart.
+            Event::TogglePause => self.paused = !self.paused || self.stopped.is_some(),
             Event::Step => {
                 self.paused = true;
-                match &mut self.source {
-                    Source::Live(s) => {
+                match &mut self.feed {
+                    Feed::Live(_) if self.stopped.is_some() => {}
+                    Feed::Live(run) => {
                         let mut enc = self
                             .ctx
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("single step") });
-                        s.encode_steps(&mut enc, 1);
+                        run.solver.encode_steps(&mut enc, 1);
                         self.ctx.queue.submit([enc.finish()]);
+                        self.check()?;
                     }
-                    Source::Replay(r) => {
-                        r.index = (r.index + 1).min(r.run.states.len() - 1);
-                        r.clock = r.run.states[r.index].time;
+                    Feed::Replay(r) => {
+                        r.index = (r.index + 1).min(r.states.len() - 1);
+                        r.clock = r.states[r.index].time;
                     }
                 }
             }
-            Event::Restart => match &mut self.source {
-                Source::Live(s) => {
-                    *s = new_solver(&self.ctx, &self.scene, &self.params)?;
-                    s.set_overrides(self.overrides);
+            Event::Restart => match &mut self.feed {
+                Feed::Live(run) => {
+                    *run = new_solver(&self.ctx, &self.scene)?;
                     self.rate = Rate::default();
                     self.generation += 1;
+                    self.stopped = None;
+                    self.checked = 0;
                 }
-                Source::Replay(r) => r.clock = r.run.states[0].time,
+                Feed::Replay(r) => r.clock = r.states[0].time,
             },
             Event::Substeps(n) => self.substeps = n.map(|k| k.max(1)),
             Event::Gravity(on) => self.overrides.gravity = on,
             Event::Central(on) => self.overrides.central = on,
             Event::Turn(deg) => self.overrides.turn_deg = deg,
             Event::Seek(t) => {
-                if let Source::Replay(r) = &mut self.source {
+                if let Feed::Replay(r) = &mut self.feed {
                     r.clock = t;
                 }
             }
             Event::Speed(v) => self.speed = v.clamp(0.01, 100.0),
         }
-        if let Source::Live(s) = &mut self.source {
-            s.set_overrides(self.overrides);
+        if let Feed::Live(run) = &mut self.feed {
+            run.solver.set_overrides(self.overrides);
+        }
+        Ok(())
+    }
+
+    /// The health check of a live simulation once it has passed an output time since
+    /// the last (a reduction on the GPU that reads back a few bytes): the first rule
+    /// broken pauses it for good and is kept for the panel and the exit status.
+    fn check(&mut self) -> Result<(), ViewError> {
+        let Feed::Live(run) = &mut self.feed else { return Ok(()) };
+        let interval = run.params.output_interval();
+        let steps = run.solver.steps();
+        if self.stopped.is_some() || steps / interval == self.checked / interval {
+            return Ok(());
+        }
+        self.checked = steps;
+        if let Err(rule) = run.check().map_err(ViewError::sim)? {
+            let why = rule.to_string();
+            eprintln!("the simulation was stopped by its health check: {why}");
+            self.stopped = Some(why);
+            self.paused = true;
         }
         Ok(())
     }
 
     /// Steps the simulation by this frame's share, submitting batches as it goes (the
-    /// caller submits its own encoder for the drawing), or moves the replay's clock.
-    pub fn advance(&mut self) {
+    /// caller submits its own encoder for the drawing), then checks its health; or
+    /// moves the replay's clock.
+    pub fn advance(&mut self) -> Result<(), ViewError> {
         let now = Instant::now();
         let frame_dt = self.last_frame.map_or(0.0, |t| now.duration_since(t).as_secs_f64());
         self.last_frame = Some(now);
         let paused = self.paused;
-        match &mut self.source {
-            Source::Live(s) => {
+        match &mut self.feed {
+            Feed::Live(run) => {
                 if !paused {
                     if frame_dt > 0.0 {
                         // More steps while the last frame simulated less than the target
@@ -260,17 +288,18 @@ impl Controller {
                             .ctx
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame steps") });
-                        left -= s.encode_steps(&mut enc, left.min(BATCH));
+                        left -= run.solver.encode_steps(&mut enc, left.min(BATCH));
                         self.ctx.queue.submit([enc.finish()]);
                     }
                 }
-                self.rate.update(s.steps(), s.time());
+                self.rate.update(run.solver.steps(), run.solver.time());
+                self.check()?;
             }
-            Source::Replay(r) => {
+            Feed::Replay(r) => {
                 if !paused {
                     r.clock += frame_dt * self.speed;
                 }
-                let states = &r.run.states;
+                let states = &r.states;
                 let last = states.len() - 1;
                 r.clock = r.clock.clamp(states[0].time, states[last].time);
                 let at = states.partition_point(|s| s.time <= r.clock + 1e-9).saturating_sub(1).min(last);
@@ -281,20 +310,21 @@ impl Controller {
                 self.rate.update(states[r.index].step, r.clock);
             }
         }
+        Ok(())
     }
 
     /// The live solver (none in a replay) and its generation (bumped by a restart).
     pub fn live(&self) -> Option<(&GpuSolver, u64)> {
-        match &self.source {
-            Source::Live(s) => Some((s, self.generation)),
-            Source::Replay(_) => None,
+        match &self.feed {
+            Feed::Live(run) => Some((&run.solver, self.generation)),
+            Feed::Replay(_) => None,
         }
     }
 
     pub fn particles(&self) -> &ParticleBinding {
-        match &self.source {
-            Source::Live(s) => s.particles(),
-            Source::Replay(r) => r.upload.binding(),
+        match &self.feed {
+            Feed::Live(run) => run.solver.particles(),
+            Feed::Replay(r) => r.upload.binding(),
         }
     }
 
@@ -304,17 +334,22 @@ impl Controller {
     }
 
     pub fn time(&self) -> f64 {
-        match &self.source {
-            Source::Live(s) => s.time(),
-            Source::Replay(r) => r.run.states[r.index].time,
+        match &self.feed {
+            Feed::Live(run) => run.solver.time(),
+            Feed::Replay(r) => r.states[r.index].time,
         }
     }
 
+    /// Why the health check stopped the live simulation, if it did.
+    pub fn stopped(&self) -> Option<&str> {
+        self.stopped.as_deref()
+    }
+
     pub fn status(&self) -> Status {
-        let (steps, replay, span) = match &self.source {
-            Source::Live(s) => (s.steps(), false, [0.0, self.params.duration]),
-            Source::Replay(r) => {
-                let st = &r.run.states;
+        let (steps, replay, span) = match &self.feed {
+            Feed::Live(run) => (run.solver.steps(), false, [0.0, self.params.duration]),
+            Feed::Replay(r) => {
+                let st = &r.states;
                 (st[r.index].step, true, [st[0].time, st[st.len() - 1].time])
             }
         };
@@ -333,6 +368,7 @@ impl Controller {
             speed: self.speed,
             overrides: self.overrides,
             angle_deg: self.angle_deg(),
+            stopped: self.stopped.clone(),
         }
     }
 }

@@ -13,6 +13,8 @@ use std::time::{Duration, Instant};
 pub struct HeadlessRun {
     pub frames: u64,
     pub time: f64,
+    /// Why the health check stopped the live simulation, if it did.
+    pub stopped: Option<String>,
 }
 
 /// Runs `frames` frames (or, without a count, until the timeline's first central force
@@ -33,10 +35,10 @@ pub fn run(
             Some(k) => n >= k,
             None => controller.time() >= goal || t0.elapsed() >= wall,
         };
-        if done {
+        if done || controller.stopped().is_some() {
             break;
         }
-        controller.advance();
+        controller.advance()?;
         // No present to pace the frames: each waits for its steps.
         ctx.wait()?;
         n += 1;
@@ -53,5 +55,5 @@ pub fn run(
     };
     let img = snapshot::capture(&ctx, &mut renderer, &frame, size)?;
     snapshot::save(&img, out)?;
-    Ok(HeadlessRun { frames: n, time: controller.time() })
+    Ok(HeadlessRun { frames: n, time: controller.time(), stopped: controller.stopped().map(str::to_string) })
 }

@@ -1,64 +1,24 @@
-//! What `sphview view` and `sphview snapshot` start from: a scene (simulated live, at a
-//! particle count the adapter can play) or a stored run (replayed).
+//! What `sphview view` starts from: a scene (simulated live, at a particle count the
+//! adapter can play) or a stored run (replayed), both opened by [`Source`].
 
 use super::ViewError;
 use super::calibrate::{self, Calibration};
 use super::controller::Controller;
+use crate::drive::source::Sim;
+use crate::drive::{Choice, Source, Watch};
 use crate::gpu::Context;
-use crate::io::run_file::{self, Run};
 use crate::scene::Scene;
 use crate::sim::init;
-use std::path::Path;
 use std::sync::Arc;
-
-pub enum Input {
-    Scene(Scene),
-    /// A stored run and the scene it was made from.
-    Run(Box<Run>, Scene),
-}
-
-impl Input {
-    /// A folder or a `.sphrun` file is a stored run; another path a scene file; none the
-    /// built-in default scene.
-    pub fn load(path: Option<&Path>) -> Result<Self, ViewError> {
-        let Some(path) = path else {
-            return Ok(Input::Scene(Scene::builtin_default()));
-        };
-        if !(path.is_dir() || path.extension().is_some_and(|e| e == "sphrun")) {
-            return Ok(Input::Scene(Scene::load(path)?));
-        }
-        let file = run_file::locate(path);
-        let run = run_file::read(&file).map_err(|e| ViewError::Run(format!("{e:#}")))?;
-        if let Some(d) = &run.damage {
-            eprintln!("{}: damaged after {} states ({d}); showing those", file.display(), run.states.len());
-        }
-        if run.states.is_empty() {
-            return Err(ViewError::Run(format!("{}: no intact state", file.display())));
-        }
-        let scene = Scene::parse(&run.header.scene, &format!("{} (its scene)", file.display()))?;
-        Ok(Input::Run(Box::new(run), scene))
-    }
-
-    pub fn scene(&self) -> &Scene {
-        match self {
-            Input::Scene(s) | Input::Run(_, s) => s,
-        }
-    }
-}
-
-/// The scene scaled to about `n` particles (`--particles`).
-pub fn choose_count(scene: &Scene, n: usize) -> Result<Scene, ViewError> {
-    if n == 0 {
-        return Err(ViewError::Input("--particles must be ≥ 1".into()));
-    }
-    Ok(scene.with_particles(n)?)
-}
 
 /// The scene at `particles` when given, else as calibrated on `ctx`.
 pub fn choose(ctx: &Arc<Context>, scene: &Scene, particles: Option<usize>) -> Result<Calibration, ViewError> {
     match particles {
         Some(n) => {
-            let s = choose_count(scene, n)?;
+            if n == 0 {
+                return Err(ViewError::Input("--particles must be ≥ 1".into()));
+            }
+            let s = scene.with_particles(n)?;
             let got = init::particle_count(&s);
             // Measured like the calibration, so the pacing aims at what the adapter can.
             let steps = crate::sim::params::Params::new(&s).steps_for(s.duration) as f64;
@@ -70,20 +30,39 @@ pub fn choose(ctx: &Arc<Context>, scene: &Scene, particles: Option<usize>) -> Re
     }
 }
 
-/// The controller for `input`: a replay, or a live run of the chosen scene; and the
-/// note saying which.
+/// The controller for `source`: a replay of its intact, healthy states (what is wrong
+/// with the rest goes to `watch`), or a live run of the chosen scene; and the note
+/// saying which.
 pub fn controller(
     ctx: Arc<Context>,
-    input: Input,
+    source: &Source,
     particles: Option<usize>,
+    watch: &mut dyn Watch,
 ) -> Result<(Controller, String), ViewError> {
-    match input {
-        Input::Run(run, scene) => {
-            let note = format!("replay: {} states of {} particles", run.states.len(), run.header.particles);
-            Ok((Controller::replay(ctx, scene, *run)?, note))
+    match source {
+        Source::Stored { header, scene, .. } => {
+            if particles.is_some() {
+                return Err(ViewError::Input(format!(
+                    "--particles applies to a scene; {} is a stored run of {} particles",
+                    source.name(),
+                    header.particles
+                )));
+            }
+            let mut states = Vec::new();
+            let sim = Sim { choice: Choice::Auto, gpu: None };
+            source
+                .states(1, None, sim, watch, |_, _, s| {
+                    states.push(s.clone());
+                    Ok(())
+                })?;
+            if states.is_empty() {
+                return Err(ViewError::Run(format!("{}: no intact state", source.name())));
+            }
+            let note = format!("replay: {} states of {} particles", states.len(), header.particles);
+            Ok((Controller::replay(ctx, scene.clone(), states)?, note))
         }
-        Input::Scene(scene) => {
-            let c = choose(&ctx, &scene, particles)?;
+        Source::Scene { scene, .. } => {
+            let c = choose(&ctx, scene, particles)?;
             let mut controller = Controller::new_live(ctx, c.scene)?;
             controller.set_target_ratio(c.target_ratio);
             Ok((controller, c.note))

@@ -22,6 +22,8 @@ pub enum ViewError {
     Gpu(#[from] crate::gpu::context::GpuError),
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),
+    #[error(transparent)]
+    Drive(#[from] crate::drive::DriveError),
     #[error("simulation: {0}")]
     Sim(String),
     #[error("stored run: {0}")]

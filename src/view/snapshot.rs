@@ -3,8 +3,15 @@
 
 use super::ViewError;
 use super::render::{Frame, Renderer};
-use crate::gpu::Context;
+use super::surface::{SurfaceView, sensor_params};
+use super::ui::UiState;
+use crate::drive::stepping::advance_to;
+use crate::drive::{Source, Watch, start_gpu};
+use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
+use crate::gpu::{Context, GpuSolver};
+use crate::sim::solver::Solver;
 use std::path::Path;
+use std::sync::Arc;
 
 /// The format offscreen pictures are rendered in.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -74,34 +81,29 @@ pub fn parse_size(s: &str) -> Result<[u32; 2], ViewError> {
     Ok([w, h])
 }
 
-/// The picture of `input` at time `at`: a stored run's latest state at or before it,
-/// or the scene simulated on the GPU up to it; drawn with the view's defaults changed
-/// by `adjust`.
-pub fn of_input(
-    ctx: &std::sync::Arc<Context>,
-    input: super::launch::Input,
+/// The picture of `source` at time `at` (the state at `at` by the rule of
+/// [`crate::drive::source`]: a stored run's, or the scene simulated on the GPU with its
+/// health checked, progress and interruption through `watch`), drawn with the view's
+/// defaults changed by `adjust`; and the time of the state drawn.
+pub fn of_source(
+    ctx: &Arc<Context>,
+    source: &Source,
     at: f64,
     size: [u32; 2],
-    adjust: impl FnOnce(&mut super::ui::UiState),
-) -> Result<image::RgbaImage, ViewError> {
-    use super::launch::Input;
-    use crate::gpu::particles::{ParticleLayout, UploadedState};
-    use crate::sim::params::Params;
-    use crate::sim::solver::Solver;
-    if !(at.is_finite() && at >= 0.0) {
-        return Err(ViewError::Input(format!("--at must be a time ≥ 0, got {at}")));
-    }
-    let params = Params::new(input.scene());
-    let mut ui = super::ui::UiState::new(&params);
+    watch: &mut dyn Watch,
+    adjust: impl FnOnce(&mut UiState),
+) -> Result<(image::RgbaImage, f64), ViewError> {
+    let params = source.params();
+    let mut ui = UiState::new(&params);
     adjust(&mut ui);
     let mut renderer = Renderer::new(&ctx.device, FORMAT, &params);
-    let mut producer = super::surface::SurfaceView::new(&params);
-    let sensor = ui.sensor.on.then(|| super::surface::sensor_params(&ui.sensor.style, ui.sensor.quantity));
+    let mut producer = SurfaceView::new(&params);
+    let sensor = ui.sensor.on.then(|| sensor_params(&ui.sensor.style, ui.sensor.quantity));
     let mut draw = |renderer: &mut Renderer,
-                    particles: &crate::gpu::particles::ParticleBinding,
+                    particles: &ParticleBinding,
                     time: f64,
-                    live: Option<&crate::gpu::GpuSolver>|
-     -> Result<image::RgbaImage, ViewError> {
+                    live: Option<&GpuSolver>|
+     -> Result<(image::RgbaImage, f64), ViewError> {
         producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), sensor)?;
         let surfels = producer.surfels();
         let slice = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
@@ -113,19 +115,18 @@ pub fn of_input(
             surfels: surfels.as_ref(),
             sensor: slice.as_ref(),
         };
-        capture(ctx, renderer, &frame, size)
+        Ok((capture(ctx, renderer, &frame, size)?, time))
     };
-    match input {
-        Input::Run(run, _) => {
-            let i = run.states.partition_point(|s| s.time <= at + 1e-9).saturating_sub(1);
-            let s = &run.states[i];
-            let up = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), s);
+    match source {
+        Source::Stored { .. } => {
+            let (_, s) = source.stored_at(at, watch)?;
+            let up = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &s);
             draw(&mut renderer, up.binding(), s.time, None)
         }
-        Input::Scene(scene) => {
-            let mut solver = super::controller::solver_for(ctx, &scene, &params)?;
-            solver.advance(params.steps_for(at)).map_err(ViewError::sim)?;
-            draw(&mut renderer, solver.particles(), solver.time(), Some(&solver))
+        Source::Scene { .. } => {
+            let mut run = start_gpu(source.live_scene(at)?, ctx)?;
+            advance_to(&mut run, at, watch)?;
+            draw(&mut renderer, run.solver.particles(), run.solver.time(), Some(&run.solver))
         }
     }
 }

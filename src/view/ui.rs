@@ -146,6 +146,10 @@ impl UiState {
             if !hud.note.is_empty() {
                 ui.small(hud.note);
             }
+            if let Some(why) = &st.stopped {
+                ui.colored_label(egui::Color32::from_rgb(255, 110, 90), format!("stopped by the health check: {why}"));
+                ui.small("restart (r) to run again; docs/health.md");
+            }
             ui.separator();
             ui.horizontal(|ui| {
                 if ui.button(if st.paused { "run (space)" } else { "pause (space)" }).clicked() {

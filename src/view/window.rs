@@ -35,13 +35,15 @@ pub struct WindowOptions {
 }
 
 /// Frames drawn and simulation done between the first frame and the close.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Summary {
     pub frames: u64,
     pub wall: f64,
     pub steps: u64,
     pub simulated: f64,
     pub particles: u32,
+    /// Why the health check stopped the live simulation, if it did.
+    pub stopped: Option<String>,
 }
 
 impl Summary {
@@ -51,7 +53,7 @@ impl Summary {
 }
 
 /// How the window ended.
-pub enum Outcome {
+pub enum WindowEnd {
     /// Closed by the user or after `--exit-after-frames`.
     Closed(Summary),
     /// No window could be opened (no display, or its creation failed): why, and the
@@ -140,14 +142,14 @@ struct App {
 }
 
 /// Opens the window and runs until it closes.
-pub fn run(opts: WindowOptions, make: MakeController) -> Result<Outcome, ViewError> {
+pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewError> {
     let no_display = ["DISPLAY", "WAYLAND_DISPLAY"].iter().all(|v| std::env::var_os(v).is_none());
     if no_display {
-        return Ok(Outcome::NoWindow("no display (neither DISPLAY nor WAYLAND_DISPLAY is set)".into(), make));
+        return Ok(WindowEnd::NoWindow("no display (neither DISPLAY nor WAYLAND_DISPLAY is set)".into(), make));
     }
     let event_loop = match EventLoop::new() {
         Ok(el) => el,
-        Err(e) => return Ok(Outcome::NoWindow(format!("cannot connect to the display: {e}"), make)),
+        Err(e) => return Ok(WindowEnd::NoWindow(format!("cannot connect to the display: {e}"), make)),
     };
     let mut app = App {
         opts,
@@ -164,8 +166,8 @@ pub fn run(opts: WindowOptions, make: MakeController) -> Result<Outcome, ViewErr
         return Err(e);
     }
     match (app.no_window, app.make) {
-        (Some(why), Some(make)) => Ok(Outcome::NoWindow(why, make)),
-        _ => Ok(Outcome::Closed(app.summary)),
+        (Some(why), Some(make)) => Ok(WindowEnd::NoWindow(why, make)),
+        _ => Ok(WindowEnd::Closed(app.summary)),
     }
 }
 
@@ -389,7 +391,7 @@ impl App {
             }
             _ => return Ok(()),
         };
-        g.controller.advance();
+        g.controller.advance()?;
         let sensor_params = g.ui.sensor.on.then(|| sensor_params(&g.ui.sensor.style, g.ui.sensor.quantity));
         g.producer.update(g.controller.live(), g.ui.options.show.surfels(), sensor_params)?;
         let status = g.controller.status();
@@ -452,6 +454,7 @@ impl App {
             steps: status.steps - first.1,
             simulated: status.time - first.2,
             particles: status.particles,
+            stopped: status.stopped.clone(),
         };
         if std::mem::take(&mut g.ui.sensor.fit)
             && let Some(r) = g.producer.read_sensor(&g.ctx)?.as_deref().and_then(crate::surface::sensor::fit_range)

@@ -3,10 +3,10 @@
 //! reference of the same field, the quality figures and the time each part took, and
 //! splashsurf_lib's own reconstruction beside them. What `sphview surface` prints.
 
-use super::field::Cloud;
-use super::reference::{Mesh, Quality, marching_cubes};
-use super::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
-use crate::gpu::context::GpuError;
+use super::StudyError;
+use crate::surface::field::Cloud;
+use crate::surface::reference::{Mesh, Quality, marching_cubes};
+use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
 use crate::gpu::surface::{Options, SurfacePasses};
 use crate::gpu::{Context, GpuSolver};
 use crate::sim::params::Params;
@@ -82,7 +82,7 @@ pub fn reference_level(sp: &SurfaceParams) -> f64 {
     }
 }
 
-fn best_of<T>(repeats: u32, mut f: impl FnMut() -> Result<T, GpuError>) -> Result<(T, f64), GpuError> {
+fn best_of<T>(repeats: u32, mut f: impl FnMut() -> Result<T, StudyError>) -> Result<(T, f64), StudyError> {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..repeats.max(1) {
@@ -107,12 +107,12 @@ pub fn gpu_surfels(
     sp: &SurfaceParams,
     pos: &[[f32; 3]],
     repeats: u32,
-) -> Result<GpuRun, GpuError> {
+) -> Result<GpuRun, StudyError> {
     let points: Vec<[f64; 3]> = pos.iter().map(|q| q.map(f64::from)).collect();
     let solver = GpuSolver::new(ctx.clone(), p.clone(), &points)?;
     let passes = SurfacePasses::new(&solver, sp, &Options::default())?;
     passes.run(&solver)?;
-    let ((), seconds) = best_of(repeats, || passes.run(&solver))?;
+    let ((), seconds) = best_of(repeats, || Ok(passes.run(&solver)?))?;
     Ok(GpuRun {
         surfels: passes.read_surfels(&ctx)?,
         seconds,
@@ -131,7 +131,7 @@ pub fn analyse(
     cell: Option<f64>,
     repeats: u32,
     with_splashsurf: bool,
-) -> Result<Report, GpuError> {
+) -> Result<Report, StudyError> {
     sp.validate()?;
     let (surfels, cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;

@@ -1,0 +1,44 @@
+//! The progress bar a long command shows, with Ctrl-C and the drive's notes: the
+//! [`Watch`] every command hands to `drive`.
+
+use super::interrupt;
+use crate::drive::Watch;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A progress bar of steps (hidden with `quiet`), interrupted by Ctrl-C once
+/// [`interrupt::install`] has run.
+pub struct Progress {
+    pub bar: ProgressBar,
+}
+
+impl Progress {
+    pub fn new(quiet: bool) -> Self {
+        let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
+                .expect("a valid progress template"),
+        );
+        interrupt::install();
+        Self { bar }
+    }
+}
+
+impl Watch for Progress {
+    fn progress(&mut self, done: u64, total: u64, time: f64) {
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+        self.bar.set_message(format!("{time:.3} s"));
+    }
+    fn interrupted(&self) -> bool {
+        interrupt::requested()
+    }
+    fn note(&mut self, line: &str) {
+        self.bar.suspend(|| note!("{line}"));
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,0 +1,316 @@
+//! Where states come from: a scene, simulated, or a stored run, read back state by
+//! state (never whole into memory). One rule for "the state at T" (README, "Runs and
+//! states"): the latest state at or before T (within 1e-9 s) — a stored run's last
+//! state whose time is ≤ T, or the scene simulated for the whole steps that fit in T;
+//! a T past the source's end (a stored run's last state, a scene's duration) is an
+//! error that names the end.
+
+use super::engine::{Choice, start};
+use super::stepping::{Outputs, Watch, advance_to, drive};
+use super::{DriveError, Started};
+use crate::gpu::Context;
+use crate::io::run_file::{self, Ending, RunHeader, RunReader};
+use crate::scene::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, Scene, SceneError};
+use crate::sim::health::{Health, Summary};
+use crate::sim::init;
+use crate::sim::params::Params;
+use crate::sim::state::State;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Tolerance of "at or before T", s.
+const AT_TOLERANCE: f64 = 1e-9;
+
+/// A scene or a stored run.
+pub enum Source {
+    /// A scene and the text it was read from (what a stored run records).
+    Scene { scene: Scene, text: String, name: String },
+    /// A stored run file, its header checked against the scene it records.
+    Stored { path: PathBuf, header: RunHeader, scene: Scene },
+}
+
+/// How a scene source is simulated: the engine asked for and the device to use.
+#[derive(Clone, Copy)]
+pub struct Sim<'a> {
+    pub choice: Choice,
+    pub gpu: Option<&'a Arc<Context>>,
+}
+
+/// A folder or a `.sphrun` file names a stored run; anything else a scene file.
+pub fn is_stored_run(path: &Path) -> bool {
+    path.is_dir() || path.extension().is_some_and(|e| e == "sphrun")
+}
+
+impl Source {
+    /// The source at `path`: a stored run (its folder or its `.sphrun` file) or a scene
+    /// file; the built-in default scene when there is none.
+    pub fn open(path: Option<&Path>) -> Result<Self, DriveError> {
+        let Some(path) = path else {
+            return Ok(Source::Scene {
+                scene: Scene::builtin_default(),
+                text: DEFAULT_SCENE.to_string(),
+                name: DEFAULT_SCENE_NAME.to_string(),
+            });
+        };
+        if !is_stored_run(path) {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| SceneError::Read { file: name.clone(), message: e.to_string() })?;
+            let scene = Scene::parse(&text, &name)?;
+            return Ok(Source::Scene { scene, text, name });
+        }
+        let path = run_file::locate(path);
+        let reader = RunReader::open(&path)?;
+        let (header, scene) = (reader.header().clone(), run_scene(&path, reader.header())?);
+        Ok(Source::Stored { path, header, scene })
+    }
+
+    /// A scene made or changed in code (its text the scene written back as TOML).
+    pub fn of_scene(scene: Scene) -> Self {
+        Source::Scene { text: scene.to_toml(), scene, name: "<scene made in code>".into() }
+    }
+
+    pub fn scene(&self) -> &Scene {
+        match self {
+            Source::Scene { scene, .. } | Source::Stored { scene, .. } => scene,
+        }
+    }
+
+    pub fn params(&self) -> Params {
+        Params::new(self.scene())
+    }
+
+    /// The file the source was read from (a scene file's name as given).
+    pub fn name(&self) -> String {
+        match self {
+            Source::Scene { name, .. } => name.clone(),
+            Source::Stored { path, .. } => path.display().to_string(),
+        }
+    }
+
+    /// The same source with its scene scaled to about `n` particles (a scene only).
+    pub fn with_particles(self, n: usize) -> Result<Self, DriveError> {
+        match self {
+            Source::Scene { scene, name, .. } => {
+                if n == 0 {
+                    return Err(DriveError::Invalid("--particles must be ≥ 1".into()));
+                }
+                let scene = scene.with_particles(n)?;
+                Ok(Source::Scene { text: scene.to_toml(), scene, name })
+            }
+            Source::Stored { path, .. } => Err(DriveError::Invalid(format!(
+                "--particles applies to a scene; {} is a stored run of fixed particles",
+                path.display()
+            ))),
+        }
+    }
+
+    /// Calls `f(index, params, state)` for every `every`-th state up to `until` (all
+    /// when `None`), in time order, and returns how many there were: a stored run's
+    /// states, or the scene simulated on `sim` and its states at the scene's output
+    /// rate (those `sphview run --out` stores). A stored run that is damaged, cut
+    /// short or holds a state that fails the health check gives a note and the states
+    /// before it; a simulation that fails its health check, or an interrupt, is an
+    /// error.
+    pub fn states(
+        &self,
+        every: usize,
+        until: Option<f64>,
+        sim: Sim<'_>,
+        watch: &mut dyn Watch,
+        mut f: impl FnMut(usize, &Params, &State) -> Result<(), DriveError>,
+    ) -> Result<usize, DriveError> {
+        if every == 0 {
+            return Err(DriveError::Invalid("--every must be ≥ 1".into()));
+        }
+        if let Some(t) = until
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return Err(DriveError::Invalid(format!("--until must be a time ≥ 0, got {t}")));
+        }
+        let mut count = 0;
+        let mut take = |i: usize, p: &Params, s: &State| -> Result<(), DriveError> {
+            if i.is_multiple_of(every) {
+                f(count, p, s)?;
+                count += 1;
+            }
+            Ok(())
+        };
+        match self {
+            Source::Stored { path, header, scene } => {
+                let params = Params::new(scene);
+                let mut i = 0;
+                stream(path, header, scene, watch, |s, watch| {
+                    if until.is_some_and(|t| s.time > t + AT_TOLERANCE) {
+                        return Ok(ControlFlow::Break(()));
+                    }
+                    if watch.interrupted() {
+                        return Err(DriveError::Interrupted { time: s.time });
+                    }
+                    take(i, &params, s)?;
+                    i += 1;
+                    Ok(ControlFlow::Continue(()))
+                })?;
+            }
+            Source::Scene { scene, .. } => {
+                let mut run = start(scene, sim.choice, sim.gpu)?;
+                let steps = run.params.steps_for(until.unwrap_or(run.params.duration));
+                let params = run.params.clone();
+                let report = drive(&mut run, steps, Outputs { states: true, file: None }, watch, &mut |_, tick| {
+                    if let Some((i, s)) = tick.state {
+                        take(i, &params, s)?;
+                    }
+                    Ok(())
+                })?;
+                if let Some(stop) = report.stop {
+                    return Err(stop.into_error(run.solver.time()));
+                }
+            }
+        }
+        Ok(count)
+    }
+
+    /// The state at `t` (the rule in the module's comment) and the parameters it was
+    /// made with; a scene is simulated on `sim` with its health checked.
+    pub fn state_at(&self, t: f64, sim: Sim<'_>, watch: &mut dyn Watch) -> Result<(Params, State), DriveError> {
+        match self {
+            Source::Stored { .. } => self.stored_at(t, watch),
+            Source::Scene { .. } => {
+                let mut run = self.simulated_at(t, sim, watch)?;
+                let state = run.solver.state()?;
+                Ok((run.params, state))
+            }
+        }
+    }
+
+    /// A stored run's state at `t` (an error for a scene source).
+    pub fn stored_at(&self, t: f64, watch: &mut dyn Watch) -> Result<(Params, State), DriveError> {
+        check_time(t)?;
+        let Source::Stored { path, header, scene } = self else {
+            return Err(DriveError::Invalid("a scene has no stored states".into()));
+        };
+        let mut last: Option<State> = None;
+        let mut past = false;
+        stream(path, header, scene, watch, |s, _| {
+            if s.time > t + AT_TOLERANCE {
+                past = true;
+                return Ok(ControlFlow::Break(()));
+            }
+            last = Some(s.clone());
+            Ok(ControlFlow::Continue(()))
+        })?;
+        match last {
+            Some(s) if past || s.time >= t - AT_TOLERANCE => Ok((Params::new(scene), s)),
+            Some(s) => Err(DriveError::Invalid(format!(
+                "t = {t} s is past the end of {}: its last state is at t = {:.6} s",
+                path.display(),
+                s.time
+            ))),
+            None => Err(DriveError::Invalid(format!("{} has no intact state at or before t = {t} s", path.display()))),
+        }
+    }
+
+    /// A scene's run started on `sim` and advanced to `t`, its health checked at every
+    /// output time (an error for a stored run).
+    pub fn simulated_at(&self, t: f64, sim: Sim<'_>, watch: &mut dyn Watch) -> Result<Started, DriveError> {
+        let scene = self.live_scene(t)?;
+        let mut run = start(scene, sim.choice, sim.gpu)?;
+        advance_to(&mut run, t, watch)?;
+        Ok(run)
+    }
+
+    /// The scene to simulate to `t`: an error for a stored run or a `t` past the
+    /// scene's duration.
+    pub fn live_scene(&self, t: f64) -> Result<&Scene, DriveError> {
+        check_time(t)?;
+        let Source::Scene { scene, name, .. } = self else {
+            return Err(DriveError::Invalid("a stored run is read back, not simulated".into()));
+        };
+        if t > scene.duration + AT_TOLERANCE {
+            return Err(DriveError::Invalid(format!(
+                "t = {t} s is past the end of {name}: its duration is {} s (`sphview run --until` simulates longer)",
+                scene.duration
+            )));
+        }
+        Ok(scene)
+    }
+}
+
+fn check_time(t: f64) -> Result<(), DriveError> {
+    if t.is_finite() && t >= 0.0 {
+        Ok(())
+    } else {
+        Err(DriveError::Invalid(format!("the time must be ≥ 0 s, got {t}")))
+    }
+}
+
+/// The scene a stored run was made from, checked against its header: the dimension,
+/// and a particle count the scene can make (the cheap bound, not the count: counting
+/// fills the lattice, which a crafted header's scene could make large).
+pub fn run_scene(path: &Path, header: &RunHeader) -> Result<Scene, DriveError> {
+    let scene = Scene::parse(&header.scene, &format!("{} (its scene)", path.display()))?;
+    let dim = Params::new(&scene).dim;
+    if dim != header.dim {
+        return Err(DriveError::Invalid(format!(
+            "{}: the header says {}D, its scene {dim}D",
+            path.display(),
+            header.dim
+        )));
+    }
+    let most = init::lattice_bound(&scene);
+    if header.particles > most {
+        return Err(DriveError::Invalid(format!(
+            "{}: the header says {} particles, its scene makes at most {most}",
+            path.display(),
+            header.particles
+        )));
+    }
+    Ok(scene)
+}
+
+/// Reads a stored run's states in order into `visit`, each put through the health
+/// check of `run`, until `visit` breaks or the intact states end; damage, a run cut
+/// short, a state that fails the health check and an unplanned ending are noted.
+fn stream(
+    path: &Path,
+    header: &RunHeader,
+    scene: &Scene,
+    watch: &mut dyn Watch,
+    mut visit: impl FnMut(&State, &mut dyn Watch) -> Result<ControlFlow<()>, DriveError>,
+) -> Result<(), DriveError> {
+    let mut reader = RunReader::open(path)?;
+    if reader.header() != header {
+        return Err(DriveError::Invalid(format!("{} changed while it was being read", path.display())));
+    }
+    let params = Params::new(scene);
+    let health = Health::new(scene, &params, header.particles as usize);
+    let mut i = 0;
+    loop {
+        match reader.next_state() {
+            Ok(Some(s)) => {
+                if let Err(e) = health.check(&Summary::of_state(&params, &s)) {
+                    watch.note(&format!("warning: state {i} fails the health check ({e}); using the {i} states before it"));
+                    return Ok(());
+                }
+                if visit(&s, watch)?.is_break() {
+                    return Ok(());
+                }
+            }
+            Ok(None) => {
+                if let Some(why) = reader.cut_short() {
+                    watch.note(&format!("warning: {why}"));
+                }
+                if let Some(end) = reader.end().filter(|e| e.ending != Ending::Planned) {
+                    watch.note(&format!("note: the run {}", end.describe()));
+                }
+                return Ok(());
+            }
+            Err(e) => {
+                watch.note(&format!("warning: {e}; using the {i} states before it"));
+                return Ok(());
+            }
+        }
+        i += 1;
+    }
+}
