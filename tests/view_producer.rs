@@ -3,9 +3,9 @@
 
 mod gpu_common;
 
+use sphview::drive::{Quiet, Source};
 use sphview::scene::Scene;
 use sphview::surface::sensor::Quantity;
-use sphview::drive::{Quiet, Source};
 use sphview::view::render::{ColourBy, Show};
 use sphview::view::snapshot;
 

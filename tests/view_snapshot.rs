@@ -6,6 +6,7 @@
 mod gpu_common;
 
 use glam::Vec3;
+use sphview::drive::{Quiet, Source};
 use sphview::gpu::particles::{ParticleLayout, UploadedState};
 use sphview::gpu::{Context, GpuSolver};
 use sphview::io::run_file::{self, RunWriter};
@@ -14,7 +15,6 @@ use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::view::colour::{Ramp, to_srgb8};
-use sphview::drive::{Quiet, Source};
 use sphview::view::render::sensor::{Axis, SensorSource, SensorStyle};
 use sphview::view::render::splats::{Surfel, SurfelSource};
 use sphview::view::render::{ColourBy, Frame, Renderer, Show};
@@ -119,10 +119,10 @@ fn replayed_state_looks_like_the_live_one() {
     let scene = small_default();
     let params = Params::new(&scene);
     let at = 0.5;
-    let (live, live_t) =
-        snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, |_| {}).expect("live snapshot");
+    let (live, live_t) = snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, |_| {})
+        .expect("live snapshot");
     let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
-    s.advance(params.steps_for(at)).expect("steps");
+    s.advance(sphview::drive::stepping::steps_at(params.dt, at)).expect("steps");
     let state = s.state().expect("state");
     let dir = tempfile::tempdir().expect("a temp dir");
     let text = scene.to_toml();

@@ -2,8 +2,8 @@
 //! block of water, Müller kernels, h = 2 × spacing), in the same run, the GPU/CPU
 //! ratio, and per-pass GPU times from timestamp queries where the adapter has them.
 
+use crate::drive::{start_cpu, start_gpu};
 use crate::gpu::{Context, GpuSolver};
-use crate::sim::cpu::CpuSolver;
 use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
@@ -82,19 +82,17 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
     )?;
     for &size in &a.sizes {
         let scene = block(size)?;
-        let params = Params::new(&scene);
-        let points = init::lattice_points(&scene);
-        let n = points.len();
+        let n = init::particle_count(&scene);
         let mut cpu_rate = None;
         for b in &a.backend {
             let (rate, limit, passes) = match (b, &ctx) {
                 (Backend::Cpu, _) => {
-                    let mut s = CpuSolver::<f32>::new(params.clone(), &points);
-                    (time_steps(&mut s, a.seconds)?, "-".into(), String::new())
+                    let mut s = start_cpu::<f32>(&scene)?.solver;
+                    (time_steps(s.as_mut(), a.seconds)?, "-".into(), String::new())
                 }
                 (Backend::Gpu, Some(c)) => {
-                    let mut s = GpuSolver::new(c.clone(), params.clone(), &points)?;
-                    let rate = time_steps(&mut s, a.seconds)?;
+                    let mut s = start_gpu(&scene, c)?.solver;
+                    let rate = time_steps(s.as_mut(), a.seconds)?;
                     (rate, step_limit(&s, rate, &bandwidth)?, pass_times(&mut s, bandwidth.copy)?)
                 }
                 (Backend::Gpu, None) => continue,

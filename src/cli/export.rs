@@ -1,7 +1,7 @@
 //! `sphview export`: a stored run's states as VTK, VTU, PLY or CSV files.
 
 use super::progress::Progress;
-use crate::drive::source::{Sim, is_stored_run};
+use crate::drive::source::{SimulateWith, is_stored_run};
 use crate::drive::{Choice, Source};
 use crate::io::export::{self, ExportFormat};
 use anyhow::Context;
@@ -42,7 +42,7 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
     };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut entries = Vec::new();
-    let sim = Sim { choice: Choice::Auto, gpu: None };
+    let sim = SimulateWith { choice: Choice::Auto, gpu: None };
     let count = source.states(a.every, None, sim, &mut Progress::new(true), |i, _, s| {
         let path = export::state_path(&out, i, a.format);
         export::write_state(&path, s, a.format)?;

@@ -2,7 +2,7 @@
 //! (the frames `render` draws).
 
 use super::progress::Progress;
-use crate::drive::source::Sim;
+use crate::drive::source::SimulateWith;
 use crate::drive::{Choice, Engine, Source};
 use crate::io::pov::{self, View};
 use anyhow::{Context, bail};
@@ -57,7 +57,7 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut fps = 0.0;
     let mut view: Option<View> = None;
     // A scene is simulated on the CPU in f32: the frames are the same on every machine.
-    let sim = Sim { choice: Choice::Only(Engine::CpuF32), gpu: None };
+    let sim = SimulateWith { choice: Choice::Only(Engine::CpuF32), gpu: None };
     source.states(a.every, a.until, sim, &mut Progress::new(a.quiet), |i, params, s| {
         let view = view.get_or_insert_with(|| View::new(params));
         fps = params.stored_rate() / a.every as f64;

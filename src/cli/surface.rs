@@ -4,7 +4,7 @@
 //! surfels and an OBJ mesh.
 
 use super::progress::Progress;
-use crate::drive::source::Sim;
+use crate::drive::source::SimulateWith;
 use crate::drive::{Choice, Engine, Source};
 use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
@@ -110,7 +110,8 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     let source = Source::open(a.input.as_deref())?;
     // A scene is simulated where the surface is extracted: on the GPU when there is one.
     let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });
-    let (params, state) = source.state_at(a.at, Sim { choice, gpu: gpu.as_ref() }, &mut Progress::new(false))?;
+    let (params, state) =
+        source.state_at(a.at, SimulateWith { choice, gpu: gpu.as_ref() }, &mut Progress::new(false))?;
     if a.mesh.is_some() && params.dim != 3 {
         bail!("--mesh: the marching-cubes reference is 3D only; this scene is 2D");
     }

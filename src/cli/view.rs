@@ -54,14 +54,14 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
     let stopped = match window::run(opts, make)? {
         WindowEnd::Closed(s) => {
             outln!(
-            "window closed after {} frames; from the first: {:.1} s, {:.1} frames/s, {:.0} steps/s, {:.4} simulated s \
+                "window closed after {} frames; from the first: {:.1} s, {:.1} frames/s, {:.0} steps/s, {:.4} simulated s \
              per wall s, {} particles",
-            s.frames + 1,
-            s.wall,
-            s.fps(),
-            s.steps as f64 / s.wall.max(1e-9),
-            s.simulated / s.wall.max(1e-9),
-            s.particles
+                s.frames + 1,
+                s.wall,
+                s.fps(),
+                s.steps as f64 / s.wall.max(1e-9),
+                s.simulated / s.wall.max(1e-9),
+                s.particles
             )?;
             s.stopped
         }

@@ -92,8 +92,12 @@ pub fn start_from(
     let params = Params::new(scene);
     let mut notes = Vec::new();
     let (solver, engine): (Box<dyn Solver>, Engine) = match choice {
-        Choice::Only(Engine::CpuF32) => (Box::new(CpuSolver::<f32>::new(params.clone(), &initial.points)), Engine::CpuF32),
-        Choice::Only(Engine::CpuF64) => (Box::new(CpuSolver::<f64>::new(params.clone(), &initial.points)), Engine::CpuF64),
+        Choice::Only(Engine::CpuF32) => {
+            (Box::new(CpuSolver::<f32>::new(params.clone(), &initial.points)), Engine::CpuF32)
+        }
+        Choice::Only(Engine::CpuF64) => {
+            (Box::new(CpuSolver::<f64>::new(params.clone(), &initial.points)), Engine::CpuF64)
+        }
         Choice::Only(Engine::Gpu) => (Box::new(gpu_solver(&params, &initial.points, gpu)?), Engine::Gpu),
         Choice::Auto => match gpu_solver(&params, &initial.points, gpu) {
             Ok(g) => (Box::new(g), Engine::Gpu),

@@ -15,7 +15,7 @@ pub mod stepping;
 
 pub use engine::{Choice, Engine, Started, start, start_cpu, start_from, start_gpu};
 pub use source::Source;
-pub use stepping::{Quiet, Report, Stop, Tick, Watch, drive};
+pub use stepping::{Driven, Quiet, Stop, Tick, Watch, drive};
 
 use crate::gpu::context::GpuError;
 use crate::io::IoError;

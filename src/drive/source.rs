@@ -2,8 +2,8 @@
 //! state (never whole into memory). One rule for "the state at T" (README, "Runs and
 //! states"): the latest state at or before T (within 1e-9 s) — a stored run's last
 //! state whose time is ≤ T, or the scene simulated for the whole steps that fit in T;
-//! a T past the source's end (a stored run's last state, a scene's duration) is an
-//! error that names the end.
+//! a T past the source's end (more than one output interval after a stored run's last
+//! state, or after a scene's duration) is an error that names the end.
 
 use super::engine::{Choice, start};
 use super::stepping::{Outputs, Watch, advance_to, drive};
@@ -32,7 +32,7 @@ pub enum Source {
 
 /// How a scene source is simulated: the engine asked for and the device to use.
 #[derive(Clone, Copy)]
-pub struct Sim<'a> {
+pub struct SimulateWith<'a> {
     pub choice: Choice,
     pub gpu: Option<&'a Arc<Context>>,
 }
@@ -117,7 +117,7 @@ impl Source {
         &self,
         every: usize,
         until: Option<f64>,
-        sim: Sim<'_>,
+        sim: SimulateWith<'_>,
         watch: &mut dyn Watch,
         mut f: impl FnMut(usize, &Params, &State) -> Result<(), DriveError>,
     ) -> Result<usize, DriveError> {
@@ -173,7 +173,12 @@ impl Source {
 
     /// The state at `t` (the rule in the module's comment) and the parameters it was
     /// made with; a scene is simulated on `sim` with its health checked.
-    pub fn state_at(&self, t: f64, sim: Sim<'_>, watch: &mut dyn Watch) -> Result<(Params, State), DriveError> {
+    pub fn state_at(
+        &self,
+        t: f64,
+        sim: SimulateWith<'_>,
+        watch: &mut dyn Watch,
+    ) -> Result<(Params, State), DriveError> {
         match self {
             Source::Stored { .. } => self.stored_at(t, watch),
             Source::Scene { .. } => {
@@ -200,8 +205,9 @@ impl Source {
             last = Some(s.clone());
             Ok(ControlFlow::Continue(()))
         })?;
+        let period = 1.0 / Params::new(scene).stored_rate();
         match last {
-            Some(s) if past || s.time >= t - AT_TOLERANCE => Ok((Params::new(scene), s)),
+            Some(s) if past || t <= s.time + period => Ok((Params::new(scene), s)),
             Some(s) => Err(DriveError::Invalid(format!(
                 "t = {t} s is past the end of {}: its last state is at t = {:.6} s",
                 path.display(),
@@ -213,7 +219,7 @@ impl Source {
 
     /// A scene's run started on `sim` and advanced to `t`, its health checked at every
     /// output time (an error for a stored run).
-    pub fn simulated_at(&self, t: f64, sim: Sim<'_>, watch: &mut dyn Watch) -> Result<Started, DriveError> {
+    pub fn simulated_at(&self, t: f64, sim: SimulateWith<'_>, watch: &mut dyn Watch) -> Result<Started, DriveError> {
         let scene = self.live_scene(t)?;
         let mut run = start(scene, sim.choice, sim.gpu)?;
         advance_to(&mut run, t, watch)?;
@@ -290,7 +296,9 @@ fn stream(
         match reader.next_state() {
             Ok(Some(s)) => {
                 if let Err(e) = health.check(&Summary::of_state(&params, &s)) {
-                    watch.note(&format!("warning: state {i} fails the health check ({e}); using the {i} states before it"));
+                    watch.note(&format!(
+                        "warning: state {i} fails the health check ({e}); using the {i} states before it"
+                    ));
                     return Ok(());
                 }
                 if visit(&s, watch)?.is_break() {

@@ -45,7 +45,7 @@ impl Stop {
 
 /// How a drive ended.
 #[derive(Clone, Debug)]
-pub struct Report {
+pub struct Driven {
     /// `None` when every step asked for was taken.
     pub stop: Option<Stop>,
     /// States stored (or passed on) at output times.
@@ -81,7 +81,7 @@ pub fn drive<S: Solver + ?Sized>(
     mut out: Outputs<'_>,
     watch: &mut dyn Watch,
     each: &mut dyn FnMut(&mut S, Tick<'_>) -> Result<(), DriveError>,
-) -> Result<Report, DriveError> {
+) -> Result<Driven, DriveError> {
     let interval = run.params.output_interval();
     let keep = out.states || out.file.is_some();
     let start = Instant::now();
@@ -127,13 +127,13 @@ pub fn drive<S: Solver + ?Sized>(
         };
         file.finish(&RunEnd { ending, time: run.solver.time(), step: run.solver.steps() })?;
     }
-    Ok(Report { stop, states: kept, wall: start.elapsed().as_secs_f64() })
+    Ok(Driven { stop, states: kept, wall: start.elapsed().as_secs_f64() })
 }
 
 /// The number of whole steps at or before `t` (within 1e-9 s): the step of "the state
 /// at `t`" of a simulated scene.
-pub fn steps_at(run_dt: f64, t: f64) -> u64 {
-    ((t + 1e-9) / run_dt).floor().max(0.0) as u64
+pub fn steps_at(dt: f64, t: f64) -> u64 {
+    ((t + 1e-9) / dt).floor().max(0.0) as u64
 }
 
 /// Advances `run` to the last step at or before `t`, with its health checked at every

@@ -91,7 +91,7 @@ pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
 /// The stability matrix: one row per group, one cell per case — green when stable,
 /// orange when stable but nonphysical, red when the health check stopped it — labelled
 /// with the case and the step where it went wrong.
-pub fn stability_matrix(rows: &[super::stability::Outcome], path: &Path) -> Result<(), StudyError> {
+pub fn stability_matrix(rows: &[super::stability::Verdict], path: &Path) -> Result<(), StudyError> {
     font();
     let mut groups: Vec<&str> = Vec::new();
     for r in rows {

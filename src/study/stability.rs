@@ -42,7 +42,7 @@ pub struct Case {
 
 /// How a case ended.
 #[derive(Clone, Debug)]
-pub struct Outcome {
+pub struct Verdict {
     pub group: &'static str,
     pub label: String,
     pub particles: usize,
@@ -59,7 +59,7 @@ pub struct Outcome {
     pub wall_s: f64,
 }
 
-impl Outcome {
+impl Verdict {
     pub fn stable(&self) -> bool {
         self.failure.is_none()
     }
@@ -221,7 +221,7 @@ fn nonphysical(energy: f64, compression: f64, e0: f64, available: f64) -> Option
 }
 
 /// Runs one case, checking every step.
-pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, StudyError> {
+pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Verdict, StudyError> {
     let initial = match &case.points {
         Some(points) => Initial { points: points.clone(), velocities: vec![[0.0; 3]; points.len()] },
         None => Initial::of(&case.scene),
@@ -243,7 +243,7 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
     let floor = params.container.centre.to_f64()[1] - params.container.half.to_f64()[1];
     let lift = params.mass * g_len * points.iter().map(|q| q[1] - floor).sum::<f64>();
     let (mut e0, mut available) = (0.0, 1.0);
-    let mut o = Outcome {
+    let mut o = Verdict {
         group: case.group,
         label: case.label.clone(),
         particles: points.len(),
@@ -288,8 +288,8 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Outcome, Stud
 pub fn run(
     cases: &[Case],
     ctx: Option<&Arc<Context>>,
-    progress: &mut dyn FnMut(&Outcome),
-) -> Result<Vec<Outcome>, StudyError> {
+    progress: &mut dyn FnMut(&Verdict),
+) -> Result<Vec<Verdict>, StudyError> {
     let mut out = Vec::new();
     for c in cases {
         let o = run_case(c, ctx)?;
@@ -300,7 +300,7 @@ pub fn run(
 }
 
 /// The outcomes as a markdown table.
-pub fn markdown(rows: &[Outcome]) -> String {
+pub fn markdown(rows: &[Verdict]) -> String {
     let mut s = String::from(
         "| group | case | particles | steps | result | max compression | max speed m/s | energy drift | wall s |\n\
          |---|---|---:|---:|---|---:|---:|---:|---:|\n",
@@ -320,7 +320,7 @@ pub fn markdown(rows: &[Outcome]) -> String {
 }
 
 /// The outcomes as CSV.
-pub fn csv(rows: &[Outcome]) -> String {
+pub fn csv(rows: &[Verdict]) -> String {
     let mut s = String::from(
         "group,case,particles,steps,stable,fail_step,fail_time,reason,nonphysical_step,nonphysical_reason,\
          max_compression,max_speed,energy_drift,wall_s\n",

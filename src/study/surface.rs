@@ -4,12 +4,12 @@
 //! splashsurf_lib's own reconstruction beside them. What `sphview surface` prints.
 
 use super::StudyError;
-use crate::surface::field::Cloud;
-use crate::surface::reference::{Mesh, Quality, marching_cubes};
-use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
 use crate::gpu::surface::{Options, SurfacePasses};
 use crate::gpu::{Context, GpuSolver};
 use crate::sim::params::Params;
+use crate::surface::field::Cloud;
+use crate::surface::reference::{Mesh, Quality, marching_cubes};
+use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
 use std::sync::Arc;
 use std::time::Instant;
 

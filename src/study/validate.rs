@@ -5,8 +5,8 @@
 //! pressure against ρ0 g (H − y), the compression. The CPU reference runs them (f32).
 
 use super::StudyError;
-use crate::scene::Scene;
 use crate::drive::start_cpu;
+use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::params::Params;

@@ -4,7 +4,7 @@
 use super::ViewError;
 use super::calibrate::{self, Calibration};
 use super::controller::Controller;
-use crate::drive::source::Sim;
+use crate::drive::source::SimulateWith;
 use crate::drive::{Choice, Source, Watch};
 use crate::gpu::Context;
 use crate::scene::Scene;
@@ -49,12 +49,11 @@ pub fn controller(
                 )));
             }
             let mut states = Vec::new();
-            let sim = Sim { choice: Choice::Auto, gpu: None };
-            source
-                .states(1, None, sim, watch, |_, _, s| {
-                    states.push(s.clone());
-                    Ok(())
-                })?;
+            let sim = SimulateWith { choice: Choice::Auto, gpu: None };
+            source.states(1, None, sim, watch, |_, _, s| {
+                states.push(s.clone());
+                Ok(())
+            })?;
             if states.is_empty() {
                 return Err(ViewError::Run(format!("{}: no intact state", source.name())));
             }

@@ -36,7 +36,7 @@ pub struct WindowOptions {
 
 /// Frames drawn and simulation done between the first frame and the close.
 #[derive(Clone, Debug, Default)]
-pub struct Summary {
+pub struct Played {
     pub frames: u64,
     pub wall: f64,
     pub steps: u64,
@@ -46,7 +46,7 @@ pub struct Summary {
     pub stopped: Option<String>,
 }
 
-impl Summary {
+impl Played {
     pub fn fps(&self) -> f64 {
         self.frames as f64 / self.wall.max(1e-9)
     }
@@ -55,7 +55,7 @@ impl Summary {
 /// How the window ended.
 pub enum WindowEnd {
     /// Closed by the user or after `--exit-after-frames`.
-    Closed(Summary),
+    Closed(Played),
     /// No window could be opened (no display, or its creation failed): why, and the
     /// controller maker back, for the headless fallback.
     NoWindow(String, MakeController),
@@ -136,7 +136,7 @@ struct App {
     frames: u64,
     /// The first frame's time, steps and simulated time.
     first: Option<(Instant, u64, f64)>,
-    summary: Summary,
+    summary: Played,
     failure: Option<ViewError>,
     no_window: Option<String>,
 }
@@ -157,7 +157,7 @@ pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewE
         gfx: None,
         frames: 0,
         first: None,
-        summary: Summary::default(),
+        summary: Played::default(),
         failure: None,
         no_window: None,
     };
@@ -448,7 +448,7 @@ impl App {
         g.fps.tick();
         self.frames += 1;
         let first = *self.first.get_or_insert((Instant::now(), status.steps, status.time));
-        self.summary = Summary {
+        self.summary = Played {
             frames: self.frames - 1,
             wall: first.0.elapsed().as_secs_f64(),
             steps: status.steps - first.1,

@@ -1,0 +1,180 @@
+//! The one way to start and drive a run (src/drive/): the behaviours its callers used
+//! to disagree on, each driven as a user meets it.
+
+mod gpu_common;
+mod offline_support;
+
+use offline_support::*;
+use sphview::drive::engine::Initial;
+use sphview::drive::{Choice, Engine, Quiet, Source, start};
+use sphview::io::run_file::{self, RunWriter};
+use sphview::scene::Scene;
+use sphview::study::error::{Case, ErrorStudy, trace};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn assert_fails_with(o: &Output, wants: &str) {
+    let err = stderr(o);
+    assert!(!o.status.success(), "expected a failure, got success:\n{}\n{err}", stdout(o));
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.contains(wants), "wanted {wants:?} in: {err}");
+}
+
+/// The tiny scene made too stiff for its time step: it blows up at step 42 on both
+/// backends (tests/reliability.rs has the same for `run`).
+fn stiff_scene(dir: &Path) -> std::path::PathBuf {
+    let text = TINY_SCENE
+        .replace("k = 30.0 }", "k = 3.0e6 }\npressure_force = \"muller\"")
+        .replace("dt = 0.001", "dt = 0.001\nv_max = \"off\"")
+        + "[wall]\ndensity = false\n";
+    std::fs::write(dir.join("stiff.toml"), text).unwrap();
+    dir.join("stiff.toml")
+}
+
+/// A block that moves at 0.5 m/s with no gravity, clear of the walls for the first
+/// 0.1 s; its time step does not divide 0.01 s.
+const GLIDE: &str = r#"
+dimension = 2
+duration = 0.1
+dt = 0.0007
+[container]
+min = [0.0, 0.0]
+max = [2.0, 1.0]
+corner_radius = 0.05
+[fluid]
+spacing = 0.02
+rest_density = 1000.0
+[[fluid.block]]
+min = [0.4, 0.4]
+max = [0.6, 0.6]
+velocity = [0.5, 0.0]
+[sph]
+h = 0.04
+eos = { kind = "linear", k = 30.0 }
+[timeline]
+gravity = [[0.0, 0.0]]
+"#;
+
+#[test]
+fn snapshot_surface_and_the_viewer_stop_a_blow_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = stiff_scene(tmp.path());
+    let png = tmp.path().join("x.png");
+    let o = sphview(&["surface", path(&scene), "--at", "0.1", "--devices", "cpu", "--cell", "0"]);
+    assert_fails_with(&o, "health check: step 42, t = 0.042000 s: particle");
+    if gpu_common::context().is_none() {
+        return;
+    }
+    // The GPU takes the stiff scene in its stride; a particle mass f32 cannot hold
+    // turns it to NaN from the first step.
+    let scene = tmp.path().join("heavy.toml");
+    std::fs::write(&scene, TINY_SCENE.replace("particle_mass = 2.0", "particle_mass = 1e39")).unwrap();
+    let o = sphview(&["snapshot", path(&scene), "--at", "0.1", "--out", path(&png)]);
+    assert_fails_with(&o, "health check: step 42, t = 0.042000 s: particle 0 is not finite");
+    assert!(!png.exists(), "no picture of a broken state");
+    // The viewer's headless fallback (no display): it pauses at the broken rule and
+    // the command fails when it ends.
+    let o = Command::new(env!("CARGO_BIN_EXE_sphview"))
+        .args(["view", path(&scene), "--particles", "384", "--exit-after-frames", "400"])
+        .arg("--headless-out")
+        .arg(&png)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_fails_with(&o, "stopped by its health check");
+}
+
+#[test]
+fn the_state_at_t_is_the_latest_at_or_before_it_and_past_the_end_is_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(tmp.path());
+    let dir = tmp.path().join("run");
+    store_run(&scene, &dir, &["--backend", "cpu"]);
+    // States at 0, 0.042, 0.084, 0.126 s: at 0.1 the one at 0.084.
+    let out = sphview_ok(&["surface", path(&dir), "--at", "0.1", "--devices", "cpu", "--cell", "0"]);
+    assert!(out.contains("t = 0.0840 s (step 84)"), "{out}");
+    let source = Source::open(Some(&dir)).unwrap();
+    let (_, s) = source.stored_at(0.1, &mut Quiet).unwrap();
+    assert_eq!(s.step, 84);
+    assert_eq!(source.stored_at(0.084, &mut Quiet).unwrap().1.step, 84, "at a state's own time, that state");
+    let e = source.stored_at(0.2, &mut Quiet).unwrap_err().to_string();
+    assert!(e.contains("past the end") && e.contains("0.126"), "{e}");
+    let o = sphview(&["surface", path(&scene), "--at", "1e6", "--devices", "cpu"]);
+    assert_fails_with(&o, "past the end");
+    assert!(stderr(&o).contains("its duration is 0.15 s"), "{}", stderr(&o));
+    if gpu_common::context().is_none() {
+        return;
+    }
+    let png = tmp.path().join("x.png");
+    let out = sphview_ok(&["snapshot", path(&dir), "--at", "0.1", "--out", path(&png), "--size", "64x48"]);
+    assert!(out.contains("the state at t = 0.084000 s"), "{out}");
+    let o = sphview(&["snapshot", path(&scene), "--at", "1e6", "--out", path(&png)]);
+    assert_fails_with(&o, "past the end");
+}
+
+#[test]
+fn view_and_snapshot_refuse_a_header_its_scene_cannot_have_made() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    std::fs::create_dir(&dir).unwrap();
+    let w = RunWriter::create(&dir.join(run_file::FILE_NAME), TINY_SCENE, 3, 1_000_000).unwrap();
+    drop(w);
+    let wants = "the header says 1000000 particles, its scene makes at most";
+    assert_fails_with(&sphview(&["snapshot", path(&dir), "--out", path(&tmp.path().join("x.png"))]), wants);
+    let o = Command::new(env!("CARGO_BIN_EXE_sphview"))
+        .args(["view", path(&dir), "--exit-after-frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_fails_with(&o, wants);
+    let o = sphview(&["view", path(&dir), "--particles", "5"]);
+    assert_fails_with(&o, "the header says");
+}
+
+#[test]
+fn start_sets_the_shapes_initial_velocities_on_every_engine() {
+    let scene = Scene::parse(GLIDE, "glide").unwrap();
+    let ctx = gpu_common::context();
+    let mut engines = vec![Engine::CpuF32, Engine::CpuF64];
+    engines.extend(ctx.as_ref().map(|_| Engine::Gpu));
+    for engine in engines {
+        let mut run = start(&scene, Choice::Only(engine), ctx.as_ref()).unwrap();
+        let state = run.solver.state().unwrap();
+        assert!(state.len() > 50);
+        assert!(state.vel.iter().all(|v| v[0] == 0.5 && v[1] == 0.0), "{engine:?}: {:?}", &state.vel[..3]);
+        assert_eq!(run.particles, state.len());
+    }
+    // Given particles start from their own (zero) velocities.
+    let initial = Initial { points: vec![[1.0, 0.5, 0.0]], velocities: vec![[0.0; 3]] };
+    let mut run = sphview::drive::start_from(&scene, initial, Choice::Only(Engine::CpuF64), None).unwrap();
+    assert_eq!(run.solver.state().unwrap().vel, vec![[0.0f32; 3]]);
+}
+
+#[test]
+fn the_error_study_samples_a_moving_block_at_the_sample_times() {
+    // Momentum is conserved clear of the walls, so the centre of mass moves at exactly
+    // 0.5 m/s: read at the step after each sample time, it would be up to 0.5 · dt =
+    // 3.5e-4 m ahead.
+    let scene = Scene::parse(GLIDE, "glide").unwrap();
+    let study = ErrorStudy { samples: 7, ..ErrorStudy::new(scene.clone(), 0.07) };
+    let x0 = start(&scene, Choice::Only(Engine::CpuF64), None).unwrap().solver.diagnostics().unwrap().centre_of_mass[0];
+    let case = Case { knob: None, label: "glide".into(), scene, engine: Engine::CpuF64 };
+    let t = trace(&case, &study, None).unwrap();
+    assert_eq!(t.times.len(), 7);
+    for (k, (time, com)) in t.times.iter().zip(&t.com).enumerate() {
+        let want = 0.01 * (k + 1) as f64;
+        assert!((time - want).abs() < 1e-12, "sample {k} at {time}, not {want}");
+        let drift = com[0] - (x0 + 0.5 * want);
+        assert!(drift.abs() < 1e-9, "sample {k}: com x off by {drift:e} m");
+    }
+}
