@@ -35,24 +35,30 @@ pub struct Packed<R> {
 
 /// The packed inputs, kept between steps.
 #[derive(Clone, Debug, Default)]
-pub struct Buffers<R> {
+pub struct Packing<R> {
     packed: Vec<Packed<R>>,
 }
 
-pub fn compute<R: Real>(nb: &Neighbours, inp: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
-    compute_into(nb, inp, k, env, accel, &mut Buffers::default(), Isa::detect());
+/// What the stage reads (the density stage's neighbour lists, the particles, the
+/// constants and the timeline's values) and writes (the accelerations), with the
+/// packing kept from the previous step.
+pub struct Io<'a, R> {
+    pub nb: &'a Neighbours,
+    pub inputs: &'a Inputs<'a, R>,
+    pub k: &'a Consts<R>,
+    pub env: &'a Environment,
+    pub accel: &'a mut [Vec3<R>],
+    pub packing: &'a mut Packing<R>,
+    pub isa: Isa,
 }
 
-/// [`compute`] with buffers kept from the previous step.
-pub fn compute_into<R: Real>(
-    nb: &Neighbours,
-    inp: &Inputs<R>,
-    k: &Consts<R>,
-    env: &Environment,
-    accel: &mut [Vec3<R>],
-    b: &mut Buffers<R>,
-    isa: Isa,
-) {
+pub fn compute<R: Real>(nb: &Neighbours, inputs: &Inputs<R>, k: &Consts<R>, env: &Environment, accel: &mut [Vec3<R>]) {
+    compute_into(Io { nb, inputs, k, env, accel, packing: &mut Packing::default(), isa: Isa::detect() });
+}
+
+/// [`compute`] with the packing kept from the previous step.
+pub fn compute_into<R: Real>(io: Io<R>) {
+    let Io { nb, inputs: inp, k, env, accel, packing: b, isa } = io;
     b.packed.resize(inp.pos.len(), Packed::default());
     b.packed.par_iter_mut().enumerate().for_each(|(j, q)| {
         let (rho, p) = (inp.density[j], inp.pressure[j]);

@@ -7,16 +7,21 @@ use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use rayon::prelude::*;
 
-/// `first`: this is the first step, so v(−dt/2) is not known yet and the velocity gets
-/// a half Euler step v(dt/2) = v(0) + a dt/2 (docs/model.md, time integration).
-pub fn run<R: Real>(
-    k: &Consts<R>,
-    env: &Environment,
-    accel: &[Vec3<R>],
-    pos: &mut [Vec3<R>],
-    vel: &mut [Vec3<R>],
-    first: bool,
-) {
+/// What the stage reads (constants, the timeline's values, the accelerations) and
+/// writes (positions and velocities). `first`: this is the first step, so v(−dt/2) is
+/// not known yet and the velocity gets a half Euler step v(dt/2) = v(0) + a dt/2
+/// (docs/model.md, time integration).
+pub struct Io<'a, R> {
+    pub k: &'a Consts<R>,
+    pub env: &'a Environment,
+    pub accel: &'a [Vec3<R>],
+    pub pos: &'a mut [Vec3<R>],
+    pub vel: &'a mut [Vec3<R>],
+    pub first: bool,
+}
+
+pub fn run<R: Real>(io: Io<R>) {
+    let Io { k, env, accel, pos, vel, first } = io;
     let kick = if first { k.dt * R::c(0.5) } else { k.dt };
     let friction = env.central.and_then(|c| {
         (c.friction > 0.0).then(|| (Vec3::<R>::from_f64(c.centre), R::c(c.radius), R::one() - R::c(c.friction)))

@@ -120,7 +120,7 @@ pub struct Workspace<R> {
     pub axes: density::Axes<R>,
     /// Recorded by `density`, walked by `forces`.
     pub neighbours: density::Neighbours,
-    pub forces: forces::Buffers<R>,
+    pub forces: forces::Packing<R>,
 }
 
 /// The CPU solver: parameters, constants, the particles and the grid.
@@ -188,10 +188,26 @@ impl<R: Real> CpuSolver<R> {
                 Stage::Forces => {
                     let inputs =
                         forces::Inputs { pos: &p.pos, vel: &p.vel, density: &p.density, pressure: &p.pressure };
-                    forces::compute_into(&w.neighbours, &inputs, k, &env, &mut p.accel, &mut w.forces, isa);
+                    forces::compute_into(forces::Io {
+                        nb: &w.neighbours,
+                        inputs: &inputs,
+                        k,
+                        env: &env,
+                        accel: &mut p.accel,
+                        packing: &mut w.forces,
+                        isa,
+                    });
                 }
                 Stage::Integrate => {
-                    integrate::run(k, &env, &p.accel, &mut p.pos, &mut p.vel, self.step == 0);
+                    let first = self.step == 0;
+                    integrate::run(integrate::Io {
+                        k,
+                        env: &env,
+                        accel: &p.accel,
+                        pos: &mut p.pos,
+                        vel: &mut p.vel,
+                        first,
+                    });
                 }
             }
         }
