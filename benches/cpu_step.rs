@@ -3,8 +3,8 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 
 /// The shipped dam break's column (0.5 × 0.6 × 0.6 m) at the spacing that gives about

@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sphview::gpu::{Context, GpuSolver};
-use sphview::sim::init;
+use sphview::scene::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::study::bench;

@@ -2,6 +2,7 @@
 //! boxes, radii and segments in 2D and 3D.
 
 use proptest::prelude::*;
+use sphview::scene::init::ContainerSdf;
 use sphview::sim::container::{RoundedBox, WallResponse, restitution};
 use sphview::sim::real::Vec3;
 
@@ -180,6 +181,16 @@ proptest! {
         let w32 = WallResponse::<f32>::new(0.2);
         let (nx, _) = f32box.advance(&w32, x.cast(), Vec3::from_array(v).cast(), 0.05);
         prop_assert!(f32box.sdf(nx) <= 0.0, "f32: left the container: sdf {}", f32box.sdf(nx));
+    }
+
+    /// The scene's lattice filter measures the box with its own f64 copy of the sdf; it
+    /// must give the solver's bits, inside, outside and in the rounded corners.
+    #[test]
+    fn the_scenes_sdf_is_the_solvers(case in boxes(), u in prop::array::uniform3(0.0..1.0f64), spread in prop_oneof![Just(1.0), Just(1.5), Just(3.0)]) {
+        let boxx = case.container();
+        let scene_box = ContainerSdf::new(case.dim, case.min, case.max, boxx.radius);
+        let p = case.at(u, spread);
+        prop_assert_eq!(scene_box.sdf(p.to_array()).to_bits(), boxx.sdf(p).to_bits());
     }
 }
 

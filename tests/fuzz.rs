@@ -202,7 +202,7 @@ proptest! {
                 for (what, x) in [("dt", p.dt), ("h", p.h), ("mass", p.mass), ("rho0", p.rest_density), ("c0", p.speed_of_sound)] {
                     prop_assert!(x.is_finite() && x > 0.0, "{} = {} in\n{}", what, x, text);
                 }
-                prop_assert!(sphview::sim::init::lattice_bound(&scene) > 0);
+                prop_assert!(sphview::scene::init::lattice_bound(&scene) > 0);
             }
         }
         prop_assert!(start.elapsed() < Duration::from_secs(5), "slow case:\n{}", text);
@@ -233,7 +233,7 @@ eos = { kind = "linear", k = 100.0 }
 "#;
     let scene = Scene::parse(scene_text, "fuzz run").expect("a valid scene");
     let params = Params::new(&scene);
-    let points = sphview::sim::init::lattice_points(&scene);
+    let points = sphview::scene::init::lattice_points(&scene);
     let mut solver = sphview::sim::cpu::CpuSolver::<f32>::new(params, &points);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.sphrun");

@@ -9,8 +9,8 @@ mod gpu_common;
 
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 

@@ -15,8 +15,8 @@ mod gpu_common;
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 
 fn max_abs(a: &[[f32; 3]], b: &[[f64; 3]]) -> (f64, f64) {

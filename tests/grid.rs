@@ -6,8 +6,8 @@
 
 use proptest::prelude::*;
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::{Consts, Particles, density, grid};
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Vec3;
 

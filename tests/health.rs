@@ -5,9 +5,9 @@ mod gpu_common;
 
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::health::{ENERGY_FACTOR, Health, HealthError, SPEED_FACTOR, Summary};
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;

@@ -4,8 +4,8 @@
 mod gpu_common;
 
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 

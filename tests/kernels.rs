@@ -1,7 +1,8 @@
 //! Kernel properties (docs/model.md, kernels): normalisation, odd gradients that vanish at the
 //! support edge, gradients and Laplacians against finite differences.
 
-use sphview::sim::kernels::{KernelSet, Kernels};
+use sphview::scene::KernelSet;
+use sphview::sim::kernels::Kernels;
 use sphview::sim::real::Vec3;
 use std::f64::consts::PI;
 

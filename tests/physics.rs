@@ -4,9 +4,9 @@
 //! leaving the container.
 
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::diagnostics::Diagnostics;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Real;
 use std::path::Path;

@@ -71,9 +71,9 @@ fn the_bench_pair_differs_only_by_the_central_force_code() {
     use sphview::study::bench;
     let plain = bench::block(10_000).unwrap();
     let dormant = bench::block_with_dormant_central_force(10_000).unwrap();
-    let n = sphview::sim::init::particle_count(&plain);
+    let n = sphview::scene::init::particle_count(&plain);
     assert!((8_000..12_000).contains(&n), "{n} particles for 10 000 asked");
-    assert_eq!(n, sphview::sim::init::particle_count(&dormant));
+    assert_eq!(n, sphview::scene::init::particle_count(&dormant));
     let (a, b) = (Specialisation::of(&Params::new(&plain)), Specialisation::of(&Params::new(&dormant)));
     assert!(!a.central && b.central && b.friction);
     assert_eq!(Specialisation { central: false, friction: false, ..b }, a);

@@ -4,10 +4,10 @@
 //! the density kernel's; a lattice particle resting on the floor reads ρ0, and one in
 //! an edge or a corner of the box reads what a particle inside the lattice reads.
 
-use sphview::scene::Scene;
+use sphview::scene::init;
+use sphview::scene::{KernelSet, Scene};
 use sphview::sim::cpu::{CpuSolver, density, forces, grid};
-use sphview::sim::init;
-use sphview::sim::kernels::{KernelSet, Kernels};
+use sphview::sim::kernels::Kernels;
 use sphview::sim::params::Params;
 use sphview::sim::timeline::Environment;
 use sphview::sim::wall::{CORNER_N, EDGE_N, WALL_N, WallTable};

@@ -1,7 +1,7 @@
 //! Scaling a scene to another particle count keeps its fluid (src/scene/scale.rs).
 
+use sphview::scene::init;
 use sphview::scene::{Scene, Viscosity};
-use sphview::sim::init;
 use sphview::sim::params::Params;
 
 #[test]

@@ -4,9 +4,9 @@
 //! Monaghan viscosity).
 
 use sphview::scene::Scene;
+use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::cpu::simd::Isa;
-use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Real;
 use std::path::Path;

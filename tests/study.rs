@@ -81,7 +81,7 @@ fn variations_are_validated() {
     let b = base();
     assert!(vary::with_dt(&b, -1.0).is_err());
     assert!(vary::with_resolution(&b, 1e3).unwrap_err().to_string().contains("spacing"));
-    let k = vary::with_kernel(&b, sphview::sim::kernels::KernelSet::Muller).unwrap();
+    let k = vary::with_kernel(&b, sphview::scene::KernelSet::Muller).unwrap();
     assert_eq!(k.sph.h, 2.0 * b.sph.h);
     let mut study = ErrorStudy::new(b, 0.1);
     study.spacing_factors = vec![0.5];

@@ -132,7 +132,7 @@ fn the_level_curve_of_a_layer_lies_flat_above_it() {
 fn sensor_reads_zero_speed_at_rest_zero_outside_and_pressure_growing_with_depth() {
     let scene = column();
     let mut sv =
-        CpuSolver::<f32>::new(sphview::sim::params::Params::new(&scene), &sphview::sim::init::lattice_points(&scene));
+        CpuSolver::<f32>::new(sphview::sim::params::Params::new(&scene), &sphview::scene::init::lattice_points(&scene));
     let p = sv.params.clone();
     let (lo, hi) = ((p.container.centre - p.container.half).to_f64(), (p.container.centre + p.container.half).to_f64());
     let k = 40;

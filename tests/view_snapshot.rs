@@ -10,7 +10,7 @@ use sphview::gpu::particles::{ParticleLayout, UploadedState};
 use sphview::gpu::{Context, GpuSolver};
 use sphview::io::run_file::{self, RunWriter};
 use sphview::scene::Scene;
-use sphview::sim::init;
+use sphview::scene::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::view::colour::{Ramp, to_srgb8};

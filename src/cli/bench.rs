@@ -3,8 +3,8 @@
 //! ratio, and per-pass GPU times from timestamp queries where the adapter has them.
 
 use crate::gpu::{Context, GpuSolver};
+use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
-use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
 use crate::sim::solver::Solver;

@@ -1,9 +1,9 @@
 //! `sphview check`: validate a scene and show what it resolves to.
 
+use crate::scene::init;
 use crate::scene::{Eos, Viscosity};
 use crate::sim::cpu::grid::Grid;
 use crate::sim::health::{Health, f32_warnings};
-use crate::sim::init;
 use crate::sim::limits;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;

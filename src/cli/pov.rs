@@ -4,9 +4,9 @@
 use crate::io::pov::{self, View};
 use crate::io::run_file::{self, Ending, RunHeader, RunReader};
 use crate::scene::Scene;
+use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::health::{Health, Summary};
-use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;

@@ -12,10 +12,10 @@
 use super::{interrupt, load_scene_text};
 use crate::io::run_file::{Ending, RunEnd, RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
+use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::{self, Health, HealthError};
-use crate::sim::init;
 use crate::sim::limits::cfl_speed;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;

@@ -126,7 +126,7 @@ impl Specialisation {
         let f = Plan::of(p).features;
         Self {
             dim: f.dim,
-            bspline: f.kernel == crate::sim::kernels::KernelSet::Bspline,
+            bspline: f.kernel == crate::scene::KernelSet::Bspline,
             viscosity: match f.viscosity {
                 ViscosityTerm::Laplacian => 0,
                 ViscosityTerm::Monaghan => 1,

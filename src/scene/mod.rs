@@ -4,12 +4,12 @@
 //! Units are SI throughout: metres, seconds, kilograms, newtons, degrees for angles.
 //! The format is documented field by field in README.md; every field's default is here.
 
+pub mod init;
 mod scale;
 mod validate;
 
 pub use validate::{MAX_CELLS, MAX_PARTICLES, MAX_SUPPORT_SPACINGS};
 
-use crate::sim::kernels::KernelSet;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -166,7 +166,7 @@ pub struct Sph {
     /// Smoothing length h, m: the support of Müller's kernels, half the B-spline's.
     pub h: f64,
     /// `"muller"` (default) or `"bspline"`.
-    #[serde(default = "default_kernel")]
+    #[serde(default)]
     pub kernel: KernelSet,
     pub eos: Eos,
     /// `"clamp"` (default): pressures below zero are set to zero; `"keep"`: the equation
@@ -204,8 +204,26 @@ pub enum NegativePressure {
     Keep,
 }
 
-fn default_kernel() -> KernelSet {
-    KernelSet::Muller
+/// The kernel family (docs/model.md, kernels).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KernelSet {
+    /// poly6 density, spiky pressure gradient, viscosity-kernel Laplacian.
+    #[default]
+    Muller,
+    /// Monaghan–Lattanzio cubic B-spline for density and pressure gradient.
+    Bspline,
+}
+
+impl KernelSet {
+    /// The support radius for smoothing length `h`: h (Müller) or 2h (B-spline); also
+    /// the grid cell side.
+    pub fn support(self, h: f64) -> f64 {
+        match self {
+            KernelSet::Muller => h,
+            KernelSet::Bspline => 2.0 * h,
+        }
+    }
 }
 
 /// Equation of state.

@@ -4,8 +4,7 @@
 //! study's `with_resolution`, which changes the resolution alone, this keeps the
 //! scene's dynamics too (dt, forces, friction, viscosity).
 
-use super::{Scene, SceneError, Viscosity};
-use crate::sim::init;
+use super::{Scene, SceneError, Viscosity, init};
 
 impl Scene {
     /// The scene at `s` times its spacing and smoothing length (s > 0). Kept: the rest

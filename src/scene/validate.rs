@@ -2,9 +2,7 @@
 //! shapes lie inside the container and hold particles. Errors carry the field's path so
 //! the loader can name its line.
 
-use super::{Scene, Seg, VMax};
-use crate::scene::{Eos, Viscosity};
-use crate::sim::init;
+use super::{Eos, Scene, Seg, VMax, Viscosity, init};
 
 type Fail = (Vec<Seg>, String);
 type Check = Result<(), Fail>;
@@ -96,10 +94,7 @@ pub(super) fn validate(s: &Scene) -> Check {
 
     let sph = [K("sph")];
     positive(&join(&sph, K("h")), s.sph.h)?;
-    let support = match s.sph.kernel {
-        crate::sim::kernels::KernelSet::Muller => s.sph.h,
-        crate::sim::kernels::KernelSet::Bspline => 2.0 * s.sph.h,
-    };
+    let support = s.sph.kernel.support(s.sph.h);
     let cells: f64 = (0..dim as usize).map(|k| ((hi[k] - lo[k]) / support).ceil().max(1.0)).product();
     if cells > MAX_CELLS as f64 {
         return Err(fail(
@@ -177,7 +172,7 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
     let f = &s.fluid;
     let fp = [K("fluid")];
     positive(&join(&fp, K("spacing")), f.spacing)?;
-    let support = s.sph.h * if s.sph.kernel == crate::sim::kernels::KernelSet::Bspline { 2.0 } else { 1.0 };
+    let support = s.sph.kernel.support(s.sph.h);
     if support > MAX_SUPPORT_SPACINGS * f.spacing {
         return Err(fail(
             &join(&fp, K("spacing")),

@@ -4,8 +4,8 @@
 //! against [`Health`]'s bounds, derived from the scene; the first violation is an error
 //! that names the step, the time, the particle and the limit. See docs/health.md.
 
-use crate::scene::{Eos, Scene};
-use crate::sim::kernels::{KernelSet, bspline_constant, muller_constants};
+use crate::scene::{Eos, KernelSet, Scene};
+use crate::sim::kernels::{bspline_constant, muller_constants};
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;

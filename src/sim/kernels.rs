@@ -14,18 +14,8 @@
 //! estimate is exact for quadratic fields. The tests check that condition in 2D and 3D.
 
 use super::real::{Real, Vec3};
-use serde::{Deserialize, Serialize};
+use crate::scene::KernelSet;
 use std::f64::consts::PI;
-
-/// The kernel family of a scene (docs/model.md, kernels).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum KernelSet {
-    /// poly6 density, spiky pressure gradient, viscosity-kernel Laplacian.
-    Muller,
-    /// Monaghan–Lattanzio cubic B-spline for density and pressure gradient.
-    Bspline,
-}
 
 /// Kernel constants for one dimension, smoothing length and kernel family.
 #[derive(Clone, Copy, Debug)]
@@ -72,10 +62,7 @@ pub fn bspline_constant(dim: u32, h: f64) -> f64 {
 
 impl<R: Real> Kernels<R> {
     pub fn new(set: KernelSet, dim: u32, h: f64) -> Self {
-        let support = match set {
-            KernelSet::Muller => h,
-            KernelSet::Bspline => 2.0 * h,
-        };
+        let support = set.support(h);
         let [p6, sp, vi, vl] = muller_constants(dim, support);
         Self {
             set,
@@ -208,4 +195,21 @@ impl<R: Real> Kernels<R> {
         };
         d * (dwdq / (self.h * r))
     }
+}
+
+/// Σ W over an infinite lattice of the given spacing, centred on a lattice point:
+/// the SPH density per unit mass of a particle deep inside the initial fluid.
+pub fn lattice_kernel_sum(kernels: &Kernels<f64>, spacing: f64) -> f64 {
+    let reach = (kernels.support / spacing).ceil() as i64;
+    let zr = if kernels.dim == 3 { reach } else { 0 };
+    let mut sum = 0.0;
+    for k in -zr..=zr {
+        for j in -reach..=reach {
+            for i in -reach..=reach {
+                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
+                sum += kernels.density(r2);
+            }
+        }
+    }
+    sum
 }

@@ -2,8 +2,8 @@
 //! and viscous bounds against which `check` judges dt and the stability study scales
 //! it, and the speed above which a run breaks the CFL bound it was started under.
 
+use crate::scene::KernelSet;
 use crate::scene::Viscosity;
-use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
 
 /// The smoothing length of the limits: the B-spline's h, or half of Müller's support

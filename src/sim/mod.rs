@@ -5,7 +5,6 @@ pub mod container;
 pub mod cpu;
 pub mod diagnostics;
 pub mod health;
-pub mod init;
 pub mod kernels;
 pub mod limits;
 pub mod params;

@@ -1,10 +1,9 @@
 //! The resolved simulation parameters of a scene: everything the solvers need, derived
 //! once, with the derivations documented.
 
-use crate::scene::{Eos, NegativePressure, PressureForce, Scene, VMax, Viscosity};
+use crate::scene::{Eos, KernelSet, NegativePressure, PressureForce, Scene, VMax, Viscosity};
 use crate::sim::container::{RoundedBox, restitution};
-use crate::sim::init;
-use crate::sim::kernels::{KernelSet, Kernels};
+use crate::sim::kernels::{Kernels, lattice_kernel_sum};
 use crate::sim::timeline::Timeline;
 
 /// Parameters in `f64`; each solver converts them to its own precision.
@@ -50,7 +49,7 @@ impl Params {
     pub fn new(s: &Scene) -> Self {
         let dim = s.dimension;
         let kernels = Kernels::<f64>::new(s.sph.kernel, dim, s.sph.h);
-        let lattice = init::lattice_kernel_sum(&kernels, s.fluid.spacing);
+        let lattice = lattice_kernel_sum(&kernels, s.fluid.spacing);
         let (mass, rest_density) = match (s.fluid.particle_mass, s.fluid.rest_density) {
             (Some(m), Some(rho)) => (m, rho),
             (Some(m), None) => (m, m * lattice),

@@ -4,8 +4,8 @@
 //! not compiled in), the CPU solver runs the same stages in the same order, `check`
 //! prints the plan and `bench` times its GPU passes.
 
+use crate::scene::KernelSet;
 use crate::scene::{Eos, PressureForce, Viscosity};
-use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
 
 /// A stage of the step, in the order the step runs them.

@@ -14,10 +14,10 @@
 
 use super::{Engine, StudyError, vary};
 use crate::gpu::Context;
+use crate::scene::KernelSet;
 use crate::scene::Scene;
+use crate::scene::init;
 use crate::sim::health::Health;
-use crate::sim::init;
-use crate::sim::kernels::KernelSet;
 use crate::sim::params::Params;
 use std::sync::Arc;
 use std::time::Instant;

@@ -12,10 +12,10 @@
 
 use super::{Engine, StudyError};
 use crate::gpu::Context;
+use crate::scene::init;
 use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::Health;
-use crate::sim::init;
 use crate::sim::limits;
 use crate::sim::params::Params;
 use std::sync::Arc;

@@ -1,8 +1,8 @@
 //! Scene variations: a scene changed in one numerical choice and validated again, so a
 //! study never runs a scene the loader would reject.
 
+use crate::scene::KernelSet;
 use crate::scene::{Scene, SceneError};
-use crate::sim::kernels::KernelSet;
 
 /// The same scene with time step `dt`.
 pub fn with_dt(s: &Scene, dt: f64) -> Result<Scene, SceneError> {

@@ -6,9 +6,9 @@
 use super::StudyError;
 use crate::gpu::{Context, GpuSolver};
 use crate::scene::Scene;
+use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::real::Real;
 use crate::sim::solver::{Solver, SolverError};

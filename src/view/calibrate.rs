@@ -6,7 +6,7 @@
 use super::ViewError;
 use crate::gpu::Context;
 use crate::scene::Scene;
-use crate::sim::init;
+use crate::scene::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use std::sync::Arc;

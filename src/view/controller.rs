@@ -8,7 +8,7 @@ use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
 use crate::gpu::{Context, GpuSolver, solver::BATCH};
 use crate::io::run_file::Run;
 use crate::scene::Scene;
-use crate::sim::init;
+use crate::scene::init;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::timeline::Overrides;

@@ -7,7 +7,7 @@ use super::controller::Controller;
 use crate::gpu::Context;
 use crate::io::run_file::{self, Run};
 use crate::scene::Scene;
-use crate::sim::init;
+use crate::scene::init;
 use std::path::Path;
 use std::sync::Arc;
 

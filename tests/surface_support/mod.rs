@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use sphview::scene::Scene;
-use sphview::sim::init;
+use sphview::scene::init;
 use sphview::sim::params::Params;
 
 /// A scene from its fluid shapes (TOML tables), in a unit box, h = 0.1, spacing h/2.

@@ -6,8 +6,8 @@
 
 use super::simd::Isa;
 use super::{Consts, Eos};
+use crate::scene::KernelSet;
 use crate::sim::cpu::grid::Grid;
-use crate::sim::kernels::KernelSet;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 

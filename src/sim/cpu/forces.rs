@@ -5,8 +5,8 @@
 
 use super::simd::Isa;
 use super::{Consts, Visc};
+use crate::scene::KernelSet;
 use crate::sim::cpu::density::{CHUNK, Neighbours};
-use crate::sim::kernels::KernelSet;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use crate::sim::wall::wall_accel;

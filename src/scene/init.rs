@@ -3,10 +3,11 @@
 //! One lattice for the whole scene, anchored half a spacing inside the container's
 //! lower corner, so a block that starts at a wall gets its first layer s/2 from it and
 //! overlapping shapes never put two particles at one place.
+//!
+//! The scene's own: validation counts these points and scaling aims at a count of them,
+//! so they live below the solver, which starts from them.
 
-use crate::scene::Scene;
-use crate::sim::container::RoundedBox;
-use crate::sim::real::Vec3;
+use super::Scene;
 use rand::{Rng, SeedableRng};
 
 /// A shape of fluid, resolved to 3-vectors (z = 0 in 2D).
@@ -103,7 +104,7 @@ fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
     let sp = s.fluid.spacing;
     let c = &s.container;
     let (cmin, cmax) = (pad(&c.min), pad(&c.max));
-    let container = RoundedBox::<f64>::new(dim, cmin, cmax, c.corner_radius);
+    let container = ContainerSdf::new(dim, cmin, cmax, c.corner_radius);
     let shapes = shapes(s);
     let anchor = [cmin[0] + 0.5 * sp, cmin[1] + 0.5 * sp, if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 }];
     let mut lo = [f64::INFINITY; 3];
@@ -131,7 +132,7 @@ fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
                     if dim == 3 { anchor[2] + iz as f64 * sp } else { 0.0 },
                 ];
                 let Some(k) = shapes.iter().position(|sh| sh.contains(p, tol)) else { continue };
-                if container.sdf(Vec3::from_f64(p)) > -0.49 * sp {
+                if container.sdf(p) > -0.49 * sp {
                     continue;
                 }
                 out.push((if jitter > 0.0 { jittered(p, jitter, dim, &mut rng, &container) } else { p }, k));
@@ -143,27 +144,46 @@ fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
 
 /// `p` moved by a random offset in [−j, j] per axis, unless that would put it within a
 /// hundredth of `j` of the wall.
-fn jittered(p: [f64; 3], j: f64, dim: u32, rng: &mut impl Rng, container: &RoundedBox<f64>) -> [f64; 3] {
+fn jittered(p: [f64; 3], j: f64, dim: u32, rng: &mut impl Rng, container: &ContainerSdf) -> [f64; 3] {
     let mut q = p;
     for x in q.iter_mut().take(dim as usize) {
         *x += rng.random_range(-j..=j);
     }
-    if container.sdf(Vec3::from_f64(q)) > -0.01 * j { p } else { q }
+    if container.sdf(q) > -0.01 * j { p } else { q }
 }
 
-/// Σ W over an infinite lattice of the given spacing, centred on a lattice point:
-/// the SPH density per unit mass of a particle deep inside the initial fluid.
-pub fn lattice_kernel_sum(kernels: &crate::sim::kernels::Kernels<f64>, spacing: f64) -> f64 {
-    let reach = (kernels.support / spacing).ceil() as i64;
-    let zr = if kernels.dim == 3 { reach } else { 0 };
-    let mut sum = 0.0;
-    for k in -zr..=zr {
-        for j in -reach..=reach {
-            for i in -reach..=reach {
-                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
-                sum += kernels.density(r2);
-            }
-        }
+/// The container's signed distance in f64, negative inside: the arithmetic of the
+/// solver's `RoundedBox::<f64>::sdf` (docs/model.md, walls), op for op so the lattice
+/// keeps the same points, written here so that the scene needs nothing from the solver
+/// (tests/container.rs holds the two equal).
+#[derive(Clone, Copy, Debug)]
+pub struct ContainerSdf {
+    dim: u32,
+    centre: [f64; 3],
+    /// Half extents of the inner (sharp) box, half − r.
+    inner: [f64; 3],
+    radius: f64,
+}
+
+impl ContainerSdf {
+    /// The rounded box with outer corners `min`, `max` and edge radius `radius` (z
+    /// ignored in 2D).
+    pub fn new(dim: u32, min: [f64; 3], max: [f64; 3], radius: f64) -> Self {
+        let centre = std::array::from_fn(|k| 0.5 * (min[k] + max[k]));
+        let inner = std::array::from_fn(|k| (0.5 * (max[k] - min[k]) - radius).max(0.0));
+        Self { dim, centre, inner, radius }
     }
-    sum
+
+    /// ‖max(q, 0)‖ + min(max_k q_k, 0) − r with q = |p − c| − inner.
+    pub fn sdf(&self, p: [f64; 3]) -> f64 {
+        let mut outside = 0.0;
+        let mut max_q = f64::NEG_INFINITY;
+        for ((x, c), e) in p.iter().zip(self.centre).zip(self.inner).take(self.dim as usize) {
+            let qk = (x - c).abs() - e;
+            let o = qk.max(0.0);
+            outside += o * o;
+            max_q = max_q.max(qk);
+        }
+        outside.sqrt() + max_q.min(0.0) - self.radius
+    }
 }
