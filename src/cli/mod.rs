@@ -24,6 +24,7 @@ mod adapters;
 mod bench;
 mod check;
 mod export;
+mod formats;
 pub mod interrupt;
 mod pov;
 mod render;

@@ -16,7 +16,7 @@ use crate::sim::state::State;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ExportFormat {
     Vtk,
     Vtu,
@@ -25,6 +25,8 @@ pub enum ExportFormat {
 }
 
 impl ExportFormat {
+    pub const ALL: [ExportFormat; 4] = [ExportFormat::Vtk, ExportFormat::Vtu, ExportFormat::Ply, ExportFormat::Csv];
+
     pub fn extension(self) -> &'static str {
         match self {
             ExportFormat::Vtk => "vtk",

@@ -33,7 +33,7 @@ pub const MAGIC: &[u8; 8] = b"SPHSTATE";
 pub const VERSION: u32 = 1;
 const HEADER: usize = 40;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Format {
     #[default]
     Bin,
@@ -42,6 +42,8 @@ pub enum Format {
 }
 
 impl Format {
+    pub const ALL: [Format; 3] = [Format::Bin, Format::Vtk, Format::Csv];
+
     pub fn extension(self) -> &'static str {
         match self {
             Format::Bin => "bin",

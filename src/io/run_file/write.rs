@@ -72,9 +72,7 @@ fn is_numbered_state(path: &Path) -> bool {
     let digits = stem.strip_prefix("state_").unwrap_or("");
     digits.len() >= 6
         && digits.bytes().all(|b| b.is_ascii_digit())
-        && [state_file::Format::Bin, state_file::Format::Vtk, state_file::Format::Csv]
-            .iter()
-            .any(|f| ext == f.extension())
+        && state_file::Format::ALL.iter().any(|f| ext == f.extension())
 }
 
 /// Appends states to a new run file.
