@@ -43,11 +43,11 @@ pub fn frame_path(dir: &Path, index: usize) -> PathBuf {
 
 /// A POV-Ray perspective camera, `look_at` the origin with `sky` y.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Camera {
+pub struct PovCamera {
     pub location: [f64; 3],
 }
 
-impl Camera {
+impl PovCamera {
     /// Where a point (in POV-Ray coordinates) lands in a `width` × `height` image, in
     /// pixels from the top-left corner, as POV-Ray traces it; `None` behind the camera.
     pub fn project(&self, p: [f64; 3], width: u32, height: u32) -> Option<[f64; 2]> {
@@ -80,7 +80,7 @@ pub struct View {
     /// Glass thickness.
     pub wall: f64,
     pub h: f64,
-    pub camera: Camera,
+    pub camera: PovCamera,
 }
 
 impl View {
@@ -104,7 +104,7 @@ impl View {
             radius,
             wall,
             h: p.h,
-            camera: Camera { location: [0.0, distance * e.sin(), -distance * e.cos()] },
+            camera: PovCamera { location: [0.0, distance * e.sin(), -distance * e.cos()] },
         }
     }
 

@@ -4,7 +4,7 @@
 use crate::scene::{Eos, KernelSet, NegativePressure, PressureForce, Scene, VMax, Viscosity};
 use crate::sim::container::{RoundedBox, restitution};
 use crate::sim::kernels::{Kernels, lattice_kernel_sum};
-use crate::sim::timeline::Timeline;
+use crate::sim::timeline::Schedule;
 
 /// Parameters in `f64`; each solver converts them to its own precision.
 #[derive(Clone, Debug)]
@@ -36,7 +36,7 @@ pub struct Params {
     pub wall_damping_ratio: f64,
     /// e^(−πξ/√(1−ξ²)), the fraction of normal speed a wall gives back.
     pub wall_factor: f64,
-    pub timeline: Timeline,
+    pub timeline: Schedule,
     /// Initial lattice spacing.
     pub spacing: f64,
 }
@@ -86,7 +86,7 @@ impl Params {
             wall_stiffness: s.wall.stiffness,
             wall_damping_ratio: s.wall.damping_ratio,
             wall_factor: restitution(s.wall.damping_ratio),
-            timeline: Timeline::new(&s.timeline, mass),
+            timeline: Schedule::new(&s.timeline, mass),
             spacing: s.fluid.spacing,
         }
     }

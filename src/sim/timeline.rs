@@ -3,9 +3,10 @@
 
 use crate::scene;
 
-/// A central force interval, resolved.
+/// A central force interval, resolved to an acceleration (the scene's
+/// [`scene::CentralForce`] divided by the particle mass).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CentralForce {
+pub struct CentralPull {
     pub start: f64,
     pub end: f64,
     /// F/m, m/s².
@@ -15,12 +16,13 @@ pub struct CentralForce {
     pub friction: f64,
 }
 
-/// Everything that varies with time, in the box's frame.
+/// Everything that varies with time, in the box's frame: the scene's
+/// [`scene::Timeline`] resolved for the solvers.
 #[derive(Clone, Debug)]
-pub struct Timeline {
+pub struct Schedule {
     gravity: Vec<[f64; 2]>,
     angle: Vec<[f64; 2]>,
-    central: Vec<CentralForce>,
+    central: Vec<CentralPull>,
 }
 
 /// The timeline's values at one instant.
@@ -31,7 +33,7 @@ pub struct Environment {
     /// The box's angle about Z, degrees (the viewer turns the scene by this much).
     pub angle_deg: f64,
     /// The central force, when on (gravity is then off).
-    pub central: Option<CentralForce>,
+    pub central: Option<CentralPull>,
 }
 
 /// Linear interpolation in keyframes sorted by time; held outside them. At a time
@@ -48,12 +50,12 @@ pub fn interpolate(frames: &[[f64; 2]], t: f64) -> f64 {
     }
 }
 
-impl Timeline {
+impl Schedule {
     pub fn new(t: &scene::Timeline, mass: f64) -> Self {
         let central = t
             .central_force
             .iter()
-            .map(|c| CentralForce {
+            .map(|c| CentralPull {
                 start: c.start,
                 end: c.end,
                 accel: c.force / mass,
@@ -75,7 +77,7 @@ impl Timeline {
     }
 
     /// The central force intervals.
-    pub fn central_forces(&self) -> &[CentralForce] {
+    pub fn central_forces(&self) -> &[CentralPull] {
         &self.central
     }
 }

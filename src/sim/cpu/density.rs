@@ -5,7 +5,7 @@
 //! `forces` stage, which then needs no second scan of the cells.
 
 use super::simd::Isa;
-use super::{Consts, Eos};
+use super::{Consts, CpuEos};
 use crate::scene::KernelSet;
 use crate::sim::cpu::grid::Grid;
 use crate::sim::real::{Real, Vec3};
@@ -282,8 +282,8 @@ impl<R: Real> Consts<R> {
     #[inline]
     pub fn pressure(&self, rho: R) -> R {
         let p = match self.eos {
-            Eos::Linear { k } => k * (rho - self.rest_density),
-            Eos::Tait { b, gamma } => b * ((rho / self.rest_density).powf(gamma) - R::one()),
+            CpuEos::Linear { k } => k * (rho - self.rest_density),
+            CpuEos::Tait { b, gamma } => b * ((rho / self.rest_density).powf(gamma) - R::one()),
         };
         if self.clamp_negative { p.max(R::zero()) } else { p }
     }

@@ -23,7 +23,7 @@ use simd::Isa;
 
 /// Equation of state in precision R.
 #[derive(Clone, Copy, Debug)]
-pub enum Eos<R> {
+pub enum CpuEos<R> {
     Linear { k: R },
     Tait { b: R, gamma: R },
 }
@@ -43,7 +43,7 @@ pub struct Consts<R> {
     pub mass: R,
     pub rest_density: R,
     pub speed_of_sound: R,
-    pub eos: Eos<R>,
+    pub eos: CpuEos<R>,
     /// Set negative pressures to zero.
     pub clamp_negative: bool,
     pub visc: Visc<R>,
@@ -67,8 +67,8 @@ impl<R: Real> Consts<R> {
             rest_density: R::c(p.rest_density),
             speed_of_sound: R::c(p.speed_of_sound),
             eos: match p.eos {
-                scene::Eos::Linear { k } => Eos::Linear { k: R::c(k) },
-                scene::Eos::Tait { b, gamma } => Eos::Tait { b: R::c(b), gamma: R::c(gamma) },
+                scene::Eos::Linear { k } => CpuEos::Linear { k: R::c(k) },
+                scene::Eos::Tait { b, gamma } => CpuEos::Tait { b: R::c(b), gamma: R::c(gamma) },
             },
             clamp_negative: p.negative_pressure == scene::NegativePressure::Clamp,
             visc: match p.viscosity {
