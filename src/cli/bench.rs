@@ -4,7 +4,7 @@
 
 use crate::drive::{start_cpu, start_gpu};
 use crate::gpu::{Context, GpuSolver};
-use crate::sim::init;
+use crate::scene::init;
 use crate::sim::params::Params;
 use crate::sim::plan::Plan;
 use crate::sim::solver::Solver;

@@ -3,9 +3,9 @@
 use super::DriveError;
 use crate::gpu::{Context, GpuSolver};
 use crate::scene::Scene;
+use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::health::{self, Health, HealthError};
-use crate::sim::init;
 use crate::sim::params::Params;
 use crate::sim::real::Real;
 use crate::sim::solver::Solver;

@@ -1,11 +1,10 @@
 //! The resolved simulation parameters of a scene: everything the solvers need, derived
 //! once, with the derivations documented.
 
-use crate::scene::{Eos, NegativePressure, PressureForce, Scene, VMax, Viscosity};
+use crate::scene::{Eos, KernelSet, NegativePressure, PressureForce, Scene, VMax, Viscosity};
 use crate::sim::container::{RoundedBox, restitution};
-use crate::sim::init;
-use crate::sim::kernels::{KernelSet, Kernels};
-use crate::sim::timeline::Timeline;
+use crate::sim::kernels::{Kernels, lattice_kernel_sum};
+use crate::sim::timeline::Schedule;
 
 /// Parameters in `f64`; each solver converts them to its own precision.
 #[derive(Clone, Debug)]
@@ -37,7 +36,7 @@ pub struct Params {
     pub wall_damping_ratio: f64,
     /// e^(−πξ/√(1−ξ²)), the fraction of normal speed a wall gives back.
     pub wall_factor: f64,
-    pub timeline: Timeline,
+    pub timeline: Schedule,
     /// Initial lattice spacing.
     pub spacing: f64,
 }
@@ -50,7 +49,7 @@ impl Params {
     pub fn new(s: &Scene) -> Self {
         let dim = s.dimension;
         let kernels = Kernels::<f64>::new(s.sph.kernel, dim, s.sph.h);
-        let lattice = init::lattice_kernel_sum(&kernels, s.fluid.spacing);
+        let lattice = lattice_kernel_sum(&kernels, s.fluid.spacing);
         let (mass, rest_density) = match (s.fluid.particle_mass, s.fluid.rest_density) {
             (Some(m), Some(rho)) => (m, rho),
             (Some(m), None) => (m, m * lattice),
@@ -87,7 +86,7 @@ impl Params {
             wall_stiffness: s.wall.stiffness,
             wall_damping_ratio: s.wall.damping_ratio,
             wall_factor: restitution(s.wall.damping_ratio),
-            timeline: Timeline::new(&s.timeline, mass),
+            timeline: Schedule::new(&s.timeline, mass),
             spacing: s.fluid.spacing,
         }
     }

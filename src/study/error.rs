@@ -16,8 +16,8 @@ use super::{StudyError, vary};
 use crate::drive::stepping::advance_to;
 use crate::drive::{Choice, DriveError, Engine, Quiet, Started, start};
 use crate::gpu::Context;
+use crate::scene::KernelSet;
 use crate::scene::Scene;
-use crate::sim::kernels::KernelSet;
 use std::sync::Arc;
 use std::time::Instant;
 

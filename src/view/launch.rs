@@ -8,7 +8,7 @@ use crate::drive::source::SimulateWith;
 use crate::drive::{Choice, Source, Watch};
 use crate::gpu::Context;
 use crate::scene::Scene;
-use crate::sim::init;
+use crate::scene::init;
 use std::sync::Arc;
 
 /// The scene at `particles` when given, else as calibrated on `ctx`.
