@@ -178,3 +178,20 @@ fn the_error_study_samples_a_moving_block_at_the_sample_times() {
         assert!(drift.abs() < 1e-9, "sample {k}: com x off by {drift:e} m");
     }
 }
+
+#[test]
+fn a_stored_run_is_indexed_and_read_one_state_at_a_time_in_any_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(tmp.path());
+    let dir = tmp.path().join("run");
+    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let whole = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap();
+    let mut stored = Source::open(Some(&dir)).unwrap().stored_states(&mut Quiet).unwrap();
+    assert_eq!(stored.entries().len(), TINY_STATES);
+    for i in [3, 0, 2, 2, 1] {
+        let s = stored.read(i).unwrap();
+        assert_eq!((s.step, &s.pos, &s.vel), (whole.states[i].step, &whole.states[i].pos, &whole.states[i].vel));
+        assert_eq!(stored.entries()[i].time, whole.states[i].time);
+    }
+    assert!(stored.read(TINY_STATES).is_err());
+}

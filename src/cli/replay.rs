@@ -4,7 +4,7 @@
 //! run is damaged, was cut short (no end record), stopped early (its health check or an
 //! interrupt) or holds a state that fails the health check.
 
-use crate::drive::source::run_scene;
+use crate::drive::stored::run_scene;
 use crate::io::run_file::{self, Ending, RunReader};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::{Health, HealthError, Summary};

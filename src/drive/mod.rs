@@ -6,12 +6,14 @@
 //! - [`stepping`]: the health-checked loop that advances a started run in output
 //!   intervals, stores its states into a run file and reports progress, stopping at an
 //!   interrupt or at the first state that breaks the health check (docs/health.md);
+//! - [`stored`]: a stored run read back, checked, streamed or indexed;
 //! - [`source`]: where states come from — a scene simulated or a stored run read back,
 //!   streamed — under one rule for "the state at T".
 
 pub mod engine;
 pub mod source;
 pub mod stepping;
+pub mod stored;
 
 pub use engine::{Choice, Engine, Started, start, start_cpu, start_from, start_gpu};
 pub use source::Source;

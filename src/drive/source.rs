@@ -7,12 +7,11 @@
 
 use super::engine::{Choice, start};
 use super::stepping::{Outputs, Watch, advance_to, drive};
+use super::stored::{StoredStates, run_scene, stream};
 use super::{DriveError, Started};
 use crate::gpu::Context;
-use crate::io::run_file::{self, Ending, RunHeader, RunReader};
-use crate::scene::init;
+use crate::io::run_file::{self, RunHeader, RunReader};
 use crate::scene::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, Scene, SceneError};
-use crate::sim::health::{Health, Summary};
 use crate::sim::params::Params;
 use crate::sim::state::State;
 use std::ops::ControlFlow;
@@ -141,7 +140,7 @@ impl Source {
             Source::Stored { path, header, scene } => {
                 let params = Params::new(scene);
                 let mut i = 0;
-                stream(path, header, scene, watch, |s, watch| {
+                stream(path, header, scene, watch, |s, _, watch| {
                     if until.is_some_and(|t| s.time > t + AT_TOLERANCE) {
                         return Ok(ControlFlow::Break(()));
                     }
@@ -197,7 +196,7 @@ impl Source {
         };
         let mut last: Option<State> = None;
         let mut past = false;
-        stream(path, header, scene, watch, |s, _| {
+        stream(path, header, scene, watch, |s, _, _| {
             if s.time > t + AT_TOLERANCE {
                 past = true;
                 return Ok(ControlFlow::Break(()));
@@ -215,6 +214,15 @@ impl Source {
             ))),
             None => Err(DriveError::Invalid(format!("{} has no intact state at or before t = {t} s", path.display()))),
         }
+    }
+
+    /// A stored run's healthy intact states, indexed to be read one at a time (an error
+    /// for a scene).
+    pub fn stored_states(&self, watch: &mut dyn Watch) -> Result<StoredStates, DriveError> {
+        let Source::Stored { path, header, scene } = self else {
+            return Err(DriveError::Invalid("a scene has no stored states".into()));
+        };
+        StoredStates::index(path, header, scene, watch)
     }
 
     /// A scene's run started on `sim` and advanced to `t`, its health checked at every
@@ -248,77 +256,5 @@ fn check_time(t: f64) -> Result<(), DriveError> {
         Ok(())
     } else {
         Err(DriveError::Invalid(format!("the time must be ≥ 0 s, got {t}")))
-    }
-}
-
-/// The scene a stored run was made from, checked against its header: the dimension,
-/// and a particle count the scene can make (the cheap bound, not the count: counting
-/// fills the lattice, which a crafted header's scene could make large).
-pub fn run_scene(path: &Path, header: &RunHeader) -> Result<Scene, DriveError> {
-    let scene = Scene::parse(&header.scene, &format!("{} (its scene)", path.display()))?;
-    let dim = Params::new(&scene).dim;
-    if dim != header.dim {
-        return Err(DriveError::Invalid(format!(
-            "{}: the header says {}D, its scene {dim}D",
-            path.display(),
-            header.dim
-        )));
-    }
-    let most = init::lattice_bound(&scene);
-    if header.particles > most {
-        return Err(DriveError::Invalid(format!(
-            "{}: the header says {} particles, its scene makes at most {most}",
-            path.display(),
-            header.particles
-        )));
-    }
-    Ok(scene)
-}
-
-/// Reads a stored run's states in order into `visit`, each put through the health
-/// check of `run`, until `visit` breaks or the intact states end; damage, a run cut
-/// short, a state that fails the health check and an unplanned ending are noted.
-fn stream(
-    path: &Path,
-    header: &RunHeader,
-    scene: &Scene,
-    watch: &mut dyn Watch,
-    mut visit: impl FnMut(&State, &mut dyn Watch) -> Result<ControlFlow<()>, DriveError>,
-) -> Result<(), DriveError> {
-    let mut reader = RunReader::open(path)?;
-    if reader.header() != header {
-        return Err(DriveError::Invalid(format!("{} changed while it was being read", path.display())));
-    }
-    let params = Params::new(scene);
-    let health = Health::new(scene, &params, header.particles as usize);
-    let mut i = 0;
-    loop {
-        match reader.next_state() {
-            Ok(Some(s)) => {
-                if let Err(e) = health.check(&Summary::of_state(&params, &s)) {
-                    watch.note(&format!(
-                        "warning: state {i} fails the health check ({e}); using the {i} states before it"
-                    ));
-                    return Ok(());
-                }
-                if visit(&s, watch)?.is_break() {
-                    return Ok(());
-                }
-            }
-            Ok(None) => {
-                if let Some(why) = reader.cut_short() {
-                    watch.note(&format!("warning: {why}"));
-                }
-                if let Some(end) = reader.end().filter(|e| e.ending != Ending::Planned) {
-                    watch.note(&format!("note: the run {}", end.describe()));
-                }
-                return Ok(());
-            }
-            Err(e) => {
-                watch.note(&format!("warning: {e}; using the {i} states before it"));
-                return Ok(());
-            }
-        }
-        i += 1;
     }
 }

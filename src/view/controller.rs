@@ -4,13 +4,13 @@
 //! (docs/viewer.md).
 
 use super::ViewError;
+use crate::drive::stored::StoredStates;
 use crate::drive::{Started, start_gpu};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
 use crate::gpu::{Context, GpuSolver, solver::BATCH};
 use crate::scene::Scene;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
-use crate::sim::state::State;
 use crate::sim::timeline::Overrides;
 use std::sync::Arc;
 use std::time::Instant;
@@ -67,7 +67,7 @@ enum Feed {
 }
 
 struct Replay {
-    states: Vec<State>,
+    states: StoredStates,
     /// The state shown.
     index: usize,
     /// Playback time, s.
@@ -139,12 +139,12 @@ impl Controller {
         Ok(Self::with(ctx, scene, params, feed))
     }
 
-    /// Stored states played back (their run's scene gives the box and the timeline's
-    /// angle).
-    pub fn replay(ctx: Arc<Context>, scene: Scene, states: Vec<State>) -> Result<Self, ViewError> {
+    /// Stored states played back, one read from the file at a time (their run's scene
+    /// gives the box and the timeline's angle).
+    pub fn replay(ctx: Arc<Context>, scene: Scene, mut states: StoredStates) -> Result<Self, ViewError> {
         let params = Params::new(&scene);
-        let first = states.first().ok_or_else(|| ViewError::Run("the run holds no intact state".into()))?;
-        let upload = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), first);
+        let first = states.read(0)?;
+        let upload = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &first);
         let clock = first.time;
         let feed = Feed::Replay(Box::new(Replay { states, index: 0, clock, upload }));
         Ok(Self::with(ctx, scene, params, feed))
@@ -206,8 +206,8 @@ impl Controller {
                         self.check()?;
                     }
                     Feed::Replay(r) => {
-                        r.index = (r.index + 1).min(r.states.len() - 1);
-                        r.clock = r.states[r.index].time;
+                        let e = r.states.entries();
+                        r.clock = e[(r.index + 1).min(e.len() - 1)].time;
                     }
                 }
             }
@@ -219,7 +219,7 @@ impl Controller {
                     self.stopped = None;
                     self.checked = 0;
                 }
-                Feed::Replay(r) => r.clock = r.states[0].time,
+                Feed::Replay(r) => r.clock = r.states.entries()[0].time,
             },
             Event::Substeps(n) => self.substeps = n.map(|k| k.max(1)),
             Event::Gravity(on) => self.overrides.gravity = on,
@@ -299,15 +299,16 @@ impl Controller {
                 if !paused {
                     r.clock += frame_dt * self.speed;
                 }
-                let states = &r.states;
-                let last = states.len() - 1;
-                r.clock = r.clock.clamp(states[0].time, states[last].time);
-                let at = states.partition_point(|s| s.time <= r.clock + 1e-9).saturating_sub(1).min(last);
+                let e = r.states.entries();
+                let last = e.len() - 1;
+                r.clock = r.clock.clamp(e[0].time, e[last].time);
+                let at = e.partition_point(|s| s.time <= r.clock + 1e-9).saturating_sub(1).min(last);
                 if at != r.index {
+                    let state = r.states.read(at)?;
                     r.index = at;
-                    r.upload.write(&self.ctx.queue, &states[at]);
+                    r.upload.write(&self.ctx.queue, &state);
                 }
-                self.rate.update(states[r.index].step, r.clock);
+                self.rate.update(r.states.entries()[r.index].step, r.clock);
             }
         }
         Ok(())
@@ -336,7 +337,7 @@ impl Controller {
     pub fn time(&self) -> f64 {
         match &self.feed {
             Feed::Live(run) => run.solver.time(),
-            Feed::Replay(r) => r.states[r.index].time,
+            Feed::Replay(r) => r.states.entries()[r.index].time,
         }
     }
 
@@ -349,8 +350,8 @@ impl Controller {
         let (steps, replay, span) = match &self.feed {
             Feed::Live(run) => (run.solver.steps(), false, [0.0, self.params.duration]),
             Feed::Replay(r) => {
-                let st = &r.states;
-                (st[r.index].step, true, [st[0].time, st[st.len() - 1].time])
+                let e = r.states.entries();
+                (e[r.index].step, true, [e[0].time, e[e.len() - 1].time])
             }
         };
         Status {

@@ -4,8 +4,7 @@
 use super::ViewError;
 use super::calibrate::{self, Calibration};
 use super::controller::Controller;
-use crate::drive::source::SimulateWith;
-use crate::drive::{Choice, Source, Watch};
+use crate::drive::{Source, Watch};
 use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::scene::init;
@@ -48,16 +47,8 @@ pub fn controller(
                     header.particles
                 )));
             }
-            let mut states = Vec::new();
-            let sim = SimulateWith { choice: Choice::Auto, gpu: None };
-            source.states(1, None, sim, watch, |_, _, s| {
-                states.push(s.clone());
-                Ok(())
-            })?;
-            if states.is_empty() {
-                return Err(ViewError::Run(format!("{}: no intact state", source.name())));
-            }
-            let note = format!("replay: {} states of {} particles", states.len(), header.particles);
+            let states = source.stored_states(watch)?;
+            let note = format!("replay: {} states of {} particles", states.entries().len(), header.particles);
             Ok((Controller::replay(ctx, scene.clone(), states)?, note))
         }
         Source::Scene { scene, .. } => {

@@ -59,7 +59,7 @@
 mod read;
 mod write;
 
-pub use read::{Run, RunReader, read};
+pub use read::{Mark, Run, RunReader, read};
 pub use write::{RunFolder, RunWriter};
 
 use crate::io::IoError;

@@ -9,8 +9,15 @@ use crate::io::{IoError, os};
 use crate::scene::MAX_PARTICLES;
 use crate::sim::state::State;
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
+
+/// The place of a state's record in a run file, from [`RunReader::mark`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mark {
+    offset: u64,
+    index: usize,
+}
 
 /// Reads a run file state by state.
 pub struct RunReader {
@@ -121,6 +128,20 @@ impl RunReader {
             Some(t) => format!("the run was cut short at t = {t:.4} s (no end record after state {})", self.index - 1),
             None => "the run was cut short before its first state (no end record)".into(),
         })
+    }
+
+    /// Where the next state's record starts: [`Self::seek`] reads it again later.
+    pub fn mark(&self) -> Mark {
+        Mark { offset: self.offset, index: self.index }
+    }
+
+    /// Goes to a mark this reader gave, so the next state read is the one after it
+    /// (a viewer seeking in a run it does not hold in memory).
+    pub fn seek(&mut self, m: Mark) -> Result<()> {
+        let name = self.path.display().to_string();
+        self.file.seek(SeekFrom::Start(m.offset)).map_err(os("read", &name))?;
+        (self.offset, self.index, self.done) = (m.offset, m.index, false);
+        Ok(())
     }
 
     /// The next state; `None` at the end record or a clean end of file; an error at
