@@ -27,11 +27,10 @@ pub fn with_resolution(s: &Scene, factor: f64) -> Result<Scene, SceneError> {
 /// The same scene with another kernel family and the same support (the B-spline's
 /// support is 2h, Müller's is h), so the neighbour count stays.
 pub fn with_kernel(s: &Scene, kernel: KernelSet) -> Result<Scene, SceneError> {
-    let support = |k: KernelSet, h: f64| if k == KernelSet::Bspline { 2.0 * h } else { h };
     let mut v = s.clone();
-    let target = support(s.sph.kernel, s.sph.h);
     v.sph.kernel = kernel;
-    v.sph.h = if kernel == KernelSet::Bspline { target / 2.0 } else { target };
+    // The support is linear in h: the new h scales the old support to one of its own.
+    v.sph.h = s.sph.kernel.support(s.sph.h) / kernel.support(1.0);
     v.validated(&format!("{} with {kernel:?} kernels", name(s)))
 }
 
