@@ -5,8 +5,7 @@ mod gpu_common;
 mod offline_support;
 
 use offline_support::*;
-use sphview::drive::engine::Initial;
-use sphview::drive::{Choice, Engine, Quiet, Source, start};
+use sphview::drive::{Choice, Engine, Initial, Outputs, Quiet, Source, drive, start};
 use sphview::io::run_file::{self, RunWriter};
 use sphview::scene::Scene;
 use sphview::study::error::{Case, ErrorStudy, trace};
@@ -152,7 +151,7 @@ fn start_sets_the_shapes_initial_velocities_on_every_engine() {
         let state = run.solver.state().unwrap();
         assert!(state.len() > 50);
         assert!(state.vel.iter().all(|v| v[0] == 0.5 && v[1] == 0.0), "{engine:?}: {:?}", &state.vel[..3]);
-        assert_eq!(run.particles, state.len());
+        assert_eq!((run.particles, run.engine), (state.len(), engine));
     }
     // Given particles start from their own (zero) velocities.
     let initial = Initial { points: vec![[1.0, 0.5, 0.0]], velocities: vec![[0.0; 3]] };
@@ -194,4 +193,62 @@ fn a_stored_run_is_indexed_and_read_one_state_at_a_time_in_any_order() {
         assert_eq!(stored.entries()[i].time, whole.states[i].time);
     }
     assert!(stored.read(TINY_STATES).is_err());
+}
+
+#[test]
+fn states_up_to_until_are_the_same_from_a_scene_and_from_its_stored_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(tmp.path());
+    let dir = tmp.path().join("run");
+    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let frames = |input: &Path, out: &str| {
+        let out = tmp.path().join(out);
+        sphview_ok(&["pov", path(input), "--out", path(&out), "--until", "0.0839", "--quiet"]);
+        std::fs::read_dir(&out)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "pov"))
+            .count()
+    };
+    // States at 0 and 0.042 s; the one at 0.084 s is after 0.0839.
+    assert_eq!((frames(&scene, "live"), frames(&dir, "stored")), (2, 2));
+}
+
+#[test]
+fn a_drive_resumed_where_another_ended_keeps_each_state_once() {
+    let scene = Scene::parse(TINY_SCENE, "tiny").unwrap();
+    let mut run = start(&scene, Choice::Only(Engine::CpuF32), None).unwrap();
+    let interval = run.params.output_interval();
+    let mut steps = Vec::new();
+    for _ in 0..2 {
+        let out = Outputs { states: true, file: None };
+        let driven = drive(&mut run, interval, out, &mut Quiet, &mut |_, tick| {
+            steps.extend(tick.state.map(|(_, s)| s.step));
+            Ok(())
+        })
+        .unwrap();
+        assert!(driven.stop.is_none());
+    }
+    assert_eq!(steps, vec![0, interval, 2 * interval]);
+}
+
+#[test]
+fn the_viewer_pauses_at_a_broken_rule_until_a_restart() {
+    use sphview::view::controller::{Controller, Event};
+    let Some(ctx) = gpu_common::context() else { return };
+    let heavy = Scene::parse(&TINY_SCENE.replace("particle_mass = 2.0", "particle_mass = 1e39"), "heavy").unwrap();
+    let mut c = Controller::new_live(ctx.clone(), heavy).unwrap();
+    c.handle(Event::Substeps(Some(50))).unwrap();
+    c.advance().unwrap();
+    c.advance().unwrap();
+    ctx.wait().unwrap();
+    let why = c.stopped().expect("stopped by the health check").to_string();
+    assert!(why.contains("is not finite"), "{why}");
+    assert!(c.status().paused && c.status().stopped.is_some());
+    c.handle(Event::TogglePause).unwrap();
+    assert!(c.status().paused, "space does not run a stopped simulation");
+    let steps = c.status().steps;
+    c.handle(Event::Step).unwrap();
+    assert_eq!(c.status().steps, steps, "nor does a single step");
+    c.handle(Event::Restart).unwrap();
+    assert!(!c.status().paused && c.stopped().is_none() && c.status().steps == 0, "a restart runs it again");
 }

@@ -122,7 +122,7 @@ fn replayed_state_looks_like_the_live_one() {
     let (live, live_t) = snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, |_| {})
         .expect("live snapshot");
     let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
-    s.advance(sphview::drive::stepping::steps_at(params.dt, at)).expect("steps");
+    s.advance(params.steps_at(at)).expect("steps");
     let state = s.state().expect("state");
     let dir = tempfile::tempdir().expect("a temp dir");
     let text = scene.to_toml();

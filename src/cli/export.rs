@@ -1,8 +1,7 @@
 //! `sphview export`: a stored run's states as VTK, VTU, PLY or CSV files.
 
 use super::progress::Progress;
-use crate::drive::source::{SimulateWith, is_stored_run};
-use crate::drive::{Choice, Source};
+use crate::drive::{Choice, SimulateWith, Source, is_stored_run};
 use crate::io::export::{self, ExportFormat};
 use anyhow::Context;
 use clap::Args;
@@ -24,6 +23,9 @@ pub struct ExportArgs {
 }
 
 pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
+    if a.every == 0 {
+        anyhow::bail!("--every must be ≥ 1");
+    }
     let not_a_run = || anyhow::anyhow!("{}: not a stored run (give its folder or its .sphrun file)", a.run.display());
     if !is_stored_run(&a.run) {
         return Err(not_a_run());
@@ -43,7 +45,7 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut entries = Vec::new();
     let sim = SimulateWith { choice: Choice::Auto, gpu: None };
-    let count = source.states(a.every, None, sim, &mut Progress::new(true), |i, _, s| {
+    let count = source.states(a.every, None, sim, &mut Progress::interruptible(true), |i, _, s| {
         let path = export::state_path(&out, i, a.format);
         export::write_state(&path, s, a.format)?;
         let name = path.file_name().unwrap_or_default().to_string_lossy();

@@ -2,8 +2,7 @@
 //! (the frames `render` draws).
 
 use super::progress::Progress;
-use crate::drive::source::SimulateWith;
-use crate::drive::{Choice, Engine, Source};
+use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::io::pov::{self, View};
 use anyhow::{Context, bail};
 use clap::Args;
@@ -56,9 +55,17 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut changed = 0;
     let mut fps = 0.0;
     let mut view: Option<View> = None;
+    if a.every == 0 {
+        bail!("--every must be ≥ 1");
+    }
+    if let Some(t) = a.until
+        && !(t.is_finite() && t >= 0.0)
+    {
+        bail!("--until must be a time ≥ 0, got {t}");
+    }
     // A scene is simulated on the CPU in f32: the frames are the same on every machine.
     let sim = SimulateWith { choice: Choice::Only(Engine::CpuF32), gpu: None };
-    source.states(a.every, a.until, sim, &mut Progress::new(a.quiet), |i, params, s| {
+    source.states(a.every, a.until, sim, &mut Progress::interruptible(a.quiet), |i, params, s| {
         let view = view.get_or_insert_with(|| View::new(params));
         fps = params.stored_rate() / a.every as f64;
         let angle = params.timeline.at(s.time).angle_deg;

@@ -5,8 +5,9 @@ use super::interrupt;
 use crate::drive::Watch;
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// A progress bar of steps (hidden with `quiet`), interrupted by Ctrl-C once
-/// [`interrupt::install`] has run.
+/// A progress bar of steps (hidden with `quiet`); Ctrl-C stops the drive after its
+/// current stretch once [`interrupt::install`] has run (`interruptible`), else it
+/// ends the program at once as usual.
 pub struct Progress {
     pub bar: ProgressBar,
 }
@@ -18,8 +19,14 @@ impl Progress {
             ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
                 .expect("a valid progress template"),
         );
-        interrupt::install();
         Self { bar }
+    }
+
+    /// The bar, with Ctrl-C and SIGTERM stopping the drive after the file it writes
+    /// (the commands that write many files: docs in cli/interrupt.rs).
+    pub fn interruptible(quiet: bool) -> Self {
+        interrupt::install();
+        Self::new(quiet)
     }
 }
 

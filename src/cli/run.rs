@@ -10,8 +10,7 @@
 //! particles; the first violation stops the run, with the states before it stored.
 
 use super::progress::Progress;
-use crate::drive::stepping::{Outputs, Tick};
-use crate::drive::{Choice, DriveError, Engine, Source, Stop, drive, start};
+use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, drive, start};
 use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::diagnostics::Diagnostics;
@@ -37,7 +36,7 @@ pub enum Precision {
 
 /// The engine `--backend` and `--precision` ask for: by default the GPU when it can run
 /// the scene, else the CPU (f64 is the CPU's only).
-pub fn choice(backend: Option<Backend>, precision: Precision) -> anyhow::Result<Choice> {
+fn choice(backend: Option<Backend>, precision: Precision) -> anyhow::Result<Choice> {
     Ok(match (backend, precision) {
         (Some(Backend::Gpu), Precision::F64) => bail!("the GPU backend computes in f32 only"),
         (Some(Backend::Gpu), Precision::F32) => Choice::Only(Engine::Gpu),
@@ -129,7 +128,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         };
         outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
         outln!("backend    {}", run.solver.describe())?;
-        let mut watch = Progress::new(a.quiet);
+        let mut watch = Progress::interruptible(a.quiet);
         let mut speed = SpeedWatch { limit: cfl_speed(&run.params), warned: false };
         let bar = watch.bar.clone();
         let out = Outputs { states: false, file: stored.as_mut() };

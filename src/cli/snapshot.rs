@@ -84,6 +84,9 @@ pub struct SnapshotArgs {
 
 pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
     let size = snapshot::parse_size(&a.size)?;
+    if !(a.at.is_finite() && a.at >= 0.0) {
+        anyhow::bail!("--at must be a time ≥ 0, got {}", a.at);
+    }
     let mut source = Source::open(a.source.as_deref())?;
     if let Some(n) = a.particles {
         source = source.with_particles(n)?;

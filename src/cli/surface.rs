@@ -1,11 +1,10 @@
 //! `sphview surface`: the surface of one state (a stored run's, or a scene simulated to
 //! `--at`), as surfels on the CPU and the GPU, the marching-cubes reference, the
-//! quality figures and the timings (src/surface/report.rs); optionally written as PLY
+//! quality figures and the timings (src/study/surface.rs); optionally written as PLY
 //! surfels and an OBJ mesh.
 
 use super::progress::Progress;
-use crate::drive::source::SimulateWith;
-use crate::drive::{Choice, Engine, Source};
+use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
 use crate::io::write_atomic;
@@ -107,6 +106,9 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             }
         },
     };
+    if !(a.at.is_finite() && a.at >= 0.0) {
+        bail!("--at must be a time ≥ 0, got {}", a.at);
+    }
     let source = Source::open(a.input.as_deref())?;
     // A scene is simulated where the surface is extracted: on the GPU when there is one.
     let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });

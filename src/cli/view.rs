@@ -70,13 +70,15 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
             let ctx = Arc::new(Context::new()?);
             let (controller, _) = make(ctx)?;
             let r = headless::run(controller, a.exit_after_frames, Duration::from_secs(60), &out, [1280, 720])?;
-            outln!(
-                "wrote {} (t = {:.2} s, {} frames); for pictures and videos without a window see `sphview \
-                 snapshot`, `sphview run` and `sphview render`",
-                out.display(),
-                r.time,
-                r.frames
-            )?;
+            if r.stopped.is_none() {
+                outln!(
+                    "wrote {} (t = {:.2} s, {} frames); for pictures and videos without a window see `sphview \
+                     snapshot`, `sphview run` and `sphview render`",
+                    out.display(),
+                    r.time,
+                    r.frames
+                )?;
+            }
             r.stopped
         }
     };

@@ -15,9 +15,9 @@ pub mod source;
 pub mod stepping;
 pub mod stored;
 
-pub use engine::{Choice, Engine, Started, start, start_cpu, start_from, start_gpu};
-pub use source::Source;
-pub use stepping::{Driven, Quiet, Stop, Tick, Watch, drive};
+pub use engine::{Choice, Engine, Initial, Started, start, start_cpu, start_from, start_gpu};
+pub use source::{SimulateWith, Source, is_stored_run};
+pub use stepping::{Driven, Outputs, Quiet, Stop, Tick, Watch, advance_to, drive};
 
 use crate::gpu::context::GpuError;
 use crate::io::IoError;

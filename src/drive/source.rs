@@ -7,10 +7,10 @@
 
 use super::engine::{Choice, start};
 use super::stepping::{Outputs, Watch, advance_to, drive};
-use super::stored::{StoredStates, run_scene, stream};
+use super::stored::{StoredStates, read_at, run_scene, stream};
 use super::{DriveError, Started};
 use crate::gpu::Context;
-use crate::io::run_file::{self, RunHeader, RunReader};
+use crate::io::run_file::{self, Mark, RunHeader, RunReader};
 use crate::scene::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, Scene, SceneError};
 use crate::sim::params::Params;
 use crate::sim::state::State;
@@ -93,14 +93,15 @@ impl Source {
         match self {
             Source::Scene { scene, name, .. } => {
                 if n == 0 {
-                    return Err(DriveError::Invalid("--particles must be ≥ 1".into()));
+                    return Err(DriveError::Invalid("a scene needs at least one particle".into()));
                 }
                 let scene = scene.with_particles(n)?;
                 Ok(Source::Scene { text: scene.to_toml(), scene, name })
             }
-            Source::Stored { path, .. } => Err(DriveError::Invalid(format!(
-                "--particles applies to a scene; {} is a stored run of fixed particles",
-                path.display()
+            Source::Stored { path, header, .. } => Err(DriveError::Invalid(format!(
+                "{} is a stored run of {} particles: only a scene can be scaled",
+                path.display(),
+                header.particles
             ))),
         }
     }
@@ -121,12 +122,10 @@ impl Source {
         mut f: impl FnMut(usize, &Params, &State) -> Result<(), DriveError>,
     ) -> Result<usize, DriveError> {
         if every == 0 {
-            return Err(DriveError::Invalid("--every must be ≥ 1".into()));
+            return Err(DriveError::Invalid("every k-th state needs k ≥ 1".into()));
         }
-        if let Some(t) = until
-            && !(t.is_finite() && t >= 0.0)
-        {
-            return Err(DriveError::Invalid(format!("--until must be a time ≥ 0, got {t}")));
+        if let Some(t) = until {
+            check_time(t)?;
         }
         let mut count = 0;
         let mut take = |i: usize, p: &Params, s: &State| -> Result<(), DriveError> {
@@ -139,22 +138,24 @@ impl Source {
         match self {
             Source::Stored { path, header, scene } => {
                 let params = Params::new(scene);
-                let mut i = 0;
+                let (mut i, mut last) = (0, 0.0);
                 stream(path, header, scene, watch, |s, _, watch| {
                     if until.is_some_and(|t| s.time > t + AT_TOLERANCE) {
                         return Ok(ControlFlow::Break(()));
                     }
                     if watch.interrupted() {
-                        return Err(DriveError::Interrupted { time: s.time });
+                        return Err(DriveError::Interrupted { time: last });
                     }
                     take(i, &params, s)?;
-                    i += 1;
+                    (i, last) = (i + 1, s.time);
                     Ok(ControlFlow::Continue(()))
                 })?;
             }
             Source::Scene { scene, .. } => {
                 let mut run = start(scene, sim.choice, sim.gpu)?;
-                let steps = run.params.steps_for(until.unwrap_or(run.params.duration));
+                tell(&run, watch);
+                // The states up to `until` (at or before it), or the whole story.
+                let steps = until.map_or(run.params.steps_for(run.params.duration), |t| run.params.steps_at(t));
                 let params = run.params.clone();
                 let report = drive(&mut run, steps, Outputs { states: true, file: None }, watch, &mut |_, tick| {
                     if let Some((i, s)) = tick.state {
@@ -194,16 +195,24 @@ impl Source {
         let Source::Stored { path, header, scene } = self else {
             return Err(DriveError::Invalid("a scene has no stored states".into()));
         };
-        let mut last: Option<State> = None;
+        // The place of the best state so far, read once at the end: no copies.
+        let mut last: Option<(Mark, f64)> = None;
         let mut past = false;
-        stream(path, header, scene, watch, |s, _, _| {
+        stream(path, header, scene, watch, |s, mark, watch| {
             if s.time > t + AT_TOLERANCE {
                 past = true;
                 return Ok(ControlFlow::Break(()));
             }
-            last = Some(s.clone());
+            if watch.interrupted() {
+                return Err(DriveError::Interrupted { time: last.map_or(0.0, |(_, t)| t) });
+            }
+            last = Some((mark, s.time));
             Ok(ControlFlow::Continue(()))
         })?;
+        let last = match last {
+            Some((mark, _)) => Some(read_at(path, mark)?),
+            None => None,
+        };
         let period = 1.0 / Params::new(scene).stored_rate();
         match last {
             Some(s) if past || t <= s.time + period => Ok((Params::new(scene), s)),
@@ -230,6 +239,7 @@ impl Source {
     pub fn simulated_at(&self, t: f64, sim: SimulateWith<'_>, watch: &mut dyn Watch) -> Result<Started, DriveError> {
         let scene = self.live_scene(t)?;
         let mut run = start(scene, sim.choice, sim.gpu)?;
+        tell(&run, watch);
         advance_to(&mut run, t, watch)?;
         Ok(run)
     }
@@ -243,7 +253,7 @@ impl Source {
         };
         if t > scene.duration + AT_TOLERANCE {
             return Err(DriveError::Invalid(format!(
-                "t = {t} s is past the end of {name}: its duration is {} s (`sphview run --until` simulates longer)",
+                "t = {t} s is past the end of {name}: its duration is {} s",
                 scene.duration
             )));
         }
@@ -251,10 +261,17 @@ impl Source {
     }
 }
 
+/// Passes a started run's notes (the engine fallen back to, f32's range) to the user.
+pub fn tell<S: crate::sim::solver::Solver + ?Sized>(run: &Started<S>, watch: &mut dyn Watch) {
+    for n in &run.notes {
+        watch.note(n);
+    }
+}
+
 fn check_time(t: f64) -> Result<(), DriveError> {
     if t.is_finite() && t >= 0.0 {
         Ok(())
     } else {
-        Err(DriveError::Invalid(format!("the time must be ≥ 0 s, got {t}")))
+        Err(DriveError::Invalid(format!("a time must be ≥ 0 s, got {t}")))
     }
 }

@@ -71,10 +71,11 @@ pub struct Outputs<'a> {
     pub file: Option<&'a mut RunWriter>,
 }
 
-/// Advances `run` by `steps` steps. The state before the first step and every state at
-/// an output time (steps counted from the solver's start, so a run resumed mid-way
-/// keeps its output times) and the last one are checked; a state that fails is not
-/// kept, and the run stops there. `each` sees the solver after every stretch.
+/// Advances `run` by `steps` steps. The initial state (step 0), every state at an
+/// output time and the last one are checked, and those at output times kept (steps
+/// count from the solver's start, so a drive that resumes where another ended keeps its
+/// output times, and does not see the state it starts from again); a state that fails
+/// is not kept, and the run stops there. `each` sees the solver after every stretch.
 pub fn drive<S: Solver + ?Sized>(
     run: &mut Started<S>,
     steps: u64,
@@ -101,8 +102,7 @@ pub fn drive<S: Solver + ?Sized>(
         Ok(None)
     };
     watch.progress(0, steps, run.solver.time());
-    let first_output = run.solver.steps().is_multiple_of(interval);
-    let mut stop = visit(run, 0, first_output)?;
+    let mut stop = if run.solver.steps() == 0 { visit(run, 0, true)? } else { None };
     let mut done = 0;
     while done < steps && stop.is_none() {
         if watch.interrupted() {
@@ -130,19 +130,14 @@ pub fn drive<S: Solver + ?Sized>(
     Ok(Driven { stop, states: kept, wall: start.elapsed().as_secs_f64() })
 }
 
-/// The number of whole steps at or before `t` (within 1e-9 s): the step of "the state
-/// at `t`" of a simulated scene.
-pub fn steps_at(dt: f64, t: f64) -> u64 {
-    ((t + 1e-9) / dt).floor().max(0.0) as u64
-}
-
-/// Advances `run` to the last step at or before `t`, with its health checked at every
-/// output time; a failed check or an interrupt is an error.
-pub fn advance_to<S: Solver + ?Sized>(run: &mut Started<S>, t: f64, watch: &mut dyn Watch) -> Result<(), DriveError> {
-    let steps = steps_at(run.params.dt, t).saturating_sub(run.solver.steps());
-    let report = drive(run, steps, Outputs::default(), watch, &mut |_, _| Ok(()))?;
-    match report.stop {
-        None => Ok(()),
+/// Advances `run` to the last step at or before `t` (nothing when it is there or past
+/// it), with its health checked at every output time; a failed check or an interrupt
+/// is an error. Returns the wall seconds it took.
+pub fn advance_to<S: Solver + ?Sized>(run: &mut Started<S>, t: f64, watch: &mut dyn Watch) -> Result<f64, DriveError> {
+    let steps = run.params.steps_at(t).saturating_sub(run.solver.steps());
+    let driven = drive(run, steps, Outputs::default(), watch, &mut |_, _| Ok(()))?;
+    match driven.stop {
+        None => Ok(driven.wall),
         Some(stop) => Err(stop.into_error(run.solver.time())),
     }
 }

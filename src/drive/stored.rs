@@ -79,9 +79,17 @@ pub fn run_scene(path: &Path, header: &RunHeader) -> Result<Scene, DriveError> {
     Ok(scene)
 }
 
+/// The state whose record starts at `mark` in the run file at `path`.
+pub fn read_at(path: &Path, mark: Mark) -> Result<State, DriveError> {
+    let mut reader = RunReader::open(path)?;
+    reader.seek(mark)?;
+    reader.next_state()?.ok_or_else(|| DriveError::Invalid(format!("{}: a state read before is gone", path.display())))
+}
+
 /// Reads a stored run's states in order into `visit` (with the place of each), each
-/// put through the health check of `run`, until `visit` breaks or the intact states end; damage, a run cut
-/// short, a state that fails the health check and an unplanned ending are noted.
+/// put through the health check `sphview run` applies, until `visit` breaks or the
+/// intact states end; damage, a run cut short, a state that fails the health check and
+/// an unplanned ending are noted.
 pub fn stream(
     path: &Path,
     header: &RunHeader,

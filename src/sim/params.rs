@@ -91,6 +91,12 @@ impl Params {
         }
     }
 
+    /// The whole steps at or before `t` (within 1e-9 s): the step of "the state at t"
+    /// (README, "Runs and states").
+    pub fn steps_at(&self, t: f64) -> u64 {
+        ((t + 1e-9) / self.dt).floor().max(0.0) as u64
+    }
+
     /// Number of steps to cover `seconds` of simulated time.
     pub fn steps_for(&self, seconds: f64) -> u64 {
         (seconds / self.dt - 1e-9).ceil().max(0.0) as u64

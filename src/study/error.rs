@@ -9,17 +9,16 @@
 //!   follows the free surface without needing a surface;
 //! - `density`: mean over the samples of the difference in mean |ρ − ρ0|/ρ0.
 //!
-//! Wall time is the time the case's solver took to step, excluding set-up. A case that
+//! Wall time is the time the case's solver took to step, with the health check on the
+//! way, excluding set-up and the readbacks of the observables. A case that
 //! leaves the container or turns non-finite is reported unstable with infinite errors.
 
 use super::{StudyError, vary};
-use crate::drive::stepping::advance_to;
-use crate::drive::{Choice, DriveError, Engine, Quiet, Started, start};
+use crate::drive::{Choice, DriveError, Engine, Quiet, Started, advance_to, start};
 use crate::gpu::Context;
 use crate::scene::KernelSet;
 use crate::scene::Scene;
 use std::sync::Arc;
-use std::time::Instant;
 
 /// Bins of the volume profile along x.
 pub const PROFILE_BINS: usize = 16;
@@ -223,18 +222,17 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
     let mut wall = 0.0;
     for k in 1..=study.samples {
         let at = study.until * k as f64 / study.samples as f64;
-        let clock = Instant::now();
         // The health check of `sphview run` (src/sim/health.rs) at every output time
         // on the way, so both call the same runs unstable.
-        let sample = advance_to(&mut run, at, &mut Quiet).and_then(|()| {
+        let sample = advance_to(&mut run, at, &mut Quiet).and_then(|secs| {
+            wall += secs;
             let before = observe(&mut run)?;
             if before.time >= at - 1e-12 {
                 return Ok(before);
             }
-            advance_to(&mut run, before.time + params.dt, &mut Quiet)?;
+            wall += advance_to(&mut run, before.time + params.dt, &mut Quiet)?;
             Ok(Sample::lerp(&before, &observe(&mut run)?, at))
         });
-        wall += clock.elapsed().as_secs_f64();
         let sample = match sample {
             Ok(s) => s,
             Err(DriveError::Health(e)) => {

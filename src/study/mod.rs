@@ -26,8 +26,6 @@ pub enum StudyError {
     Surface(#[from] crate::surface::SurfaceError),
     #[error("{case}: {message}")]
     Run { case: String, message: String },
-    #[error("the GPU cases need an adapter: {0}")]
-    NoGpu(String),
     #[error("cannot write {path}: {message}")]
     Write { path: String, message: String },
     #[error("{0}")]

@@ -11,8 +11,7 @@
 //! from reading as a gain).
 
 use super::StudyError;
-use crate::drive::engine::Initial;
-use crate::drive::{Choice, DriveError, Engine, Started, start_from};
+use crate::drive::{Choice, DriveError, Engine, Initial, Started, start_from};
 use crate::gpu::Context;
 use crate::scene::init;
 use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};

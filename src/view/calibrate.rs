@@ -40,7 +40,7 @@ pub fn target_ratio(duration: f64, story: f64) -> f64 {
 
 /// Seconds per step of `scene` on `ctx`, after a warm-up batch.
 pub fn step_time(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
-    let mut s = start_gpu(scene, ctx).map_err(ViewError::sim)?.solver;
+    let mut s = start_gpu(scene, ctx)?.solver;
     s.advance(2).map_err(ViewError::sim)?;
     let t0 = Instant::now();
     s.advance(steps).map_err(ViewError::sim)?;

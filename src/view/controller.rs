@@ -88,8 +88,8 @@ pub struct Controller {
     paused: bool,
     /// Why the health check stopped the live simulation.
     stopped: Option<String>,
-    /// The step of the last health check.
-    checked: u64,
+    /// The step of the last health check (none yet: the first frame checks the start).
+    checked: Option<u64>,
     substeps: Option<u32>,
     auto: f64,
     /// Simulated seconds per wall second the automatic pacing aims at.
@@ -128,7 +128,7 @@ impl Rate {
 }
 
 fn new_solver(ctx: &Arc<Context>, scene: &Scene) -> Result<Box<Started<GpuSolver>>, ViewError> {
-    Ok(Box::new(start_gpu(scene, ctx).map_err(ViewError::sim)?))
+    Ok(Box::new(start_gpu(scene, ctx)?))
 }
 
 impl Controller {
@@ -158,7 +158,7 @@ impl Controller {
             feed,
             paused: false,
             stopped: None,
-            checked: 0,
+            checked: None,
             substeps: None,
             auto: 1.0,
             target_ratio: 1.0,
@@ -216,8 +216,9 @@ impl Controller {
                     *run = new_solver(&self.ctx, &self.scene)?;
                     self.rate = Rate::default();
                     self.generation += 1;
-                    self.stopped = None;
-                    self.checked = 0;
+                    // A run the health check had stopped runs again from the start.
+                    self.paused &= self.stopped.take().is_none();
+                    self.checked = None;
                 }
                 Feed::Replay(r) => r.clock = r.states.entries()[0].time,
             },
@@ -245,14 +246,12 @@ impl Controller {
         let Feed::Live(run) = &mut self.feed else { return Ok(()) };
         let interval = run.params.output_interval();
         let steps = run.solver.steps();
-        if self.stopped.is_some() || steps / interval == self.checked / interval {
+        if self.stopped.is_some() || self.checked.is_some_and(|c| steps / interval == c / interval) {
             return Ok(());
         }
-        self.checked = steps;
-        if let Err(rule) = run.check().map_err(ViewError::sim)? {
-            let why = rule.to_string();
-            eprintln!("the simulation was stopped by its health check: {why}");
-            self.stopped = Some(why);
+        self.checked = Some(steps);
+        if let Err(rule) = run.check()? {
+            self.stopped = Some(rule.to_string());
             self.paused = true;
         }
         Ok(())

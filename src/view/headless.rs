@@ -43,6 +43,10 @@ pub fn run(
         ctx.wait()?;
         n += 1;
     }
+    if let Some(why) = controller.stopped() {
+        // As `snapshot`: no picture of a state the health check refused.
+        return Ok(HeadlessRun { frames: n, time: controller.time(), stopped: Some(why.to_string()) });
+    }
     let ui = UiState::new(controller.params());
     let mut renderer = Renderer::new(&ctx.device, snapshot::FORMAT, controller.params());
     let frame = Frame {
@@ -55,5 +59,5 @@ pub fn run(
     };
     let img = snapshot::capture(&ctx, &mut renderer, &frame, size)?;
     snapshot::save(&img, out)?;
-    Ok(HeadlessRun { frames: n, time: controller.time(), stopped: controller.stopped().map(str::to_string) })
+    Ok(HeadlessRun { frames: n, time: controller.time(), stopped: None })
 }

@@ -26,8 +26,6 @@ pub enum ViewError {
     Drive(#[from] crate::drive::DriveError),
     #[error("simulation: {0}")]
     Sim(String),
-    #[error("stored run: {0}")]
-    Run(String),
     #[error("cannot write {path}: {message}")]
     Image { path: String, message: String },
     #[error("window: {0}")]
