@@ -2,7 +2,7 @@
 //! 2D): `main` appends surfels through an atomic counter, one thread per work item,
 //! then `finish` (one workgroup) turns the count into the indirect draw arguments.
 
-use super::surface::{Inputs, SurfelBuffers};
+use super::buffers::{Inputs, SurfelBuffers};
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub struct AppendPass {

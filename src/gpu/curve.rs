@@ -2,7 +2,7 @@
 //! appending segments as surfels (the CPU twin: src/surface/curve.rs).
 
 use super::append::AppendPass;
-use super::surface::{Inputs, SurfelBuffers};
+use super::buffers::{Inputs, SurfelBuffers};
 use super::{Context, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {

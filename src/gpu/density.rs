@@ -1,6 +1,6 @@
 //! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource = ShaderSource {

@@ -1,7 +1,7 @@
 //! Stage `forces` (shaders/forces.wgsl): the acceleration of each sorted particle;
 //! gravity and the central force come from the step's uniform entry.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource = ShaderSource {

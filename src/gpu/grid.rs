@@ -1,7 +1,7 @@
 //! Stage `grid`, part 1 (shaders/grid.wgsl): clear the per-cell counts, then each
 //! particle's cell and its rank in that cell, counting.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource =

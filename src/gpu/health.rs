@@ -2,7 +2,7 @@
 //! the particles as one reduction in one workgroup, read back as 32 bytes. Its CPU twin
 //! is [`crate::sim::health::Summary::of`].
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, layout, pipeline};
 use crate::sim::health::Summary;
 

@@ -1,7 +1,7 @@
 //! Stage `integrate` (shaders/integrate.wgsl + container.wgsl): leapfrog, v_max,
 //! friction, exact collision and wall response; writes the primary buffers.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource = ShaderSource {

@@ -4,6 +4,7 @@
 //! constants, many steps per submission.
 
 pub mod append;
+pub mod buffers;
 pub mod collide;
 pub mod context;
 pub mod curve;

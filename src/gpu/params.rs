@@ -87,16 +87,11 @@ pub struct Level {
 
 const _: () = assert!(size_of::<Level>() == 16);
 
-/// The grid geometry, the CPU grid's own.
-pub fn grid_dims(p: &Params) -> ([f64; 3], [u32; 3]) {
-    crate::sim::cpu::grid::geometry(p.dim, &p.container, p.support)
-}
-
 impl Sim {
     /// The constants of a scene with `n` particles, rounded to f32 as `Consts<f32>` does.
     pub fn new(p: &Params, n: u32) -> Self {
         let [poly6_c, spiky_c, _, visc_lap_c] = crate::sim::kernels::muller_constants(p.dim, p.support);
-        let (origin, dims) = grid_dims(p);
+        let (origin, dims) = crate::sim::cpu::grid::geometry(p.dim, &p.container, p.support);
         let c = p.container.cast::<f32>();
         let inner = c.inner();
         let (eos_k, eos_gamma) = match p.eos {

@@ -1,7 +1,7 @@
 //! Stage `grid`, part 2 (shaders/scatter.wgsl): reorder positions, velocities, ids
 //! and cells into cell order.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource =

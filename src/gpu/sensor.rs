@@ -2,8 +2,8 @@
 //! current cell order, then one thread per slice corner (the CPU twin:
 //! src/surface/sensor.rs). Samples: (k + 1)² × vec4 (scalar, velocity).
 
-use super::solver::Buffers;
-use super::surface::Inputs;
+use super::buffers::Buffers;
+use super::buffers::Inputs;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource = ShaderSource {

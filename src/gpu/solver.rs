@@ -1,16 +1,17 @@
-//! `GpuSolver`: the scene's buffers, the stage passes, and `Solver` for the CLI. Steps
+//! `GpuSolver`: the stage passes over the scene's buffers (src/gpu/buffers.rs), and
+//! `Solver` for the CLI; reading back is in solver/readback.rs. Steps
 //! are encoded many per submission; the timeline's values of each step sit in one
 //! uniform buffer, one entry per step at a dynamic offset, so nothing is read back
 //! between steps.
 
+use super::buffers::Buffers;
 use super::context::GpuError;
 use super::density::DensityPass;
 use super::forces::ForcesPass;
 use super::grid::GridPass;
 use super::health::HealthPass;
 use super::integrate::IntegratePass;
-use super::neighbours;
-use super::params::{Sim, Step};
+use super::params::Step;
 use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
@@ -23,143 +24,12 @@ use crate::sim::real::Vec3;
 use crate::sim::solver::{Solver, SolverError};
 use crate::sim::state::State;
 use crate::sim::timeline::{Environment, Overrides};
-use crate::sim::wall::WallTable;
 use std::sync::Arc;
-use wgpu::util::DeviceExt;
 
-/// Steps encoded in one submission at most (entries in the step uniform).
-pub const BATCH: u32 = 128;
+mod readback;
 
-/// Every buffer of a scene, sized from its particle and cell counts.
-pub struct Buffers {
-    pub n: u32,
-    pub cells: u32,
-    pub sim: wgpu::Buffer,
-    pub steps: wgpu::Buffer,
-    /// Bytes between step entries (the uniform offset alignment).
-    pub step_stride: u64,
-    pub step_size: u64,
-    pub pos: wgpu::Buffer,
-    pub vel: wgpu::Buffer,
-    pub id: wgpu::Buffer,
-    pub cell: wgpu::Buffer,
-    pub rank: wgpu::Buffer,
-    /// Per-cell counts, scanned in place into the cell starts (cells + 1 entries).
-    pub count: wgpu::Buffer,
-    pub pos_s: wgpu::Buffer,
-    pub vel_s: wgpu::Buffer,
-    pub id_s: wgpu::Buffer,
-    pub cell_s: wgpu::Buffer,
-    pub density: wgpu::Buffer,
-    pub pressure: wgpu::Buffer,
-    pub accel: wgpu::Buffer,
-    /// Per sorted particle, written by `density` for `forces`: (position, pressure
-    /// term) and (velocity, density), so that a neighbour costs two loads.
-    pub xq_s: wgpu::Buffer,
-    pub vr_s: wgpu::Buffer,
-    /// The wall tables (`WallTable::gpu_f32`; docs/model.md, walls), bound even when
-    /// walls do not count.
-    pub wall_table: wgpu::Buffer,
-    /// The walls' Γ⃗ per sorted particle: written by density, read by forces.
-    pub wall_s: wgpu::Buffer,
-    /// Neighbour-list slots per particle (0: no lists; src/gpu/neighbours.rs).
-    pub slots: u32,
-    /// `slots` neighbours per particle, half in each buffer (one storage binding each),
-    /// written by `density`, read by `forces`.
-    pub nbr: wgpu::Buffer,
-    pub nbr_hi: wgpu::Buffer,
-    /// Neighbours (bits 0–15) and list words (16–31) per particle (more words than
-    /// `slots / 2`: the list overflowed, and `forces` scans the cells for that particle).
-    pub nbr_count: wgpu::Buffer,
-}
-
-const STORAGE: wgpu::BufferUsages =
-    wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
-
-impl Buffers {
-    fn new(ctx: &Context, p: &Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
-        let n = u32::try_from(points.len()).map_err(|_| GpuError::Limit {
-            what: "the particle count".into(),
-            needed: points.len() as u64,
-            limit: "u32 particle index",
-            max: u64::from(u32::MAX),
-        })?;
-        let sim = Sim::new(p, n);
-        let cells = sim.dims[3];
-        let vec4 = 16 * u64::from(n.max(1));
-        let word = 4 * u64::from(n.max(1));
-        let slots = slots.map_or_else(|| neighbours::choose(ctx, p, n), |s| s.div_ceil(4) * 4);
-        let list = neighbours::half_bytes(n, slots);
-        for (what, bytes) in
-            [("particle vectors", vec4), ("cell counts", 4 * (u64::from(cells) + 1)), ("neighbour lists", list)]
-        {
-            ctx.check_storage(what, bytes)?;
-        }
-        let d = &ctx.device;
-        let storage = |label: &str, size: u64| {
-            d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: STORAGE,
-                mapped_at_creation: false,
-            })
-        };
-        let init = |label: &str, contents: &[u8]| {
-            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage: STORAGE })
-        };
-        let mut pos4: Vec<[f32; 4]> = points.iter().map(|q| [q[0] as f32, q[1] as f32, q[2] as f32, 0.0]).collect();
-        if pos4.is_empty() {
-            pos4.push([0.0; 4]);
-        }
-        let ids: Vec<u32> = (0..n.max(1)).collect();
-        let align = u64::from(d.limits().min_uniform_buffer_offset_alignment);
-        let step_size = std::mem::size_of::<Step>() as u64;
-        let step_stride = step_size.div_ceil(align) * align;
-        Ok(Self {
-            n,
-            cells,
-            sim: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("sim constants"),
-                contents: bytemuck::bytes_of(&sim),
-                usage: wgpu::BufferUsages::UNIFORM,
-            }),
-            steps: d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("per-step timeline"),
-                size: step_stride * u64::from(BATCH),
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }),
-            step_stride,
-            step_size,
-            pos: init("pos", bytemuck::cast_slice(&pos4)),
-            vel: storage("vel", vec4),
-            id: init("id", bytemuck::cast_slice(&ids)),
-            cell: storage("cell", word),
-            rank: storage("rank", word),
-            count: storage("cell counts / starts", 4 * (u64::from(cells) + 1)),
-            pos_s: storage("pos sorted", vec4),
-            vel_s: storage("vel sorted", vec4),
-            id_s: storage("id sorted", word),
-            cell_s: storage("cell sorted", word),
-            density: storage("density", word),
-            pressure: storage("pressure", word),
-            accel: storage("accel", vec4),
-            xq_s: storage("sorted position, pressure term", vec4),
-            vr_s: storage("sorted velocity, density", vec4),
-            wall_table: init("wall table", bytemuck::cast_slice(&wall_table(p))),
-            wall_s: storage("sorted walls' pressure vector", vec4),
-            slots,
-            nbr: storage("neighbour lists, first half", list),
-            nbr_hi: storage("neighbour lists, second half", list),
-            nbr_count: storage("neighbour counts", word),
-        })
-    }
-}
-
-/// The scene's wall tables as f32, rounded as `Consts<f32>` rounds them.
-fn wall_table(p: &Params) -> Vec<[f32; 4]> {
-    WallTable::of(p).gpu_f32()
-}
+/// Steps encoded in one submission at most (the step uniform's entries).
+pub use super::buffers::BATCH;
 
 /// Timestamp queries around each pass.
 struct Timer {
@@ -426,103 +296,10 @@ impl GpuSolver {
         let Some(t) = &self.timer else {
             return Ok(None);
         };
-        let raw = self.read(&t.resolve, 0, t.resolve.size())?;
+        let raw = self.ctx.read(&t.resolve, 0, t.resolve.size())?;
         let ticks: &[u64] = bytemuck::cast_slice(&raw);
         let period = f64::from(self.ctx.queue.get_timestamp_period()) * 1e-9;
         Ok(Some(ticks.chunks(2).map(|c| c[1].saturating_sub(c[0]) as f64 * period).collect()))
-    }
-
-    fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
-        self.ctx.read(buf, offset, size)
-    }
-
-    fn read_vec4(&self, buf: &wgpu::Buffer) -> Result<Vec<[f32; 3]>, GpuError> {
-        let n = u64::from(self.buffers.n);
-        let raw = self.read(buf, 0, 16 * n)?;
-        Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw).iter().map(|v| [v[0], v[1], v[2]]).collect())
-    }
-
-    fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> Result<Vec<T>, GpuError> {
-        let raw = self.read(buf, 0, 4 * n)?;
-        Ok(bytemuck::cast_slice(&raw).to_vec())
-    }
-
-    /// Positions, velocities, densities, pressures and accelerations, by id. Density,
-    /// pressure and acceleration are those of the last step (computed at its start).
-    pub fn fields(&self) -> Result<Fields, GpuError> {
-        let n = u64::from(self.buffers.n);
-        if n == 0 {
-            return Ok(Fields::default());
-        }
-        let b = &self.buffers;
-        let id: Vec<u32> = self.read_words(&b.id, n)?;
-        let (pos, vel, acc) = (self.read_vec4(&b.pos)?, self.read_vec4(&b.vel)?, self.read_vec4(&b.accel)?);
-        let (rho, p): (Vec<f32>, Vec<f32>) = (self.read_words(&b.density, n)?, self.read_words(&b.pressure, n)?);
-        let len = n as usize;
-        let mut f = Fields {
-            pos: vec![[0.0; 3]; len],
-            vel: vec![[0.0; 3]; len],
-            density: vec![0.0; len],
-            pressure: vec![0.0; len],
-            accel: vec![[0.0; 3]; len],
-        };
-        for (i, &k) in id.iter().enumerate() {
-            let k = k as usize;
-            if k >= len {
-                return Err(GpuError::Wgpu(format!("particle id {k} out of range")));
-            }
-            f.pos[k] = pos[i];
-            f.vel[k] = vel[i];
-            f.density[k] = rho[i];
-            f.pressure[k] = p[i];
-            f.accel[k] = acc[i];
-        }
-        Ok(f)
-    }
-
-    /// Neighbour-list slots per particle (0: `forces` scans the cells).
-    pub fn neighbour_slots(&self) -> u32 {
-        self.buffers.slots
-    }
-
-    /// Each sorted particle's neighbour count from the last step's `density`; empty
-    /// without lists.
-    pub fn neighbour_counts(&self) -> Result<Vec<u32>, GpuError> {
-        Ok(self.list_counts()?.iter().map(|&c| c & 0xffff).collect())
-    }
-
-    /// Each sorted particle's list words (s, bits) from the last step's `density`
-    /// (above half the slots: its list overflowed, and `forces` scanned the cells for
-    /// it); empty without lists.
-    pub fn neighbour_words(&self) -> Result<Vec<u32>, GpuError> {
-        Ok(self.list_counts()?.iter().map(|&c| c >> 16).collect())
-    }
-
-    /// Neighbour and word counts as `density` packs them (shaders/neighbours.wgsl).
-    fn list_counts(&self) -> Result<Vec<u32>, GpuError> {
-        if self.buffers.slots == 0 {
-            return Ok(Vec::new());
-        }
-        self.read_words(&self.buffers.nbr_count, u64::from(self.buffers.n))
-    }
-
-    /// The u32 entries the last step's `density` wrote into the neighbour lists (two
-    /// per word, at most the slots per particle; 0 without lists).
-    pub fn neighbour_entries(&self) -> Result<u64, GpuError> {
-        let slots = self.buffers.slots;
-        Ok(self.neighbour_words()?.iter().map(|&w| u64::from((2 * w).min(slots))).sum())
-    }
-
-    /// The sorted grid of the last step.
-    pub fn sorted_grid(&self) -> Result<SortedGrid, GpuError> {
-        let b = &self.buffers;
-        let n = u64::from(b.n);
-        Ok(SortedGrid {
-            cell_start: self.read_words(&b.count, u64::from(b.cells) + 1)?,
-            cell_of: self.read_words(&b.cell_s, n)?,
-            id: self.read_words(&b.id_s, n)?,
-            pos: self.read_vec4(&b.pos_s)?,
-        })
     }
 }
 

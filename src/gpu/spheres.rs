@@ -2,7 +2,7 @@
 //! template point), appending surfels (the CPU twin: src/surface/spheres.rs).
 
 use super::append::AppendPass;
-use super::surface::{Inputs, SurfelBuffers};
+use super::buffers::{Inputs, SurfelBuffers};
 use super::{Context, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {

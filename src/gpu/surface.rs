@@ -6,6 +6,7 @@
 //! are written on the GPU, so drawing needs no readback.
 
 use super::append::AppendPass;
+use super::buffers::{Inputs, SURFEL, SurfelBuffers};
 use super::context::GpuError;
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
@@ -19,66 +20,8 @@ use crate::surface::sensor::{SensorParams, SliceFrame};
 use crate::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel};
 use wgpu::util::DeviceExt;
 
-/// The buffers the extraction stages read.
-pub struct Inputs<'a> {
-    pub sim: &'a wgpu::Buffer,
-    pub surf: &'a wgpu::Buffer,
-    pub start: &'a wgpu::Buffer,
-    pub pos_s: &'a wgpu::Buffer,
-    pub rho_s: &'a wgpu::Buffer,
-    pub p_s: &'a wgpu::Buffer,
-}
-
-/// The surfel array (bound to its first `capacity` entries), the counter and the
-/// indirect draw arguments.
-pub struct SurfelBuffers {
-    pub surfels: wgpu::Buffer,
-    pub counter: wgpu::Buffer,
-    pub indirect: wgpu::Buffer,
-    capacity: u32,
-}
-
-/// Bytes per surfel.
-const SURFEL: u64 = std::mem::size_of::<Surfel>() as u64;
-/// The guard region's fill (an f32 NaN pattern no pass writes).
-pub const GUARD_WORD: u32 = 0xFFFF_FFFF;
-
-impl SurfelBuffers {
-    /// `guard` surfels past the bound range are filled with `GUARD_WORD` (tests check
-    /// that no pass writes there).
-    fn new(ctx: &Context, capacity: u32, guard: u32) -> Result<Self, GpuError> {
-        let bytes = SURFEL * u64::from(capacity.max(1) + guard);
-        ctx.check_storage("the surfels", bytes)?;
-        let d = &ctx.device;
-        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let mut fill = vec![0u32; (bytes / 4) as usize];
-        fill[(SURFEL / 4 * u64::from(capacity.max(1))) as usize..].fill(GUARD_WORD);
-        Ok(Self {
-            surfels: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("surfels"),
-                contents: bytemuck::cast_slice(&fill),
-                usage,
-            }),
-            counter: d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("surfel counter"),
-                size: 4,
-                usage,
-                mapped_at_creation: false,
-            }),
-            indirect: d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("surfel draw arguments"),
-                size: std::mem::size_of::<wgpu::util::DrawIndirectArgs>() as u64,
-                usage: usage | wgpu::BufferUsages::INDIRECT,
-                mapped_at_creation: false,
-            }),
-            capacity: capacity.max(1),
-        })
-    }
-
-    pub fn bound_bytes(&self) -> u64 {
-        SURFEL * u64::from(self.capacity)
-    }
-}
+/// The guard region's fill (tests read it back).
+pub use super::buffers::GUARD_WORD;
 
 /// Sizes and the optional sensor.
 #[derive(Clone, Copy, Debug, Default)]
@@ -256,7 +199,7 @@ impl SurfacePasses {
     }
 
     pub fn capacity(&self) -> u32 {
-        self.out.capacity
+        self.out.capacity()
     }
 
     /// Surfels asked for by the last run (kept or not).
@@ -266,12 +209,12 @@ impl SurfacePasses {
 
     /// Surfels the last run could not store.
     pub fn overflow(&self, ctx: &Context) -> Result<u32, GpuError> {
-        Ok(self.wanted(ctx)?.saturating_sub(self.out.capacity))
+        Ok(self.wanted(ctx)?.saturating_sub(self.out.capacity()))
     }
 
     /// The stored surfels (in the GPU's append order).
     pub fn read_surfels(&self, ctx: &Context) -> Result<Vec<Surfel>, GpuError> {
-        let n = self.wanted(ctx)?.min(self.out.capacity);
+        let n = self.wanted(ctx)?.min(self.out.capacity());
         if n == 0 {
             return Ok(Vec::new());
         }
