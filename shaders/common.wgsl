@@ -38,8 +38,6 @@ struct Sim {
     box_inner: vec4<f32>,
     n: u32,
     clamp_negative: u32,
-    pad0: u32,
-    pad1: u32,
     h: f32,
     support: f32,
     support2: f32,

@@ -4,9 +4,6 @@
 
 struct Level {
     n: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> level: Level;

@@ -11,8 +11,6 @@ struct Sensor {
     k: u32,
     // 0 pressure, 1 density, 2 speed, 3 |acceleration|.
     quantity: u32,
-    pad0: u32,
-    pad1: u32,
 }
 
 @group(0) @binding(0) var<uniform> sim: Sim;

@@ -41,6 +41,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use sphview::gpu::collide::{Segment, collide};
 use sphview::gpu::prefix_sum::PrefixSum;
+use sphview::gpu::shareable::Vec4;
 use sphview::gpu::{Context, MAX_GROUPS, WORKGROUP, groups};
 use sphview::sim::container::{RoundedBox, WallResponse, restitution};
 use sphview::sim::real::Vec3;
@@ -187,14 +188,14 @@ fn segment(m: &Move) -> Segment {
     // The CPU's f32 pushback (RoundedBox::new), as gpu::params::Sim::new sets it.
     let pushback = f32::EPSILON * 16.0 * (b.centre.abs() + b.half).max_elem().max(1.0);
     Segment {
-        centre: [b.centre.x, b.centre.y, b.centre.z, b.radius],
-        inner: [inner.x, inner.y, inner.z, pushback],
-        a: [m.a.x, m.a.y, m.a.z, restitution(m.xi) as f32],
-        v: [m.v.x, m.v.y, m.v.z, m.dt],
+        centre: Vec4([b.centre.x, b.centre.y, b.centre.z, b.radius]),
+        inner: Vec4([inner.x, inner.y, inner.z, pushback]),
+        a: Vec4([m.a.x, m.a.y, m.a.z, restitution(m.xi) as f32]),
+        v: Vec4([m.v.x, m.v.y, m.v.z, m.dt]),
     }
 }
 
-fn v3(x: [f32; 4]) -> V32 {
+fn v3(Vec4(x): Vec4<f32>) -> V32 {
     V32::new(x[0], x[1], x[2])
 }
 
@@ -267,7 +268,7 @@ fn collision_parity(dim: u32) {
             )
         };
         assert!(pos.is_finite() && vel.is_finite(), "NaN advance {o:?}, {}", ctx_msg());
-        let gpu_hit = o.point[3] == 1.0;
+        let gpu_hit = o.point.0[3] == 1.0;
         // The decision: where the CPU f32 code and the GPU disagree, b is within
         // rounding of the surface.
         let sdf_b = b64.sdf(bb64).abs();

@@ -2,6 +2,7 @@
 //! for every specialisation (neighbour lists on and off), and the Rust uniform structs
 //! match naga's layouts.
 
+use sphview::gpu::shareable::{Mat4x4, Vec4, storage_bytes, uniform_bytes};
 use sphview::gpu::{SHADERS, Specialisation};
 use wgpu::naga;
 
@@ -89,30 +90,74 @@ fn struct_layout(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32, u32)>)
     panic!("no struct {name}");
 }
 
-/// The Rust struct's members (name, offset, size), from the field names given: the
-/// sizes must tile the struct, so a field left out of the list fails the check.
+/// A value of each member type, every scalar in it distinct from every other scalar
+/// of the struct (a counter), so that a member's bytes are found only at its own offset.
+trait Distinct {
+    fn distinct(next: &mut u32) -> Self;
+}
+
+impl Distinct for u32 {
+    fn distinct(next: &mut u32) -> Self {
+        *next += 1;
+        *next
+    }
+}
+
+impl Distinct for f32 {
+    fn distinct(next: &mut u32) -> Self {
+        u32::distinct(next) as f32
+    }
+}
+
+impl<T: Distinct, const N: usize> Distinct for [T; N] {
+    fn distinct(next: &mut u32) -> Self {
+        std::array::from_fn(|_| T::distinct(next))
+    }
+}
+
+impl<T: Distinct> Distinct for Vec4<T> {
+    fn distinct(next: &mut u32) -> Self {
+        Vec4(Distinct::distinct(next))
+    }
+}
+
+impl Distinct for Mat4x4 {
+    fn distinct(next: &mut u32) -> Self {
+        Mat4x4(Distinct::distinct(next))
+    }
+}
+
+/// A Rust struct as the program writes it (`$write`: uniform_bytes or storage_bytes),
+/// each member set to distinct values, and each member's own bytes by name. The
+/// struct expression names every field, so a Rust member left out of the list does not
+/// compile.
 macro_rules! rust_layout {
-    ($t:ty, [$($f:ident),* $(,)?]) => {{
-        let z = <$t as bytemuck::Zeroable>::zeroed();
-        let list: Vec<(String, u32, u32)> = vec![$((
-            stringify!($f).to_string(),
-            std::mem::offset_of!($t, $f) as u32,
-            std::mem::size_of_val(&z.$f) as u32,
-        )),*];
-        (std::mem::size_of::<$t>() as u32, list)
+    ($write:ident, $t:ident { $($f:ident),* $(,)? }) => {{
+        let mut next = 0;
+        let value = $t { $($f: Distinct::distinct(&mut next)),* };
+        let members: Vec<(String, Vec<u8>)> = vec![$((stringify!($f).to_string(), storage_bytes(&value.$f))),*];
+        ($write(&value), members)
     }};
 }
 
-fn check(wgsl: (u32, Vec<(String, u32, u32)>), rust: (u32, Vec<(String, u32, u32)>), name: &str) {
-    assert_eq!(wgsl.0, rust.0, "{name}: size");
-    let mut end = 0;
-    for (w, r) in wgsl.1.iter().zip(&rust.1) {
-        assert_eq!(w, r, "{name}: member (name, offset, size)");
-        assert!(r.1 >= end, "{name}.{}: overlaps the previous member", r.0);
-        end = r.1 + r.2;
+/// naga's members (name, offset, size) against the Rust struct's bytes: the same
+/// names in the same order, the same size, and each Rust member's bytes at naga's
+/// offset of the member of its name.
+fn check(wgsl: (u32, Vec<(String, u32, u32)>), rust: (Vec<u8>, Vec<(String, Vec<u8>)>), name: &str) {
+    let (span, members) = wgsl;
+    let (bytes, fields) = rust;
+    let names = |v: Vec<&String>| v.into_iter().cloned().collect::<Vec<_>>();
+    assert_eq!(
+        names(members.iter().map(|m| &m.0).collect()),
+        names(fields.iter().map(|f| &f.0).collect()),
+        "{name}: members (WGSL, Rust)"
+    );
+    assert_eq!(bytes.len() as u32, span, "{name}: size");
+    for ((member, offset, size), (_, own)) in members.iter().zip(&fields) {
+        assert_eq!(own.len() as u32, *size, "{name}.{member}: size");
+        let (a, b) = (*offset as usize, (offset + size) as usize);
+        assert_eq!(&bytes[a..b], own.as_slice(), "{name}.{member}: not at WGSL's offset {offset}");
     }
-    assert_eq!(wgsl.1.len(), rust.1.len(), "{name}: member count (WGSL {:?}, Rust {:?})", wgsl.1, rust.1);
-    assert_eq!(end, rust.0, "{name}: the listed Rust members do not fill the struct");
 }
 
 fn text_of(name: &str) -> String {
@@ -122,24 +167,30 @@ fn text_of(name: &str) -> String {
     }
 }
 
+/// A viewer shader as src/view/render/mod.rs assembles it: common.wgsl, then the file.
+fn view_text(body: &str) -> String {
+    format!("{}\n{body}", include_str!("../shaders/view/common.wgsl"))
+}
+
 #[test]
 fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
+    use sphview::gpu::collide::{Outcome, Segment};
     use sphview::gpu::params::{Level, Sensor, Sim, Step, Surf};
     use sphview::surface::Surfel;
+    use sphview::view::render::Globals;
+    use sphview::view::render::sensor::SensorUniform;
     let forces = module(&text_of("forces.wgsl"), "forces");
     check(
         struct_layout(&forces, "Sim"),
         rust_layout!(
-            Sim,
-            [
+            uniform_bytes,
+            Sim {
                 origin,
                 dims,
                 box_centre,
                 box_inner,
                 n,
                 clamp_negative,
-                pad0,
-                pad1,
                 h,
                 support,
                 support2,
@@ -160,26 +211,62 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
                 v_max,
                 wall_factor,
                 central_eps,
-            ]
+            }
         ),
         "Sim",
     );
     check(
         struct_layout(&forces, "Step"),
-        rust_layout!(Step, [gravity, central, central_accel, friction_keep, central_on, friction_on]),
+        rust_layout!(uniform_bytes, Step { gravity, central, central_accel, friction_keep, central_on, friction_on }),
         "Step",
     );
     let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");
-    check(struct_layout(&scan, "Level"), rust_layout!(Level, [n, pad0, pad1, pad2]), "Level");
+    check(struct_layout(&scan, "Level"), rust_layout!(uniform_bytes, Level { n }), "Level");
     let spheres = module(&text_of("spheres.wgsl"), "spheres");
     check(
         struct_layout(&spheres, "Surf"),
-        rust_layout!(Surf, [window, grid, k, steps, field, refine, radius, zb_radius, res, halvings]),
+        rust_layout!(uniform_bytes, Surf { window, grid, k, steps, field, refine, radius, zb_radius, res, halvings }),
         "Surf",
     );
-    check(struct_layout(&spheres, "Surfel"), rust_layout!(Surfel, [pos, radius, normal, value]), "Surfel");
+    check(
+        struct_layout(&spheres, "Surfel"),
+        rust_layout!(storage_bytes, Surfel { pos, radius, normal, value }),
+        "Surfel",
+    );
     let sensor = module(&text_of("sensor.wgsl"), "sensor");
-    check(struct_layout(&sensor, "Sensor"), rust_layout!(Sensor, [origin, du, dv, k, quantity, pad0, pad1]), "Sensor");
+    check(
+        struct_layout(&sensor, "Sensor"),
+        rust_layout!(uniform_bytes, Sensor { origin, du, dv, k, quantity }),
+        "Sensor",
+    );
+    let collide = module(&text_of("collide.wgsl"), "collide");
+    check(struct_layout(&collide, "Segment"), rust_layout!(storage_bytes, Segment { centre, inner, a, v }), "Segment");
+    check(
+        struct_layout(&collide, "Outcome"),
+        rust_layout!(storage_bytes, Outcome { point, normal, pos, vel }),
+        "Outcome",
+    );
+    let common = module(&view_text(""), "view common");
+    check(
+        struct_layout(&common, "Globals"),
+        rust_layout!(
+            uniform_bytes,
+            Globals { view_proj, view, proj, model, light, ramp, fluid, glass, outline, modes }
+        ),
+        "Globals",
+    );
+    let view_sensor = module(&view_text(include_str!("../shaders/view/sensor.wgsl")), "view sensor");
+    check(
+        struct_layout(&view_sensor, "Sensor"),
+        rust_layout!(uniform_bytes, SensorUniform { lo, hi, mode, values }),
+        "view Sensor",
+    );
+    let splats = module(&view_text(include_str!("../shaders/view/splats.wgsl")), "view splats");
+    check(
+        struct_layout(&splats, "Surfel"),
+        rust_layout!(storage_bytes, Surfel { pos, radius, normal, value }),
+        "view Surfel",
+    );
 }
 
 #[test]

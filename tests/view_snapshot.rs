@@ -158,7 +158,7 @@ fn splats_and_sensor_from_cpu_buffers() {
         .collect();
     let sbuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("test surfels"),
-        contents: bytemuck::cast_slice(&surfels),
+        contents: &sphview::gpu::shareable::storage_bytes(&surfels),
         usage: wgpu::BufferUsages::STORAGE,
     });
     let args = wgpu::util::DrawIndirectArgs { vertex_count: 4, instance_count: 64, first_vertex: 0, first_instance: 0 };

@@ -6,9 +6,11 @@ use super::Context;
 use super::context::GpuError;
 use super::neighbours;
 use super::params::{Sim, Step};
+use super::shareable::uniform_bytes;
 use crate::sim::params::Params;
 use crate::sim::wall::WallTable;
 use crate::surface::Surfel;
+use encase::{ShaderSize, ShaderType};
 use wgpu::util::DeviceExt;
 
 /// Steps encoded in one submission at most (entries in the step uniform).
@@ -20,8 +22,9 @@ pub struct Buffers {
     pub cells: u32,
     pub sim: wgpu::Buffer,
     pub steps: wgpu::Buffer,
-    /// Bytes between step entries (the uniform offset alignment).
-    pub step_stride: u64,
+    /// The step entries' alignment: the uniform offset alignment, 32 at least.
+    pub step_align: u64,
+    /// Bytes of one step entry (the binding's size).
     pub step_size: u64,
     pub pos: wgpu::Buffer,
     pub vel: wgpu::Buffer,
@@ -69,7 +72,7 @@ impl Buffers {
             max: u64::from(u32::MAX),
         })?;
         let sim = Sim::new(p, n);
-        let cells = sim.dims[3];
+        let cells = sim.dims.0[3];
         let vec4 = 16 * u64::from(n.max(1));
         let word = 4 * u64::from(n.max(1));
         let slots = slots.map_or_else(|| neighbours::choose(ctx, p, n), |s| s.div_ceil(4) * 4);
@@ -96,24 +99,24 @@ impl Buffers {
             pos4.push([0.0; 4]);
         }
         let ids: Vec<u32> = (0..n.max(1)).collect();
-        let align = u64::from(d.limits().min_uniform_buffer_offset_alignment);
-        let step_size = std::mem::size_of::<Step>() as u64;
-        let step_stride = step_size.div_ceil(align) * align;
+        // encase's dynamic uniform buffer takes no alignment under WebGPU's least, 32.
+        let step_align = u64::from(d.limits().min_uniform_buffer_offset_alignment).max(32);
+        let step_size = Step::min_size().get();
         Ok(Self {
             n,
             cells,
             sim: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("sim constants"),
-                contents: bytemuck::bytes_of(&sim),
+                contents: &uniform_bytes(&sim),
                 usage: wgpu::BufferUsages::UNIFORM,
             }),
             steps: d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("per-step timeline"),
-                size: step_stride * u64::from(BATCH),
+                size: step_size.next_multiple_of(step_align) * u64::from(BATCH),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
-            step_stride,
+            step_align,
             step_size,
             pos: init("pos", bytemuck::cast_slice(&pos4)),
             vel: storage("vel", vec4),
@@ -165,7 +168,7 @@ pub struct SurfelBuffers {
 }
 
 /// Bytes per surfel.
-pub const SURFEL: u64 = std::mem::size_of::<Surfel>() as u64;
+pub const SURFEL: u64 = Surfel::SHADER_SIZE.get();
 /// The guard region's fill (an f32 NaN pattern no pass writes).
 pub const GUARD_WORD: u32 = 0xFFFF_FFFF;
 

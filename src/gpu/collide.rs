@@ -4,8 +4,9 @@
 //! The solver does not use it.
 
 use super::context::GpuError;
+use super::shareable::{Vec4, read_storage, storage_bytes};
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
-use bytemuck::{Pod, Zeroable};
+use encase::{ShaderSize, ShaderType};
 use wgpu::util::DeviceExt;
 
 pub const SHADER: ShaderSource = ShaderSource {
@@ -15,48 +16,46 @@ pub const SHADER: ShaderSource = ShaderSource {
 };
 
 /// `struct Segment` in collide.wgsl: one box and one move a → a + v dt.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Segment {
     /// xyz: box centre; w: corner radius.
-    pub centre: [f32; 4],
+    pub centre: Vec4<f32>,
     /// xyz: inner box half extents (half − r); w: pushback after a contact.
-    pub inner: [f32; 4],
+    pub inner: Vec4<f32>,
     /// xyz: start a; w: the wall factor.
-    pub a: [f32; 4],
+    pub a: Vec4<f32>,
     /// xyz: velocity v; w: dt.
-    pub v: [f32; 4],
+    pub v: Vec4<f32>,
 }
 
 /// `struct Outcome` in collide.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Outcome {
     /// xyz: the contact point of `intersect`; w: 1 on a contact, else 0.
-    pub point: [f32; 4],
+    pub point: Vec4<f32>,
     /// xyz: the contact normal.
-    pub normal: [f32; 4],
+    pub normal: Vec4<f32>,
     /// xyz: the position after `advance`.
-    pub pos: [f32; 4],
+    pub pos: Vec4<f32>,
     /// xyz: the velocity after `advance`.
-    pub vel: [f32; 4],
+    pub vel: Vec4<f32>,
 }
 
 /// Runs the container code on every segment in one dispatch (`dim` 2 or 3).
 pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outcome>, GpuError> {
     let d = &ctx.device;
     let n = segments.len().max(1) as u64;
-    ctx.check_storage("collision test segments", n * size_of::<Segment>() as u64)?;
+    ctx.check_storage("collision test segments", n * Segment::SHADER_SIZE.get())?;
     let mut input = segments.to_vec();
     input.resize(n as usize, Segment::default());
     let segs = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("collide segments"),
-        contents: bytemuck::cast_slice(&input),
+        contents: &storage_bytes(&input),
         usage: wgpu::BufferUsages::STORAGE,
     });
     let out = d.create_buffer(&wgpu::BufferDescriptor {
         label: Some("collide outcomes"),
-        size: n * size_of::<Outcome>() as u64,
+        size: n * Outcome::SHADER_SIZE.get(),
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
@@ -71,8 +70,8 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
         dispatch(&mut pass, &pipe, &bg, &[], n as u32);
     }
     ctx.queue.submit([enc.finish()]);
-    let raw = ctx.read(&out, 0, n * size_of::<Outcome>() as u64)?;
-    let mut outcomes: Vec<Outcome> = bytemuck::cast_slice(&raw).to_vec();
+    let raw = ctx.read(&out, 0, n * Outcome::SHADER_SIZE.get())?;
+    let mut outcomes: Vec<Outcome> = read_storage(&raw);
     outcomes.truncate(segments.len());
     Ok(outcomes)
 }

@@ -19,6 +19,7 @@ pub mod particles;
 pub mod prefix_sum;
 pub mod scatter;
 pub mod sensor;
+pub mod shareable;
 pub mod solver;
 pub mod spheres;
 pub mod surface;

@@ -1,25 +1,23 @@
-//! The uniform structs shared with WGSL (`shaders/common.wgsl`, `prefix_sum.wgsl`):
-//! `#[repr(C)]` + bytemuck, with compile-time size and offset asserts that mirror the
-//! WGSL layout rules (tests/gpu_shaders.rs checks them against naga's layouts too).
+//! The uniform structs shared with WGSL (shaders/common.wgsl, prefix_sum.wgsl,
+//! field.wgsl, sensor.wgsl), laid out by encase (`ShaderType`; written with
+//! src/gpu/shareable.rs's `uniform_bytes`); tests/gpu_shaders.rs checks each against
+//! naga's layout member by member.
 
+use super::shareable::Vec4;
 use crate::scene::{self, Eos};
 use crate::sim::params::Params;
 use crate::sim::timeline::Environment;
-use bytemuck::{Pod, Zeroable};
-use std::mem::{offset_of, size_of};
+use encase::ShaderType;
 
 /// `struct Sim` in common.wgsl: the constants of every pass.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Sim {
-    pub origin: [f32; 4],
-    pub dims: [u32; 4],
-    pub box_centre: [f32; 4],
-    pub box_inner: [f32; 4],
+    pub origin: Vec4<f32>,
+    pub dims: Vec4<u32>,
+    pub box_centre: Vec4<f32>,
+    pub box_inner: Vec4<f32>,
     pub n: u32,
     pub clamp_negative: u32,
-    pub pad0: u32,
-    pub pad1: u32,
     pub h: f32,
     pub support: f32,
     pub support2: f32,
@@ -42,50 +40,22 @@ pub struct Sim {
     pub central_eps: f32,
 }
 
-const _: () = {
-    assert!(size_of::<Sim>() == 160);
-    assert!(offset_of!(Sim, dims) == 16);
-    assert!(offset_of!(Sim, box_centre) == 32);
-    assert!(offset_of!(Sim, box_inner) == 48);
-    assert!(offset_of!(Sim, n) == 64);
-    assert!(offset_of!(Sim, h) == 80);
-    assert!(offset_of!(Sim, poly6_c) == 96);
-    assert!(offset_of!(Sim, rest_density) == 112);
-    assert!(offset_of!(Sim, mu) == 128);
-    assert!(offset_of!(Sim, dt) == 144);
-    assert!(offset_of!(Sim, central_eps) == 156);
-};
-
 /// `struct Step` in common.wgsl: the timeline's values for one step.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Step {
-    pub gravity: [f32; 4],
-    pub central: [f32; 4],
+    pub gravity: Vec4<f32>,
+    pub central: Vec4<f32>,
     pub central_accel: f32,
     pub friction_keep: f32,
     pub central_on: u32,
     pub friction_on: u32,
 }
 
-const _: () = {
-    assert!(size_of::<Step>() == 48);
-    assert!(offset_of!(Step, central) == 16);
-    assert!(offset_of!(Step, central_accel) == 32);
-    assert!(offset_of!(Step, friction_on) == 44);
-};
-
 /// `struct Level` in prefix_sum.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Level {
     pub n: u32,
-    pub pad0: u32,
-    pub pad1: u32,
-    pub pad2: u32,
 }
-
-const _: () = assert!(size_of::<Level>() == 16);
 
 impl Sim {
     /// The constants of a scene with `n` particles, rounded to f32 as `Consts<f32>` does.
@@ -104,14 +74,12 @@ impl Sim {
         };
         let cells = dims.iter().product::<u32>();
         Self {
-            origin: [origin[0] as f32, origin[1] as f32, origin[2] as f32, p.support as f32],
-            dims: [dims[0], dims[1], dims[2], cells],
-            box_centre: [c.centre.x, c.centre.y, c.centre.z, c.radius],
-            box_inner: [inner.x, inner.y, inner.z, c.pushback()],
+            origin: Vec4([origin[0] as f32, origin[1] as f32, origin[2] as f32, p.support as f32]),
+            dims: Vec4([dims[0], dims[1], dims[2], cells]),
+            box_centre: Vec4([c.centre.x, c.centre.y, c.centre.z, c.radius]),
+            box_inner: Vec4([inner.x, inner.y, inner.z, c.pushback()]),
             n,
             clamp_negative: u32::from(p.negative_pressure == scene::NegativePressure::Clamp),
-            pad0: 0,
-            pad1: 0,
             h: p.h as f32,
             support: p.support as f32,
             support2: (p.support * p.support) as f32,
@@ -141,9 +109,9 @@ impl Step {
     pub fn new(p: &Params, env: &Environment, first: bool) -> Self {
         let g = env.gravity;
         let kick = if first { p.dt * 0.5 } else { p.dt };
-        let mut s = Step { gravity: [g[0] as f32, g[1] as f32, g[2] as f32, kick as f32], ..Default::default() };
+        let mut s = Step { gravity: Vec4([g[0] as f32, g[1] as f32, g[2] as f32, kick as f32]), ..Default::default() };
         if let Some(c) = env.central {
-            s.central = [c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.radius as f32];
+            s.central = Vec4([c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.radius as f32]);
             s.central_accel = c.accel as f32;
             s.central_on = 1;
             s.friction_on = u32::from(c.friction > 0.0);
@@ -154,11 +122,10 @@ impl Step {
 }
 
 /// `struct Surf` in shaders/field.wgsl: the marching-spheres and level-curve constants.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Surf {
-    pub window: [f32; 4],
-    pub grid: [f32; 4],
+    pub window: Vec4<f32>,
+    pub grid: Vec4<f32>,
     pub k: u32,
     pub steps: u32,
     pub field: u32,
@@ -169,26 +136,12 @@ pub struct Surf {
     pub halvings: u32,
 }
 
-const _: () = {
-    assert!(size_of::<Surf>() == 64);
-    assert!(offset_of!(Surf, k) == 32);
-    assert!(offset_of!(Surf, radius) == 48);
-};
-
 /// `struct Sensor` in shaders/sensor.wgsl: the slice's frame and quantity.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Sensor {
-    pub origin: [f32; 4],
-    pub du: [f32; 4],
-    pub dv: [f32; 4],
+    pub origin: Vec4<f32>,
+    pub du: Vec4<f32>,
+    pub dv: Vec4<f32>,
     pub k: u32,
     pub quantity: u32,
-    pub pad0: u32,
-    pub pad1: u32,
 }
-
-const _: () = {
-    assert!(size_of::<Sensor>() == 64);
-    assert!(offset_of!(Sensor, k) == 48);
-};

@@ -4,6 +4,7 @@
 //! cover 16.7M entries, each further level 256× more; dispatches split beyond 65 535.
 
 use super::params::Level;
+use super::shareable::uniform_bytes;
 use super::{Bind, Context, ShaderSource, WORKGROUP, bind_group, dispatch, layout, pipeline};
 use wgpu::util::DeviceExt;
 
@@ -56,7 +57,7 @@ impl PrefixSum {
         for (k, &len) in lens.iter().enumerate() {
             let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(&format!("prefix_sum level {k}")),
-                contents: bytemuck::bytes_of(&Level { n: len, pad0: 0, pad1: 0, pad2: 0 }),
+                contents: &uniform_bytes(&Level { n: len }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let this = if k == 0 { data } else { &sums[k - 1] };

@@ -194,18 +194,18 @@ impl GpuSolver {
     /// be 1).
     fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool) {
         let b = &self.buffers;
-        let entries: Vec<u8> = (0..u64::from(k))
-            .flat_map(|s| {
-                let step = self.step + s;
+        let mut entries = encase::DynamicUniformBuffer::new_with_alignment(Vec::new(), b.step_align);
+        let offsets: Vec<u32> = (self.step..self.step + u64::from(k))
+            .map(|step| {
                 let env = self.overrides.apply(self.params.timeline.at(step as f64 * self.params.dt));
-                let mut e = bytemuck::bytes_of(&Step::new(&self.params, &env, step == 0)).to_vec();
-                e.resize(b.step_stride as usize, 0);
-                e
+                // Writing into a Vec fails only when it cannot grow.
+                let offset =
+                    entries.write(&Step::new(&self.params, &env, step == 0)).expect("growing the step entries");
+                offset as u32
             })
             .collect();
-        self.ctx.queue.write_buffer(&b.steps, 0, &entries);
-        for s in 0..k {
-            let offset = (u64::from(s) * b.step_stride) as u32;
+        self.ctx.queue.write_buffer(&b.steps, 0, &entries.into_inner());
+        for offset in offsets {
             for (p, &name) in self.passes.iter().enumerate() {
                 let timestamp_writes =
                     self.timer.as_ref().filter(|_| timed).map(|t| wgpu::ComputePassTimestampWrites {

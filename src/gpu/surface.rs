@@ -11,6 +11,7 @@ use super::context::GpuError;
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
 use super::sensor::SensorPass;
+use super::shareable::{Vec4, read_storage, uniform_bytes};
 use super::{Context, GpuSolver, curve, spheres};
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
@@ -70,8 +71,8 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
     };
     let g = Corners::new(&p.container, sp.resolution);
     Surf {
-        window: [lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32],
-        grid: [g.min[0], g.min[1], g.cell[0], g.cell[1]],
+        window: Vec4([lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32]),
+        grid: Vec4([g.min[0], g.min[1], g.cell[0], g.cell[1]]),
         k: sp.template_points,
         steps: sp.descent_steps,
         field: u32::from(sp.field == FieldKind::ZhuBridson),
@@ -89,8 +90,8 @@ fn container_bounds(p: &Params) -> ([f64; 3], [f64; 3]) {
 }
 
 fn sensor_uniform(f: &SliceFrame, sp: &SensorParams) -> Sensor {
-    let v = |a: [f32; 3]| [a[0], a[1], a[2], 0.0];
-    Sensor { origin: v(f.origin), du: v(f.du), dv: v(f.dv), k: f.k, quantity: sp.quantity.code(), pad0: 0, pad1: 0 }
+    let v = |a: [f32; 3]| Vec4([a[0], a[1], a[2], 0.0]);
+    Sensor { origin: v(f.origin), du: v(f.du), dv: v(f.dv), k: f.k, quantity: sp.quantity.code() }
 }
 
 impl SurfacePasses {
@@ -111,7 +112,7 @@ impl SurfacePasses {
         let p_s = storage("surface pressure", word);
         let surf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("surface constants"),
-            contents: bytemuck::bytes_of(&surf_uniform(p, sp)),
+            contents: &uniform_bytes(&surf_uniform(p, sp)),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let mut template: Vec<[f32; 4]> = sp.template(p.support).iter().map(|e| [e[0], e[1], e[2], 0.0]).collect();
@@ -144,7 +145,7 @@ impl SurfacePasses {
                 let frame = SliceFrame::new(&ssp, p.dim, bounds.0, bounds.1)?;
                 let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sensor constants"),
-                    contents: bytemuck::bytes_of(&sensor_uniform(&frame, &ssp)),
+                    contents: &uniform_bytes(&sensor_uniform(&frame, &ssp)),
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 });
                 let side = u64::from(ssp.k + 1);
@@ -218,7 +219,7 @@ impl SurfacePasses {
         if n == 0 {
             return Ok(Vec::new());
         }
-        Ok(bytemuck::cast_slice(&ctx.read(&self.out.surfels, 0, SURFEL * u64::from(n))?).to_vec())
+        Ok(read_storage(&ctx.read(&self.out.surfels, 0, SURFEL * u64::from(n))?))
     }
 
     /// The whole surfel buffer, guard included, as words (tests).
@@ -256,7 +257,7 @@ impl SurfacePasses {
             .into());
         }
         let frame = SliceFrame::new(sp, s.dim, s.bounds.0, s.bounds.1)?;
-        ctx.queue.write_buffer(&s.uniform, 0, bytemuck::bytes_of(&sensor_uniform(&frame, sp)));
+        ctx.queue.write_buffer(&s.uniform, 0, &uniform_bytes(&sensor_uniform(&frame, sp)));
         Ok(())
     }
 }

@@ -11,7 +11,7 @@ pub mod report;
 pub mod sensor;
 pub mod spheres;
 
-use bytemuck::{Pod, Zeroable};
+use encase::ShaderType;
 use thiserror::Error;
 
 #[derive(Debug, Error)]
@@ -26,17 +26,17 @@ pub enum SurfaceError {
 
 /// One surface element, as the GPU passes write it (`struct Surfel` in
 /// shaders/surfels.wgsl): a disc (3D) or a segment (2D; normal in the plane, radius =
-/// half its length). `value`: the field at `pos`, for colouring.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+/// half its length). `value`: the field at `pos`, for colouring. The vectors are WGSL's
+/// `vec3<f32>`: 12 bytes at a 16-byte alignment, each followed by a scalar.
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Surfel {
+    #[shader(align(16))]
     pub pos: [f32; 3],
     pub radius: f32,
+    #[shader(align(16))]
     pub normal: [f32; 3],
     pub value: f32,
 }
-
-const _: () = assert!(std::mem::size_of::<Surfel>() == 32);
 
 /// The scalar field whose level set is the surface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

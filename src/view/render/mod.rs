@@ -11,29 +11,27 @@ pub mod splats;
 use super::camera::{Camera, box_turn};
 use super::colour::{BACKGROUND, Ramp, WATER};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
+use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
-use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3};
+use encase::ShaderType;
+use glam::Vec3;
 
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// `struct Globals` in shaders/view/common.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Globals {
-    pub view_proj: [[f32; 4]; 4],
-    pub view: [[f32; 4]; 4],
-    pub proj: [[f32; 4]; 4],
-    pub model: [[f32; 4]; 4],
-    pub light: [f32; 4],
-    pub ramp: [f32; 4],
-    pub fluid: [f32; 4],
-    pub glass: [f32; 4],
-    pub outline: [f32; 4],
-    pub modes: [u32; 4],
+    pub view_proj: Mat4x4,
+    pub view: Mat4x4,
+    pub proj: Mat4x4,
+    pub model: Mat4x4,
+    pub light: Vec4<f32>,
+    pub ramp: Vec4<f32>,
+    pub fluid: Vec4<f32>,
+    pub glass: Vec4<f32>,
+    pub outline: Vec4<f32>,
+    pub modes: Vec4<u32>,
 }
-
-const _: () = assert!(std::mem::size_of::<Globals>() == 352);
 
 /// The quantity particles are coloured by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -152,7 +150,7 @@ impl Renderer {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, params: &Params) -> Self {
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("view globals"),
-            size: std::mem::size_of::<Globals>() as u64,
+            size: Globals::min_size().get(),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -213,18 +211,17 @@ impl Renderer {
         let model = box_turn(self.centre, f.angle_deg);
         let o = f.options;
         let light = Vec3::new(0.4, 0.7, 0.6).normalize();
-        let cols = |m: Mat4| m.to_cols_array_2d();
         Globals {
-            view_proj: cols(proj * view),
-            view: cols(view),
-            proj: cols(proj),
-            model: cols(model),
-            light: [light.x, light.y, light.z, 0.3],
-            ramp: [o.range[0], o.range[1], o.colour_by as u32 as f32, o.radius],
-            fluid: [WATER[0], WATER[1], WATER[2], if self.flat { 1.0 } else { 0.0 }],
-            glass: [0.5, 0.68, 0.85, 0.035],
-            outline: [0.75, 0.85, 0.95, 1.0],
-            modes: [o.ramp.id(), u32::from(o.diffuse), 0, 0],
+            view_proj: (proj * view).into(),
+            view: view.into(),
+            proj: proj.into(),
+            model: model.into(),
+            light: Vec4([light.x, light.y, light.z, 0.3]),
+            ramp: Vec4([o.range[0], o.range[1], o.colour_by as u32 as f32, o.radius]),
+            fluid: Vec4([WATER[0], WATER[1], WATER[2], if self.flat { 1.0 } else { 0.0 }]),
+            glass: Vec4([0.5, 0.68, 0.85, 0.035]),
+            outline: Vec4([0.75, 0.85, 0.95, 1.0]),
+            modes: Vec4([o.ramp.id(), u32::from(o.diffuse), 0, 0]),
         }
     }
 
@@ -240,7 +237,7 @@ impl Renderer {
         f: &Frame,
     ) {
         let size = [size[0].max(1), size[1].max(1)];
-        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&self.globals(f, size)));
+        queue.write_buffer(&self.globals, 0, &uniform_bytes(&self.globals(f, size)));
         let depth = self.depth_view(device, size).clone();
         let bg = BACKGROUND;
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {

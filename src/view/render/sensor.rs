@@ -3,8 +3,9 @@
 //! quad grid, or arrows of the in-slice velocity (docs/viewer.md).
 
 use super::{PipelineContext, PipelineDesc};
+use crate::gpu::shareable::{Vec4, uniform_bytes};
 use crate::view::colour::Ramp;
-use bytemuck::{Pod, Zeroable};
+use encase::ShaderType;
 
 /// The axis the slice is perpendicular to: X → (u, v) = (Y, Z), Y → (Z, X), Z → (X, Y)
 /// (the producer's, src/surface/sensor.rs).
@@ -34,13 +35,12 @@ pub struct SensorSource<'a> {
 }
 
 /// `struct Sensor` in sensor.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct SensorUniform {
-    lo: [f32; 4],
-    hi: [f32; 4],
-    mode: [u32; 4],
-    values: [f32; 4],
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct SensorUniform {
+    pub lo: Vec4<f32>,
+    pub hi: Vec4<f32>,
+    pub mode: Vec4<u32>,
+    pub values: Vec4<f32>,
 }
 
 /// Arrows on every this-many-th corner per k = 100 (fewer, longer arrows read better).
@@ -87,7 +87,7 @@ impl SensorPass {
             arrows: make("sensor arrows", "arrow_vs", "arrow_fs", wgpu::PrimitiveTopology::LineList),
             uniform: ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("sensor style"),
-                size: std::mem::size_of::<SensorUniform>() as u64,
+                size: SensorUniform::min_size().get(),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
@@ -102,12 +102,12 @@ impl SensorPass {
         let st = &s.style;
         let stride = (s.k / ARROW_CORNERS).max(1);
         let u = SensorUniform {
-            lo: [s.lo[0], s.lo[1], s.lo[2], 0.0],
-            hi: [s.hi[0], s.hi[1], s.hi[2], 0.0],
-            mode: [st.axis.index() as u32, s.k, st.ramp.id(), stride],
-            values: [st.offset, st.range[0], st.range[1], st.arrow_scale],
+            lo: Vec4([s.lo[0], s.lo[1], s.lo[2], 0.0]),
+            hi: Vec4([s.hi[0], s.hi[1], s.hi[2], 0.0]),
+            mode: Vec4([st.axis.index() as u32, s.k, st.ramp.id(), stride]),
+            values: Vec4([st.offset, st.range[0], st.range[1], st.arrow_scale]),
         };
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        queue.write_buffer(&self.uniform, 0, &uniform_bytes(&u));
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sensor"),
             layout: &self.layout,
