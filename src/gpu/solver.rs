@@ -19,7 +19,7 @@ use super::{Context, Specialisation};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health;
 use crate::sim::params::Params;
-use crate::sim::plan::Plan;
+use crate::sim::plan::{GpuPass, Plan};
 use crate::sim::real::Vec3;
 use crate::sim::solver::{Solver, SolverError};
 use crate::sim::state::State;
@@ -76,7 +76,7 @@ pub struct GpuSolver {
     binding: ParticleBinding,
     overrides: Overrides,
     /// The plan's GPU passes, in order.
-    passes: Vec<&'static str>,
+    passes: Vec<GpuPass>,
     time: f64,
     step: u64,
 }
@@ -111,7 +111,7 @@ impl GpuSolver {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()));
         }
-        let passes = Plan::of(&params).gpu_passes();
+        let passes = Plan::of(&params).gpu_pass_sequence();
         let timer = ctx.timestamps.then(|| {
             let count = 2 * passes.len() as u32;
             Timer {
@@ -184,9 +184,14 @@ impl GpuSolver {
         self.buffers.cells
     }
 
-    /// The GPU passes a step encodes, in order (the names `timed_step` reports).
-    pub fn passes(&self) -> &[&'static str] {
+    /// The GPU passes a step encodes, in order (`timed_step` reports a time for each).
+    pub fn gpu_passes(&self) -> &[GpuPass] {
         &self.passes
+    }
+
+    /// The names of `gpu_passes`.
+    pub fn passes(&self) -> Vec<&'static str> {
+        self.passes.iter().map(|p| p.name()).collect()
     }
 
     /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH)
@@ -206,23 +211,24 @@ impl GpuSolver {
             .collect();
         self.ctx.queue.write_buffer(&b.steps, 0, &entries.into_inner());
         for offset in offsets {
-            for (p, &name) in self.passes.iter().enumerate() {
+            for (p, &gpu_pass) in self.passes.iter().enumerate() {
                 let timestamp_writes =
                     self.timer.as_ref().filter(|_| timed).map(|t| wgpu::ComputePassTimestampWrites {
                         query_set: &t.set,
                         beginning_of_pass_write_index: Some(2 * p as u32),
                         end_of_pass_write_index: Some(2 * p as u32 + 1),
                     });
-                let mut pass =
-                    enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(name), timestamp_writes });
-                match name {
-                    "grid" => self.grid.encode(&mut pass),
-                    "prefix_sum" => self.scan.encode(&mut pass),
-                    "scatter" => self.scatter.encode(&mut pass),
-                    "density" => self.density.encode(&mut pass),
-                    "forces" => self.forces.encode(&mut pass, offset),
-                    "integrate" => self.integrate.encode(&mut pass, offset),
-                    other => unreachable!("the plan names GPU pass {other}, which the solver does not have"),
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(gpu_pass.name()),
+                    timestamp_writes,
+                });
+                match gpu_pass {
+                    GpuPass::Grid => self.grid.encode(&mut pass),
+                    GpuPass::PrefixSum => self.scan.encode(&mut pass),
+                    GpuPass::Scatter => self.scatter.encode(&mut pass),
+                    GpuPass::Density => self.density.encode(&mut pass),
+                    GpuPass::Forces => self.forces.encode(&mut pass, offset),
+                    GpuPass::Integrate => self.integrate.encode(&mut pass, offset),
                 }
             }
         }

@@ -20,13 +20,42 @@ pub enum Stage {
 }
 
 impl Stage {
-    /// The GPU passes of the stage, by name (one `.rs`/`.wgsl` pair each).
-    pub fn gpu_passes(self) -> &'static [&'static str] {
+    /// The GPU passes of the stage.
+    pub fn gpu_passes(self) -> &'static [GpuPass] {
         match self {
-            Stage::Sort => &["grid", "prefix_sum", "scatter"],
-            Stage::Density => &["density"],
-            Stage::Forces => &["forces"],
-            Stage::Integrate => &["integrate"],
+            Stage::Sort => &[GpuPass::Grid, GpuPass::PrefixSum, GpuPass::Scatter],
+            Stage::Density => &[GpuPass::Density],
+            Stage::Forces => &[GpuPass::Forces],
+            Stage::Integrate => &[GpuPass::Integrate],
+        }
+    }
+}
+
+/// A GPU pass of the step: one `.rs`/`.wgsl` pair in src/gpu and shaders/.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GpuPass {
+    /// Each particle's cell and its rank there, counting (grid.wgsl).
+    Grid,
+    /// The counts scanned into the cell starts (prefix_sum.wgsl).
+    PrefixSum,
+    /// The particles reordered into cell order (scatter.wgsl).
+    Scatter,
+    Density,
+    Forces,
+    Integrate,
+}
+
+impl GpuPass {
+    /// The pass's name: its files' stem, the label of its compute pass and the name
+    /// `bench` reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            GpuPass::Grid => "grid",
+            GpuPass::PrefixSum => "prefix_sum",
+            GpuPass::Scatter => "scatter",
+            GpuPass::Density => "density",
+            GpuPass::Forces => "forces",
+            GpuPass::Integrate => "integrate",
         }
     }
 }
@@ -123,8 +152,13 @@ impl Plan {
     }
 
     /// The GPU passes of a step, in order.
-    pub fn gpu_passes(&self) -> Vec<&'static str> {
+    pub fn gpu_pass_sequence(&self) -> Vec<GpuPass> {
         self.passes.iter().flat_map(|p| p.stage.gpu_passes().iter().copied()).collect()
+    }
+
+    /// The names of the GPU passes of a step, in order (for display).
+    pub fn gpu_passes(&self) -> Vec<&'static str> {
+        self.gpu_pass_sequence().into_iter().map(GpuPass::name).collect()
     }
 
     /// One line per stage: its name, GPU passes and terms.
@@ -138,7 +172,13 @@ impl Plan {
         )];
         for p in &self.passes {
             out.push(
-                format!("{:?} [{}]: {}", p.stage, p.stage.gpu_passes().join(", "), p.terms.join(" + ")).to_lowercase(),
+                format!(
+                    "{:?} [{}]: {}",
+                    p.stage,
+                    p.stage.gpu_passes().iter().map(|g| g.name()).collect::<Vec<_>>().join(", "),
+                    p.terms.join(" + ")
+                )
+                .to_lowercase(),
             );
         }
         out
