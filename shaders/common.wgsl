@@ -1,18 +1,21 @@
-// Shared by every stage: the specialisation constants, the uniform structs (mirrored
-// in src/gpu/params.rs, with size/offset asserts) and the split-dispatch index.
+// Shared by every stage: the specialisation constants (the plan's `Features` of
+// src/sim/plan.rs, by the same names), the uniform structs (src/gpu/params.rs, checked
+// member by member in tests/gpu_shaders.rs) and the split-dispatch index.
 
 // 2 or 3; 2D scenes keep z = 0 everywhere, as the CPU reference does.
 override DIM: u32 = 3u;
-// 0: Müller kernels, 1: cubic B-spline.
+// `KernelSet`: 0 Müller kernels, 1 cubic B-spline.
 override KERNEL: u32 = 0u;
-// 0: Laplacian viscosity, 1: Monaghan artificial viscosity, 2: none.
-override VISC: u32 = 0u;
+// `ViscosityTerm`: 0 none, 1 Laplacian viscosity, 2 Monaghan artificial viscosity.
+override VISCOSITY: u32 = 1u;
+const VISCOSITY_LAPLACIAN: u32 = 1u;
+const VISCOSITY_MONAGHAN: u32 = 2u;
 // 0: linear p = k (ρ − ρ0), 1: Tait p = B ((ρ/ρ0)^γ − 1).
-override EOS: u32 = 0u;
+override TAIT: u32 = 0u;
 // 0: Müller's pressure force, 1: the symmetric p_i/ρ_i² + p_j/ρ_j² (docs/model.md).
-override PRESSURE: u32 = 1u;
+override SYMMETRIC_PRESSURE: u32 = 1u;
 // 1: the walls count in the density and push with a wall pressure force (docs/model.md).
-override WALL: u32 = 1u;
+override WALL_DENSITY: u32 = 1u;
 // Intervals of the wall tables Φ, Γ over [0, support] (src/sim/wall.rs WALL_N).
 const WALL_N: u32 = 64u;
 // Intervals per axis of the edge and corner tables (src/sim/wall.rs EDGE_N, CORNER_N).
@@ -20,7 +23,7 @@ const EDGE_N: u32 = 32u;
 const CORNER_N: u32 = 16u;
 // 1 when the timeline has a central-force phase (forces), and one with friction
 // (integrate); 0 leaves that code out of the pipeline.
-override CENTRAL: u32 = 1u;
+override CENTRAL_FORCE: u32 = 1u;
 override FRICTION: u32 = 1u;
 
 const WG: u32 = 256u;

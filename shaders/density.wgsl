@@ -1,6 +1,6 @@
 // Stage `density`: ρ_i = m Σ_j W(r_ij) over the 3 × 3 (× 3) cells (itself included),
 // plus the walls' share ρ0 Φ(d) when they count, then the equation of state
-// (docs/model.md). With NLIST it also records the neighbours (within the support,
+// (docs/model.md). With NEIGHBOUR_SLOTS it also records the neighbours (within the support,
 // itself excluded) for `forces`, as the CPU stage does.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
@@ -29,7 +29,7 @@
 
 // ρ0 Φ at xi, Γ⃗ stored for forces.
 fn wall_density(i: u32, xi: vec3<f32>) -> f32 {
-    if WALL == 0u {
+    if WALL_DENSITY == 0u {
         return 0.0;
     }
     let share = wall_share(xi);
@@ -39,7 +39,7 @@ fn wall_density(i: u32, xi: vec3<f32>) -> f32 {
 
 fn eos(rho: f32) -> f32 {
     var p: f32;
-    if EOS == 0u {
+    if TAIT == 0u {
         p = sim.eos_k * (rho - sim.rest_density);
     } else {
         p = sim.eos_k * (pow(rho / sim.rest_density, sim.eos_gamma) - 1.0);
@@ -76,7 +76,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                     sum += density_kernel(k, r2);
                     bits |= select(0u, 1u << (j - s), r2 < k.support2 && j != i);
                 }
-                if NLIST != 0u {
+                if NEIGHBOUR_SLOTS != 0u {
                     record(i, s, bits, &count);
                 }
             }
@@ -103,7 +103,7 @@ fn record(i: u32, s: u32, bits: u32, count: ptr<function, vec2<u32>>) {
 
 // Density and pressure of particle i, its neighbour and word counts recorded.
 fn finish(i: u32, xi: vec3<f32>, sum: f32, count: vec2<u32>) {
-    if NLIST != 0u {
+    if NEIGHBOUR_SLOTS != 0u {
         nbr_count[i] = list_counts(count.x, count.y);
     }
     let rho = sum * sim.mass + wall_density(i, xi);
@@ -116,5 +116,5 @@ fn finish(i: u32, xi: vec3<f32>, sum: f32, count: vec2<u32>) {
 
 // The pressure term forces sums: p/ρ² for the symmetric force, p for Müller's.
 fn pressure_term(p: f32, rho: f32) -> f32 {
-    return select(p, p / (rho * rho), PRESSURE == 1u);
+    return select(p, p / (rho * rho), SYMMETRIC_PRESSURE == 1u);
 }

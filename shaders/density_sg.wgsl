@@ -55,7 +55,7 @@ fn main_sg(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
                     visit(xi, own, s, c + 6u, subgroupBroadcast(m, 6u).xyz, k, &sum, &bits);
                     visit(xi, own, s, c + 7u, subgroupBroadcast(m, 7u).xyz, k, &sum, &bits);
                 }
-                if NLIST != 0u {
+                if NEIGHBOUR_SLOTS != 0u {
                     // Itself is no neighbour: its bit cleared once per block, not tested per candidate.
                     bits &= ~select(0u, 1u << (i - s), i - s < 32u);
                     record(i, s, bits, &count);

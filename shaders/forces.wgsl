@@ -1,7 +1,7 @@
 // Stage `forces` (docs/model.md): the symmetric or Müller pressure force, the wall
 // pressure force when walls count, Laplacian or Monaghan viscosity, gravity and the
 // central force, as an acceleration. It walks the neighbour lists `density` recorded
-// (NLIST), or, without them or for a particle whose list overflowed, scans the cells;
+// (NEIGHBOUR_SLOTS), or, without them or for a particle whose list overflowed, scans the cells;
 // both visit the neighbours in the same (cell) order, so they give the same sums.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
@@ -47,15 +47,15 @@ fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<
     let vr = vr_s[j];
     let rhoj = vr.w;
     let qj = xq_s[j].w;
-    if PRESSURE == 1u {
+    if SYMMETRIC_PRESSURE == 1u {
         *a -= grad * (c.mass * (o.q + qj));
     } else {
         *f -= grad * (c.mass * (o.q + qj) / (2.0 * rhoj));
     }
     let vj = vr.xyz;
-    if VISC == 0u {
+    if VISCOSITY == VISCOSITY_LAPLACIAN {
         *f += (vj - o.v) * (c.mu * c.mass * visc_laplacian(c.k, r) / rhoj);
-    } else if VISC == 1u {
+    } else if VISCOSITY == VISCOSITY_MONAGHAN {
         let vr = dot(o.v - vj, d);
         if vr < 0.0 {
             let mu = c.k.h * vr / (r2 + c.eta2);
@@ -69,11 +69,11 @@ fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<
 // −c (p/ρ²) ρ0 Γ⃗: the mirror-particle pressure force of the walls (wall.wgsl; q: the
 // pressure term).
 fn wall_accel(i: u32, q: f32, rho: f32) -> vec3<f32> {
-    if WALL == 0u {
+    if WALL_DENSITY == 0u {
         return vec3<f32>(0.0);
     }
-    let p_rho2 = select(q / (rho * rho), q, PRESSURE == 1u);
-    let c = select(1.0, 2.0, PRESSURE == 1u);
+    let p_rho2 = select(q / (rho * rho), q, SYMMETRIC_PRESSURE == 1u);
+    let c = select(1.0, 2.0, SYMMETRIC_PRESSURE == 1u);
     return wall_s[i].xyz * (-(c * p_rho2) * sim.rest_density);
 }
 
@@ -91,8 +91,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let xi = o.x;
     var f = vec3<f32>(0.0);
     var a = vec3<f32>(0.0);
-    let counts = select(0u, nbr_count[i], NLIST != 0u);
-    if NLIST != 0u && list_fits(counts) {
+    let counts = select(0u, nbr_count[i], NEIGHBOUR_SLOTS != 0u);
+    if NEIGHBOUR_SLOTS != 0u && list_fits(counts) {
         // One loop over the neighbours, the next word loaded when a word's bits run
         // out: the lanes stay in step (a loop per word diverged; docs/gpu.md).
         let half = list_half();
@@ -133,7 +133,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
     }
     var acc = f / o.rho + a + step.gravity.xyz + wall_accel(i, o.q, o.rho);
-    if CENTRAL != 0u && step.central_on != 0u {
+    if CENTRAL_FORCE != 0u && step.central_on != 0u {
         let to = step.central.xyz - xi;
         let dist = sqrt(dot(to, to));
         if dist > sim.central_eps && dist <= step.central.w {

@@ -3,15 +3,15 @@
 // and `forces` (which walks it). The stage declares `start`, the cell starts.
 // docs/gpu.md, neighbour lists.
 
-// u32 slots per particle for its neighbours, NLIST / 2 in each of two buffers (so that
+// u32 slots per particle for its neighbours, NEIGHBOUR_SLOTS / 2 in each of two buffers (so that
 // each fits one storage binding); 0: no lists, forces scans the cells. A list is words
 // (s, bits): neighbour s + b for each set bit b, in cell order; a particle with more than
-// NLIST / 2 words keeps only its counts, and forces scans the cells for it.
-override NLIST: u32 = 0u;
+// NEIGHBOUR_SLOTS / 2 words keeps only its counts, and forces scans the cells for it.
+override NEIGHBOUR_SLOTS: u32 = 0u;
 
 // Words of a list in each buffer.
 fn list_half() -> u32 {
-    return NLIST / 4u;
+    return NEIGHBOUR_SLOTS / 4u;
 }
 
 // A particle's neighbour count (bits 0–15) and its list's words (16–31), as

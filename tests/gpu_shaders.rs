@@ -4,6 +4,8 @@
 
 use sphview::gpu::shareable::{Mat4x4, Vec4, storage_bytes, uniform_bytes};
 use sphview::gpu::{SHADERS, Specialisation};
+use sphview::sim::kernels::KernelSet;
+use sphview::sim::plan::{Features, ViscosityTerm};
 use wgpu::naga;
 
 fn module(text: &str, name: &str) -> naga::Module {
@@ -25,24 +27,27 @@ fn validate(m: &naga::Module, name: &str) -> naga::valid::ModuleInfo {
 fn specialisations() -> Vec<Specialisation> {
     let mut out = Vec::new();
     for dim in [2, 3] {
-        for bspline in [false, true] {
-            for viscosity in 0..3 {
+        for kernel in [KernelSet::Muller, KernelSet::Bspline] {
+            for viscosity in [ViscosityTerm::None, ViscosityTerm::Laplacian, ViscosityTerm::Monaghan] {
                 for tait in [false, true] {
-                    for central in [false, true] {
+                    for central_force in [false, true] {
                         for friction in [false, true] {
-                            for (symmetric, wall) in [(false, false), (false, true), (true, false), (true, true)] {
-                                for neighbours in [0, 56] {
-                                    out.push(Specialisation {
+                            for (symmetric_pressure, wall_density) in
+                                [(false, false), (false, true), (true, false), (true, true)]
+                            {
+                                for neighbour_slots in [0, 56] {
+                                    let features = Features {
                                         dim,
-                                        bspline,
+                                        kernel,
                                         viscosity,
                                         tait,
-                                        central,
+                                        central_force,
                                         friction,
-                                        symmetric,
-                                        wall,
-                                        neighbours,
-                                    });
+                                        v_max: false,
+                                        symmetric_pressure,
+                                        wall_density,
+                                    };
+                                    out.push(Specialisation { features, neighbour_slots });
                                 }
                             }
                         }

@@ -4,7 +4,7 @@
 use sphview::gpu::Specialisation;
 use sphview::scene::Scene;
 use sphview::sim::params::Params;
-use sphview::sim::plan::{Plan, Stage, ViscosityTerm};
+use sphview::sim::plan::{Features, Plan, Stage, ViscosityTerm};
 use std::path::Path;
 
 fn plan(path: &str) -> (Plan, Specialisation) {
@@ -35,14 +35,14 @@ fn the_central_force_is_only_compiled_in_when_the_timeline_has_one() {
     assert!(terms(&with, Stage::Forces).contains(&"central force"));
     assert!(terms(&with, Stage::Integrate).contains(&"friction"));
     let forces = sphview::gpu::forces::SHADER.text();
-    assert!(spec.constants(&forces).contains(&("CENTRAL", 1.0)));
+    assert!(spec.constants(&forces).contains(&("CENTRAL_FORCE", 1.0)));
 
     let (without, spec) = plan("scenes/dam-break-2d.toml");
     assert!(!without.features.central_force && !without.features.friction);
     assert!(!terms(&without, Stage::Forces).contains(&"central force"));
     assert!(!terms(&without, Stage::Integrate).contains(&"friction"));
     assert_eq!(without.features.dim, 2);
-    assert!(spec.constants(&forces).contains(&("CENTRAL", 0.0)));
+    assert!(spec.constants(&forces).contains(&("CENTRAL_FORCE", 0.0)));
     assert!(spec.constants(&forces).contains(&("DIM", 2.0)));
     let integrate = sphview::gpu::integrate::SHADER.text();
     assert!(spec.constants(&integrate).contains(&("FRICTION", 0.0)));
@@ -52,9 +52,9 @@ fn the_central_force_is_only_compiled_in_when_the_timeline_has_one() {
 fn viscosity_terms_follow_the_scene() {
     let base = Scene::load(Path::new("scenes/dam-break-2d.toml")).unwrap();
     for (visc, term, constant) in [
-        (sphview::scene::Viscosity::Laplacian { mu: 0.0 }, ViscosityTerm::None, 2.0),
-        (sphview::scene::Viscosity::Laplacian { mu: 0.5 }, ViscosityTerm::Laplacian, 0.0),
-        (sphview::scene::Viscosity::Monaghan { alpha: 0.05, beta: 0.0, eta2: 0.01 }, ViscosityTerm::Monaghan, 1.0),
+        (sphview::scene::Viscosity::Laplacian { mu: 0.0 }, ViscosityTerm::None, 0.0),
+        (sphview::scene::Viscosity::Laplacian { mu: 0.5 }, ViscosityTerm::Laplacian, 1.0),
+        (sphview::scene::Viscosity::Monaghan { alpha: 0.05, beta: 0.0, eta2: 0.01 }, ViscosityTerm::Monaghan, 2.0),
     ] {
         let mut s = base.clone();
         s.sph.viscosity = visc;
@@ -64,7 +64,7 @@ fn viscosity_terms_follow_the_scene() {
         let forces = terms(&plan, Stage::Forces);
         assert_eq!(forces.iter().any(|t| t.contains("viscosity")), term != ViscosityTerm::None, "{forces:?}");
         let text = sphview::gpu::forces::SHADER.text();
-        assert!(Specialisation::of(&p).constants(&text).contains(&("VISC", constant)));
+        assert!(Specialisation::of(&p).constants(&text).contains(&("VISCOSITY", constant)));
     }
 }
 
@@ -77,8 +77,9 @@ fn the_bench_pair_differs_only_by_the_central_force_code() {
     assert!((8_000..12_000).contains(&n), "{n} particles for 10 000 asked");
     assert_eq!(n, sphview::sim::init::particle_count(&dormant));
     let (a, b) = (Specialisation::of(&Params::new(&plain)), Specialisation::of(&Params::new(&dormant)));
-    assert!(!a.central && b.central && b.friction);
-    assert_eq!(Specialisation { central: false, friction: false, ..b }, a);
+    let (a, b) = (a.features, b.features);
+    assert!(!a.central_force && b.central_force && b.friction);
+    assert_eq!(Features { central_force: false, friction: false, ..b }, a);
     // Dormant: never on during the timed steps.
     assert!(Params::new(&dormant).timeline.at(10.0).central.is_none());
 }
@@ -90,10 +91,10 @@ fn pressure_form_and_wall_terms_follow_the_scene() {
     assert!(terms(&product, Stage::Forces).contains(&"symmetric pressure"));
     assert!(terms(&product, Stage::Forces).contains(&"wall pressure"));
     assert!(terms(&product, Stage::Density).contains(&"wall density"));
-    assert!(spec.symmetric && spec.wall);
+    assert!(spec.features.symmetric_pressure && spec.features.wall_density);
     let (thesis, spec) = plan("scenes/thesis-3d.toml");
     assert!(!thesis.features.symmetric_pressure && !thesis.features.wall_density);
     assert!(terms(&thesis, Stage::Forces).contains(&"müller pressure"));
     assert!(!terms(&thesis, Stage::Density).contains(&"wall density"));
-    assert!(!spec.symmetric && !spec.wall);
+    assert!(!spec.features.symmetric_pressure && !spec.features.wall_density);
 }

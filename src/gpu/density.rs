@@ -39,7 +39,7 @@ impl DensityPass {
         density: &wgpu::Buffer,
         pressure: &wgpu::Buffer,
     ) -> Self {
-        Self::build(ctx, Specialisation { neighbours: 0, ..spec }, b, density, pressure)
+        Self::build(ctx, Specialisation { neighbour_slots: 0, ..spec }, b, density, pressure)
     }
 
     fn build(

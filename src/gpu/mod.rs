@@ -27,6 +27,9 @@ pub mod surface;
 pub use context::Context;
 pub use solver::GpuSolver;
 
+use crate::sim::kernels::KernelSet;
+use crate::sim::plan::{Features, Plan, ViscosityTerm};
+
 /// Threads per workgroup in every pass (WG in common.wgsl).
 pub const WORKGROUP: u32 = 256;
 /// Most workgroups per dispatch dimension (WebGPU's limit).
@@ -104,75 +107,55 @@ pub const SHADERS: [ShaderSource; 13] = [
     sensor::SHADER,
 ];
 
-/// The specialisation of a scene: the plan's features as override constants shared by
-/// every pipeline, so code a scene does not use is not compiled in.
+/// The specialisation of a scene: the plan's features and the neighbour-list slots as
+/// override constants shared by every pipeline, so code a scene does not use is not
+/// compiled in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Specialisation {
-    pub dim: u32,
-    pub bspline: bool,
-    /// 0 Laplacian, 1 Monaghan, 2 none.
-    pub viscosity: u32,
-    pub tait: bool,
-    pub central: bool,
-    pub friction: bool,
-    pub symmetric: bool,
-    pub wall: bool,
-    /// Neighbour-list slots per particle (NLIST); 0: `forces` scans the cells
-    /// (src/gpu/neighbours.rs picks it for the solver's buffers).
-    pub neighbours: u32,
+    pub features: Features,
+    /// Neighbour-list slots per particle (`NEIGHBOUR_SLOTS`); 0: `forces` scans the
+    /// cells (src/gpu/neighbours.rs picks it for the solver's buffers).
+    pub neighbour_slots: u32,
 }
 
 impl Specialisation {
     pub fn of(p: &crate::sim::params::Params) -> Self {
-        use crate::sim::plan::{Plan, ViscosityTerm};
-        let f = Plan::of(p).features;
-        Self {
-            dim: f.dim,
-            bspline: f.kernel == crate::sim::kernels::KernelSet::Bspline,
-            viscosity: match f.viscosity {
-                ViscosityTerm::Laplacian => 0,
-                ViscosityTerm::Monaghan => 1,
-                ViscosityTerm::None => 2,
-            },
-            tait: f.tait,
-            central: f.central_force,
-            friction: f.friction,
-            symmetric: f.symmetric_pressure,
-            wall: f.wall_density,
-            neighbours: 0,
-        }
+        Self { features: Plan::of(p).features, neighbour_slots: 0 }
     }
 
     /// No optional feature (for passes that use none, and test hooks).
     pub fn plain(dim: u32) -> Self {
-        Self {
+        let features = Features {
             dim,
-            bspline: false,
-            viscosity: 0,
+            kernel: KernelSet::Muller,
+            viscosity: ViscosityTerm::None,
             tait: false,
-            central: false,
+            central_force: false,
             friction: false,
-            symmetric: false,
-            wall: false,
-            neighbours: 0,
-        }
+            v_max: false,
+            symmetric_pressure: false,
+            wall_density: false,
+        };
+        Self { features, neighbour_slots: 0 }
     }
 
-    /// The overrides the module `src` declares (naga rejects unknown names).
+    /// The overrides the module `src` declares (naga rejects unknown names): each
+    /// feature under its own name in upper case.
     pub fn constants(&self, src: &str) -> Vec<(&'static str, f64)> {
+        let f = &self.features;
         let flag = |b: bool| f64::from(u8::from(b));
         let all = [
-            ("DIM", f64::from(self.dim)),
-            ("KERNEL", flag(self.bspline)),
-            ("VISC", f64::from(self.viscosity)),
-            ("EOS", flag(self.tait)),
-            ("CENTRAL", flag(self.central)),
-            ("FRICTION", flag(self.friction)),
-            ("PRESSURE", flag(self.symmetric)),
-            ("WALL", flag(self.wall)),
-            ("NLIST", f64::from(self.neighbours)),
+            ("DIM", f64::from(f.dim)),
+            ("KERNEL", f64::from(f.kernel as u32)),
+            ("VISCOSITY", f64::from(f.viscosity as u32)),
+            ("TAIT", flag(f.tait)),
+            ("CENTRAL_FORCE", flag(f.central_force)),
+            ("FRICTION", flag(f.friction)),
+            ("SYMMETRIC_PRESSURE", flag(f.symmetric_pressure)),
+            ("WALL_DENSITY", flag(f.wall_density)),
+            ("NEIGHBOUR_SLOTS", f64::from(self.neighbour_slots)),
         ];
-        all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}"))).collect()
+        all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}:"))).collect()
     }
 }
 

@@ -99,7 +99,7 @@ impl GpuSolver {
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
         let buffers = Buffers::new(&ctx, &params, points, slots)?;
-        let spec = Specialisation { neighbours: buffers.slots, ..Specialisation::of(&params) };
+        let spec = Specialisation { neighbour_slots: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let grid = GridPass::new(&ctx, spec, &buffers);
         let scan = PrefixSum::new(&ctx, &buffers.count, buffers.cells + 1);
@@ -165,7 +165,7 @@ impl GpuSolver {
     }
 
     pub fn specialisation(&self) -> Specialisation {
-        Specialisation { neighbours: self.buffers.slots, ..Specialisation::of(&self.params) }
+        Specialisation { neighbour_slots: self.buffers.slots, ..Specialisation::of(&self.params) }
     }
 
     /// Re-sorts the particles at their current positions (the `grid`, `prefix_sum` and

@@ -17,14 +17,15 @@ use super::real::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// The kernel family of a scene (docs/model.md, kernels).
+/// The kernel family of a scene (docs/model.md, kernels); the discriminant is the
+/// shaders' `KERNEL` (shaders/common.wgsl).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KernelSet {
     /// poly6 density, spiky pressure gradient, viscosity-kernel Laplacian.
-    Muller,
+    Muller = 0,
     /// Monaghan–Lattanzio cubic B-spline for density and pressure gradient.
-    Bspline,
+    Bspline = 1,
 }
 
 /// Kernel constants for one dimension, smoothing length and kernel family.

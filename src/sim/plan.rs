@@ -60,15 +60,18 @@ impl GpuPass {
     }
 }
 
-/// The viscosity term a scene needs.
+/// The viscosity term a scene needs; the discriminant is the shaders' `VISCOSITY`
+/// (shaders/common.wgsl).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ViscosityTerm {
-    None,
-    Laplacian,
-    Monaghan,
+    None = 0,
+    Laplacian = 1,
+    Monaghan = 2,
 }
 
-/// What the step's shaders and stages must contain for a scene.
+/// What the step's shaders and stages must contain for a scene. The GPU passes are
+/// specialised on these (`gpu::Specialisation`), each by an override constant of the same
+/// name in upper case (shaders/common.wgsl), `v_max` apart (a uniform's sign).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Features {
     pub dim: u32,
