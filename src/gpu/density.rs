@@ -1,6 +1,6 @@
 //! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
 
-use super::solver::Buffers;
+use super::buffers::Buffers;
 use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 
 pub const SHADER: ShaderSource = ShaderSource {
@@ -39,7 +39,7 @@ impl DensityPass {
         density: &wgpu::Buffer,
         pressure: &wgpu::Buffer,
     ) -> Self {
-        Self::build(ctx, Specialisation { neighbours: 0, ..spec }, b, density, pressure)
+        Self::build(ctx, Specialisation { neighbour_slots: 0, ..spec }, b, density, pressure)
     }
 
     fn build(

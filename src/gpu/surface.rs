@@ -6,10 +6,12 @@
 //! are written on the GPU, so drawing needs no readback.
 
 use super::append::AppendPass;
+use super::buffers::{Inputs, SURFEL, SurfelBuffers};
 use super::context::GpuError;
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
 use super::sensor::SensorPass;
+use super::shareable::{Vec4, read_storage, uniform_bytes};
 use super::{Context, GpuSolver, curve, spheres};
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
@@ -19,66 +21,8 @@ use crate::surface::sensor::{SensorParams, SliceFrame};
 use crate::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel};
 use wgpu::util::DeviceExt;
 
-/// The buffers the extraction stages read.
-pub struct Inputs<'a> {
-    pub sim: &'a wgpu::Buffer,
-    pub surf: &'a wgpu::Buffer,
-    pub start: &'a wgpu::Buffer,
-    pub pos_s: &'a wgpu::Buffer,
-    pub rho_s: &'a wgpu::Buffer,
-    pub p_s: &'a wgpu::Buffer,
-}
-
-/// The surfel array (bound to its first `capacity` entries), the counter and the
-/// indirect draw arguments.
-pub struct SurfelBuffers {
-    pub surfels: wgpu::Buffer,
-    pub counter: wgpu::Buffer,
-    pub indirect: wgpu::Buffer,
-    capacity: u32,
-}
-
-/// Bytes per surfel.
-const SURFEL: u64 = std::mem::size_of::<Surfel>() as u64;
-/// The guard region's fill (an f32 NaN pattern no pass writes).
-pub const GUARD_WORD: u32 = 0xFFFF_FFFF;
-
-impl SurfelBuffers {
-    /// `guard` surfels past the bound range are filled with `GUARD_WORD` (tests check
-    /// that no pass writes there).
-    fn new(ctx: &Context, capacity: u32, guard: u32) -> Result<Self, GpuError> {
-        let bytes = SURFEL * u64::from(capacity.max(1) + guard);
-        ctx.check_storage("the surfels", bytes)?;
-        let d = &ctx.device;
-        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let mut fill = vec![0u32; (bytes / 4) as usize];
-        fill[(SURFEL / 4 * u64::from(capacity.max(1))) as usize..].fill(GUARD_WORD);
-        Ok(Self {
-            surfels: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("surfels"),
-                contents: bytemuck::cast_slice(&fill),
-                usage,
-            }),
-            counter: d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("surfel counter"),
-                size: 4,
-                usage,
-                mapped_at_creation: false,
-            }),
-            indirect: d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("surfel draw arguments"),
-                size: std::mem::size_of::<wgpu::util::DrawIndirectArgs>() as u64,
-                usage: usage | wgpu::BufferUsages::INDIRECT,
-                mapped_at_creation: false,
-            }),
-            capacity: capacity.max(1),
-        })
-    }
-
-    pub fn bound_bytes(&self) -> u64 {
-        SURFEL * u64::from(self.capacity)
-    }
-}
+/// The guard region's fill (tests read it back).
+pub use super::buffers::GUARD_WORD;
 
 /// Sizes and the optional sensor.
 #[derive(Clone, Copy, Debug, Default)]
@@ -127,8 +71,8 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
     };
     let g = Corners::new(&p.container, sp.resolution);
     Surf {
-        window: [lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32],
-        grid: [g.min[0], g.min[1], g.cell[0], g.cell[1]],
+        window: Vec4([lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32]),
+        grid: Vec4([g.min[0], g.min[1], g.cell[0], g.cell[1]]),
         k: sp.template_points,
         steps: sp.descent_steps,
         field: u32::from(sp.field == FieldKind::ZhuBridson),
@@ -146,8 +90,8 @@ fn container_bounds(p: &Params) -> ([f64; 3], [f64; 3]) {
 }
 
 fn sensor_uniform(f: &SliceFrame, sp: &SensorParams) -> Sensor {
-    let v = |a: [f32; 3]| [a[0], a[1], a[2], 0.0];
-    Sensor { origin: v(f.origin), du: v(f.du), dv: v(f.dv), k: f.k, quantity: sp.quantity.code(), pad0: 0, pad1: 0 }
+    let v = |a: [f32; 3]| Vec4([a[0], a[1], a[2], 0.0]);
+    Sensor { origin: v(f.origin), du: v(f.du), dv: v(f.dv), k: f.k, quantity: sp.quantity.code() }
 }
 
 impl SurfacePasses {
@@ -168,7 +112,7 @@ impl SurfacePasses {
         let p_s = storage("surface pressure", word);
         let surf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("surface constants"),
-            contents: bytemuck::bytes_of(&surf_uniform(p, sp)),
+            contents: &uniform_bytes(&surf_uniform(p, sp)),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let mut template: Vec<[f32; 4]> = sp.template(p.support).iter().map(|e| [e[0], e[1], e[2], 0.0]).collect();
@@ -201,7 +145,7 @@ impl SurfacePasses {
                 let frame = SliceFrame::new(&ssp, p.dim, bounds.0, bounds.1)?;
                 let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sensor constants"),
-                    contents: bytemuck::bytes_of(&sensor_uniform(&frame, &ssp)),
+                    contents: &uniform_bytes(&sensor_uniform(&frame, &ssp)),
                     usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 });
                 let side = u64::from(ssp.k + 1);
@@ -256,7 +200,7 @@ impl SurfacePasses {
     }
 
     pub fn capacity(&self) -> u32 {
-        self.out.capacity
+        self.out.capacity()
     }
 
     /// Surfels asked for by the last run (kept or not).
@@ -266,16 +210,16 @@ impl SurfacePasses {
 
     /// Surfels the last run could not store.
     pub fn overflow(&self, ctx: &Context) -> Result<u32, GpuError> {
-        Ok(self.wanted(ctx)?.saturating_sub(self.out.capacity))
+        Ok(self.wanted(ctx)?.saturating_sub(self.out.capacity()))
     }
 
     /// The stored surfels (in the GPU's append order).
     pub fn read_surfels(&self, ctx: &Context) -> Result<Vec<Surfel>, GpuError> {
-        let n = self.wanted(ctx)?.min(self.out.capacity);
+        let n = self.wanted(ctx)?.min(self.out.capacity());
         if n == 0 {
             return Ok(Vec::new());
         }
-        Ok(bytemuck::cast_slice(&ctx.read(&self.out.surfels, 0, SURFEL * u64::from(n))?).to_vec())
+        Ok(read_storage(&ctx.read(&self.out.surfels, 0, SURFEL * u64::from(n))?))
     }
 
     /// The whole surfel buffer, guard included, as words (tests).
@@ -313,7 +257,7 @@ impl SurfacePasses {
             .into());
         }
         let frame = SliceFrame::new(sp, s.dim, s.bounds.0, s.bounds.1)?;
-        ctx.queue.write_buffer(&s.uniform, 0, bytemuck::bytes_of(&sensor_uniform(&frame, sp)));
+        ctx.queue.write_buffer(&s.uniform, 0, &uniform_bytes(&sensor_uniform(&frame, sp)));
         Ok(())
     }
 }

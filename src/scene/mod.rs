@@ -205,15 +205,16 @@ pub enum NegativePressure {
     Keep,
 }
 
-/// The kernel family (docs/model.md, kernels).
+/// The kernel family (docs/model.md, kernels); the discriminant is the shaders'
+/// `KERNEL` (shaders/common.wgsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KernelSet {
     /// poly6 density, spiky pressure gradient, viscosity-kernel Laplacian.
     #[default]
-    Muller,
+    Muller = 0,
     /// Monaghan–Lattanzio cubic B-spline for density and pressure gradient.
-    Bspline,
+    Bspline = 1,
 }
 
 impl KernelSet {
