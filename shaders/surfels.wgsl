@@ -1,13 +1,6 @@
-// The surfel output (src/surface/mod.rs `Surfel`, src/gpu/surface.rs): an append
-// through an atomic counter that never writes past the bound array, and the indirect
-// draw arguments. The including stage declares `surfels`, `counter` and `indirect`.
-
-struct Surfel {
-    pos: vec3<f32>,
-    radius: f32,
-    normal: vec3<f32>,
-    value: f32,
-}
+// The surfel output (src/gpu/surface.rs): an append through an atomic counter that
+// never writes past the bound array, and the indirect draw arguments. The including
+// stage declares `surfels`, `counter` and `indirect`.
 
 // counter[0] counts every surfel asked for, kept or not: beyond arrayLength(&surfels)
 // the excess is the overflow the host reports.

@@ -39,10 +39,11 @@ mod gpu_common;
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
+use sphview::gpu::Context;
 use sphview::gpu::collide::{Segment, collide};
+use sphview::gpu::pipeline::{MAX_GROUPS, WORKGROUP, groups};
 use sphview::gpu::prefix_sum::PrefixSum;
 use sphview::gpu::shareable::Vec4;
-use sphview::gpu::{Context, MAX_GROUPS, WORKGROUP, groups};
 use sphview::sim::container::{RoundedBox, WallResponse, restitution};
 use sphview::sim::real::Vec3;
 use wgpu::util::DeviceExt;

@@ -1,7 +1,9 @@
-//! Every WGSL file parses and validates with naga (no GPU needed), in 2D and 3D and
-//! for every specialisation (neighbour lists on and off), and the Rust uniform structs
-//! match naga's layouts.
+//! Every WGSL module parses and validates with naga (no GPU needed): the compute
+//! shaders in 2D and 3D and for every specialisation (neighbour lists on and off), and
+//! the viewer's; their includes are assembled once each, each one a shader lists is
+//! needed, and the Rust structs shared with them match naga's layouts.
 
+use sphview::gpu::shader::ShaderSource;
 use sphview::gpu::shareable::{Mat4x4, Vec4, storage_bytes, uniform_bytes};
 use sphview::gpu::{SHADERS, Specialisation};
 use sphview::sim::kernels::KernelSet;
@@ -165,16 +167,16 @@ fn check(wgsl: (u32, Vec<(String, u32, u32)>), rust: (Vec<u8>, Vec<(String, Vec<
     }
 }
 
+/// Every shader: the compute stages' and the viewer's.
+fn all_shaders() -> impl Iterator<Item = ShaderSource> {
+    SHADERS.into_iter().chain(sphview::view::render::SHADERS)
+}
+
 fn text_of(name: &str) -> String {
-    match SHADERS.iter().find(|s| s.name == name) {
+    match all_shaders().find(|s| s.name == name) {
         Some(s) => s.text(),
         None => panic!("no shader {name}"),
     }
-}
-
-/// A viewer shader as src/view/render/mod.rs assembles it: common.wgsl, then the file.
-fn view_text(body: &str) -> String {
-    format!("{}\n{body}", include_str!("../shaders/view/common.wgsl"))
 }
 
 #[test]
@@ -251,40 +253,71 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
         rust_layout!(storage_bytes, Outcome { point, normal, pos, vel }),
         "Outcome",
     );
-    let common = module(&view_text(""), "view common");
+    let impostors = module(&text_of("view/impostors.wgsl"), "view impostors");
     check(
-        struct_layout(&common, "Globals"),
+        struct_layout(&impostors, "Globals"),
         rust_layout!(
             uniform_bytes,
             Globals { view_proj, view, proj, model, light, ramp, fluid, glass, outline, modes }
         ),
         "Globals",
     );
-    let view_sensor = module(&view_text(include_str!("../shaders/view/sensor.wgsl")), "view sensor");
+    let view_sensor = module(&text_of("view/sensor.wgsl"), "view sensor");
     check(
         struct_layout(&view_sensor, "Sensor"),
         rust_layout!(uniform_bytes, SensorUniform { lo, hi, mode, values }),
         "view Sensor",
     );
-    let splats = module(&view_text(include_str!("../shaders/view/splats.wgsl")), "view splats");
-    check(
-        struct_layout(&splats, "Surfel"),
-        rust_layout!(storage_bytes, Surfel { pos, radius, normal, value }),
-        "view Surfel",
-    );
 }
 
 #[test]
-fn every_include_resolves_and_an_unknown_one_fails() {
-    for src in SHADERS {
-        assert!(src.try_text().is_ok(), "{}: {:?}", src.name, src.try_text().err());
-        for inc in src.includes {
-            assert!(sphview::gpu::INCLUDES.iter().any(|(n, _)| n == inc), "{}: {inc}", src.name);
+fn the_viewer_shaders_parse_and_validate() {
+    for src in sphview::view::render::SHADERS {
+        validate(&module(&src.text(), src.name), src.name);
+    }
+}
+
+#[test]
+fn each_include_comes_once_after_the_includes_it_needs() {
+    for src in all_shaders() {
+        let order = src.includes_in_order();
+        for (k, inc) in order.iter().enumerate() {
+            assert_eq!(order.iter().filter(|o| o.name == inc.name).count(), 1, "{}: {} twice", src.name, inc.name);
+            for need in inc.needs {
+                assert!(
+                    order[..k].iter().any(|o| o.name == need.name),
+                    "{}: {} before {}",
+                    src.name,
+                    inc.name,
+                    need.name
+                );
+            }
+        }
+        assert!(src.includes.iter().all(|i| order.iter().any(|o| o.name == i.name)), "{}", src.name);
+    }
+}
+
+/// Each include a shader lists is needed: without it (unless another include brings
+/// it in) the module no longer parses or validates. So a missing include fails loudly,
+/// naming the shader, and a shader lists no include it does not use.
+#[test]
+fn each_listed_include_is_needed() {
+    for src in all_shaders() {
+        for (k, inc) in src.includes.iter().enumerate() {
+            let rest: Vec<_> = src.includes.iter().enumerate().filter(|&(j, _)| j != k).map(|(_, &i)| i).collect();
+            let less = ShaderSource { includes: Vec::leak(rest), ..src };
+            if less.includes_in_order().iter().any(|o| o.name == inc.name) {
+                continue;
+            }
+            let text = less.text();
+            let valid = naga::front::wgsl::parse_str(&text).ok().is_some_and(|m| {
+                naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+                    .validate(&m)
+                    .is_ok()
+            });
+            assert!(!valid, "{} validates without {}, which it lists", src.name, inc.name);
         }
     }
-    let bad = sphview::gpu::ShaderSource { name: "bad.wgsl", includes: &["kernel.wgsl"], body: "" };
-    assert_eq!(bad.try_text(), Err("kernel.wgsl"));
-    assert!(std::panic::catch_unwind(|| bad.text()).is_err());
 }
 
 /// The value of a WGSL `const NAME: u32` of a module.

@@ -1,13 +1,6 @@
 // The surface as instanced oriented splats read from a surfel buffer (src/view/render/splats.rs):
 // a disc perpendicular to each surfel's normal in 3D, a segment along the level curve in 2D;
-// opaque, or "diffuse": fading from the centre and blended.
-
-struct Surfel {
-    pos: vec3<f32>,
-    radius: f32,
-    normal: vec3<f32>,
-    value: f32,
-}
+// opaque, or "diffuse": fading from the centre and blended. `Surfel`: shaders/surfel.wgsl.
 
 @group(1) @binding(0) var<storage, read> surfels: array<Surfel>;
 

@@ -3,7 +3,9 @@
 //! then `finish` (one workgroup) turns the count into the indirect draw arguments.
 
 use super::buffers::{Inputs, SurfelBuffers};
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{ShaderSource, Specialisation};
 
 pub struct AppendPass {
     main: wgpu::ComputePipeline,
@@ -26,14 +28,14 @@ impl AppendPass {
     ) -> Self {
         use Bind::*;
         let label = src.name.trim_end_matches(".wgsl");
-        let mut binds = vec![Uniform, Uniform, Read, Read, Read];
-        binds.extend(extra.iter().map(|_| Read));
-        binds.extend([ReadWrite; 3]);
-        let bgl = layout(ctx, label, &binds);
-        let mut entries = vec![(i.sim, None), (i.surf, None), (i.start, None), (i.pos_s, None), (i.rho_s, None)];
-        entries.extend(extra.iter().map(|&b| (b, None)));
-        entries.extend([(&out.surfels, Some(out.bound_bytes())), (&out.counter, None), (&out.indirect, None)]);
-        let bg = bind_group(ctx, label, &bgl, &entries);
+        let mut bindings = vec![Uniform(i.sim), Uniform(i.surf), Read(i.start), Read(i.pos_s), Read(i.rho_s)];
+        bindings.extend(extra.iter().map(|&b| Read(b)));
+        bindings.extend([
+            ReadWriteFirst(&out.surfels, out.bound_bytes()),
+            ReadWrite(&out.counter),
+            ReadWrite(&out.indirect),
+        ]);
+        let (bgl, bg) = bind(ctx, label, &bindings);
         Self {
             main: pipeline(ctx, src, "main", spec, &bgl),
             finish: pipeline(ctx, src, "finish", spec, &bgl),

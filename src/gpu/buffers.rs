@@ -2,8 +2,7 @@
 //! step's stages) and the surface passes' inputs and surfel outputs, so that a stage
 //! imports the buffers it binds and not the solver or the surface passes that build it.
 
-use super::Context;
-use super::context::GpuError;
+use super::context::{Context, GpuError};
 use super::neighbours;
 use super::params::{Sim, Step};
 use super::shareable::uniform_bytes;

@@ -3,15 +3,16 @@
 //! runs) over a batch of segments, each with its own box, through shaders/collide.wgsl.
 //! The solver does not use it.
 
-use super::context::GpuError;
+use super::context::{Context, GpuError};
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
 use super::shareable::{Vec4, read_storage, storage_bytes};
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 use encase::{ShaderSize, ShaderType};
 use wgpu::util::DeviceExt;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "collide.wgsl",
-    includes: &["container.wgsl"],
+    includes: &[&COMMON, &CONTAINER],
     body: include_str!("../../shaders/collide.wgsl"),
 };
 
@@ -59,10 +60,8 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let bgl = layout(ctx, "collide", &[Bind::Read, Bind::ReadWrite]);
-    let spec = Specialisation::plain(dim);
-    let pipe = pipeline(ctx, &SHADER, "main", spec, &bgl);
-    let bg = bind_group(ctx, "collide", &bgl, &[(&segs, None), (&out, None)]);
+    let (bgl, bg) = bind(ctx, "collide", &[Bind::Read(&segs), Bind::ReadWrite(&out)]);
+    let pipe = pipeline(ctx, &SHADER, "main", Specialisation::plain(dim), &bgl);
     let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("collide") });
     {
         let mut pass =

@@ -3,11 +3,12 @@
 
 use super::append::AppendPass;
 use super::buffers::{Inputs, SurfelBuffers};
-use super::{Context, ShaderSource, Specialisation};
+use super::context::Context;
+use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "curve.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "field.wgsl", "surfels.wgsl"],
+    includes: &[&COMMON, &CONTAINER, &FIELD, &SURFELS],
     body: include_str!("../../shaders/curve.wgsl"),
 };
 

@@ -1,18 +1,16 @@
 //! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, DENSITY, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
 
-pub const SHADER: ShaderSource = ShaderSource {
-    name: "density.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl"],
-    body: include_str!("../../shaders/density.wgsl"),
-};
+pub const SHADER: ShaderSource = ShaderSource { name: DENSITY.name, includes: DENSITY.needs, body: DENSITY.text };
 
 /// The same stage on adapters with subgroups: entry `main_sg` (docs/gpu.md, subgroups).
 pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
     name: "density_sg.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "wall.wgsl", "density.wgsl"],
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &DENSITY],
     body: include_str!("../../shaders/density_sg.wgsl"),
 };
 
@@ -50,33 +48,24 @@ impl DensityPass {
         pressure: &wgpu::Buffer,
     ) -> Self {
         use Bind::*;
-        let bgl = layout(
+        let (bgl, bg) = bind(
             ctx,
             "density",
             &[
-                Uniform, Read, Read, Read, ReadWrite, ReadWrite, Read, ReadWrite, ReadWrite, ReadWrite, Read,
-                ReadWrite, ReadWrite, ReadWrite,
-            ],
-        );
-        let bg = bind_group(
-            ctx,
-            "density",
-            &bgl,
-            &[
-                (&b.sim, None),
-                (&b.count, None),
-                (&b.cell_s, None),
-                (&b.pos_s, None),
-                (density, None),
-                (pressure, None),
-                (&b.wall_table, None),
-                (&b.nbr, None),
-                (&b.nbr_hi, None),
-                (&b.nbr_count, None),
-                (&b.vel_s, None),
-                (&b.xq_s, None),
-                (&b.vr_s, None),
-                (&b.wall_s, None),
+                Uniform(&b.sim),
+                Read(&b.count),
+                Read(&b.cell_s),
+                Read(&b.pos_s),
+                ReadWrite(density),
+                ReadWrite(pressure),
+                Read(&b.wall_table),
+                ReadWrite(&b.nbr),
+                ReadWrite(&b.nbr_hi),
+                ReadWrite(&b.nbr_count),
+                Read(&b.vel_s),
+                ReadWrite(&b.xq_s),
+                ReadWrite(&b.vr_s),
+                ReadWrite(&b.wall_s),
             ],
         );
         let pipe = if ctx.subgroups {

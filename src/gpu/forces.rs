@@ -2,11 +2,13 @@
 //! gravity and the central force come from the step's uniform entry.
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "forces.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl"],
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS],
     body: include_str!("../../shaders/forces.wgsl"),
 };
 
@@ -19,26 +21,21 @@ pub struct ForcesPass {
 impl ForcesPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
-        let mut binds = vec![Uniform, StepUniform];
-        binds.extend([Read; 4]);
-        binds.extend([ReadWrite, Read, Read, Read, Read]);
-        let bgl = layout(ctx, "forces", &binds);
-        let bg = bind_group(
+        let (bgl, bg) = bind(
             ctx,
             "forces",
-            &bgl,
             &[
-                (&b.sim, None),
-                (&b.steps, Some(b.step_size)),
-                (&b.count, None),
-                (&b.cell_s, None),
-                (&b.xq_s, None),
-                (&b.vr_s, None),
-                (&b.accel, None),
-                (&b.wall_s, None),
-                (&b.nbr, None),
-                (&b.nbr_hi, None),
-                (&b.nbr_count, None),
+                Uniform(&b.sim),
+                StepUniform(&b.steps, b.step_size),
+                Read(&b.count),
+                Read(&b.cell_s),
+                Read(&b.xq_s),
+                Read(&b.vr_s),
+                ReadWrite(&b.accel),
+                Read(&b.wall_s),
+                Read(&b.nbr),
+                Read(&b.nbr_hi),
+                Read(&b.nbr_count),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

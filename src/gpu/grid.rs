@@ -2,10 +2,12 @@
 //! particle's cell and its rank in that cell, counting.
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource =
-    ShaderSource { name: "grid.wgsl", includes: &[], body: include_str!("../../shaders/grid.wgsl") };
+    ShaderSource { name: "grid.wgsl", includes: &[&COMMON], body: include_str!("../../shaders/grid.wgsl") };
 
 pub struct GridPass {
     clear: wgpu::ComputePipeline,
@@ -18,12 +20,10 @@ pub struct GridPass {
 impl GridPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
-        let bgl = layout(ctx, "grid", &[Uniform, Read, ReadWrite, ReadWrite, ReadWrite]);
-        let bg = bind_group(
+        let (bgl, bg) = bind(
             ctx,
             "grid",
-            &bgl,
-            &[(&b.sim, None), (&b.pos, None), (&b.cell, None), (&b.rank, None), (&b.count, None)],
+            &[Uniform(&b.sim), Read(&b.pos), ReadWrite(&b.cell), ReadWrite(&b.rank), ReadWrite(&b.count)],
         );
         Self {
             clear: pipeline(ctx, &SHADER, "clear", spec, &bgl),

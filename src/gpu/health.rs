@@ -3,12 +3,14 @@
 //! is [`crate::sim::health::Summary::of`].
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, layout, pipeline};
+use super::context::{Context, GpuError};
+use super::pipeline::{Bind, bind, pipeline};
+use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
 use crate::sim::health::Summary;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "health.wgsl",
-    includes: &["container.wgsl"],
+    includes: &[&COMMON, &CONTAINER],
     body: include_str!("../../shaders/health.wgsl"),
 };
 
@@ -30,13 +32,8 @@ impl HealthPass {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let bgl = layout(ctx, "health", &[Uniform, Read, Read, Read, ReadWrite]);
-        let bg = bind_group(
-            ctx,
-            "health",
-            &bgl,
-            &[(&b.sim, None), (&b.pos, None), (&b.vel, None), (&b.id, None), (&result, None)],
-        );
+        let (bgl, bg) =
+            bind(ctx, "health", &[Uniform(&b.sim), Read(&b.pos), Read(&b.vel), Read(&b.id), ReadWrite(&result)]);
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, result }
     }
 
@@ -48,14 +45,7 @@ impl HealthPass {
     }
 
     /// Runs the pass and reads its result back as a [`Summary`] (mass from `mass`).
-    pub fn run(
-        &self,
-        ctx: &Context,
-        n: u32,
-        mass: f64,
-        step: u64,
-        time: f64,
-    ) -> Result<Summary, super::context::GpuError> {
+    pub fn run(&self, ctx: &Context, n: u32, mass: f64, step: u64, time: f64) -> Result<Summary, GpuError> {
         let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("health") });
         {
             let mut pass =

@@ -2,11 +2,13 @@
 //! friction, exact collision and wall response; writes the primary buffers.
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "integrate.wgsl",
-    includes: &["container.wgsl"],
+    includes: &[&COMMON, &CONTAINER],
     body: include_str!("../../shaders/integrate.wgsl"),
 };
 
@@ -19,24 +21,19 @@ pub struct IntegratePass {
 impl IntegratePass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
-        let mut binds = vec![Uniform, StepUniform];
-        binds.extend([Read; 4]);
-        binds.extend([ReadWrite; 3]);
-        let bgl = layout(ctx, "integrate", &binds);
-        let bg = bind_group(
+        let (bgl, bg) = bind(
             ctx,
             "integrate",
-            &bgl,
             &[
-                (&b.sim, None),
-                (&b.steps, Some(b.step_size)),
-                (&b.pos_s, None),
-                (&b.vel_s, None),
-                (&b.id_s, None),
-                (&b.accel, None),
-                (&b.pos, None),
-                (&b.vel, None),
-                (&b.id, None),
+                Uniform(&b.sim),
+                StepUniform(&b.steps, b.step_size),
+                Read(&b.pos_s),
+                Read(&b.vel_s),
+                Read(&b.id_s),
+                Read(&b.accel),
+                ReadWrite(&b.pos),
+                ReadWrite(&b.vel),
+                ReadWrite(&b.id),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

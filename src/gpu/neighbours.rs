@@ -2,7 +2,7 @@
 //! many slots per particle, and whether the list buffer fits the device (docs/gpu.md,
 //! neighbour lists).
 
-use super::Context;
+use super::context::Context;
 use crate::sim::params::Params;
 
 /// Slots per particle beyond which the list is not worth its memory; `forces` scans.

@@ -3,18 +3,20 @@
 //! until one block remains, then the block offsets are added back down. Three levels
 //! cover 16.7M entries, each further level 256× more; dispatches split beyond 65 535.
 
+use super::context::Context;
 use super::params::Level;
+use super::pipeline::{Bind, WORKGROUP, dispatch, group, layout, pipeline};
+use super::shader::{COMMON, PREFIX_SUM, ShaderSource, Specialisation};
 use super::shareable::uniform_bytes;
-use super::{Bind, Context, ShaderSource, WORKGROUP, bind_group, dispatch, layout, pipeline};
 use wgpu::util::DeviceExt;
 
 pub const SHADER: ShaderSource =
-    ShaderSource { name: "prefix_sum.wgsl", includes: &[], body: include_str!("../../shaders/prefix_sum.wgsl") };
+    ShaderSource { name: PREFIX_SUM.name, includes: PREFIX_SUM.needs, body: PREFIX_SUM.text };
 
 /// The block scan on adapters with subgroups: entry `scan_blocks_sg` (docs/gpu.md, subgroups).
 pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
     name: "prefix_sum_sg.wgsl",
-    includes: &["prefix_sum.wgsl"],
+    includes: &[&COMMON, &PREFIX_SUM],
     body: include_str!("../../shaders/prefix_sum_sg.wgsl"),
 };
 
@@ -30,10 +32,7 @@ pub struct PrefixSum {
 impl PrefixSum {
     /// Scans the first `n` entries of `data`.
     pub fn new(ctx: &Context, data: &wgpu::Buffer, n: u32) -> Self {
-        use Bind::*;
-        let bgl = layout(ctx, "prefix_sum", &[Uniform, ReadWrite, ReadWrite]);
-        let spec = super::Specialisation::plain(3);
-        let mut buffers = Vec::new();
+        let spec = Specialisation::plain(3);
         let mut lens = vec![n];
         while let Some(&last) = lens.last()
             && last > WORKGROUP
@@ -53,34 +52,33 @@ impl PrefixSum {
                 })
             })
             .collect();
-        let mut levels = Vec::new();
-        for (k, &len) in lens.iter().enumerate() {
-            let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(&format!("prefix_sum level {k}")),
-                contents: &uniform_bytes(&Level { n: len }),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+        let uniforms: Vec<wgpu::Buffer> = lens
+            .iter()
+            .enumerate()
+            .map(|(k, &len)| {
+                ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&format!("prefix_sum level {k}")),
+                    contents: &uniform_bytes(&Level { n: len }),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                })
+            })
+            .collect();
+        // Level k scans its data (the input, or the level below's sums) into its sums.
+        let bindings = |k: usize| {
             let this = if k == 0 { data } else { &sums[k - 1] };
-            let bg = bind_group(
-                ctx,
-                &format!("prefix_sum level {k}"),
-                &bgl,
-                &[(&uniform, None), (this, None), (&sums[k], None)],
-            );
-            levels.push((len, bg));
-            buffers.push(uniform);
-        }
-        buffers.extend(sums);
-        Self {
-            scan: if ctx.subgroups {
-                pipeline(ctx, &SHADER_SUBGROUPS, "scan_blocks_sg", spec, &bgl)
-            } else {
-                pipeline(ctx, &SHADER, "scan_blocks", spec, &bgl)
-            },
-            add: pipeline(ctx, &SHADER, "add_sums", spec, &bgl),
-            levels,
-            _buffers: buffers,
-        }
+            [Bind::Uniform(&uniforms[k]), Bind::ReadWrite(this), Bind::ReadWrite(&sums[k])]
+        };
+        let bgl = layout(ctx, "prefix_sum", &bindings(0));
+        let levels = (0..lens.len())
+            .map(|k| (lens[k], group(ctx, &format!("prefix_sum level {k}"), &bgl, &bindings(k))))
+            .collect();
+        let scan = if ctx.subgroups {
+            pipeline(ctx, &SHADER_SUBGROUPS, "scan_blocks_sg", spec, &bgl)
+        } else {
+            pipeline(ctx, &SHADER, "scan_blocks", spec, &bgl)
+        };
+        let add = pipeline(ctx, &SHADER, "add_sums", spec, &bgl);
+        Self { scan, add, levels, _buffers: uniforms.into_iter().chain(sums).collect() }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {

@@ -2,10 +2,12 @@
 //! and cells into cell order.
 
 use super::buffers::Buffers;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource =
-    ShaderSource { name: "scatter.wgsl", includes: &[], body: include_str!("../../shaders/scatter.wgsl") };
+    ShaderSource { name: "scatter.wgsl", includes: &[&COMMON], body: include_str!("../../shaders/scatter.wgsl") };
 
 pub struct ScatterPass {
     pipe: wgpu::ComputePipeline,
@@ -16,26 +18,21 @@ pub struct ScatterPass {
 impl ScatterPass {
     pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
         use Bind::*;
-        let mut binds = vec![Uniform];
-        binds.extend([Read; 6]);
-        binds.extend([ReadWrite; 4]);
-        let bgl = layout(ctx, "scatter", &binds);
-        let bg = bind_group(
+        let (bgl, bg) = bind(
             ctx,
             "scatter",
-            &bgl,
             &[
-                (&b.sim, None),
-                (&b.cell, None),
-                (&b.rank, None),
-                (&b.count, None),
-                (&b.pos, None),
-                (&b.vel, None),
-                (&b.id, None),
-                (&b.pos_s, None),
-                (&b.vel_s, None),
-                (&b.id_s, None),
-                (&b.cell_s, None),
+                Uniform(&b.sim),
+                Read(&b.cell),
+                Read(&b.rank),
+                Read(&b.count),
+                Read(&b.pos),
+                Read(&b.vel),
+                Read(&b.id),
+                ReadWrite(&b.pos_s),
+                ReadWrite(&b.vel_s),
+                ReadWrite(&b.id_s),
+                ReadWrite(&b.cell_s),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

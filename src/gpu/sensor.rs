@@ -2,13 +2,14 @@
 //! current cell order, then one thread per slice corner (the CPU twin:
 //! src/surface/sensor.rs). Samples: (k + 1)² × vec4 (scalar, velocity).
 
-use super::buffers::Buffers;
-use super::buffers::Inputs;
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
+use super::buffers::{Buffers, Inputs};
+use super::context::Context;
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, NEIGHBOURS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "sensor.wgsl",
-    includes: &["neighbours.wgsl"],
+    includes: &[&COMMON, &NEIGHBOURS],
     body: include_str!("../../shaders/sensor.wgsl"),
 };
 
@@ -33,27 +34,22 @@ impl SensorPass {
         k: u32,
     ) -> Self {
         use Bind::*;
-        let mut binds = vec![Uniform, Uniform];
-        binds.extend([Read; 8]);
-        binds.extend([ReadWrite; 2]);
-        let bgl = layout(ctx, "sensor", &binds);
-        let bg = bind_group(
+        let (bgl, bg) = bind(
             ctx,
             "sensor",
-            &bgl,
             &[
-                (i.sim, None),
-                (uniform, None),
-                (i.start, None),
-                (i.pos_s, None),
-                (i.rho_s, None),
-                (i.p_s, None),
-                (&b.vel_s, None),
-                (&b.cell, None),
-                (&b.rank, None),
-                (&b.accel, None),
-                (accel_s, None),
-                (samples, None),
+                Uniform(i.sim),
+                Uniform(uniform),
+                Read(i.start),
+                Read(i.pos_s),
+                Read(i.rho_s),
+                Read(i.p_s),
+                Read(&b.vel_s),
+                Read(&b.cell),
+                Read(&b.rank),
+                Read(&b.accel),
+                ReadWrite(accel_s),
+                ReadWrite(samples),
             ],
         );
         Self {

@@ -5,7 +5,7 @@
 //! between steps.
 
 use super::buffers::Buffers;
-use super::context::GpuError;
+use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::forces::ForcesPass;
 use super::grid::GridPass;
@@ -15,7 +15,7 @@ use super::params::Step;
 use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
-use super::{Context, Specialisation};
+use super::shader::Specialisation;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health;
 use crate::sim::params::Params;

@@ -7,12 +7,13 @@
 
 use super::append::AppendPass;
 use super::buffers::{Inputs, SURFEL, SurfelBuffers};
-use super::context::GpuError;
+use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
 use super::sensor::SensorPass;
 use super::shareable::{Vec4, read_storage, uniform_bytes};
-use super::{Context, GpuSolver, curve, spheres};
+use super::solver::GpuSolver;
+use super::{curve, spheres};
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::surface::curve::Corners;

@@ -3,10 +3,17 @@
 //! twelve edges' middle lines joined by arcs over the corner spheres; in 2D the rounded
 //! rectangle and its fill.
 
-use super::{PipelineContext, PipelineDesc};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON};
+use crate::gpu::shader::ShaderSource;
 use crate::sim::container::RoundedBox;
 use glam::Vec3;
 use wgpu::util::DeviceExt;
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "view/container.wgsl",
+    includes: &[&VIEW_COMMON],
+    body: include_str!("../../../shaders/view/container.wgsl"),
+};
 
 /// Subdivisions of a quarter circle.
 const ARC: usize = 8;
@@ -127,7 +134,7 @@ pub struct ContainerPass {
 
 impl ContainerPass {
     pub fn new(ctx: &PipelineContext, b: &RoundedBox<f64>) -> Self {
-        let module = ctx.module("container.wgsl", include_str!("../../../shaders/view/container.wgsl"));
+        let module = ctx.module(&SHADER);
         let layout = ctx.layout("container", &[]);
         let glass_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let line_attrs = wgpu::vertex_attr_array![0 => Float32x3];

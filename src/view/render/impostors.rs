@@ -1,8 +1,15 @@
 //! Particles as instanced sphere impostors (shaders/view/impostors.wgsl): four vertices
 //! per particle, no vertex buffers, the particle buffers bound at group 1.
 
-use super::{PipelineContext, PipelineDesc};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
+use crate::gpu::shader::ShaderSource;
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "view/impostors.wgsl",
+    includes: &[&VIEW_COMMON],
+    body: include_str!("../../../shaders/view/impostors.wgsl"),
+};
 
 pub struct Impostors {
     pipe: wgpu::RenderPipeline,
@@ -10,7 +17,7 @@ pub struct Impostors {
 
 impl Impostors {
     pub fn new(ctx: &PipelineContext, particles: &ParticleLayout) -> Self {
-        let module = ctx.module("impostors.wgsl", include_str!("../../../shaders/view/impostors.wgsl"));
+        let module = ctx.module(&SHADER);
         let layout = ctx.layout("impostors", &[&particles.layout]);
         let pipe = ctx.pipeline(PipelineDesc {
             label: "impostors",

@@ -11,12 +11,21 @@ pub mod splats;
 use super::camera::{Camera, box_turn};
 use super::colour::{BACKGROUND, Ramp, WATER};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
+use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
 use encase::ShaderType;
 use glam::Vec3;
 
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The viewer's globals uniform and colour ramps, which every viewer shader uses.
+pub const VIEW_COMMON: Include =
+    Include { name: "view/common.wgsl", text: include_str!("../../../shaders/view/common.wgsl"), needs: &[] };
+
+/// Every viewer shader, assembled as the compute shaders are (src/gpu/shader.rs), for
+/// the validation tests.
+pub const SHADERS: [ShaderSource; 4] = [impostors::SHADER, container::SHADER, splats::SHADER, sensor::SHADER];
 
 /// `struct Globals` in shaders/view/common.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -302,12 +311,11 @@ pub struct PipelineContext<'a> {
 }
 
 impl PipelineContext<'_> {
-    /// A shader module: common.wgsl, then `body`.
-    pub fn module(&self, label: &str, body: &str) -> wgpu::ShaderModule {
-        let text = format!("{}\n{body}", include_str!("../../../shaders/view/common.wgsl"));
+    /// The shader module of `src`.
+    pub fn module(&self, src: &ShaderSource) -> wgpu::ShaderModule {
         self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(text.into()),
+            label: Some(src.name),
+            source: wgpu::ShaderSource::Wgsl(src.text().into()),
         })
     }
 

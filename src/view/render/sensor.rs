@@ -2,7 +2,8 @@
 //! (k + 1)² corners, row-major with u fastest, each (scalar, vx, vy, vz); a ramp-coloured
 //! quad grid, or arrows of the in-slice velocity (docs/viewer.md).
 
-use super::{PipelineContext, PipelineDesc};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON};
+use crate::gpu::shader::ShaderSource;
 use crate::gpu::shareable::{Vec4, uniform_bytes};
 use crate::view::colour::Ramp;
 use encase::ShaderType;
@@ -33,6 +34,12 @@ pub struct SensorSource<'a> {
     pub hi: [f32; 3],
     pub style: SensorStyle,
 }
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "view/sensor.wgsl",
+    includes: &[&VIEW_COMMON],
+    body: include_str!("../../../shaders/view/sensor.wgsl"),
+};
 
 /// `struct Sensor` in sensor.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -68,7 +75,7 @@ impl SensorPass {
                 entry(1, wgpu::BufferBindingType::Uniform),
             ],
         });
-        let module = ctx.module("sensor.wgsl", include_str!("../../../shaders/view/sensor.wgsl"));
+        let module = ctx.module(&SHADER);
         let pl = ctx.layout("sensor", &[&layout]);
         let make = |label, vs, fs, topology| {
             ctx.pipeline(PipelineDesc {

@@ -2,7 +2,14 @@
 //! `draw_indirect` from any producer's surfel and indirect-argument buffers, no
 //! readback (docs/viewer.md).
 
-use super::{PipelineContext, PipelineDesc};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON};
+use crate::gpu::shader::{SURFEL, ShaderSource};
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "view/splats.wgsl",
+    includes: &[&VIEW_COMMON, &SURFEL],
+    body: include_str!("../../../shaders/view/splats.wgsl"),
+};
 
 /// The surface passes' `struct Surfel` (32 bytes), which the splats draw.
 pub use crate::surface::Surfel;
@@ -35,7 +42,7 @@ impl SplatPass {
                 count: None,
             }],
         });
-        let module = ctx.module("splats.wgsl", include_str!("../../../shaders/view/splats.wgsl"));
+        let module = ctx.module(&SHADER);
         let pl = ctx.layout("splats", &[&layout]);
         let make = |label, fs, blend| {
             ctx.pipeline(PipelineDesc {
