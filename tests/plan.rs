@@ -21,7 +21,7 @@ fn every_plan_runs_the_stages_in_order() {
     for scene in ["scenes/default.toml", "scenes/dam-break-2d.toml", "scenes/thesis-3d.toml"] {
         let (p, _) = plan(scene);
         let stages: Vec<Stage> = p.passes.iter().map(|x| x.stage).collect();
-        assert_eq!(stages, [Stage::Sort, Stage::Density, Stage::Forces, Stage::Integrate]);
+        assert_eq!(stages, [Stage::Grid, Stage::Density, Stage::Forces, Stage::Integrate]);
         use sphview::sim::plan::GpuPass::*;
         assert_eq!(p.gpu_pass_sequence(), [Grid, PrefixSum, Scatter, Density, Forces, Integrate]);
         assert_eq!(p.gpu_passes(), ["grid", "prefix_sum", "scatter", "density", "forces", "integrate"]);

@@ -11,8 +11,9 @@ use crate::sim::params::Params;
 /// A stage of the step, in the order the step runs them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
-    /// Particles into cell order: cell index and count, prefix sum, scatter.
-    Sort,
+    /// Particles into the cell grid's order: cell index and count, prefix sum,
+    /// scatter (src/sim/cpu/grid.rs; on the GPU grid.rs, prefix_sum.rs, scatter.rs).
+    Grid,
     Density,
     Forces,
     /// Leapfrog, v_max, friction, collision and wall response.
@@ -23,7 +24,7 @@ impl Stage {
     /// The GPU passes of the stage.
     pub fn gpu_passes(self) -> &'static [GpuPass] {
         match self {
-            Stage::Sort => &[GpuPass::Grid, GpuPass::PrefixSum, GpuPass::Scatter],
+            Stage::Grid => &[GpuPass::Grid, GpuPass::PrefixSum, GpuPass::Scatter],
             Stage::Density => &[GpuPass::Density],
             Stage::Forces => &[GpuPass::Forces],
             Stage::Integrate => &[GpuPass::Integrate],
@@ -146,7 +147,7 @@ impl Plan {
             density.insert(0, "wall density");
         }
         let passes = vec![
-            Pass { stage: Stage::Sort, terms: vec!["cell index", "count", "prefix sum", "scatter"] },
+            Pass { stage: Stage::Grid, terms: vec!["cell index", "count", "prefix sum", "scatter"] },
             Pass { stage: Stage::Density, terms: density },
             Pass { stage: Stage::Forces, terms: forces },
             Pass { stage: Stage::Integrate, terms: integrate },

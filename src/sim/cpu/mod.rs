@@ -171,7 +171,7 @@ impl<R: Real> CpuSolver<R> {
         let (p, w, k, isa) = (&mut self.particles, &mut self.work, &self.consts, self.isa);
         for pass in &self.plan.passes {
             match pass.stage {
-                Stage::Sort => grid::build_with(&mut self.grid, p, &mut w.sort),
+                Stage::Grid => grid::build_with(&mut self.grid, p, &mut w.sort),
                 // The density stage records the neighbour lists the forces stage reuses.
                 Stage::Density => {
                     density::compute_into(density::Io {
