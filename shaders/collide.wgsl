@@ -13,7 +13,7 @@ struct Segment {
     v: vec4<f32>,
 }
 
-struct Outcome {
+struct Collision {
     // xyz: contact point; w: 1 on a contact, else 0.
     point: vec4<f32>,
     normal: vec4<f32>,
@@ -23,7 +23,7 @@ struct Outcome {
 }
 
 @group(0) @binding(0) var<storage, read> segments: array<Segment>;
-@group(0) @binding(1) var<storage, read_write> outcomes: array<Outcome>;
+@group(0) @binding(1) var<storage, read_write> outcomes: array<Collision>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -40,6 +40,6 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     sim.dt = g.v.w;
     let c = intersect(sim, g.a.xyz, g.a.xyz + g.v.xyz * sim.dt);
     let m = advance(sim, g.a.xyz, g.v.xyz);
-    outcomes[i] = Outcome(vec4<f32>(c.point, select(0.0, 1.0, c.hit)), vec4<f32>(c.normal, 0.0),
+    outcomes[i] = Collision(vec4<f32>(c.point, select(0.0, 1.0, c.hit)), vec4<f32>(c.normal, 0.0),
                           vec4<f32>(m.pos, 0.0), vec4<f32>(m.vel, 0.0));
 }

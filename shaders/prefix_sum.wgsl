@@ -2,11 +2,11 @@
 // entries in place and writes its total to `sums`; after the next level has scanned
 // `sums`, `add_sums` adds each block's offset back.
 
-struct Level {
+struct ScanLevel {
     n: u32,
 }
 
-@group(0) @binding(0) var<uniform> level: Level;
+@group(0) @binding(0) var<uniform> level: ScanLevel;
 @group(0) @binding(1) var<storage, read_write> data: array<u32>;
 @group(0) @binding(2) var<storage, read_write> sums: array<u32>;
 

@@ -181,8 +181,8 @@ fn text_of(name: &str) -> String {
 
 #[test]
 fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
-    use sphview::gpu::collide::{Outcome, Segment};
-    use sphview::gpu::params::{Level, Sensor, Sim, Step, Surf};
+    use sphview::gpu::collide::{Collision, Segment};
+    use sphview::gpu::params::{ScanLevel, Sensor, Sim, Step, Surf};
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
     use sphview::view::render::sensor::SensorUniform;
@@ -228,7 +228,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
         "Step",
     );
     let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");
-    check(struct_layout(&scan, "Level"), rust_layout!(uniform_bytes, Level { n }), "Level");
+    check(struct_layout(&scan, "ScanLevel"), rust_layout!(uniform_bytes, ScanLevel { n }), "ScanLevel");
     let spheres = module(&text_of("spheres.wgsl"), "spheres");
     check(
         struct_layout(&spheres, "Surf"),
@@ -249,9 +249,9 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     let collide = module(&text_of("collide.wgsl"), "collide");
     check(struct_layout(&collide, "Segment"), rust_layout!(storage_bytes, Segment { centre, inner, a, v }), "Segment");
     check(
-        struct_layout(&collide, "Outcome"),
-        rust_layout!(storage_bytes, Outcome { point, normal, pos, vel }),
-        "Outcome",
+        struct_layout(&collide, "Collision"),
+        rust_layout!(storage_bytes, Collision { point, normal, pos, vel }),
+        "Collision",
     );
     let impostors = module(&text_of("view/impostors.wgsl"), "view impostors");
     check(

@@ -2,7 +2,7 @@
 //! 2D): `main` appends surfels through an atomic counter, one thread per work item,
 //! then `finish` (one workgroup) turns the count into the indirect draw arguments.
 
-use super::buffers::{Inputs, SurfelBuffers};
+use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{ShaderSource, Specialisation};
@@ -21,7 +21,7 @@ impl AppendPass {
         ctx: &Context,
         src: &ShaderSource,
         spec: Specialisation,
-        i: &Inputs,
+        i: &SurfaceInputs,
         extra: &[&wgpu::Buffer],
         out: &SurfelBuffers,
         threads: u32,

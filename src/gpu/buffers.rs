@@ -1,4 +1,4 @@
-//! The buffers the passes bind, apart from the pipelines: the scene's (`Buffers`, the
+//! The buffers the passes bind, apart from the pipelines: the scene's (`SolverBuffers`, the
 //! step's stages) and the surface passes' inputs and surfel outputs, so that a stage
 //! imports the buffers it binds and not the solver or the surface passes that build it.
 
@@ -16,7 +16,7 @@ use wgpu::util::DeviceExt;
 pub const BATCH: u32 = 128;
 
 /// Every buffer of a scene, sized from its particle and cell counts.
-pub struct Buffers {
+pub struct SolverBuffers {
     pub n: u32,
     pub cells: u32,
     pub sim: wgpu::Buffer,
@@ -62,7 +62,7 @@ pub struct Buffers {
 const STORAGE: wgpu::BufferUsages =
     wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_SRC).union(wgpu::BufferUsages::COPY_DST);
 
-impl Buffers {
+impl SolverBuffers {
     pub(super) fn new(ctx: &Context, p: &Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
         let n = u32::try_from(points.len()).map_err(|_| GpuError::Limit {
             what: "the particle count".into(),
@@ -148,7 +148,7 @@ fn wall_table(p: &Params) -> Vec<[f32; 4]> {
 }
 
 /// The buffers the extraction stages read.
-pub struct Inputs<'a> {
+pub struct SurfaceInputs<'a> {
     pub sim: &'a wgpu::Buffer,
     pub surf: &'a wgpu::Buffer,
     pub start: &'a wgpu::Buffer,

@@ -29,9 +29,9 @@ pub struct Segment {
     pub v: Vec4<f32>,
 }
 
-/// `struct Outcome` in collide.wgsl.
+/// `struct Collision` in collide.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
-pub struct Outcome {
+pub struct Collision {
     /// xyz: the contact point of `intersect`; w: 1 on a contact, else 0.
     pub point: Vec4<f32>,
     /// xyz: the contact normal.
@@ -43,7 +43,7 @@ pub struct Outcome {
 }
 
 /// Runs the container code on every segment in one dispatch (`dim` 2 or 3).
-pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outcome>, GpuError> {
+pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Collision>, GpuError> {
     let d = &ctx.device;
     let n = segments.len().max(1) as u64;
     ctx.check_storage("collision test segments", n * Segment::SHADER_SIZE.get())?;
@@ -56,7 +56,7 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
     });
     let out = d.create_buffer(&wgpu::BufferDescriptor {
         label: Some("collide outcomes"),
-        size: n * Outcome::SHADER_SIZE.get(),
+        size: n * Collision::SHADER_SIZE.get(),
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
@@ -69,8 +69,8 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
         dispatch(&mut pass, &pipe, &bg, &[], n as u32);
     }
     ctx.queue.submit([enc.finish()]);
-    let raw = ctx.read(&out, 0, n * Outcome::SHADER_SIZE.get())?;
-    let mut outcomes: Vec<Outcome> = read_storage(&raw);
+    let raw = ctx.read(&out, 0, n * Collision::SHADER_SIZE.get())?;
+    let mut outcomes: Vec<Collision> = read_storage(&raw);
     outcomes.truncate(segments.len());
     Ok(outcomes)
 }

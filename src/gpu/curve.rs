@@ -2,7 +2,7 @@
 //! appending segments as surfels (the CPU twin: src/surface/curve.rs).
 
 use super::append::AppendPass;
-use super::buffers::{Inputs, SurfelBuffers};
+use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
@@ -13,6 +13,6 @@ pub const SHADER: ShaderSource = ShaderSource {
 };
 
 /// The pass over the (res + 1)² corners of a res × res grid.
-pub fn pass(ctx: &Context, spec: Specialisation, i: &Inputs, out: &SurfelBuffers, res: u32) -> AppendPass {
+pub fn pass(ctx: &Context, spec: Specialisation, i: &SurfaceInputs, out: &SurfelBuffers, res: u32) -> AppendPass {
     AppendPass::new(ctx, &SHADER, spec, i, &[], out, (res + 1) * (res + 1))
 }

@@ -1,6 +1,6 @@
 //! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, DENSITY, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
@@ -21,7 +21,7 @@ pub struct DensityPass {
 }
 
 impl DensityPass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         Self::build(ctx, spec, b, &b.density, &b.pressure)
     }
 
@@ -33,7 +33,7 @@ impl DensityPass {
     pub fn with_outputs(
         ctx: &Context,
         spec: Specialisation,
-        b: &Buffers,
+        b: &SolverBuffers,
         density: &wgpu::Buffer,
         pressure: &wgpu::Buffer,
     ) -> Self {
@@ -43,7 +43,7 @@ impl DensityPass {
     fn build(
         ctx: &Context,
         spec: Specialisation,
-        b: &Buffers,
+        b: &SolverBuffers,
         density: &wgpu::Buffer,
         pressure: &wgpu::Buffer,
     ) -> Self {

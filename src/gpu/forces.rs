@@ -1,7 +1,7 @@
 //! Stage `forces` (shaders/forces.wgsl): the acceleration of each sorted particle;
 //! gravity and the central force come from the step's uniform entry.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
@@ -19,7 +19,7 @@ pub struct ForcesPass {
 }
 
 impl ForcesPass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         use Bind::*;
         let (bgl, bg) = bind(
             ctx,

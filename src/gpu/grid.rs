@@ -1,7 +1,7 @@
 //! Stage `grid`, part 1 (shaders/grid.wgsl): clear the per-cell counts, then each
 //! particle's cell and its rank in that cell, counting.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, ShaderSource, Specialisation};
@@ -18,7 +18,7 @@ pub struct GridPass {
 }
 
 impl GridPass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         use Bind::*;
         let (bgl, bg) = bind(
             ctx,

@@ -2,7 +2,7 @@
 //! the particles as one reduction in one workgroup, read back as 32 bytes. Its CPU twin
 //! is [`crate::sim::health::Summary::of`].
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::{Context, GpuError};
 use super::pipeline::{Bind, bind, pipeline};
 use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
@@ -24,7 +24,7 @@ pub struct HealthPass {
 }
 
 impl HealthPass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         use Bind::*;
         let result = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("health result"),

@@ -1,7 +1,7 @@
 //! Stage `integrate` (shaders/integrate.wgsl + container.wgsl): leapfrog, v_max,
 //! friction, exact collision and wall response; writes the primary buffers.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
@@ -19,7 +19,7 @@ pub struct IntegratePass {
 }
 
 impl IntegratePass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         use Bind::*;
         let (bgl, bg) = bind(
             ctx,

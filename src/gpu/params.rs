@@ -51,9 +51,9 @@ pub struct Step {
     pub friction_on: u32,
 }
 
-/// `struct Level` in prefix_sum.wgsl.
+/// `struct ScanLevel` in prefix_sum.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
-pub struct Level {
+pub struct ScanLevel {
     pub n: u32,
 }
 

@@ -4,7 +4,7 @@
 //! cover 16.7M entries, each further level 256× more; dispatches split beyond 65 535.
 
 use super::context::Context;
-use super::params::Level;
+use super::params::ScanLevel;
 use super::pipeline::{Bind, WORKGROUP, dispatch, group, layout, pipeline};
 use super::shader::{COMMON, PREFIX_SUM, ShaderSource, Specialisation};
 use super::shareable::uniform_bytes;
@@ -58,7 +58,7 @@ impl PrefixSum {
             .map(|(k, &len)| {
                 ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(&format!("prefix_sum level {k}")),
-                    contents: &uniform_bytes(&Level { n: len }),
+                    contents: &uniform_bytes(&ScanLevel { n: len }),
                     usage: wgpu::BufferUsages::UNIFORM,
                 })
             })

@@ -1,7 +1,7 @@
 //! Stage `grid`, part 2 (shaders/scatter.wgsl): reorder positions, velocities, ids
 //! and cells into cell order.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, ShaderSource, Specialisation};
@@ -16,7 +16,7 @@ pub struct ScatterPass {
 }
 
 impl ScatterPass {
-    pub fn new(ctx: &Context, spec: Specialisation, b: &Buffers) -> Self {
+    pub fn new(ctx: &Context, spec: Specialisation, b: &SolverBuffers) -> Self {
         use Bind::*;
         let (bgl, bg) = bind(
             ctx,

@@ -2,7 +2,7 @@
 //! current cell order, then one thread per slice corner (the CPU twin:
 //! src/surface/sensor.rs). Samples: (k + 1)² × vec4 (scalar, velocity).
 
-use super::buffers::{Buffers, Inputs};
+use super::buffers::{SolverBuffers, SurfaceInputs};
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
 use super::shader::{COMMON, NEIGHBOURS, ShaderSource, Specialisation};
@@ -13,7 +13,7 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/sensor.wgsl"),
 };
 
-pub struct SensorPass {
+pub struct SamplePass {
     scatter: wgpu::ComputePipeline,
     main: wgpu::ComputePipeline,
     bg: wgpu::BindGroup,
@@ -21,13 +21,13 @@ pub struct SensorPass {
     corners: u32,
 }
 
-impl SensorPass {
+impl SamplePass {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         ctx: &Context,
         spec: Specialisation,
-        b: &Buffers,
-        i: &Inputs,
+        b: &SolverBuffers,
+        i: &SurfaceInputs,
         uniform: &wgpu::Buffer,
         accel_s: &wgpu::Buffer,
         samples: &wgpu::Buffer,

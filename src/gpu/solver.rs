@@ -4,7 +4,7 @@
 //! uniform buffer, one entry per step at a dynamic offset, so nothing is read back
 //! between steps.
 
-use super::buffers::Buffers;
+use super::buffers::SolverBuffers;
 use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::forces::ForcesPass;
@@ -64,7 +64,7 @@ pub struct SortedGrid {
 pub struct GpuSolver {
     ctx: Arc<Context>,
     params: Params,
-    buffers: Buffers,
+    buffers: SolverBuffers,
     grid: GridPass,
     scan: PrefixSum,
     scatter: ScatterPass,
@@ -98,7 +98,7 @@ impl GpuSolver {
     }
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
-        let buffers = Buffers::new(&ctx, &params, points, slots)?;
+        let buffers = SolverBuffers::new(&ctx, &params, points, slots)?;
         let spec = Specialisation { neighbour_slots: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let grid = GridPass::new(&ctx, spec, &buffers);
@@ -160,7 +160,7 @@ impl GpuSolver {
     }
 
     /// The scene's buffers and specialisation, for passes that read them (src/gpu/surface.rs).
-    pub fn buffers(&self) -> &Buffers {
+    pub fn buffers(&self) -> &SolverBuffers {
         &self.buffers
     }
 

@@ -2,7 +2,7 @@
 //! template point), appending surfels (the CPU twin: src/surface/spheres.rs).
 
 use super::append::AppendPass;
-use super::buffers::{Inputs, SurfelBuffers};
+use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
@@ -16,7 +16,7 @@ pub const SHADER: ShaderSource = ShaderSource {
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
-    i: &Inputs,
+    i: &SurfaceInputs,
     points: &wgpu::Buffer,
     out: &SurfelBuffers,
     threads: u32,

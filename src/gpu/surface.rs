@@ -6,11 +6,11 @@
 //! are written on the GPU, so drawing needs no readback.
 
 use super::append::AppendPass;
-use super::buffers::{Inputs, SURFEL, SurfelBuffers};
+use super::buffers::{SURFEL, SurfaceInputs, SurfelBuffers};
 use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
-use super::sensor::SensorPass;
+use super::sensor::SamplePass;
 use super::shareable::{Vec4, read_storage, uniform_bytes};
 use super::solver::GpuSolver;
 use super::{curve, spheres};
@@ -46,7 +46,7 @@ pub fn default_capacity(dim: u32, n: u32, sp: &SurfaceParams) -> u32 {
 }
 
 struct SensorState {
-    pass: SensorPass,
+    pass: SamplePass,
     uniform: wgpu::Buffer,
     samples: wgpu::Buffer,
     k: u32,
@@ -127,7 +127,8 @@ impl SurfacePasses {
         let out = SurfelBuffers::new(ctx, capacity, opts.guard)?;
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
         let density = DensityPass::with_outputs(ctx, spec, b, &rho_s, &p_s);
-        let inputs = Inputs { sim: &b.sim, surf: &surf, start: &b.count, pos_s: &b.pos_s, rho_s: &rho_s, p_s: &p_s };
+        let inputs =
+            SurfaceInputs { sim: &b.sim, surf: &surf, start: &b.count, pos_s: &b.pos_s, rho_s: &rho_s, p_s: &p_s };
         let extract = if p.dim == 3 {
             let threads = b.n.checked_mul(sp.template_points).ok_or(GpuError::Limit {
                 what: "marching spheres".into(),
@@ -153,7 +154,7 @@ impl SurfacePasses {
                 ctx.check_storage("the sensor samples", 16 * side * side)?;
                 let samples = storage("sensor samples", 16 * side * side);
                 let accel_s = storage("sensor accelerations", 16 * u64::from(b.n.max(1)));
-                let pass = SensorPass::new(ctx, spec, b, &inputs, &uniform, &accel_s, &samples, ssp.k);
+                let pass = SamplePass::new(ctx, spec, b, &inputs, &uniform, &accel_s, &samples, ssp.k);
                 Some(SensorState { pass, uniform, samples, k: ssp.k, dim: p.dim, bounds, _accel_s: accel_s })
             }
         };

@@ -62,7 +62,7 @@ pub fn compute_into<R: Real>(
     let packed = &b.packed[..];
     let gravity = Vec3::<R>::from_f64(env.gravity);
     let central = env.central.map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
-    let cx = Context { packed, pressure: inp.pressure, k, gravity, central };
+    let cx = Shared { packed, pressure: inp.pressure, k, gravity, central };
     // Müller's kernels with Laplacian viscosity (the usual scenes) run in lanes; the
     // rest one neighbour at a time.
     let lanes = match (k.kernels.set, k.visc) {
@@ -96,7 +96,7 @@ pub fn compute_into<R: Real>(
 }
 
 /// What every particle's acceleration reads.
-struct Context<'a, R> {
+struct Shared<'a, R> {
     packed: &'a [Packed<R>],
     pressure: &'a [R],
     k: &'a Consts<R>,
@@ -113,7 +113,7 @@ const LANES: usize = 8;
 /// at a time: each lane's arithmetic is the scalar loop's, in a fixed order.
 #[inline(always)]
 fn sums_in_lanes<R: Real>(
-    cx: &Context<R>,
+    cx: &Shared<R>,
     i: usize,
     neighbours: &[u32],
     pi: R,
@@ -179,7 +179,7 @@ fn gather<R: Real>(rows: [&Packed<R>; LANES], isa: Isa) -> [[R; LANES]; 8] {
 
 /// Σ over the neighbours of (f, a), one at a time, for any kernels and viscosity.
 #[inline(always)]
-fn sums<R: Real>(cx: &Context<R>, i: usize, neighbours: &[u32], pi: R, pi_rho2: R) -> (Vec3<R>, Vec3<R>) {
+fn sums<R: Real>(cx: &Shared<R>, i: usize, neighbours: &[u32], pi: R, pi_rho2: R) -> (Vec3<R>, Vec3<R>) {
     let (packed, k) = (cx.packed, cx.k);
     let Packed { pos: xi, vel: vi, rho: rhoi, .. } = packed[i];
     let mut f = Vec3::zero();
@@ -218,7 +218,7 @@ fn sums<R: Real>(cx: &Context<R>, i: usize, neighbours: &[u32], pi: R, pi_rho2: 
 /// (f, a). (Functions, not closures, so that they are always inlined into the
 /// instruction set's build.)
 #[inline(always)]
-fn accel_of<R: Real>(cx: &Context<R>, i: usize, sums: impl FnOnce(R, R) -> (Vec3<R>, Vec3<R>)) -> Vec3<R> {
+fn accel_of<R: Real>(cx: &Shared<R>, i: usize, sums: impl FnOnce(R, R) -> (Vec3<R>, Vec3<R>)) -> Vec3<R> {
     let k = cx.k;
     let Packed { pos: xi, rho: rhoi, .. } = cx.packed[i];
     let pi = cx.pressure[i];
