@@ -3,15 +3,16 @@
 //! runs) over a batch of segments, each with its own box, through shaders/collide.wgsl.
 //! The solver does not use it.
 
-use super::context::GpuError;
+use super::context::{Context, GpuError};
+use super::pipeline::{Bind, bind, dispatch, pipeline};
+use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
 use super::shareable::{Vec4, read_storage, storage_bytes};
-use super::{Bind, Context, ShaderSource, Specialisation, bind_group, dispatch, layout, pipeline};
 use encase::{ShaderSize, ShaderType};
 use wgpu::util::DeviceExt;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "collide.wgsl",
-    includes: &["container.wgsl"],
+    includes: &[&COMMON, &CONTAINER],
     body: include_str!("../../shaders/collide.wgsl"),
 };
 
@@ -28,9 +29,9 @@ pub struct Segment {
     pub v: Vec4<f32>,
 }
 
-/// `struct Outcome` in collide.wgsl.
+/// `struct Collision` in collide.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
-pub struct Outcome {
+pub struct Collision {
     /// xyz: the contact point of `intersect`; w: 1 on a contact, else 0.
     pub point: Vec4<f32>,
     /// xyz: the contact normal.
@@ -42,7 +43,7 @@ pub struct Outcome {
 }
 
 /// Runs the container code on every segment in one dispatch (`dim` 2 or 3).
-pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outcome>, GpuError> {
+pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Collision>, GpuError> {
     let d = &ctx.device;
     let n = segments.len().max(1) as u64;
     ctx.check_storage("collision test segments", n * Segment::SHADER_SIZE.get())?;
@@ -55,14 +56,12 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
     });
     let out = d.create_buffer(&wgpu::BufferDescriptor {
         label: Some("collide outcomes"),
-        size: n * Outcome::SHADER_SIZE.get(),
+        size: n * Collision::SHADER_SIZE.get(),
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let bgl = layout(ctx, "collide", &[Bind::Read, Bind::ReadWrite]);
-    let spec = Specialisation::plain(dim);
-    let pipe = pipeline(ctx, &SHADER, "main", spec, &bgl);
-    let bg = bind_group(ctx, "collide", &bgl, &[(&segs, None), (&out, None)]);
+    let (bgl, bg) = bind(ctx, "collide", &[Bind::Read(&segs), Bind::ReadWrite(&out)]);
+    let pipe = pipeline(ctx, &SHADER, "main", Specialisation::plain(dim), &bgl);
     let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("collide") });
     {
         let mut pass =
@@ -70,8 +69,8 @@ pub fn collide(ctx: &Context, dim: u32, segments: &[Segment]) -> Result<Vec<Outc
         dispatch(&mut pass, &pipe, &bg, &[], n as u32);
     }
     ctx.queue.submit([enc.finish()]);
-    let raw = ctx.read(&out, 0, n * Outcome::SHADER_SIZE.get())?;
-    let mut outcomes: Vec<Outcome> = read_storage(&raw);
+    let raw = ctx.read(&out, 0, n * Collision::SHADER_SIZE.get())?;
+    let mut outcomes: Vec<Collision> = read_storage(&raw);
     outcomes.truncate(segments.len());
     Ok(outcomes)
 }

@@ -2,16 +2,17 @@
 //! appending segments as surfels (the CPU twin: src/surface/curve.rs).
 
 use super::append::AppendPass;
-use super::buffers::{Inputs, SurfelBuffers};
-use super::{Context, ShaderSource, Specialisation};
+use super::buffers::{SurfaceInputs, SurfelBuffers};
+use super::context::Context;
+use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "curve.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "field.wgsl", "surfels.wgsl"],
+    includes: &[&COMMON, &CONTAINER, &FIELD, &SURFELS],
     body: include_str!("../../shaders/curve.wgsl"),
 };
 
 /// The pass over the (res + 1)² corners of a res × res grid.
-pub fn pass(ctx: &Context, spec: Specialisation, i: &Inputs, out: &SurfelBuffers, res: u32) -> AppendPass {
+pub fn pass(ctx: &Context, spec: Specialisation, i: &SurfaceInputs, out: &SurfelBuffers, res: u32) -> AppendPass {
     AppendPass::new(ctx, &SHADER, spec, i, &[], out, (res + 1) * (res + 1))
 }

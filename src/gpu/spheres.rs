@@ -2,12 +2,13 @@
 //! template point), appending surfels (the CPU twin: src/surface/spheres.rs).
 
 use super::append::AppendPass;
-use super::buffers::{Inputs, SurfelBuffers};
-use super::{Context, ShaderSource, Specialisation};
+use super::buffers::{SurfaceInputs, SurfelBuffers};
+use super::context::Context;
+use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "spheres.wgsl",
-    includes: &["kernels.wgsl", "container.wgsl", "neighbours.wgsl", "field.wgsl", "surfels.wgsl"],
+    includes: &[&COMMON, &CONTAINER, &FIELD, &SURFELS],
     body: include_str!("../../shaders/spheres.wgsl"),
 };
 
@@ -15,7 +16,7 @@ pub const SHADER: ShaderSource = ShaderSource {
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
-    i: &Inputs,
+    i: &SurfaceInputs,
     points: &wgpu::Buffer,
     out: &SurfelBuffers,
     threads: u32,
