@@ -124,7 +124,7 @@ struct Bandwidth {
 /// bytes over each bandwidth, divided by the measured time per step, in percent.
 fn step_limit(s: &GpuSolver, rate: f64, bw: &Bandwidth) -> anyhow::Result<String> {
     let (n, cells, listed) = (u64::from(s.particle_count()), u64::from(s.cell_count()), s.neighbour_entries()?);
-    let bytes = bench::step_bytes(s.passes().iter().copied(), n, cells, listed);
+    let bytes = bench::step_bytes(s.gpu_passes().iter().copied(), n, cells, listed);
     let pct = |b: f64| 100.0 * bytes as f64 / b.max(1.0) * rate;
     Ok(match bw.nominal {
         Some(n) => format!("{:.1}, {:.1}", pct(bw.copy), pct(n)),
@@ -135,7 +135,7 @@ fn step_limit(s: &GpuSolver, rate: f64, bw: &Bandwidth) -> anyhow::Result<String
 /// Mean per-pass times over a few timed steps, in ms, each with the fraction of the
 /// copy bandwidth its compulsory traffic achieves, in percent.
 fn pass_times(s: &mut GpuSolver, bandwidth: f64) -> anyhow::Result<String> {
-    let mut sum = vec![0.0; s.passes().len()];
+    let mut sum = vec![0.0; s.gpu_passes().len()];
     let runs = 3;
     for _ in 0..runs {
         match s.timed_step()? {
@@ -145,10 +145,10 @@ fn pass_times(s: &mut GpuSolver, bandwidth: f64) -> anyhow::Result<String> {
     }
     let (n, cells, listed) = (u64::from(s.particle_count()), u64::from(s.cell_count()), s.neighbour_entries()?);
     let cols: Vec<String> = s
-        .passes()
+        .gpu_passes()
         .iter()
         .zip(&sum)
-        .map(|(pass, t)| {
+        .map(|(&pass, t)| {
             let t = t / runs as f64;
             let frac = bench::compulsory_bytes(pass, n, cells, listed) as f64 / t.max(1e-12) / bandwidth.max(1.0);
             format!("{:.3} ({:.0}%)", 1e3 * t, 100.0 * frac)

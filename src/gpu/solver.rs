@@ -189,11 +189,6 @@ impl GpuSolver {
         &self.passes
     }
 
-    /// The names of `gpu_passes`.
-    pub fn passes(&self) -> Vec<&'static str> {
-        self.passes.iter().map(|p| p.name()).collect()
-    }
-
     /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH)
     /// and records their passes into `enc`, with timestamps when `timed` (then k must
     /// be 1).

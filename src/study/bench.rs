@@ -3,6 +3,7 @@
 //! the two differ only by the code the plan compiles in.
 
 use crate::scene::{CentralForce, Scene, SceneError};
+use crate::sim::plan::GpuPass;
 
 const BLOCK: &str = include_str!("scenes/bench-block.toml");
 
@@ -38,28 +39,27 @@ pub fn block_with_dormant_central_force(n: u64) -> Result<Scene, SceneError> {
 /// every buffer it reads or writes, once (neighbour reads assumed served from cache).
 /// Divided by a pass's time and the device's bandwidth, this is how close the pass is
 /// to its memory-bound limit — an upper bound on its efficiency.
-pub fn compulsory_bytes(pass: &str, n: u64, cells: u64, listed: u64) -> u64 {
+pub fn compulsory_bytes(pass: GpuPass, n: u64, cells: u64, listed: u64) -> u64 {
     let (vec4, word) = (16 * n, 4 * n);
     let starts = 4 * (cells + 1);
     // The list entries and the count per particle.
     let lists = if listed > 0 { 4 * listed + word } else { 0 };
     match pass {
         // Read pos; write cell and rank; count per cell.
-        "grid" => vec4 + 2 * word + starts,
+        GpuPass::Grid => vec4 + 2 * word + starts,
         // Read and write the counts (a multi-level scan touches them about twice).
-        "prefix_sum" => 2 * 2 * starts,
+        GpuPass::PrefixSum => 2 * 2 * starts,
         // Read cell, rank, pos, vel, id and the starts; write the four sorted arrays.
-        "scatter" => 3 * word + 2 * vec4 + starts + (2 * vec4 + 2 * word),
+        GpuPass::Scatter => 3 * word + 2 * vec4 + starts + (2 * vec4 + 2 * word),
         // Read sorted pos, vel and cell and the starts; write density, pressure, the
         // packed (position, pressure term) and (velocity, density), and the lists.
-        "density" => 2 * vec4 + word + starts + 2 * word + 2 * vec4 + lists,
+        GpuPass::Density => 2 * vec4 + word + starts + 2 * word + 2 * vec4 + lists,
         // Read the two packed vec4s and the lists (without lists: cell and the starts);
         // write accel.
-        "forces" if listed > 0 => 2 * vec4 + lists + vec4,
-        "forces" => 2 * vec4 + word + starts + vec4,
+        GpuPass::Forces if listed > 0 => 2 * vec4 + lists + vec4,
+        GpuPass::Forces => 2 * vec4 + word + starts + vec4,
         // Read pos, vel, id, accel; write pos, vel, id.
-        "integrate" => 3 * vec4 + word + 2 * vec4 + word,
-        _ => 0,
+        GpuPass::Integrate => 3 * vec4 + word + 2 * vec4 + word,
     }
 }
 
@@ -107,6 +107,6 @@ pub fn nominal_bandwidth(adapter: &str) -> Option<(f64, &'static str)> {
 }
 
 /// The compulsory bytes of a whole step: the sum over its passes.
-pub fn step_bytes<'a>(passes: impl IntoIterator<Item = &'a str>, n: u64, cells: u64, listed: u64) -> u64 {
+pub fn step_bytes(passes: impl IntoIterator<Item = GpuPass>, n: u64, cells: u64, listed: u64) -> u64 {
     passes.into_iter().map(|p| compulsory_bytes(p, n, cells, listed)).sum()
 }
