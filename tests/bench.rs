@@ -1,7 +1,7 @@
 //! The bench's physical-limit figures: every GPU pass of a plan has a compulsory
 //! traffic model, and the device's copy bandwidth is measured.
 
-mod gpu_common;
+mod support;
 
 use sphview::sim::params::Params;
 use sphview::sim::plan::Plan;
@@ -33,7 +33,7 @@ fn every_planned_pass_has_a_traffic_model_that_grows_with_n() {
 
 #[test]
 fn copy_bandwidth_is_measured() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let bw = bench::copy_bandwidth(&ctx).unwrap();
     // Between a slow software adapter and well past any real memory system.
     assert!(bw > 1e7 && bw < 1e14, "{bw} B/s");

@@ -3,6 +3,9 @@
 //! error or a valid result: never a panic, never a hang, and for the reader never an
 //! allocation larger than the file (a counting allocator records the largest one).
 
+mod support;
+
+use crate::support::scenes::{SceneToml, linear};
 use proptest::prelude::*;
 use sphview::io::run_file::{self, Ending, RunEnd, RunWriter};
 use sphview::scene::{MAX_PARTICLES, Scene};
@@ -213,25 +216,16 @@ proptest! {
 
 /// A small valid 2D run file (16 particles, three states and an end record).
 fn good_run() -> Vec<u8> {
-    let scene_text = r#"
-dimension = 2
-duration = 0.05
-dt = 0.001
-[container]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-corner_radius = 0.05
-[fluid]
-spacing = 0.1
-particle_mass = 1.0
-[[fluid.block]]
-min = [0.2, 0.2]
-max = [0.5, 0.5]
-[sph]
-h = 0.2
-eos = { kind = "linear", k = 100.0 }
-"#;
-    let scene = Scene::parse(scene_text, "fuzz run").expect("a valid scene");
+    let toml = SceneToml::new(2)
+        .set("duration", 0.05)
+        .set("dt", 0.001)
+        .set("fluid.spacing", 0.1)
+        .set("fluid.particle_mass", 1.0)
+        .block(&[0.2, 0.2], &[0.5, 0.5])
+        .set("sph.h", 0.2)
+        .set("sph.eos", linear(100.0));
+    let scene_text = &toml.text();
+    let scene = toml.scene("fuzz run");
     let params = Params::new(&scene);
     let points = sphview::sim::init::lattice_points(&scene);
     let mut solver = sphview::sim::cpu::CpuSolver::<f32>::new(params, &points);

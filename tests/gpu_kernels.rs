@@ -35,7 +35,7 @@
 //! CPU code now both solve about the line's point nearest the centre, and every CPU
 //! contact, f32 or f64, is required to lie on the surface.
 
-mod gpu_common;
+mod support;
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -236,7 +236,7 @@ struct Worst {
 }
 
 fn collision_parity(dim: u32) {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let mut rng = Pcg64::seed_from_u64(0x5eed_0000 + u64::from(dim));
     let moves: Vec<Move> = (0..KINDS * 700).map(|i| random_move(&mut rng, dim, i % KINDS)).collect();
     let segments: Vec<Segment> = moves.iter().map(segment).collect();
@@ -400,7 +400,7 @@ fn check_scan(ctx: &Context, n: usize, max: u32, seed: u64) {
 
 #[test]
 fn prefix_sum_is_exact_around_block_boundaries_and_at_10m() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let b = WORKGROUP as usize;
     // The block scan without subgroups too, where the adapter has them (shaders/prefix_sum_sg.wgsl).
     let mut plain = sphview::gpu::Context::new().expect("second context");
@@ -419,7 +419,7 @@ fn prefix_sum_is_exact_around_block_boundaries_and_at_10m() {
 
 #[test]
 fn dispatches_beyond_65535_workgroups_are_split_over_y() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let b = WORKGROUP;
     assert_eq!(groups(MAX_GROUPS * b), (MAX_GROUPS, 1));
     assert_eq!(groups(MAX_GROUPS * b + 1), (MAX_GROUPS, 2));

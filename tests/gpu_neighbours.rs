@@ -5,8 +5,9 @@
 //! capacity still matches the CPU reference (f64) within the parity bounds of
 //! tests/gpu_parity.rs (density 1e-5 of ρ0, acceleration 1e-3 of its largest magnitude).
 
-mod gpu_common;
+mod support;
 
+use crate::support::gpu::{LAPLACIAN, MONAGHAN};
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;
 use sphview::sim::cpu::CpuSolver;
@@ -14,14 +15,11 @@ use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 
-const LAPLACIAN: &str = "{ kind = \"laplacian\", mu = 0.5 }";
-const MONAGHAN: &str = "{ kind = \"monaghan\", alpha = 0.01, beta = 0.0, eta2 = 0.01 }";
-
 /// The fields after `steps` steps with `slots` list slots (None: the scene's), the
 /// last step's neighbour counts, and which particles' lists overflowed (more words than
 /// half the slots).
 fn run(params: &Params, points: &[[f64; 3]], slots: Option<u32>, steps: u64) -> Option<(Fields, Vec<u32>, Vec<bool>)> {
-    let ctx = gpu_common::context()?;
+    let ctx = support::gpu::context()?;
     let mut gpu = match slots {
         Some(s) => GpuSolver::with_neighbour_slots(ctx, params.clone(), points, s),
         None => GpuSolver::new(ctx, params.clone(), points),
@@ -39,7 +37,7 @@ fn run(params: &Params, points: &[[f64; 3]], slots: Option<u32>, steps: u64) -> 
 }
 
 fn same_as_scan(dim: u32, kernel: &str, viscosity: &str, thesis: bool) {
-    let scene = gpu_common::block_scene(dim, kernel, viscosity, false, thesis);
+    let scene = support::gpu::block_scene(dim, kernel, viscosity, false, thesis);
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     let steps = 3;
@@ -98,7 +96,7 @@ fn lists_equal_the_scan_2d_bspline_monaghan() {
 /// matches the CPU.
 #[test]
 fn a_compressed_block_past_the_lists_matches_the_cpu() {
-    let scene = gpu_common::block_scene(3, "muller", LAPLACIAN, false, false);
+    let scene = support::gpu::block_scene(3, "muller", LAPLACIAN, false, false);
     let params = Params::new(&scene);
     let points: Vec<[f64; 3]> = init::lattice_points(&scene)
         .iter()
@@ -132,7 +130,7 @@ fn a_compressed_block_past_the_lists_matches_the_cpu() {
 /// lists and with the scan.
 #[test]
 fn subgroup_density_equals_the_plain_one() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     if !ctx.subgroups {
         assert!(std::env::var_os("CI").is_none(), "CI is set and {} has no subgroups", ctx.describe());
         eprintln!("skipping: {} has no subgroups", ctx.describe());
@@ -142,7 +140,7 @@ fn subgroup_density_equals_the_plain_one() {
     plain.subgroups = false;
     let plain = std::sync::Arc::new(plain);
     for (dim, kernel, viscosity) in [(3, "muller", LAPLACIAN), (2, "bspline", MONAGHAN)] {
-        let scene = gpu_common::block_scene(dim, kernel, viscosity, false, false);
+        let scene = support::gpu::block_scene(dim, kernel, viscosity, false, false);
         let params = Params::new(&scene);
         let points = init::lattice_points(&scene);
         for slots in [None, Some(0)] {

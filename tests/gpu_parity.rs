@@ -10,8 +10,9 @@
 //! ~30–60 neighbours loses a few ulps, and p = k(ρ − ρ0) cancels most of ρ, so its
 //! error relative to max |p| is ρ's error times ρ0/max|ρ − ρ0| (≈ 10–100).
 
-mod gpu_common;
+mod support;
 
+use crate::support::gpu::{LAPLACIAN, MONAGHAN};
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;
 use sphview::scene::Scene;
@@ -60,7 +61,7 @@ fn cpu_fields(params: &Params, points: &[[f64; 3]], steps: u64) -> CpuFields {
 }
 
 fn parity(dim: u32, kernel: &str, viscosity: &str, central: bool, thesis: bool) {
-    let scene = gpu_common::block_scene(dim, kernel, viscosity, central, thesis);
+    let scene = support::gpu::block_scene(dim, kernel, viscosity, central, thesis);
     let label = format!("{dim}D {kernel} {viscosity} central={central} thesis={thesis}");
     parity_of(&scene, &label);
 }
@@ -74,7 +75,7 @@ fn parity_of(scene: &Scene, label: &str) {
 }
 
 fn parity_after(scene: &Scene, label: &str, steps: u64, widen: f64) {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let params = Params::new(scene);
     let points = init::lattice_points(scene);
     assert!(points.len() >= 4096, "{} particles", points.len());
@@ -131,9 +132,6 @@ fn check_sort(gpu: &GpuSolver, params: &Params, n: usize) {
     assert!(off_by_rounding <= n / 1000, "{off_by_rounding} particles in the wrong cell");
 }
 
-const LAPLACIAN: &str = "{ kind = \"laplacian\", mu = 0.5 }";
-const MONAGHAN: &str = "{ kind = \"monaghan\", alpha = 0.01, beta = 0.0, eta2 = 0.01 }";
-
 #[test]
 fn parity_3d_muller_laplacian() {
     parity(3, "muller", LAPLACIAN, false, true);
@@ -165,7 +163,7 @@ fn parity_2d_bspline_laplacian() {
 #[test]
 fn parity_along_edges_and_in_corners() {
     for dim in [2, 3] {
-        let mut s = gpu_common::block_scene(dim, "bspline", LAPLACIAN, false, false);
+        let mut s = support::gpu::block_scene(dim, "bspline", LAPLACIAN, false, false);
         s.container.corner_radius = 0.005;
         let b = &mut s.fluid.block[0];
         b.min = vec![0.0; dim as usize];

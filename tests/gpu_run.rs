@@ -5,7 +5,7 @@
 //! stay close to the f64 ones: measured |Δ com| ≈ 5e-8 m and ΔKE/KE ≈ 5e-5 on
 //! lavapipe; the bounds (1e-4 m, 1e-3) leave room for other adapters' rounding.
 
-mod gpu_common;
+mod support;
 
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
@@ -16,8 +16,8 @@ use sphview::sim::solver::Solver;
 
 #[test]
 fn thesis_3d_500_steps_tracks_the_cpu_reference() {
-    let Some(ctx) = gpu_common::context() else { return };
-    let scene = Scene::load(std::path::Path::new("scenes/thesis-3d.toml")).expect("scene");
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene = support::scenes::shipped("thesis-3d.toml");
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     let mut gpu = GpuSolver::new(ctx, params.clone(), &points).expect("gpu");
@@ -38,7 +38,7 @@ fn thesis_3d_500_steps_tracks_the_cpu_reference() {
 
 #[test]
 fn one_million_particles_step_without_error() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let scene = sphview_bench_scene(1_000_000);
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);

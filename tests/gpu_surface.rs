@@ -2,9 +2,9 @@
 //! and the level curve (2D) from the same positions, the overflow of a small surfel
 //! buffer, and the sensor in a settled column.
 
-mod gpu_common;
-mod surface_support;
+mod support;
 
+use crate::support::surface::*;
 use sphview::gpu::GpuSolver;
 use sphview::gpu::surface::{GUARD_WORD, Options, SurfacePasses};
 use sphview::sim::params::Params;
@@ -12,7 +12,6 @@ use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
 use sphview::surface::{SurfaceParams, Surfel, curve, spheres};
-use surface_support::*;
 
 fn solver(ctx: &std::sync::Arc<sphview::gpu::Context>, p: &Params, pts: &[[f32; 3]]) -> GpuSolver {
     let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
@@ -39,7 +38,7 @@ fn agree(gpu: &[Surfel], cpu: &[Surfel], h: f64) {
 
 #[test]
 fn marching_spheres_match_the_cpu_twin() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = shell_ball(0.3, 0.05);
     let sp = SurfaceParams::default();
     let gs = solver(&ctx, &p, &pts);
@@ -54,7 +53,7 @@ fn marching_spheres_match_the_cpu_twin() {
 
 #[test]
 fn level_curve_matches_the_cpu_twin() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = points(&layer(2, 0.3));
     let sp = SurfaceParams { resolution: 300, ..Default::default() };
     let gs = solver(&ctx, &p, &pts);
@@ -68,7 +67,7 @@ fn level_curve_matches_the_cpu_twin() {
 
 #[test]
 fn a_full_surfel_buffer_counts_the_overflow_and_writes_nothing_past_its_end() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = shell_ball(0.3, 0.05);
     let sp = SurfaceParams::default();
     let gs = solver(&ctx, &p, &pts);
@@ -117,7 +116,7 @@ fn close(gpu: &[[f32; 4]], cpu: &[[f32; 4]]) {
 
 #[test]
 fn sensor_in_a_column_matches_the_cpu_and_pressure_grows_with_depth() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = points(&column());
     let mut gs = solver(&ctx, &p, &pts);
     // At rest: every speed is exactly 0.

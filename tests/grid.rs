@@ -4,6 +4,9 @@
 //! cells (side = support) and on the CPU solver's finer ones; and the runs never leave
 //! out a true neighbour of any point, on cell faces and beyond the container included.
 
+mod support;
+
+use crate::support::scenes::{SceneToml, linear};
 use proptest::prelude::*;
 use sphview::scene::Scene;
 use sphview::sim::cpu::{Consts, Particles, density, grid};
@@ -11,36 +14,23 @@ use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Vec3;
 
+/// A strongly jittered block filling the floor of a 0.6 × 0.5 (× 0.5) box, a ball above it.
 fn scene(dim: u32, kernel: &str) -> Scene {
-    let (zmin, zmax) = if dim == 3 { (", 0.0", ", 0.5") } else { ("", "") };
-    let text = format!(
-        r#"
-dimension = {dim}
-duration = 1.0
-dt = 0.0001
-[container]
-min = [0.0, 0.0{zmin}]
-max = [0.6, 0.5{zmax}]
-corner_radius = 0.03
-[fluid]
-spacing = 0.02
-jitter = 0.45
-seed = 3
-rest_density = 1000.0
-[[fluid.block]]
-min = [0.0, 0.0{zmin}]
-max = [0.6, 0.3{zmax}]
-[[fluid.ball]]
-centre = [0.3, 0.4{z}]
-radius = 0.08
-[sph]
-h = 0.035
-kernel = "{kernel}"
-eos = {{ kind = "linear", k = 100.0 }}
-"#,
-        z = if dim == 3 { ", 0.25" } else { "" }
-    );
-    Scene::parse(&text, "grid test").expect("valid")
+    let d = dim as usize;
+    SceneToml::new(dim)
+        .set("dt", 0.0001)
+        .set("container.max", &[0.6, 0.5, 0.5][..d])
+        .set("container.corner_radius", 0.03)
+        .set("fluid.spacing", 0.02)
+        .set("fluid.jitter", 0.45)
+        .set("fluid.seed", 3)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.0; 3][..d], &[0.6, 0.3, 0.5][..d])
+        .ball(&[0.3, 0.4, 0.25][..d], 0.08)
+        .set("sph.h", 0.035)
+        .set("sph.kernel", kernel)
+        .set("sph.eos", linear(100.0))
+        .scene("grid test")
 }
 
 #[test]

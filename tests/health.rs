@@ -1,7 +1,7 @@
 //! The health check: its bounds and rules, the CPU summary, and the GPU `health`
 //! reduction against its CPU twin `Summary::of` on the same particles.
 
-mod gpu_common;
+mod support;
 
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
@@ -13,7 +13,7 @@ use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;
 
 fn block() -> (Scene, Params, Vec<[f64; 3]>) {
-    let scene: Scene = gpu_common::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false, true);
+    let scene: Scene = support::gpu::block_scene(3, "muller", "{ kind = \"laplacian\", mu = 0.01 }", false, true);
     let p = Params::new(&scene);
     let points = init::lattice_points(&scene);
     (scene, p, points)
@@ -96,7 +96,7 @@ fn assert_twins(gpu: &mut GpuSolver, scene: &Scene, p: &Params) {
 
 #[test]
 fn gpu_health_matches_its_cpu_twin_while_the_fluid_moves() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (scene, p, points) = block();
     let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
     gpu.advance(60).expect("steps");
@@ -107,7 +107,7 @@ fn gpu_health_matches_its_cpu_twin_while_the_fluid_moves() {
 
 #[test]
 fn gpu_health_finds_non_finite_and_outside_particles() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let (scene, p, mut points) = block();
     points[1000] = [f64::NAN, 0.5, 0.5];
     points[7] = [0.5, f64::INFINITY, 0.5];

@@ -1,39 +1,33 @@
 //! Initial velocities per fluid shape: they reach every backend, and bad ones are
 //! rejected with the field named.
 
-mod gpu_common;
+mod support;
 
+use crate::support::scenes::{Raw, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 
-const SCENE: &str = r#"
-dimension = 3
-duration = 1.0
-dt = 0.0002
-v_max = "off"
-[container]
-min = [0.0, 0.0, 0.0]
-max = [1.0, 1.0, 1.0]
-corner_radius = 0.1
-[timeline]
-gravity = [[0.0, 0.0]]
-[fluid]
-spacing = 0.04
-rest_density = 1000.0
-[[fluid.ball]]
-centre = [0.3, 0.5, 0.5]
-radius = 0.1
-velocity = [2.0, 0.0, -1.0]
-[[fluid.block]]
-min = [0.6, 0.4, 0.4]
-max = [0.8, 0.6, 0.6]
-[sph]
-h = 0.1
-eos = { kind = "tait", b = 20000.0 }
-"#;
+/// A ball moving at `velocity` (as TOML, so that bad ones can be written too) beside a
+/// block at rest, in zero gravity.
+fn scene_text(velocity: &str) -> String {
+    still(3)
+        .set("dt", 0.0002)
+        .set("container.corner_radius", 0.1)
+        .set("fluid.spacing", 0.04)
+        .set("fluid.rest_density", 1000.0)
+        .ball(&[0.3, 0.5, 0.5], 0.1)
+        .last("velocity", Raw(velocity.to_string()))
+        .block(&[0.6, 0.4, 0.4], &[0.8, 0.6, 0.6])
+        .set("sph.h", 0.1)
+        .set("sph.eos", Raw("{ kind = \"tait\", b = 20000.0 }".to_string()))
+        .text()
+}
+
+/// The ball's velocity.
+const MOVING: &str = "[2.0, 0.0, -1.0]";
 
 /// Centre of mass of the particles whose initial velocity is `v`, after `steps`.
 fn com_shift(solver: &mut dyn Solver, scene: &Scene, v: [f64; 3], steps: u64) -> [f64; 3] {
@@ -56,13 +50,13 @@ fn com_shift(solver: &mut dyn Solver, scene: &Scene, v: [f64; 3], steps: u64) ->
 
 #[test]
 fn each_shape_moves_at_its_own_velocity() {
-    let scene = Scene::parse(SCENE, "moving ball").unwrap();
+    let scene = Scene::parse(&scene_text(MOVING), "moving ball").unwrap();
     assert!(init::starts_moving(&scene));
     let params = Params::new(&scene);
     let points = init::lattice_points(&scene);
     let t = 100.0 * scene.dt;
     let mut solvers: Vec<Box<dyn Solver>> = vec![Box::new(CpuSolver::<f64>::new(params.clone(), &points))];
-    if let Some(ctx) = gpu_common::context() {
+    if let Some(ctx) = support::gpu::context() {
         solvers.push(Box::new(sphview::gpu::GpuSolver::new(ctx, params.clone(), &points).unwrap()));
     }
     for s in &mut solvers {
@@ -81,7 +75,7 @@ fn each_shape_moves_at_its_own_velocity() {
 
 #[test]
 fn velocities_only_before_the_first_step_and_of_the_right_length() {
-    let scene = Scene::parse(SCENE, "moving ball").unwrap();
+    let scene = Scene::parse(&scene_text(MOVING), "moving ball").unwrap();
     let points = init::lattice_points(&scene);
     let mut s = CpuSolver::<f32>::new(Params::new(&scene), &points);
     assert!(Solver::set_velocities(&mut s, &[[0.0; 3]]).is_err());
@@ -91,9 +85,9 @@ fn velocities_only_before_the_first_step_and_of_the_right_length() {
 
 #[test]
 fn a_velocity_of_the_wrong_size_names_its_field() {
-    let bad = SCENE.replace("velocity = [2.0, 0.0, -1.0]", "velocity = [2.0, 0.0]");
+    let bad = scene_text("[2.0, 0.0]");
     let e = Scene::parse(&bad, "bad.toml").unwrap_err().to_string();
     assert!(e.contains("fluid.ball[0].velocity"), "{e}");
-    let nan = SCENE.replace("velocity = [2.0, 0.0, -1.0]", "velocity = [nan, 0.0, 0.0]");
+    let nan = scene_text("[nan, 0.0, 0.0]");
     assert!(Scene::parse(&nan, "nan.toml").is_err());
 }

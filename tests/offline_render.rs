@@ -1,8 +1,8 @@
 //! POV-Ray scenes, their rendering (with povray) and the video (with ffmpeg).
 
-mod offline_support;
+mod support;
 
-use offline_support::*;
+use crate::support::cli::*;
 use sphview::io::pov::View;
 use sphview::io::run_file;
 use sphview::scene::Scene;
@@ -185,7 +185,7 @@ fn a_missing_povray_names_the_package() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene(tmp.path());
     let frames = tmp.path().join("frames");
-    let out = Command::new(env!("CARGO_BIN_EXE_sphview"))
+    let out = command()
         .args(["render", path(&scene), "--out", path(&frames), "--until", "0", "--quiet"])
         .env("PATH", tmp.path())
         .output()

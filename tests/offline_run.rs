@@ -1,8 +1,8 @@
 //! Stored runs: the round trip, damage, replay and the exports.
 
-mod offline_support;
+mod support;
 
-use offline_support::*;
+use crate::support::cli::*;
 use sphview::io::run_file;
 use sphview::io::state_file;
 use sphview::scene::Scene;

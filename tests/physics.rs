@@ -3,18 +3,15 @@
 //! (the ball forms, falls, and follows gravity as the box turns) with no particle ever
 //! leaving the container.
 
+mod support;
+
+use crate::support::scenes::{Raw, SceneToml, linear, shipped, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::diagnostics::Diagnostics;
 use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Real;
-use std::path::Path;
-
-fn scene(name: &str) -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).expect("a shipped scene")
-}
-
 fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
     CpuSolver::new(Params::new(s), &init::lattice_points(s))
 }
@@ -31,7 +28,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn bit_identical_with_one_or_many_threads() {
     for (name, steps) in [("dam-break-2d.toml", 300), ("thesis-3d.toml", 300)] {
-        let s = scene(name);
+        let s = shipped(name);
         let run = |threads| {
             in_pool(threads, || {
                 let mut sv = solver::<f32>(&s);
@@ -49,7 +46,7 @@ fn f32_and_f64_agree_after_one_step() {
     // Tolerances: positions to 2e-7 of the box (a few f32 ulps of coordinates near 1 m),
     // densities to 1e-5 relative (sums of ~30 terms in f32), velocities to 1e-5 m/s.
     for name in ["dam-break.toml", "dam-break-2d.toml", "thesis-3d.toml"] {
-        let s = scene(name);
+        let s = shipped(name);
         let (mut a, mut b) = (solver::<f32>(&s), solver::<f64>(&s));
         a.step();
         b.step();
@@ -65,30 +62,15 @@ fn f32_and_f64_agree_after_one_step() {
     }
 }
 
-/// A unit box in zero gravity with no speed cap, particles of 0.008 kg at spacing 0.02:
-/// `fluid` adds to [fluid] (shapes, jitter, ρ0), `sph` is the [sph] table's body.
-fn free_scene(fluid: &str, sph: &str, name: &str) -> Scene {
-    let text = format!(
-        r#"
-dimension = 3
-duration = 1.0
-dt = 0.0001
-v_max = "off"
-[container]
-min = [0.0, 0.0, 0.0]
-max = [1.0, 1.0, 1.0]
-corner_radius = 0.1
-[timeline]
-gravity = [[0.0, 0.0]]
-[fluid]
-spacing = 0.02
-particle_mass = 0.008
-{fluid}
-[sph]
-{sph}
-"#
-    );
-    Scene::parse(&text, name).expect("a valid scene")
+/// A unit box in zero gravity with no speed cap, particles of 0.008 kg at spacing 0.02
+/// and smoothing length `h`, still without shapes.
+fn free_scene(h: f64) -> SceneToml {
+    still(3)
+        .set("dt", 0.0001)
+        .set("container.corner_radius", 0.1)
+        .set("fluid.spacing", 0.02)
+        .set("fluid.particle_mass", 0.008)
+        .set("sph.h", h)
 }
 
 #[test]
@@ -100,13 +82,15 @@ fn momentum_is_conserved_in_a_free_fluid() {
         ("bspline", r#"{ kind = "monaghan", alpha = 0.1, beta = 0.2 }"#),
     ] {
         let h = if kernel == "muller" { 0.04 } else { 0.02 };
-        let s = free_scene(
-            "jitter = 0.2\nseed = 7\nrest_density = 800.0\n[[fluid.ball]]\ncentre = [0.5, 0.5, 0.5]\nradius = 0.15",
-            &format!(
-                "h = {h}\nkernel = \"{kernel}\"\neos = {{ kind = \"linear\", k = 100.0 }}\nviscosity = {viscosity}"
-            ),
-            "free ball",
-        );
+        let s = free_scene(h)
+            .set("fluid.jitter", 0.2)
+            .set("fluid.seed", 7)
+            .set("fluid.rest_density", 800.0)
+            .ball(&[0.5, 0.5, 0.5], 0.15)
+            .set("sph.kernel", kernel)
+            .set("sph.eos", linear(100.0))
+            .set("sph.viscosity", Raw(viscosity.to_string()))
+            .scene("free ball");
         let mut sv = solver::<f64>(&s);
         let mut scale = 0.0f64;
         for _ in 0..100 {
@@ -127,11 +111,11 @@ fn viscosity_slows_two_approaching_particles() {
     // Two particles closing head-on in zero gravity, pressure off (k tiny): each viscosity
     // model must reduce their relative speed, and by the same amount on both.
     for viscosity in [r#"{ kind = "laplacian", mu = 5.0 }"#, r#"{ kind = "monaghan", alpha = 1.0, beta = 1.0 }"#] {
-        let s = free_scene(
-            "[[fluid.block]]\nmin = [0.49, 0.5, 0.5]\nmax = [0.52, 0.52, 0.52]",
-            &format!("h = 0.04\neos = {{ kind = \"linear\", k = 1e-9 }}\nviscosity = {viscosity}"),
-            "two particles",
-        );
+        let s = free_scene(0.04)
+            .block(&[0.49, 0.5, 0.5], &[0.52, 0.52, 0.52])
+            .set("sph.eos", linear(1e-9))
+            .set("sph.viscosity", Raw(viscosity.to_string()))
+            .scene("two particles");
         let points = init::lattice_points(&s);
         assert_eq!(points.len(), 2, "{points:?}");
         let mut sv = CpuSolver::<f64>::new(Params::new(&s), &points);
@@ -191,7 +175,7 @@ fn ball_forms_then_falls<R: Real>(sv: &mut CpuSolver<R>) -> (Diagnostics, Diagno
 
 #[test]
 fn thesis_3d_forms_falls_and_follows_the_turning_box() {
-    let s = scene("thesis-3d.toml");
+    let s = shipped("thesis-3d.toml");
     let mut sv = solver::<f32>(&s);
     let n = sv.particles.pos.len();
     ball_forms_then_falls(&mut sv);
@@ -210,7 +194,7 @@ fn thesis_3d_forms_falls_and_follows_the_turning_box() {
 
 #[test]
 fn default_scene_forms_a_ball_and_drops_it() {
-    let full = scene("default.toml");
+    let full = shipped("default.toml");
     assert!(init::particle_count(&full) >= 20_000);
     // The story at twice the spacing (2 800 particles): 1/16 of the full scene's work
     // (`Scene::coarsened` keeps the central force's acceleration and the friction per second).

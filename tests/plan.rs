@@ -1,14 +1,15 @@
 //! The pass plan follows the scene: features a scene does not use are left out of the
 //! plan and of the shaders' specialisation.
 
+mod support;
+
+use crate::support::scenes::shipped;
 use sphview::gpu::Specialisation;
-use sphview::scene::Scene;
 use sphview::sim::params::Params;
 use sphview::sim::plan::{Plan, Stage, ViscosityTerm};
-use std::path::Path;
 
-fn plan(path: &str) -> (Plan, Specialisation) {
-    let p = Params::new(&Scene::load(Path::new(path)).unwrap());
+fn plan(name: &str) -> (Plan, Specialisation) {
+    let p = Params::new(&shipped(name));
     (Plan::of(&p), Specialisation::of(&p))
 }
 
@@ -18,7 +19,7 @@ fn terms(plan: &Plan, stage: Stage) -> Vec<&'static str> {
 
 #[test]
 fn every_plan_runs_the_stages_in_order() {
-    for scene in ["scenes/default.toml", "scenes/dam-break-2d.toml", "scenes/thesis-3d.toml"] {
+    for scene in ["default.toml", "dam-break-2d.toml", "thesis-3d.toml"] {
         let (p, _) = plan(scene);
         let stages: Vec<Stage> = p.passes.iter().map(|x| x.stage).collect();
         assert_eq!(stages, [Stage::Sort, Stage::Density, Stage::Forces, Stage::Integrate]);
@@ -28,14 +29,14 @@ fn every_plan_runs_the_stages_in_order() {
 
 #[test]
 fn the_central_force_is_only_compiled_in_when_the_timeline_has_one() {
-    let (with, spec) = plan("scenes/default.toml");
+    let (with, spec) = plan("default.toml");
     assert!(with.features.central_force && with.features.friction);
     assert!(terms(&with, Stage::Forces).contains(&"central force"));
     assert!(terms(&with, Stage::Integrate).contains(&"friction"));
     let forces = sphview::gpu::forces::SHADER.text();
     assert!(spec.constants(&forces).contains(&("CENTRAL", 1.0)));
 
-    let (without, spec) = plan("scenes/dam-break-2d.toml");
+    let (without, spec) = plan("dam-break-2d.toml");
     assert!(!without.features.central_force && !without.features.friction);
     assert!(!terms(&without, Stage::Forces).contains(&"central force"));
     assert!(!terms(&without, Stage::Integrate).contains(&"friction"));
@@ -48,7 +49,7 @@ fn the_central_force_is_only_compiled_in_when_the_timeline_has_one() {
 
 #[test]
 fn viscosity_terms_follow_the_scene() {
-    let base = Scene::load(Path::new("scenes/dam-break-2d.toml")).unwrap();
+    let base = shipped("dam-break-2d.toml");
     for (visc, term, constant) in [
         (sphview::scene::Viscosity::Laplacian { mu: 0.0 }, ViscosityTerm::None, 2.0),
         (sphview::scene::Viscosity::Laplacian { mu: 0.5 }, ViscosityTerm::Laplacian, 0.0),
@@ -83,13 +84,13 @@ fn the_bench_pair_differs_only_by_the_central_force_code() {
 
 #[test]
 fn pressure_form_and_wall_terms_follow_the_scene() {
-    let (product, spec) = plan("scenes/default.toml");
+    let (product, spec) = plan("default.toml");
     assert!(product.features.symmetric_pressure && product.features.wall_density);
     assert!(terms(&product, Stage::Forces).contains(&"symmetric pressure"));
     assert!(terms(&product, Stage::Forces).contains(&"wall pressure"));
     assert!(terms(&product, Stage::Density).contains(&"wall density"));
     assert!(spec.symmetric && spec.wall);
-    let (thesis, spec) = plan("scenes/thesis-3d.toml");
+    let (thesis, spec) = plan("thesis-3d.toml");
     assert!(!thesis.features.symmetric_pressure && !thesis.features.wall_density);
     assert!(terms(&thesis, Stage::Forces).contains(&"müller pressure"));
     assert!(!terms(&thesis, Stage::Density).contains(&"wall density"));

@@ -4,6 +4,9 @@
 //! the density kernel's; a lattice particle resting on the floor reads ρ0, and one in
 //! an edge or a corner of the box reads what a particle inside the lattice reads.
 
+mod support;
+
+use crate::support::scenes::{laplacian, linear, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::{CpuSolver, density, forces, grid};
 use sphview::sim::init;
@@ -12,20 +15,23 @@ use sphview::sim::params::Params;
 use sphview::sim::timeline::Environment;
 use sphview::sim::wall::{CORNER_N, EDGE_N, WALL_N, WallTable};
 
+/// A block of fluid: its lower and upper corners.
+type Block<'a> = (&'a [f64], &'a [f64]);
+
 /// A 1 m box in zero gravity, a block of fluid at spacing 0.02 filling `block`.
-fn scene(dim: u32, kernel: &str, h: f64, force: &str, wall_density: bool, block: (&str, &str)) -> Scene {
-    let (cmin, cmax) = if dim == 3 { ("[0.0, 0.0, 0.0]", "[1.0, 1.0, 1.0]") } else { ("[0.0, 0.0]", "[1.0, 1.0]") };
-    let text = format!(
-        "dimension = {dim}\nduration = 1.0\ndt = 0.0001\nv_max = \"off\"\n\
-         [container]\nmin = {cmin}\nmax = {cmax}\ncorner_radius = 0.05\n\
-         [timeline]\ngravity = [[0.0, 0.0]]\n\
-         [fluid]\nspacing = 0.02\nrest_density = 1000.0\n[[fluid.block]]\nmin = {}\nmax = {}\n\
-         [sph]\nh = {h}\nkernel = \"{kernel}\"\npressure_force = \"{force}\"\n\
-         eos = {{ kind = \"linear\", k = 100.0 }}\nviscosity = {{ kind = \"laplacian\", mu = 0.0 }}\n\
-         [wall]\ndensity = {wall_density}\n",
-        block.0, block.1
-    );
-    Scene::parse(&text, "pressure/wall test").expect("a valid scene")
+fn scene(dim: u32, kernel: &str, h: f64, force: &str, wall_density: bool, block: Block) -> Scene {
+    still(dim)
+        .set("dt", 0.0001)
+        .set("fluid.spacing", 0.02)
+        .set("fluid.rest_density", 1000.0)
+        .block(block.0, block.1)
+        .set("sph.h", h)
+        .set("sph.kernel", kernel)
+        .set("sph.pressure_force", force)
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.0))
+        .set("wall.density", wall_density)
+        .scene("pressure/wall test")
 }
 
 const STILL: Environment = Environment { gravity: [0.0; 3], angle_deg: 0.0, central: None };
@@ -33,7 +39,7 @@ const STILL: Environment = Environment { gravity: [0.0; 3], angle_deg: 0.0, cent
 /// The mean pressure acceleration along x over the particles within 0.05 m of the
 /// centre of a block, with p = 1000 + G x imposed after the density pass, against −G/ρ.
 fn gradient_ratio(dim: u32, kernel: &str, h: f64, force: &str) -> f64 {
-    let block = if dim == 3 { ("[0.3, 0.3, 0.3]", "[0.7, 0.7, 0.7]") } else { ("[0.3, 0.3]", "[0.7, 0.7]") };
+    let block: Block = if dim == 3 { (&[0.3, 0.3, 0.3], &[0.7, 0.7, 0.7]) } else { (&[0.3, 0.3], &[0.7, 0.7]) };
     let s = scene(dim, kernel, h, force, false, block);
     let mut sv = CpuSolver::<f64>::new(Params::new(&s), &init::lattice_points(&s));
     let p = &mut sv.particles;
@@ -105,7 +111,7 @@ fn wall_tables_hold_half_the_kernel_at_the_wall() {
 /// ρ/ρ0 of the particle of the first layer nearest the floor's centre, a slab of
 /// fluid resting on the floor of the box.
 fn floor_density(dim: u32, kernel: &str, h: f64, wall_density: bool) -> f64 {
-    let block = if dim == 3 { ("[0.2, 0.0, 0.2]", "[0.8, 0.2, 0.8]") } else { ("[0.2, 0.0]", "[0.8, 0.2]") };
+    let block: Block = if dim == 3 { (&[0.2, 0.0, 0.2], &[0.8, 0.2, 0.8]) } else { (&[0.2, 0.0], &[0.8, 0.2]) };
     let s = scene(dim, kernel, h, "symmetric", wall_density, block);
     let mut sv = CpuSolver::<f64>::new(Params::new(&s), &init::lattice_points(&s));
     let p = &mut sv.particles;
@@ -138,14 +144,7 @@ fn a_particle_resting_on_the_floor_reads_rest_density() {
 /// ρ/ρ0 of the particles nearest each of `targets`, in a lattice block filling `block`
 /// in a box rounded by `radius`, the walls counted in the density; and the part of it
 /// the nearest plane alone would give (the walls' share taken as Φ(−sdf)).
-fn densities_at(
-    dim: u32,
-    kernel: &str,
-    h: f64,
-    radius: f64,
-    block: (&str, &str),
-    targets: &[[f64; 3]],
-) -> Vec<(f64, f64)> {
+fn densities_at(dim: u32, kernel: &str, h: f64, radius: f64, block: Block, targets: &[[f64; 3]]) -> Vec<(f64, f64)> {
     let mut s = scene(dim, kernel, h, "symmetric", true, block);
     s.container.corner_radius = radius;
     let mut sv = CpuSolver::<f64>::new(Params::new(&s), &init::lattice_points(&s));
@@ -173,13 +172,13 @@ fn a_particle_in_an_edge_or_a_corner_reads_what_the_lattice_reads_inside() {
     for dim in [2, 3] {
         for (kernel, h) in [("bspline", 0.026), ("muller", 0.05)] {
             // A block filling the corner at the origin; lattice sites at (i + ½) spacing.
-            let (block, targets) = if dim == 3 {
+            let (block, targets): (Block, _) = if dim == 3 {
                 (
-                    ("[0.0, 0.0, 0.0]", "[0.4, 0.4, 0.4]"),
+                    (&[0.0, 0.0, 0.0], &[0.4, 0.4, 0.4]),
                     vec![[0.21, 0.21, 0.21], [0.01, 0.21, 0.21], [0.01, 0.01, 0.21], [0.01, 0.01, 0.01]],
                 )
             } else {
-                (("[0.0, 0.0]", "[0.4, 0.4]"), vec![[0.21, 0.21, 0.0], [0.01, 0.21, 0.0], [0.01, 0.01, 0.0]])
+                ((&[0.0, 0.0], &[0.4, 0.4]), vec![[0.21, 0.21, 0.0], [0.01, 0.21, 0.0], [0.01, 0.01, 0.0]])
             };
             for radius in [0.0, 0.005] {
                 let r = densities_at(dim, kernel, h, radius, block, &targets);

@@ -2,23 +2,16 @@
 //! user met it: stored runs kept whole, locked and finished; blow-ups stopped; no
 //! panics; crafted run files; runs cut short; the counts, rates and roundings.
 
-mod offline_support;
+mod support;
 
-use offline_support::*;
+use crate::support::cli::*;
+use crate::support::scenes::{Raw, SceneToml, laplacian};
 use sphview::io::run_file::{self, Ending, RunFolder, RunWriter};
 use sphview::scene::Scene;
 use sphview::sim::health::{Health, Summary, f32_rounding};
 use sphview::sim::params::Params;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// A failure with a one-line error and no panic.
 fn assert_clean_failure(o: &Output, wants: &str) {
@@ -31,9 +24,7 @@ fn assert_clean_failure(o: &Output, wants: &str) {
 /// The tiny scene with `from` replaced by `to`.
 fn variant(dir: &Path, name: &str, from: &str, to: &str) -> std::path::PathBuf {
     assert!(TINY_SCENE.contains(from), "{from}");
-    let path = dir.join(name);
-    std::fs::write(&path, TINY_SCENE.replace(from, to)).unwrap();
-    path
+    write_scene(dir, name, &TINY_SCENE.replace(from, to))
 }
 
 /// A scene too stiff for its time step, without terminal velocity: it blows up (with
@@ -44,8 +35,7 @@ fn stiff_scene(dir: &Path) -> std::path::PathBuf {
         .replace("k = 30.0 }", "k = 3.0e6 }\npressure_force = \"muller\"")
         .replace("dt = 0.001", "dt = 0.001\nv_max = \"off\"")
         + "[wall]\ndensity = false\n";
-    std::fs::write(dir.join("stiff.toml"), text).unwrap();
-    dir.join("stiff.toml")
+    write_scene(dir, "stiff.toml", &text)
 }
 
 /// Files whose name starts with `.sphview-` (temporaries) anywhere below `dir`.
@@ -74,7 +64,7 @@ fn a_failed_start_leaves_an_earlier_run_untouched() {
 
     let o = sphview(&["run", path(&scene), "--out", path(&dir), "--backend", "gpu", "--precision", "f64"]);
     assert_clean_failure(&o, "f32 only");
-    let o = Command::new(env!("CARGO_BIN_EXE_sphview"))
+    let o = command()
         .args(["run", path(&scene), "--out", path(&dir), "--backend", "gpu"])
         .env("WGPU_ADAPTER_NAME", "no such adapter")
         .output()
@@ -154,7 +144,7 @@ fn an_interrupted_run_ends_its_file_and_leaves_no_temporaries() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = variant(tmp.path(), "long.toml", "duration = 0.15", "duration = 1000.0");
     let dir = tmp.path().join("run");
-    let child = Command::new(env!("CARGO_BIN_EXE_sphview"))
+    let child = command()
         .args(["run", path(&scene), "--out", path(&dir), "--backend", "cpu", "--quiet", "--format", "vtk"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -236,13 +226,7 @@ fn a_scene_f32_cannot_hold_is_warned_of_and_its_nan_run_fails_saying_so() {
 fn an_adapter_name_that_matches_nothing_is_an_error_or_a_cpu_fallback() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene(tmp.path());
-    let with_env = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_sphview"))
-            .args(args)
-            .env("WGPU_ADAPTER_NAME", "no such adapter")
-            .output()
-            .unwrap()
-    };
+    let with_env = |args: &[&str]| command().args(args).env("WGPU_ADAPTER_NAME", "no such adapter").output().unwrap();
     assert_clean_failure(&with_env(&["adapters"]), "WGPU_ADAPTER_NAME=no such adapter names no adapter");
     assert_clean_failure(&with_env(&["verify", path(&scene), "--steps", "2"]), "names no adapter");
     assert_clean_failure(&with_env(&["run", path(&scene), "--backend", "gpu", "--steps", "2"]), "names no adapter");
@@ -303,14 +287,14 @@ fn every_subcommand_survives_a_closed_or_full_stdout() {
         // A pipe whose reader is gone: every write fails with EPIPE.
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
-        let o = Command::new(env!("CARGO_BIN_EXE_sphview")).args(&args).stdout(writer).output().unwrap();
+        let o = command().args(&args).stdout(writer).output().unwrap();
         assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
         assert_eq!(o.status.code(), Some(141), "{args:?}: {}", stderr(&o));
 
         #[cfg(target_os = "linux")]
         {
             let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
-            let o = Command::new(env!("CARGO_BIN_EXE_sphview")).args(&args).stdout(full).output().unwrap();
+            let o = command().args(&args).stdout(full).output().unwrap();
             assert_clean_failure(&o, "cannot write to stdout: No space left on device");
         }
     }
@@ -326,7 +310,7 @@ fn every_subcommand_survives_bad_environment_variables() {
         ("RAYON_NUM_THREADS", "many"),
     ];
     for args in every_subcommand(tmp.path()) {
-        let o = Command::new(env!("CARGO_BIN_EXE_sphview")).args(&args).envs(bad).output().unwrap();
+        let o = command().args(&args).envs(bad).output().unwrap();
         let err = stderr(&o);
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         if !o.status.success() {
@@ -519,29 +503,20 @@ fn an_f64_run_replays_with_no_particle_outside() {
     let tmp = tempfile::tempdir().unwrap();
     // A coarse dam break: its front reaches the wall at x = 1.6, where f32's spacing is
     // 1.2e-7 m, and before the fix a replay of it counted a particle outside.
-    let text = r#"
-dimension = 2
-duration = 2.0
-dt = 0.0004
-[container]
-min = [0.0, 0.0]
-max = [1.6, 1.0]
-corner_radius = 0.01
-[fluid]
-spacing = 0.04
-rest_density = 1000.0
-[[fluid.block]]
-min = [0.0, 0.0]
-max = [0.5, 0.6]
-[sph]
-h = 0.08
-eos = { kind = "tait", b = 32143.0, gamma = 7.0 }
-viscosity = { kind = "laplacian", mu = 0.9 }
-[timeline]
-gravity = [[0.0, 9.81]]
-"#;
-    let dam = tmp.path().join("dam.toml");
-    std::fs::write(&dam, text).unwrap();
+    let text = SceneToml::new(2)
+        .set("duration", 2.0)
+        .set("dt", 0.0004)
+        .set("container.max", [1.6, 1.0])
+        .set("container.corner_radius", 0.01)
+        .set("fluid.spacing", 0.04)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.0, 0.0], &[0.5, 0.6])
+        .set("sph.h", 0.08)
+        .set("sph.eos", Raw("{ kind = \"tait\", b = 32143.0, gamma = 7.0 }".to_string()))
+        .set("sph.viscosity", laplacian(0.9))
+        .set("timeline.gravity", [[0.0, 9.81]])
+        .text();
+    let dam = write_scene(tmp.path(), "dam.toml", &text);
     let dir = tmp.path().join("dam");
     store_run(&dam, &dir, &["--backend", "cpu", "--precision", "f64"]);
     let out = sphview_ok(&["replay", path(&dir)]);

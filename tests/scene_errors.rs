@@ -1,8 +1,10 @@
 //! Bad scene input: each case is a one-line error naming the problem (file, line,
 //! field) and a non-zero exit, never a panic.
 
-use std::path::Path;
-use std::process::Command;
+mod support;
+
+use crate::support::cli::{sphview, stderr, stdout};
+use crate::support::scenes::shipped_dir;
 
 const GOOD: &str = r#"
 dimension = 2
@@ -35,8 +37,8 @@ fn check(text: &str) -> (bool, String, String) {
 }
 
 fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sphview")).args(args).output().expect("run sphview");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = sphview(args);
+    (out.status.success(), stdout(&out), stderr(&out))
 }
 
 /// Asserts a clean one-line failure that contains every `needle`.
@@ -139,7 +141,7 @@ fn sizes_that_would_exhaust_memory_or_time() {
 
 #[test]
 fn shipped_scenes_are_valid_and_sized_as_promised() {
-    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let scenes = shipped_dir();
     for (name, min, max) in [
         ("thesis-3d.toml", 500, 500),
         ("thesis-2d.toml", 300, 300),

@@ -3,13 +3,15 @@
 //! kernels, Laplacian viscosity) and the one-neighbour-at-a-time path (B-spline,
 //! Monaghan viscosity).
 
+mod support;
+
+use crate::support::scenes::shipped;
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::cpu::simd::Isa;
 use sphview::sim::init;
 use sphview::sim::params::Params;
 use sphview::sim::real::Real;
-use std::path::Path;
 
 fn states_after<R: Real>(s: &Scene, isa: Isa, steps: usize) -> sphview::sim::state::State {
     let mut sv = CpuSolver::<R>::new(Params::new(s), &init::lattice_points(s));
@@ -26,9 +28,8 @@ fn dispatched_and_portable_builds_agree_bit_for_bit() {
     if builds.len() == 1 {
         eprintln!("this CPU has no AVX2: only the portable build runs, nothing to compare");
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     for name in ["thesis-3d.toml", "dam-break-2d.toml"] {
-        let s = Scene::load(&root.join(name)).expect("a shipped scene");
+        let s = shipped(name);
         for &isa in &builds[1..] {
             for steps in [1, 40] {
                 let (a, b) = (states_after::<f32>(&s, Isa::portable(), steps), states_after::<f32>(&s, isa, steps));

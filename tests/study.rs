@@ -1,15 +1,14 @@
 //! The error study in reduced form: a coarse 2D dam break, a short run, every knob.
 //! Its outputs are checked for shape and sanity, not for figures.
 
-mod gpu_common;
+mod support;
 
 use sphview::scene::Scene;
 use sphview::study::error::{self, ErrorStudy, Knob, Row};
 use sphview::study::{plot, vary};
 
 fn base() -> Scene {
-    let shipped = Scene::load(std::path::Path::new("scenes/dam-break-2d.toml")).unwrap();
-    vary::with_resolution(&shipped, 2.0).unwrap()
+    vary::with_resolution(&support::scenes::shipped("dam-break-2d.toml"), 2.0).unwrap()
 }
 
 fn series<'a>(rows: &'a [Row], knob: &str) -> Vec<&'a Row> {
@@ -18,7 +17,7 @@ fn series<'a>(rows: &'a [Row], knob: &str) -> Vec<&'a Row> {
 
 #[test]
 fn error_study_reduced() {
-    let ctx = gpu_common::context();
+    let ctx = support::gpu::context();
     let mut study = ErrorStudy::new(base(), 0.1);
     study.samples = 4;
     study.spacing_factors = vec![3.0, 2.0, 1.0];

@@ -2,8 +2,9 @@
 //! refinement measured against the marching-cubes reference, the Zhu–Bridson field,
 //! the 2D level curve, the sensor in a settled column, and bad parameters.
 
-mod surface_support;
+mod support;
 
+use crate::support::surface::*;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;
@@ -11,7 +12,6 @@ use sphview::surface::field::Cloud;
 use sphview::surface::reference::{Quality, marching_cubes};
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
 use sphview::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres};
-use surface_support::*;
 
 const CENTRE: [f64; 3] = [0.5; 3];
 

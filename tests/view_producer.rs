@@ -1,9 +1,8 @@
 //! The surface and sensor producers joined to the viewer: a live scene's surfels and
 //! sensor slice reach the picture (GPU passes drawn in place, no readback).
 
-mod gpu_common;
+mod support;
 
-use sphview::scene::Scene;
 use sphview::surface::sensor::Quantity;
 use sphview::view::launch::Input;
 use sphview::view::render::{ColourBy, Show};
@@ -12,7 +11,7 @@ use sphview::view::snapshot;
 const SIZE: [u32; 2] = [320, 180];
 
 fn picture(ctx: &std::sync::Arc<sphview::gpu::Context>, show: Show, sensor: bool) -> image::RgbaImage {
-    let scene = Scene::load(std::path::Path::new("scenes/thesis-3d.toml")).unwrap();
+    let scene = support::scenes::shipped("thesis-3d.toml");
     let rho0 = sphview::sim::params::Params::new(&scene).rest_density as f32;
     snapshot::of_input(ctx, Input::Scene(scene), 0.5, SIZE, |ui| {
         ui.options.show = show;
@@ -32,7 +31,7 @@ fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
 
 #[test]
 fn live_surfels_and_the_sensor_slice_are_drawn() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let particles = picture(&ctx, Show::Particles, false);
     let surfels = picture(&ctx, Show::Surfels, false);
     let background = surfels.get_pixel(0, 0).0;

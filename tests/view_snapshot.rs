@@ -3,7 +3,7 @@
 //! a replayed state drawn like the live one, splats and the sensor from CPU-filled
 //! buffers.
 
-mod gpu_common;
+mod support;
 
 use glam::Vec3;
 use sphview::gpu::particles::{ParticleLayout, UploadedState};
@@ -64,7 +64,7 @@ fn draw(ctx: &Context, params: &Params, solver: &GpuSolver, container: bool) -> 
 
 #[test]
 fn ball_forms_at_the_centre_then_falls() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
     let params = Params::new(&scene);
     let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
@@ -85,7 +85,7 @@ fn ball_forms_at_the_centre_then_falls() {
 
 #[test]
 fn container_outline_is_visible() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
     let params = Params::new(&scene);
     let s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
@@ -115,7 +115,7 @@ fn container_outline_is_visible() {
 
 #[test]
 fn replayed_state_looks_like_the_live_one() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
     let params = Params::new(&scene);
     let at = 0.5;
@@ -144,7 +144,7 @@ fn replayed_state_looks_like_the_live_one() {
 
 #[test]
 fn splats_and_sensor_from_cpu_buffers() {
-    let Some(ctx) = gpu_common::context() else { return };
+    let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
     let params = Params::new(&scene);
     let d = &ctx.device;

@@ -1,12 +1,13 @@
 //! The real window under Xvfb (started here on a free display when DISPLAY is unset; a
 //! failure under CI when Xvfb is missing) and the headless fallback without a display.
 
+mod support;
+
+use crate::support::cli::command;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_sphview");
 
 fn missing(what: &str) -> bool {
     if std::env::var_os("CI").is_some() {
@@ -74,7 +75,7 @@ fn varied(path: &Path) -> usize {
 fn window_draws_frames_and_exits_by_itself() {
     let Some(d) = display() else { return };
     let tmp = tempfile::tempdir().expect("temp dir");
-    let mut child = Command::new(BIN)
+    let mut child = command()
         .args(["view", "--particles", "2000", "--exit-after-frames", "150"])
         .env("DISPLAY", &d.name)
         .env_remove("WAYLAND_DISPLAY")
@@ -135,7 +136,7 @@ fn window_draws_frames_and_exits_by_itself() {
 fn without_a_display_it_runs_headless_and_writes_a_png() {
     let tmp = tempfile::tempdir().expect("temp dir");
     let out = tmp.path().join("fallback.png");
-    let o = Command::new(BIN)
+    let o = command()
         .args(["view", "--particles", "1000", "--exit-after-frames", "5", "--headless-out"])
         .arg(&out)
         .env_remove("DISPLAY")

@@ -1,39 +1,35 @@
-//! Shared by the surface tests: small scenes of fluid at rest.
+//! Shared by the surface tests (CPU and GPU): small scenes of fluid at rest, and the
+//! measures they compare with.
 
-#![allow(dead_code)]
-
+use super::scenes::{SceneToml, laplacian, linear, resting};
 use sphview::scene::Scene;
 use sphview::sim::init;
 use sphview::sim::params::Params;
 
-/// A scene from its fluid shapes (TOML tables), in a unit box, h = 0.1, spacing h/2.
-pub fn scene(dim: u32, shapes: &str) -> Scene {
-    let (cmin, cmax) = if dim == 3 { ("[0.0, 0.0, 0.0]", "[1.0, 1.0, 1.0]") } else { ("[0.0, 0.0]", "[1.0, 1.0]") };
-    let text = format!(
-        "title = \"surface\"\ndimension = {dim}\nduration = 1.0\ndt = 0.0005\n\
-         [container]\nmin = {cmin}\nmax = {cmax}\ncorner_radius = 0.05\n\
-         [fluid]\nspacing = 0.05\nrest_density = 1000.0\n{shapes}\n\
-         [sph]\nh = 0.1\neos = {{ kind = \"linear\", k = 100.0 }}\nviscosity = {{ kind = \"laplacian\", mu = 0.5 }}\n\
-         [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\n[timeline]\ngravity = [[0.0, 9.81]]\n"
-    );
-    match Scene::parse(&text, "surface test") {
-        Ok(s) => s,
-        Err(e) => panic!("test scene: {e}"),
-    }
+/// A unit box, h = 0.1, spacing h/2, with its fluid shapes still to add.
+fn scene(dim: u32) -> SceneToml {
+    resting(dim)
+        .set("title", "surface")
+        .set("dt", 0.0005)
+        .set("fluid.spacing", 0.05)
+        .set("sph.h", 0.1)
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.5))
 }
 
 /// A ball of radius `r` at the box's centre.
 pub fn ball(r: f64) -> Scene {
-    scene(3, &format!("[[fluid.ball]]\ncentre = [0.5, 0.5, 0.5]\nradius = {r}\n"))
+    scene(3).ball(&[0.5, 0.5, 0.5], r).scene("surface test")
 }
 
 /// A flat layer on the floor, `top` high.
 pub fn layer(dim: u32, top: f64) -> Scene {
-    if dim == 3 {
-        scene(3, &format!("[[fluid.block]]\nmin = [0.1, 0.0, 0.1]\nmax = [0.9, {top}, 0.9]\n"))
+    let s = if dim == 3 {
+        scene(3).block(&[0.1, 0.0, 0.1], &[0.9, top, 0.9])
     } else {
-        scene(2, &format!("[[fluid.block]]\nmin = [0.1, 0.0]\nmax = [0.9, {top}]\n"))
-    }
+        scene(2).block(&[0.1, 0.0], &[0.9, top])
+    };
+    s.scene("surface test")
 }
 
 /// The scene's parameters and initial positions, as f32.
@@ -65,15 +61,17 @@ pub fn shell_ball(r: f64, dr: f64) -> (Params, Vec<[f32; 3]>) {
 
 /// A 2D column of water 0.4 wide and 0.4 deep in a 0.4 × 0.6 box (1 600 particles).
 pub fn column() -> Scene {
-    let text = "title = \"column\"\ndimension = 2\nduration = 1.0\ndt = 0.0002\n\
-        [container]\nmin = [0.0, 0.0]\nmax = [0.4, 0.6]\ncorner_radius = 0.02\n\
-        [fluid]\nspacing = 0.01\nrest_density = 1000.0\n[[fluid.block]]\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]\n\
-        [sph]\nh = 0.02\neos = { kind = \"linear\", k = 100.0 }\nviscosity = { kind = \"laplacian\", mu = 0.5 }\n\
-        [wall]\nstiffness = 500000.0\ndamping_ratio = 0.2\n[timeline]\ngravity = [[0.0, 9.81]]\n";
-    match Scene::parse(text, "column") {
-        Ok(s) => s,
-        Err(e) => panic!("column scene: {e}"),
-    }
+    resting(2)
+        .set("title", "column")
+        .set("dt", 0.0002)
+        .set("container.max", [0.4, 0.6])
+        .set("container.corner_radius", 0.02)
+        .set("fluid.spacing", 0.01)
+        .block(&[0.0, 0.0], &[0.4, 0.4])
+        .set("sph.h", 0.02)
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.5))
+        .scene("column")
 }
 
 /// For each point of `a`, the distance to the nearest point of `b`.

@@ -1,12 +1,11 @@
-//! Shared by the offline tests: a tiny 3D scene and a way to run the program.
-
-#![allow(dead_code)]
+//! Running the program as a user does, and the tiny 3D scene the stored-run tests share.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// 384 particles in a unit box for 0.15 s: four stored states (t = 0, 0.042, 0.084,
-/// 0.126 s) while the box turns from 0° to 30°.
+/// 0.126 s) while the box turns from 0° to 30°. Kept as text: run files store it
+/// verbatim, and the tests compare and edit it as text.
 pub const TINY_SCENE: &str = r#"
 title = "tiny 3D test"
 dimension = 3
@@ -34,26 +33,31 @@ pub const TINY_STATES: usize = 4;
 
 /// Writes the tiny scene into `dir`.
 pub fn tiny_scene(dir: &Path) -> PathBuf {
-    let path = dir.join("tiny.toml");
-    std::fs::write(&path, TINY_SCENE).expect("write the scene");
+    write_scene(dir, "tiny.toml", TINY_SCENE)
+}
+
+/// Writes a scene file `name` into `dir`.
+pub fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write the scene");
     path
+}
+
+/// The program under test, to be given arguments and environment.
+pub fn command() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sphview"))
 }
 
 /// Runs sphview with `args`.
 pub fn sphview(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphview")).args(args).output().expect("run sphview")
+    command().args(args).output().expect("run sphview")
 }
 
 /// Runs sphview and fails the test when it fails; its stdout.
 pub fn sphview_ok(args: &[&str]) -> String {
     let out = sphview(args);
-    assert!(
-        out.status.success(),
-        "sphview {args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    assert!(out.status.success(), "sphview {args:?} failed:\n{}\n{}", stdout(&out), stderr(&out));
+    stdout(&out)
 }
 
 /// `sphview run SCENE --out DIR --quiet` plus `extra`.
@@ -61,6 +65,14 @@ pub fn store_run(scene: &Path, dir: &Path, extra: &[&str]) {
     let mut args = vec!["run", path(scene), "--out", path(dir), "--quiet"];
     args.extend_from_slice(extra);
     sphview_ok(&args);
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 pub fn path(p: &Path) -> &str {
