@@ -1,8 +1,7 @@
 //! The error study in reduced form: a coarse 2D dam break, a short run, every knob.
 //! Its outputs are checked for shape and sanity, not for figures.
 
-mod support;
-
+use crate::support;
 use sphview::scene::Scene;
 use sphview::study::error::{self, ErrorStudy, Knob, Row};
 use sphview::study::{plot, vary};

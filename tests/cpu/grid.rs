@@ -4,8 +4,6 @@
 //! cells (side = support) and on the CPU solver's finer ones; and the runs never leave
 //! out a true neighbour of any point, on cell faces and beyond the container included.
 
-mod support;
-
 use crate::support::scenes::{SceneToml, linear};
 use proptest::prelude::*;
 use sphview::scene::Scene;

@@ -1,8 +1,7 @@
 //! The bench's physical-limit figures: every GPU pass of a plan has a compulsory
 //! traffic model, and the device's copy bandwidth is measured.
 
-mod support;
-
+use crate::support;
 use sphview::sim::params::Params;
 use sphview::sim::plan::Plan;
 use sphview::study::bench;

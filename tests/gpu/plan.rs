@@ -1,8 +1,6 @@
 //! The pass plan follows the scene: features a scene does not use are left out of the
 //! plan and of the shaders' specialisation.
 
-mod support;
-
 use crate::support::scenes::shipped;
 use sphview::gpu::Specialisation;
 use sphview::sim::params::Params;

@@ -1,7 +1,5 @@
 //! POV-Ray scenes, their rendering (with povray) and the video (with ffmpeg).
 
-mod support;
-
 use crate::support::cli::*;
 use sphview::io::pov::View;
 use sphview::io::run_file;

@@ -10,8 +10,7 @@
 //! ~30–60 neighbours loses a few ulps, and p = k(ρ − ρ0) cancels most of ρ, so its
 //! error relative to max |p| is ρ's error times ρ0/max|ρ − ρ0| (≈ 10–100).
 
-mod support;
-
+use crate::support;
 use crate::support::gpu::{LAPLACIAN, MONAGHAN};
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;

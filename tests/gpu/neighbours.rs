@@ -3,10 +3,9 @@
 //! the order of the sums), with lists that hold every particle, that overflow for some
 //! particles, or none; and a fluid compressed past the lists'
 //! capacity still matches the CPU reference (f64) within the parity bounds of
-//! tests/gpu_parity.rs (density 1e-5 of ρ0, acceleration 1e-3 of its largest magnitude).
+//! tests/gpu/parity.rs (density 1e-5 of ρ0, acceleration 1e-3 of its largest magnitude).
 
-mod support;
-
+use crate::support;
 use crate::support::gpu::{LAPLACIAN, MONAGHAN};
 use sphview::gpu::GpuSolver;
 use sphview::gpu::solver::Fields;

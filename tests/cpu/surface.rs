@@ -2,8 +2,6 @@
 //! refinement measured against the marching-cubes reference, the Zhu–Bridson field,
 //! the 2D level curve, the sensor in a settled column, and bad parameters.
 
-mod support;
-
 use crate::support::surface::*;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::real::Vec3;

@@ -5,8 +5,7 @@
 //! stay close to the f64 ones: measured |Δ com| ≈ 5e-8 m and ΔKE/KE ≈ 5e-5 on
 //! lavapipe; the bounds (1e-4 m, 1e-3) leave room for other adapters' rounding.
 
-mod support;
-
+use crate::support;
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;

@@ -1,8 +1,7 @@
 //! Initial velocities per fluid shape: they reach every backend, and bad ones are
 //! rejected with the field named.
 
-mod support;
-
+use crate::support;
 use crate::support::scenes::{Raw, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;

@@ -1,8 +1,6 @@
 //! The real window under Xvfb (started here on a free display when DISPLAY is unset; a
 //! failure under CI when Xvfb is missing) and the headless fallback without a display.
 
-mod support;
-
 use crate::support::cli::command;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};

@@ -3,8 +3,6 @@
 //! error or a valid result: never a panic, never a hang, and for the reader never an
 //! allocation larger than the file (a counting allocator records the largest one).
 
-mod support;
-
 use crate::support::scenes::{SceneToml, linear};
 use proptest::prelude::*;
 use sphview::io::run_file::{self, Ending, RunEnd, RunWriter};

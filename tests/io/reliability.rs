@@ -2,8 +2,6 @@
 //! user met it: stored runs kept whole, locked and finished; blow-ups stopped; no
 //! panics; crafted run files; runs cut short; the counts, rates and roundings.
 
-mod support;
-
 use crate::support::cli::*;
 use crate::support::scenes::{Raw, SceneToml, laplacian};
 use sphview::io::run_file::{self, Ending, RunFolder, RunWriter};

@@ -1,8 +1,7 @@
 //! `sphview verify` passes on every shipped scene (a few steps each): the GPU within
 //! the bounds f32 arithmetic on the CPU sets, pass by pass (docs/model.md).
 
-mod support;
-
+use crate::support;
 #[test]
 fn verify_passes_on_every_shipped_scene() {
     if support::gpu::context().is_none() {

@@ -1,7 +1,5 @@
 //! Stored runs: the round trip, damage, replay and the exports.
 
-mod support;
-
 use crate::support::cli::*;
 use sphview::io::run_file;
 use sphview::io::state_file;

@@ -3,8 +3,6 @@
 //! (the ball forms, falls, and follows gravity as the box turns) with no particle ever
 //! leaving the container.
 
-mod support;
-
 use crate::support::scenes::{Raw, SceneToml, linear, shipped, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;

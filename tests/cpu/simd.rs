@@ -3,8 +3,6 @@
 //! kernels, Laplacian viscosity) and the one-neighbour-at-a-time path (B-spline,
 //! Monaghan viscosity).
 
-mod support;
-
 use crate::support::scenes::shipped;
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;

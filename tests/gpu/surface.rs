@@ -2,8 +2,7 @@
 //! and the level curve (2D) from the same positions, the overflow of a small surfel
 //! buffer, and the sensor in a settled column.
 
-mod support;
-
+use crate::support;
 use crate::support::surface::*;
 use sphview::gpu::GpuSolver;
 use sphview::gpu::surface::{GUARD_WORD, Options, SurfacePasses};
@@ -148,7 +147,7 @@ fn sensor_in_a_column_matches_the_cpu_and_pressure_grows_with_depth() {
             }
         }
         if quantity == Quantity::Pressure {
-            // Row means inside the fluid, away from the floor and the surface (as tests/surface.rs).
+            // Row means inside the fluid, away from the floor and the surface (as tests/cpu/surface.rs).
             let (ys, ps): (Vec<f64>, Vec<f64>) = (0..side)
                 .map(|j| {
                     (

@@ -1,8 +1,7 @@
 //! The surface and sensor producers joined to the viewer: a live scene's surfels and
 //! sensor slice reach the picture (GPU passes drawn in place, no readback).
 
-mod support;
-
+use crate::support;
 use sphview::surface::sensor::Quantity;
 use sphview::view::launch::Input;
 use sphview::view::render::{ColourBy, Show};

@@ -1,8 +1,7 @@
 //! The health check: its bounds and rules, the CPU summary, and the GPU `health`
 //! reduction against its CPU twin `Summary::of` on the same particles.
 
-mod support;
-
+use crate::support;
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
 use sphview::sim::cpu::CpuSolver;

@@ -1,8 +1,6 @@
 //! Bad scene input: each case is a one-line error naming the problem (file, line,
 //! field) and a non-zero exit, never a panic.
 
-mod support;
-
 use crate::support::cli::{sphview, stderr, stdout};
 use crate::support::scenes::shipped_dir;
 

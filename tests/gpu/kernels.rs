@@ -35,8 +35,7 @@
 //! CPU code now both solve about the line's point nearest the centre, and every CPU
 //! contact, f32 or f64, is required to lie on the surface.
 
-mod support;
-
+use crate::support;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use sphview::gpu::collide::{Segment, collide};
@@ -49,7 +48,7 @@ use wgpu::util::DeviceExt;
 type V32 = Vec3<f32>;
 type V64 = Vec3<f64>;
 
-/// A random box as in tests/container.rs: lower corner in [−5, 5)³, sides in
+/// A random box as in tests/cpu/container.rs: lower corner in [−5, 5)³, sides in
 /// [0.05, 4), corner radius a fraction in [0.01, 1) of half the shortest side.
 struct Case {
     dim: u32,
@@ -123,7 +122,7 @@ fn tangent(dim: u32, n: V32, rng: &mut Pcg64) -> V32 {
     if t.norm() < 1e-3 { V32::new(-n.y, n.x, 0.0) } else { t / t.norm() }
 }
 
-/// The kinds of tests/container.rs, in turn: a inside and b anywhere (up to 2000 box
+/// The kinds of tests/cpu/container.rs, in turn: a inside and b anywhere (up to 2000 box
 /// lengths away), centre to corner or edge, b = a, a on the surface with b = a, a
 /// tangent move from the surface, b exactly on the surface, and 0.01 s steps at up to
 /// 50 m/s.

@@ -3,8 +3,7 @@
 //! a replayed state drawn like the live one, splats and the sensor from CPU-filled
 //! buffers.
 
-mod support;
-
+use crate::support;
 use glam::Vec3;
 use sphview::gpu::particles::{ParticleLayout, UploadedState};
 use sphview::gpu::{Context, GpuSolver};

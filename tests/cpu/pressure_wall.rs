@@ -4,8 +4,6 @@
 //! the density kernel's; a lattice particle resting on the floor reads ρ0, and one in
 //! an edge or a corner of the box reads what a particle inside the lattice reads.
 
-mod support;
-
 use crate::support::scenes::{laplacian, linear, still};
 use sphview::scene::Scene;
 use sphview::sim::cpu::{CpuSolver, density, forces, grid};

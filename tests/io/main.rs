@@ -1,0 +1,16 @@
+//! Files in and out, mostly through the program as a user runs it: scene errors and
+//! scaling, damaged input (fuzzed), stored runs and exports, POV-Ray rendering, and
+//! the reliability failures.
+//!
+//! One binary (not one per file) so that it links once. `fuzz` installs a counting
+//! global allocator: it records per thread, so the other tests here only pay for it.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod fuzz;
+mod reliability;
+mod render;
+mod runs;
+mod scene_errors;
+mod scene_scale;

@@ -1,0 +1,12 @@
+//! The viewer: UI state and keys, pictures checked by content, the surface and sensor
+//! producers drawn live, the real window under Xvfb and the headless fallback.
+//!
+//! One binary (not one per file) so that it links once.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod producer;
+mod snapshot;
+mod ui;
+mod window;
