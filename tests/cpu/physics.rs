@@ -23,6 +23,14 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
 }
 
+/// A long story on a rayon pool of its own, so that its parallel jobs (every stage of
+/// every step) never queue behind another test's in the shared pool: there, beside each
+/// other, the two stories each took as long as the slower one. The solver gives the
+/// same bits for any thread count (`bit_identical_with_one_or_many_threads`).
+fn story(threads: usize, f: impl FnOnce() + Send) {
+    in_pool(threads, f)
+}
+
 #[test]
 fn bit_identical_with_one_or_many_threads() {
     for (name, steps) in [("dam-break-2d.toml", 300), ("thesis-3d.toml", 300)] {
@@ -173,6 +181,11 @@ fn ball_forms_then_falls<R: Real>(sv: &mut CpuSolver<R>) -> (Diagnostics, Diagno
 
 #[test]
 fn thesis_3d_forms_falls_and_follows_the_turning_box() {
+    // 500 particles: too few to gain from a second thread.
+    story(1, thesis_3d_story);
+}
+
+fn thesis_3d_story() {
     let s = shipped("thesis-3d.toml");
     let mut sv = solver::<f32>(&s);
     let n = sv.particles.pos.len();
@@ -192,6 +205,10 @@ fn thesis_3d_forms_falls_and_follows_the_turning_box() {
 
 #[test]
 fn default_scene_forms_a_ball_and_drops_it() {
+    story(rayon::current_num_threads(), default_scene_story);
+}
+
+fn default_scene_story() {
     let full = shipped("default.toml");
     assert!(init::particle_count(&full) >= 20_000);
     // The story at twice the spacing (2 800 particles): 1/16 of the full scene's work
