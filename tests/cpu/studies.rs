@@ -1,0 +1,150 @@
+//! The error study in reduced form: a coarse 2D dam break, a short run, every knob.
+//! Its outputs are checked for shape and sanity, not for figures.
+
+use crate::support;
+use sphview::scene::Scene;
+use sphview::study::error::{self, ErrorStudy, Knob, Row};
+use sphview::study::{plot, vary};
+
+fn base() -> Scene {
+    vary::with_resolution(&support::scenes::shipped("dam-break-2d.toml"), 2.0).unwrap()
+}
+
+fn series<'a>(rows: &'a [Row], knob: &str) -> Vec<&'a Row> {
+    rows.iter().filter(|r| r.knob == knob).collect()
+}
+
+#[test]
+fn error_study_reduced() {
+    let ctx = support::gpu::context();
+    let mut study = ErrorStudy::new(base(), 0.1);
+    study.samples = 4;
+    study.spacing_factors = vec![3.0, 2.0, 1.0];
+    if ctx.is_none() {
+        study.knobs.retain(|&k| k != Knob::Backend);
+    }
+    let mut seen = 0;
+    let rows = error::run(&study, ctx.as_ref(), &mut |r| {
+        seen += 1;
+        eprintln!("{r:?}");
+    })
+    .unwrap();
+    assert_eq!(seen, rows.len());
+    assert_eq!(rows[0].knob, "reference");
+    assert_eq!((rows[0].com, rows[0].profile, rows[0].density), (0.0, 0.0, 0.0));
+    assert!(rows.iter().all(|r| r.unstable.is_none() && r.wall_s > 0.0), "every case is stable here");
+
+    // Time step: the centre of mass's error falls as dt falls, and at every dt it is far
+    // below the resolution's. (The density measure, a difference of mean compressions,
+    // follows the phase of the acoustic waves, not dt: measured 5e-7, 1e-6, 4e-7.)
+    let dt = series(&rows, "dt");
+    assert_eq!(dt.len(), 3);
+    assert!(dt[0].com > dt[1].com && dt[1].com > dt[2].com, "{dt:#?}");
+    // Resolution: the base (finest) beats both coarser lattices on every measure.
+    let res = series(&rows, "resolution");
+    assert_eq!(res.len(), 3);
+    assert!(res[0].particles < res[1].particles && res[1].particles < res[2].particles);
+    for coarse in &res[..2] {
+        assert!(coarse.com > 3.0 * res[2].com && coarse.profile > res[2].profile, "{res:#?}");
+        assert!(coarse.density > res[2].density, "{res:#?}");
+    }
+    for r in dt.iter().chain(&res[1..]) {
+        assert!(r.com < 0.5 * study.base.sph.h, "{r:?}");
+    }
+    // Precision and backend: f32 on the GPU is as far from the reference as f32 on
+    // the CPU (the same rounding, summed in another order), within a factor 3.
+    // With the product's model (docs/model.md) f32 rounding is below what separates the
+    // base case from the reference: f32 and f64 are equally far from it, within 2 ×.
+    let prec = series(&rows, "precision");
+    let f32_err = prec[0].com;
+    assert!(f32_err < 2.0 * prec[1].com && prec[1].com < 2.0 * f32_err, "f32 against f64: {prec:#?}");
+    if let [cpu, gpu] = series(&rows, "backend")[..] {
+        assert_eq!(cpu.com, f32_err);
+        assert!(gpu.com < 3.0 * f32_err + 1e-6, "gpu {gpu:?} vs cpu f32 {cpu:?}");
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let csv = error::csv(&rows);
+    assert_eq!(csv.lines().count(), rows.len() + 1);
+    assert!(csv.lines().all(|l| l.split(',').count() >= 11));
+    assert_eq!(error::markdown(&rows).lines().count(), rows.len() + 2);
+    let png = dir.path().join("error.png");
+    plot::work_precision(&rows, &png).unwrap();
+    let img = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap())).read_info().unwrap();
+    assert_eq!((img.info().width, img.info().height), (1400, 560));
+}
+
+#[test]
+fn variations_are_validated() {
+    let b = base();
+    assert!(vary::with_dt(&b, -1.0).is_err());
+    assert!(vary::with_resolution(&b, 1e3).unwrap_err().to_string().contains("spacing"));
+    let k = vary::with_kernel(&b, sphview::scene::KernelSet::Muller).unwrap();
+    assert_eq!(k.sph.h, 2.0 * b.sph.h);
+    let mut study = ErrorStudy::new(b, 0.1);
+    study.spacing_factors = vec![0.5];
+    assert!(error::cases(&study).is_err(), "a spacing factor below 1 would be finer than the reference");
+}
+
+#[test]
+fn stability_reduced() {
+    use sphview::study::stability;
+    let cases = stability::matrix(false, false).unwrap();
+    assert!(cases.len() >= 20, "the whole matrix is built");
+    let pick = |group: &str, label: &str| {
+        cases.iter().find(|c| c.group == group && c.label == label).unwrap_or_else(|| panic!("{group}/{label}")).clone()
+    };
+    let known_stable =
+        [pick("EOS stiffness", "× 1"), pick("count", "one particle"), pick("container", "corner radius 0")];
+    // Deterministic CPU f32 runs (bit-identical for any thread count), so cases near a
+    // bound keep their verdict.
+    let known_nonphysical = [pick("inviscid, no v_max", "dt × 16 limit"), pick("jet 50 m/s", "into a corner")];
+    let known_unstable = [pick("inviscid, no v_max", "dt × 64 limit"), pick("inviscid, no v_max", "dt × 256 limit")];
+    let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
+    for (o, c) in rows.iter().zip(&known_stable) {
+        assert!(o.stable() && o.nonphysical.is_none(), "{o:?}");
+        assert_eq!(o.steps, c.steps);
+        assert!(o.energy_drift <= stability::ENERGY_GROWTH, "{o:?}");
+    }
+    let odd = stability::run(&known_nonphysical, None, &mut |_| {}).unwrap();
+    for (o, c) in odd.iter().zip(&known_nonphysical) {
+        let (step, _, why) = o.nonphysical.clone().unwrap_or_else(|| panic!("{o:?} should be flagged"));
+        assert!(o.stable() && o.steps == c.steps && step < c.steps && why.contains("energy"), "{o:?}");
+    }
+    let bad = stability::run(&known_unstable, None, &mut |_| {}).unwrap();
+    for (o, c) in bad.iter().zip(&known_unstable) {
+        // Stopped by the run's own health check, at the step it names.
+        let (step, t, why) = o.failure.clone().unwrap_or_else(|| panic!("{o:?} should fail"));
+        assert!(step == o.steps && step < c.steps && t > 0.0, "{o:?}");
+        assert!(why.contains(&format!("step {step},")), "{why}");
+    }
+    let all: Vec<_> = rows.into_iter().chain(odd).chain(bad).collect();
+    assert_eq!(stability::markdown(&all).matches("**unstable**").count(), 2);
+    assert_eq!(stability::markdown(&all).matches("nonphysical from step").count(), 2);
+    assert_eq!(stability::csv(&all).lines().count(), all.len() + 1);
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("stability.png");
+    sphview::study::plot::stability_matrix(&all, &png).unwrap();
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+}
+
+#[test]
+fn internal_energy_is_the_integral_of_p_over_rho_squared() {
+    use sphview::sim::params::Params;
+    use sphview::study::stability;
+    let p = Params::new(&stability::base());
+    let rho = 1.05 * p.rest_density;
+    // Trapezoid rule over [ρ0, ρ] of p(ρ')/ρ'² with the scene's Tait law.
+    let (b, gamma) = match p.eos {
+        sphview::scene::Eos::Tait { b, gamma } => (b, gamma),
+        _ => unreachable!("the base scene is Tait"),
+    };
+    let f = |r: f64| b * ((r / p.rest_density).powf(gamma) - 1.0) / (r * r);
+    let n = 10_000;
+    let dr = (rho - p.rest_density) / n as f64;
+    let integral: f64 =
+        (0..n).map(|i| 0.5 * dr * (f(p.rest_density + i as f64 * dr) + f(p.rest_density + (i + 1) as f64 * dr))).sum();
+    let u = stability::internal_energy(&p, &[rho as f32]);
+    assert!((u - p.mass * integral).abs() <= 1e-4 * u.abs(), "{u} vs {}", p.mass * integral);
+    assert_eq!(stability::internal_energy(&p, &[(0.9 * p.rest_density) as f32]), 0.0, "clamped below ρ0");
+}

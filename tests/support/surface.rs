@@ -1,0 +1,103 @@
+//! Shared by the surface tests (CPU and GPU): small scenes of fluid at rest, and the
+//! measures they compare with.
+
+use super::scenes::{SceneToml, laplacian, linear, resting};
+use sphview::scene::Scene;
+use sphview::scene::init;
+use sphview::sim::params::Params;
+
+/// A unit box, h = 0.1, spacing h/2, with its fluid shapes still to add.
+fn scene(dim: u32) -> SceneToml {
+    resting(dim)
+        .set("title", "surface")
+        .set("dt", 0.0005)
+        .set("fluid.spacing", 0.05)
+        .set("sph.h", 0.1)
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.5))
+}
+
+/// A ball of radius `r` at the box's centre.
+pub fn ball(r: f64) -> Scene {
+    scene(3).ball(&[0.5, 0.5, 0.5], r).scene("surface test")
+}
+
+/// A flat layer on the floor, `top` high.
+pub fn layer(dim: u32, top: f64) -> Scene {
+    let s = if dim == 3 {
+        scene(3).block(&[0.1, 0.0, 0.1], &[0.9, top, 0.9])
+    } else {
+        scene(2).block(&[0.1, 0.0], &[0.9, top])
+    };
+    s.scene("surface test")
+}
+
+/// The scene's parameters and initial positions, as f32.
+pub fn points(s: &Scene) -> (Params, Vec<[f32; 3]>) {
+    let p = Params::new(s);
+    let pts = init::lattice_points(s).iter().map(|q| q.map(|x| x as f32)).collect();
+    (p, pts)
+}
+
+/// A ball of radius `r` at (0.5, 0.5, 0.5) built of concentric Fibonacci shells `dr`
+/// apart (a smooth surface, unlike a lattice's steps), and `ball(r)`'s parameters.
+pub fn shell_ball(r: f64, dr: f64) -> (Params, Vec<[f32; 3]>) {
+    let p = Params::new(&ball(r));
+    let mut pts = vec![[0.5f32; 3]];
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let shells = (r / dr).round() as usize;
+    for s in 1..=shells {
+        let rs = r * s as f64 / shells as f64;
+        let k = ((4.0 * std::f64::consts::PI * rs * rs / (dr * dr)).round() as usize).max(1);
+        for i in 0..k {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / k as f64;
+            let t = (1.0 - z * z).sqrt();
+            let a = golden * i as f64;
+            pts.push([0.5 + rs * t * a.cos(), 0.5 + rs * t * a.sin(), 0.5 + rs * z].map(|x| x as f32));
+        }
+    }
+    (p, pts)
+}
+
+/// A 2D column of water 0.4 wide and 0.4 deep in a 0.4 × 0.6 box (1 600 particles).
+pub fn column() -> Scene {
+    resting(2)
+        .set("title", "column")
+        .set("dt", 0.0002)
+        .set("container.max", [0.4, 0.6])
+        .set("container.corner_radius", 0.02)
+        .set("fluid.spacing", 0.01)
+        .block(&[0.0, 0.0], &[0.4, 0.4])
+        .set("sph.h", 0.02)
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.5))
+        .scene("column")
+}
+
+/// For each point of `a`, the distance to the nearest point of `b`.
+pub fn nearest_distances(a: &[[f32; 3]], b: &[[f32; 3]], cell: f64) -> Vec<f64> {
+    use sphview::surface::reference::Buckets;
+    let pts: Vec<[f64; 3]> = b.iter().map(|p| p.map(f64::from)).collect();
+    let buckets = Buckets::of_points(cell, &pts);
+    a.iter()
+        .map(|p| {
+            let p = p.map(f64::from);
+            buckets
+                .nearest(p, 64, |i| {
+                    let q = pts[i as usize];
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+                })
+                .map_or(f64::INFINITY, |(_, d)| d)
+        })
+        .collect()
+}
+
+/// Least-squares slope of y on x and the coefficient of determination R².
+pub fn fit(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let syy: f64 = y.iter().map(|b| (b - my) * (b - my)).sum();
+    (sxy / sxx, sxy * sxy / (sxx * syy))
+}
