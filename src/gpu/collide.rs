@@ -1,4 +1,4 @@
-//! Test hook for tests/gpu_kernels.rs: one dispatch of the container code
+//! Test hook for tests/gpu/kernels.rs: one dispatch of the container code
 //! (shaders/container.wgsl's `intersect` and `advance`, the code the `integrate` stage
 //! runs) over a batch of segments, each with its own box, through shaders/collide.wgsl.
 //! The solver does not use it.

@@ -1,6 +1,6 @@
 //! The uniform structs shared with WGSL (shaders/common.wgsl, prefix_sum.wgsl,
 //! field.wgsl, sensor.wgsl), laid out by encase (`ShaderType`; written with
-//! src/gpu/shareable.rs's `uniform_bytes`); tests/gpu_shaders.rs checks each against
+//! src/gpu/shareable.rs's `uniform_bytes`); tests/gpu/shaders.rs checks each against
 //! naga's layout member by member.
 
 use super::shareable::Vec4;

@@ -3,7 +3,7 @@
 //! own file uses, and the text is every include once, in dependency order, then the
 //! stage's file. The compute stages' overrides come from the scene's [`Specialisation`].
 //! The viewer's shaders (src/view/render/) are assembled the same way, and all are
-//! validated by naga in tests/gpu_shaders.rs.
+//! validated by naga in tests/gpu/shaders.rs.
 
 use crate::scene::KernelSet;
 use crate::sim::params::Params;

@@ -2,7 +2,7 @@
 //! encase (`#[derive(ShaderType)]`): encase 0.13 implements its traits on no foreign
 //! type (glam's included), so these are our own, through its `impl_vector!` and
 //! `impl_matrix!`. A Rust array is a WGSL array (stride 4), which uniforms reject, so
-//! a `vec4` member is a [`Vec4`] here. tests/gpu_shaders.rs checks every such struct
+//! a `vec4` member is a [`Vec4`] here. tests/gpu/shaders.rs checks every such struct
 //! against naga's layout, member by member.
 
 use encase::internal::{CreateFrom, WriteInto};

@@ -155,7 +155,7 @@ fn jittered(p: [f64; 3], j: f64, dim: u32, rng: &mut impl Rng, container: &Conta
 /// The container's signed distance in f64, negative inside: the arithmetic of the
 /// solver's `RoundedBox::<f64>::sdf` (docs/model.md, walls), op for op so the lattice
 /// keeps the same points, written here so that the scene needs nothing from the solver
-/// (tests/container.rs holds the two equal).
+/// (tests/cpu/container.rs holds the two equal).
 #[derive(Clone, Copy, Debug)]
 pub struct ContainerSdf {
     dim: u32,

@@ -2,7 +2,7 @@
 //! has only SSE2; where the CPU has AVX2 the same generic code is compiled a second
 //! time with it enabled (FMA stays off: fused rounding would change the bits). The
 //! loops are written in fixed lanes, so both builds do the same operations in the same
-//! order and give identical results (tests/simd.rs). One step is written with
+//! order and give identical results (tests/cpu/simd.rs). One step is written with
 //! intrinsics, [`Isa::compress`], as the compiler does not find it from scalar code.
 //! An AVX-512 build of the same code was slower than the AVX2 one on the bench block,
 //! its compress no faster than AVX2's (docs/benchmarks.md, CPU step).
