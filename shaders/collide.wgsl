@@ -1,4 +1,4 @@
-// Test hook (src/gpu/collide.rs, tests/gpu_kernels.rs): the container code of
+// Test hook (src/gpu/collide.rs, tests/gpu/kernels.rs): the container code of
 // container.wgsl on a batch of segments, each with its own box, in one dispatch — the
 // contact of a → a + v dt and the advance, for the parity test with the CPU.
 

@@ -3,7 +3,7 @@
 // subgroups' totals, so a block takes two workgroup barriers instead of 2 log2(WG) + 1
 // (llvmpipe runs a barrier as a switch of every invocation group's coroutine). Assumes
 // a subgroup's lanes are consecutive local invocations, as on llvmpipe and on the GPUs
-// with subgroups we know of; tests/gpu_kernels.rs checks the scan exactly.
+// with subgroups we know of; tests/gpu/kernels.rs checks the scan exactly.
 
 @compute @workgroup_size(WG)
 fn scan_blocks_sg(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
