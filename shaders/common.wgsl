@@ -1,6 +1,6 @@
 // Shared by every stage: the specialisation constants (the plan's `Features` of
 // src/sim/plan.rs, by the same names), the uniform structs (src/gpu/params.rs, checked
-// member by member in tests/gpu_shaders.rs) and the split-dispatch index.
+// member by member in tests/gpu/shaders.rs) and the split-dispatch index.
 
 // 2 or 3; 2D scenes keep z = 0 everywhere, as the CPU reference does.
 override DIM: u32 = 3u;
