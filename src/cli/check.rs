@@ -59,11 +59,13 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         grid.cell
     )?;
     outln!("v_max          {}", p.v_max.map_or("off".to_string(), |v| format!("{v} m/s")))?;
-    let steps = p.steps_for(p.duration);
+    let end = p.end_time(p.duration);
     outln!(
-        "duration       {} s, {steps} steps, {} states stored every {} steps ({:.4} per s; the scene asks {})",
+        "duration       {} s, {} steps, {} states stored every {:.6} s = {} steps ({:.4} per s; the scene asks {})",
         p.duration,
-        p.stored_states(steps),
+        p.steps_at(end),
+        p.outputs_until(end),
+        p.output_period(),
         p.output_interval(),
         p.stored_rate(),
         p.output_rate

@@ -92,14 +92,33 @@ impl Params {
     }
 
     /// The whole steps at or before `t` (within 1e-9 s): the step of "the state at t"
-    /// (README, "Runs and states").
+    /// (README, "Runs and states"). Fixed-dt solvers only.
     pub fn steps_at(&self, t: f64) -> u64 {
         ((t + 1e-9) / self.dt).floor().max(0.0) as u64
     }
 
-    /// Number of steps to cover `seconds` of simulated time.
+    /// Number of steps to cover `seconds` of simulated time. Fixed-dt solvers only.
     pub fn steps_for(&self, seconds: f64) -> u64 {
         (seconds / self.dt - 1e-9).ceil().max(0.0) as u64
+    }
+
+    /// The time of the state at `t`: the latest time at or before `t` (within 1e-9 s)
+    /// that [`Solver::advance_to`](crate::sim::solver::Solver::advance_to) lands on — the
+    /// whole step [`Self::steps_at`].
+    pub fn state_time(&self, t: f64) -> f64 {
+        self.steps_at(t) as f64 * self.dt
+    }
+
+    /// The time a run asked to go on until `t` ends at: the first whole step at or after
+    /// `t` (what a scene's duration and `run --until` have always meant).
+    pub fn end_time(&self, t: f64) -> f64 {
+        self.steps_for(t) as f64 * self.dt
+    }
+
+    /// A period of simulated time as the solver can keep it: `seconds` rounded up to
+    /// whole steps, at least one.
+    pub fn period(&self, seconds: f64) -> f64 {
+        self.steps_for(seconds).max(1) as f64 * self.dt
     }
 
     /// Steps between stored states: the output period rounded up to whole steps.
@@ -107,14 +126,26 @@ impl Params {
         self.steps_for(1.0 / self.output_rate).max(1)
     }
 
-    /// The rate the stored states really have, 1 / (interval · dt) per s: the scene's
-    /// output rate rounded down to whole steps (a video plays them at this rate).
-    pub fn stored_rate(&self) -> f64 {
-        1.0 / (self.output_interval() as f64 * self.dt)
+    /// Simulated seconds between stored states: 1 / output rate, rounded up to whole
+    /// steps (interval · dt).
+    pub fn output_period(&self) -> f64 {
+        self.period(1.0 / self.output_rate)
     }
 
-    /// States a run of `steps` steps stores: the initial one and one per interval.
-    pub fn stored_states(&self, steps: u64) -> u64 {
-        1 + steps / self.output_interval()
+    /// The `k`-th output time (the initial state's is 0), on a whole step.
+    pub fn output_time(&self, k: u64) -> f64 {
+        k.saturating_mul(self.output_interval()) as f64 * self.dt
+    }
+
+    /// The output times at or before `t` (within 1e-9 s), the initial one included:
+    /// the index of the first output time after `t`.
+    pub fn outputs_until(&self, t: f64) -> u64 {
+        self.steps_at(t) / self.output_interval() + 1
+    }
+
+    /// The rate the stored states really have, 1 / output period per s: the scene's
+    /// output rate rounded down to whole steps (a video plays them at this rate).
+    pub fn stored_rate(&self) -> f64 {
+        1.0 / self.output_period()
     }
 }

@@ -21,8 +21,17 @@ pub enum SolverError {
 
 /// A backend that advances the particles and reports on them.
 pub trait Solver {
-    /// Advances `n` time steps.
+    /// Advances `n` time steps (for code that means steps: a benchmark, a one-step
+    /// comparison; a run goes by time, with [`Self::advance_to`]).
     fn advance(&mut self, n: u64) -> Result<(), SolverError>;
+    /// Advances until the simulated time reaches `t` (nothing when it is there or past
+    /// it). A fixed-dt solver takes the whole steps at or before `t` (within 1e-9 s),
+    /// landing on [`Params::state_time`]; a variable-dt one shortens its last step to
+    /// land on `t`.
+    fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
+        let n = self.params().steps_at(t).saturating_sub(self.steps());
+        self.advance(n)
+    }
     /// Simulated time, s.
     fn time(&self) -> f64;
     /// Steps taken so far.
