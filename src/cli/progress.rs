@@ -5,7 +5,7 @@ use super::interrupt;
 use crate::drive::Watch;
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// A progress bar of steps (hidden with `quiet`); Ctrl-C stops the drive after its
+/// A progress bar of simulated time (hidden with `quiet`); Ctrl-C stops the drive after its
 /// current stretch once [`interrupt::install`] has run (`interruptible`), else it
 /// ends the program at once as usual.
 pub struct Progress {
@@ -16,7 +16,7 @@ impl Progress {
     pub fn new(quiet: bool) -> Self {
         let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
         bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} steps  t = {msg}  {per_sec}  eta {eta}")
+            ProgressStyle::with_template("{bar:40} {percent:>3} %  t = {msg}  eta {eta}")
                 .expect("a valid progress template"),
         );
         Self { bar }
@@ -31,10 +31,12 @@ impl Progress {
 }
 
 impl Watch for Progress {
-    fn progress(&mut self, done: u64, total: u64, time: f64) {
-        self.bar.set_length(total);
-        self.bar.set_position(done);
-        self.bar.set_message(format!("{time:.3} s"));
+    fn progress(&mut self, done: f64, total: f64, time: f64) {
+        // The bar counts microseconds of simulated time.
+        let us = |s: f64| (s * 1e6).round() as u64;
+        self.bar.set_length(us(total));
+        self.bar.set_position(us(done));
+        self.bar.set_message(format!("{time:.4} s of {:.4} s", time - done + total));
     }
     fn interrupted(&self) -> bool {
         interrupt::requested()

@@ -85,17 +85,19 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         bail!("{}: `run` simulates a scene; this is a stored run (see `sphview replay`)", source.name());
     };
     let params = source.params();
-    let steps = match (a.steps, a.until) {
-        (Some(n), _) => n,
-        (None, Some(t)) if t.is_finite() && t >= 0.0 => params.steps_for(t),
+    // The drive goes by simulated time: `--steps N` is the time of N steps of the
+    // scene's fixed dt.
+    let until = match (a.steps, a.until) {
+        (Some(n), _) => n as f64 * params.dt,
+        (None, Some(t)) if t.is_finite() && t >= 0.0 => params.end_time(t),
         (None, Some(t)) => bail!("--until must be a time ≥ 0, got {t}"),
-        (None, None) => params.steps_for(params.duration),
+        (None, None) => params.end_time(params.duration),
     };
     let log_every = match a.log_every {
         Some(t) if t.is_finite() && t > 0.0 => {
-            // Whole output intervals; beyond u64 (a huge --log-every) only the last line.
-            let interval = params.output_interval();
-            Some(params.steps_for(t).max(1).div_ceil(interval).saturating_mul(interval))
+            // Whole output intervals (at least one); beyond u64 (a huge --log-every)
+            // only the last line.
+            Some((params.period(t) / params.output_period() - 1e-9).ceil().max(1.0) as u64)
         }
         Some(t) => bail!("--log-every must be a time > 0, got {t}"),
         None => None,
@@ -132,7 +134,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         let mut speed = SpeedWatch { limit: cfl_speed(&run.params), warned: false };
         let bar = watch.bar.clone();
         let out = Outputs { states: false, file: stored.as_mut() };
-        let report = drive(&mut run, steps, out, &mut watch, &mut |solver, tick: Tick<'_>| {
+        let report = drive(&mut run, until, out, &mut watch, &mut |solver, tick: Tick<'_>| {
             after_stretch(solver, &tick, a, log_every, &mut speed, &bar).map_err(|e| DriveError::Caller(e.into()))
         });
         bar.finish_and_clear();
@@ -156,7 +158,8 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     })
 }
 
-/// After each stretch of steps: the state file of a stored state, the log line.
+/// After each stretch: the state file of a stored state, the log line (every
+/// `log_every`-th output time, and the end).
 fn after_stretch(
     solver: &mut dyn Solver,
     tick: &Tick<'_>,
@@ -169,8 +172,8 @@ fn after_stretch(
         state_file::write(&state_file::numbered_path(dir, i, format), state, format)?;
     }
     if let Some(every) = log_every
-        && tick.done > 0
-        && (tick.done.is_multiple_of(every) || tick.done == tick.total)
+        && tick.done > 0.0
+        && (tick.output.is_some_and(|k| k.is_multiple_of(every)) || tick.end)
     {
         bar.suspend(|| log_line(solver, speed))?;
     }

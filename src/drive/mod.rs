@@ -3,9 +3,10 @@
 //!
 //! - [`engine`]: the engines (CPU f32, CPU f64, GPU) and [`start`], which turns a scene
 //!   into a ready solver — its lattice, its initial velocities, its health check armed;
-//! - [`stepping`]: the health-checked loop that advances a started run in output
-//!   intervals, stores its states into a run file and reports progress, stopping at an
-//!   interrupt or at the first state that breaks the health check (docs/health.md);
+//! - [`stepping`]: the health-checked loop that advances a started run by simulated
+//!   time, output time to output time, stores its states into a run file and reports
+//!   progress, stopping at an interrupt or at the first state that breaks the health
+//!   check (docs/health.md);
 //! - [`stored`]: a stored run read back, checked, streamed or indexed;
 //! - [`source`]: where states come from — a scene simulated or a stored run read back,
 //!   streamed — under one rule for "the state at T".

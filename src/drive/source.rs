@@ -1,7 +1,7 @@
 //! Where states come from: a scene, simulated, or a stored run, read back state by
 //! state (never whole into memory). One rule for "the state at T" (README, "Runs and
 //! states"): the latest state at or before T (within 1e-9 s) — a stored run's last
-//! state whose time is ≤ T, or the scene simulated for the whole steps that fit in T;
+//! state whose time is ≤ T, or the scene simulated to T (the whole steps that fit in T);
 //! a T past the source's end (more than one output interval after a stored run's last
 //! state, or after a scene's duration) is an error that names the end.
 
@@ -155,9 +155,9 @@ impl Source {
                 let mut run = start(scene, sim.choice, sim.gpu)?;
                 tell(&run, watch);
                 // The states up to `until` (at or before it), or the whole story.
-                let steps = until.map_or(run.params.steps_for(run.params.duration), |t| run.params.steps_at(t));
+                let until = until.unwrap_or(run.params.end_time(run.params.duration));
                 let params = run.params.clone();
-                let report = drive(&mut run, steps, Outputs { states: true, file: None }, watch, &mut |_, tick| {
+                let report = drive(&mut run, until, Outputs { states: true, file: None }, watch, &mut |_, tick| {
                     if let Some((i, s)) = tick.state {
                         take(i, &params, s)?;
                     }
@@ -213,7 +213,7 @@ impl Source {
             Some((mark, _)) => Some(read_at(path, mark)?),
             None => None,
         };
-        let period = 1.0 / Params::new(scene).stored_rate();
+        let period = Params::new(scene).output_period();
         match last {
             Some(s) if past || t <= s.time + period => Ok((Params::new(scene), s)),
             Some(s) => Err(DriveError::Invalid(format!(

@@ -1,6 +1,8 @@
-//! The health-checked loop: a started run advanced in output intervals, its health
-//! checked at every output time and at the end (docs/health.md), its states stored as
-//! they are made, progress and interruption handled by the caller's [`Watch`].
+//! The health-checked loop: a started run advanced from output time to output time by
+//! the simulated time its solver reports (never steps × dt, so a solver whose step
+//! varies is driven the same way), its health checked at every output time and at the
+//! end (docs/health.md), its states stored as they are made, progress and interruption
+//! handled by the caller's [`Watch`].
 
 use super::{DriveError, Started};
 use crate::io::run_file::{Ending, RunEnd, RunWriter};
@@ -9,10 +11,14 @@ use crate::sim::solver::Solver;
 use crate::sim::state::State;
 use std::time::Instant;
 
+/// Tolerance of "reached a time", s (that of "the state at T").
+const TOLERANCE: f64 = 1e-9;
+
 /// What the caller sees of the run as it goes: progress, interruption, warnings.
 pub trait Watch {
-    /// After each stretch of steps, and once before the first (`done` = 0).
-    fn progress(&mut self, _done: u64, _total: u64, _time: f64) {}
+    /// After each stretch, and once before the first: simulated seconds `done` of
+    /// `total` in this drive, and the solver's time now.
+    fn progress(&mut self, _done: f64, _total: f64, _time: f64) {}
     /// Whether to stop after the current stretch (Ctrl-C).
     fn interrupted(&self) -> bool {
         false
@@ -26,7 +32,7 @@ pub struct Quiet;
 
 impl Watch for Quiet {}
 
-/// Why a run stopped before the steps it was asked for.
+/// Why a run stopped before the time it was asked for.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Stop {
     Health(HealthError),
@@ -46,7 +52,7 @@ impl Stop {
 /// How a drive ended.
 #[derive(Clone, Debug)]
 pub struct Driven {
-    /// `None` when every step asked for was taken.
+    /// `None` when the run reached the time asked for.
     pub stop: Option<Stop>,
     /// States stored (or passed on) at output times.
     pub states: usize,
@@ -56,9 +62,14 @@ pub struct Driven {
 
 /// What the loop passes to its caller after each stretch.
 pub struct Tick<'a> {
-    /// Steps taken in this drive so far, of `total`.
-    pub done: u64,
-    pub total: u64,
+    /// Simulated seconds advanced in this drive so far, of `total`.
+    pub done: f64,
+    pub total: f64,
+    /// At an output time: its index k among the run's output times (at
+    /// [`Params::output_time`](crate::sim::params::Params::output_time)`(k)`).
+    pub output: Option<u64>,
+    /// Whether the drive has reached its end (the last tick, unless it stops first).
+    pub end: bool,
     /// At an output time: the state read back and its index among the states kept.
     pub state: Option<(usize, &'a State)>,
 }
@@ -71,53 +82,59 @@ pub struct Outputs<'a> {
     pub file: Option<&'a mut RunWriter>,
 }
 
-/// Advances `run` by `steps` steps. The initial state (step 0), every state at an
-/// output time and the last one are checked, and those at output times kept (steps
-/// count from the solver's start, so a drive that resumes where another ended keeps its
-/// output times, and does not see the state it starts from again); a state that fails
-/// is not kept, and the run stops there. `each` sees the solver after every stretch.
+/// Advances `run` to the state at `until` (absolute simulated time, s; the solver's
+/// [`Solver::advance_to`] says where it lands), output time by output time. The initial
+/// state (step 0), every state at an output time and the last one are checked, and
+/// those at output times kept (output times count from the run's start, so a drive that
+/// resumes where another ended, or between two output times, keeps its output times,
+/// and does not see the state it starts from again); a state that fails is not kept,
+/// and the run stops there. `each` sees the solver after every stretch.
 pub fn drive<S: Solver + ?Sized>(
     run: &mut Started<S>,
-    steps: u64,
+    until: f64,
     mut out: Outputs<'_>,
     watch: &mut dyn Watch,
     each: &mut dyn FnMut(&mut S, Tick<'_>) -> Result<(), DriveError>,
 ) -> Result<Driven, DriveError> {
-    let interval = run.params.output_interval();
     let keep = out.states || out.file.is_some();
     let start = Instant::now();
+    let from = run.solver.time();
+    let end = run.params.state_time(until).max(from);
+    let total = end - from;
+    let reached = |t: f64| t >= end - TOLERANCE;
     let mut kept = 0;
     // Checks the state now; at an output time keeps it and passes it on.
-    let mut visit = |run: &mut Started<S>, done: u64, output: bool| -> Result<Option<Stop>, DriveError> {
+    let mut visit = |run: &mut Started<S>, output: Option<u64>| -> Result<Option<Stop>, DriveError> {
         if let Err(e) = run.check()? {
             return Ok(Some(Stop::Health(e)));
         }
-        let state = if output && keep { Some(run.solver.state()?) } else { None };
+        let state = if output.is_some() && keep { Some(run.solver.state()?) } else { None };
         if let (Some(file), Some(s)) = (out.file.as_deref_mut(), &state) {
             file.append(s)?;
         }
-        let tick = Tick { done, total: steps, state: state.as_ref().map(|s| (kept, s)) };
+        let now = run.solver.time();
+        let tick =
+            Tick { done: now - from, total, output, end: reached(now), state: state.as_ref().map(|s| (kept, s)) };
         each(&mut run.solver, tick)?;
         kept += usize::from(state.is_some());
         Ok(None)
     };
-    watch.progress(0, steps, run.solver.time());
-    let mut stop = if run.solver.steps() == 0 { visit(run, 0, true)? } else { None };
-    let mut done = 0;
-    while done < steps && stop.is_none() {
+    watch.progress(0.0, total, from);
+    let mut stop = if run.solver.steps() == 0 { visit(run, Some(0))? } else { None };
+    // The first output time after the start.
+    let mut next = run.params.outputs_until(from);
+    while stop.is_none() && !reached(run.solver.time()) {
         if watch.interrupted() {
             stop = Some(Stop::Interrupted);
             break;
         }
-        let to_output = interval - run.solver.steps() % interval;
-        let n = to_output.min(steps - done);
-        run.solver.advance(n)?;
-        done += n;
-        let output = run.solver.steps().is_multiple_of(interval);
-        if output || done == steps {
-            stop = visit(run, done, output)?;
-        }
-        watch.progress(done, steps, run.solver.time());
+        let at = run.params.output_time(next);
+        let output = at <= end + TOLERANCE;
+        run.solver.advance_to(if output { at } else { end })?;
+        stop = visit(run, output.then_some(next))?;
+        next += u64::from(output);
+        let now = run.solver.time();
+        watch.progress(now - from, total, now);
     }
     if let Some(file) = out.file {
         let ending = match &stop {
@@ -130,12 +147,11 @@ pub fn drive<S: Solver + ?Sized>(
     Ok(Driven { stop, states: kept, wall: start.elapsed().as_secs_f64() })
 }
 
-/// Advances `run` to the last step at or before `t` (nothing when it is there or past
-/// it), with its health checked at every output time; a failed check or an interrupt
-/// is an error. Returns the wall seconds it took.
+/// Advances `run` to the state at `t` (nothing when it is there or past it), with its
+/// health checked at every output time; a failed check or an interrupt is an error.
+/// Returns the wall seconds it took.
 pub fn advance_to<S: Solver + ?Sized>(run: &mut Started<S>, t: f64, watch: &mut dyn Watch) -> Result<f64, DriveError> {
-    let steps = run.params.steps_at(t).saturating_sub(run.solver.steps());
-    let driven = drive(run, steps, Outputs::default(), watch, &mut |_, _| Ok(()))?;
+    let driven = drive(run, t, Outputs::default(), watch, &mut |_, _| Ok(()))?;
     match driven.stop {
         None => Ok(driven.wall),
         Some(stop) => Err(stop.into_error(run.solver.time())),

@@ -230,6 +230,8 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
             if before.time >= at - 1e-12 {
                 return Ok(before);
             }
+            // Only a fixed-dt solver stops short of `at` (one whose step varies lands
+            // on it): its next step, dt later, is the one after.
             wall += advance_to(&mut run, before.time + params.dt, &mut Quiet)?;
             Ok(Sample::lerp(&before, &observe(&mut run)?, at))
         });

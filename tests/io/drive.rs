@@ -191,9 +191,10 @@ fn a_drive_resumed_where_another_ended_keeps_each_state_once() {
     let mut run = start(&scene, Choice::Only(Engine::CpuF32), None).unwrap();
     let interval = run.params.output_interval();
     let mut steps = Vec::new();
-    for _ in 0..2 {
+    for k in 1..=2 {
         let out = Outputs { states: true, file: None };
-        let driven = drive(&mut run, interval, out, &mut Quiet, &mut |_, tick| {
+        let until = run.params.output_time(k);
+        let driven = drive(&mut run, until, out, &mut Quiet, &mut |_, tick| {
             steps.extend(tick.state.map(|(_, s)| s.step));
             Ok(())
         })
@@ -201,6 +202,69 @@ fn a_drive_resumed_where_another_ended_keeps_each_state_once() {
         assert!(driven.stop.is_none());
     }
     assert_eq!(steps, vec![0, interval, 2 * interval]);
+}
+
+#[test]
+fn a_drive_resumed_between_output_times_keeps_the_output_times() {
+    let scene = Scene::parse(TINY_SCENE, "tiny").unwrap();
+    let mut run = start(&scene, Choice::Only(Engine::CpuF32), None).unwrap();
+    let (period, interval, dt) = (run.params.output_period(), run.params.output_interval(), run.params.dt);
+    assert!(interval > 2, "a mid-interval time to stop at");
+    // Each drive's ticks: (output index, step, time, state kept, end reached).
+    let drive_to = |run: &mut sphview::drive::Started, until: f64| {
+        let mut ticks = Vec::new();
+        let out = Outputs { states: true, file: None };
+        let driven = drive(run, until, out, &mut Quiet, &mut |solver, tick| {
+            let state = tick.state.map(|(_, s)| (s.step, s.time));
+            ticks.push((tick.output, solver.steps(), solver.time(), state, tick.end));
+            Ok(())
+        })
+        .unwrap();
+        assert!(driven.stop.is_none());
+        ticks
+    };
+    // To 1.5 output periods: the start, the first output time, the end between two.
+    let mid = 1.5 * period;
+    let first = drive_to(&mut run, mid);
+    let at_mid = run.params.steps_at(mid);
+    assert!(!at_mid.is_multiple_of(interval), "the first drive ends between output times");
+    assert_eq!(
+        first.iter().map(|t| (t.0, t.1)).collect::<Vec<_>>(),
+        [(Some(0), 0), (Some(1), interval), (None, at_mid)]
+    );
+    assert_eq!(first.iter().map(|t| t.4).collect::<Vec<_>>(), [false, false, true]);
+    assert_eq!(run.solver.steps(), at_mid);
+    assert!((run.solver.time() - at_mid as f64 * dt).abs() < 1e-12);
+    // Resumed: the next output times, not the state it starts from, each at its own time.
+    let third = run.params.output_time(3);
+    let second = drive_to(&mut run, third);
+    let outputs: Vec<_> = second.iter().map(|t| (t.0, t.3.map(|s| s.0))).collect();
+    assert_eq!(outputs, [(Some(2), Some(2 * interval)), (Some(3), Some(3 * interval))]);
+    for (k, t) in [2, 3].into_iter().zip(&second) {
+        let (_, time) = t.3.unwrap();
+        assert!((time - run.params.output_time(k)).abs() < 1e-12, "state {k} at {time}");
+    }
+    assert!(second.last().unwrap().4, "the last tick is the end");
+}
+
+#[test]
+fn advance_to_lands_on_the_whole_step_at_or_before_t() {
+    // GLIDE's dt (0.7 ms) divides neither its output period nor round times.
+    let scene = Scene::parse(GLIDE, "glide").unwrap();
+    let ctx = gpu::context();
+    let mut engines = vec![Engine::CpuF32];
+    engines.extend(ctx.as_ref().map(|_| Engine::Gpu));
+    for engine in engines {
+        let mut run = start(&scene, Choice::Only(engine), ctx.as_ref()).unwrap();
+        let dt = run.params.dt;
+        // (asked for, the step it lands on): between steps the one before; within
+        // 1e-9 s below a step, that step; a time already passed, no step.
+        for (t, want) in [(3.5 * dt, 3), (5.0 * dt - 5e-10, 5), (2.0 * dt, 5), (0.01, 14), (20.5 * dt, 20)] {
+            run.solver.advance_to(t).unwrap();
+            assert_eq!(run.solver.steps(), want, "{engine:?}: advance_to({t})");
+            assert!((run.solver.time() - want as f64 * dt).abs() < 1e-12, "{engine:?}: {}", run.solver.time());
+        }
+    }
 }
 
 #[test]
