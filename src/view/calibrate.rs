@@ -1,14 +1,13 @@
 //! Choosing a particle count the adapter can play: a short measured run of the scene
-//! (and of a coarse copy when the full one is too slow) fits the step time as
-//! a + b·N, and the largest count whose whole story fits the budget is kept
-//! (docs/viewer.md, "Watchable on every machine").
+//! (and of a coarse copy when the full one is too slow) gives its wall seconds per
+//! simulated second, the step time is fitted as a + b·N, and the largest count whose
+//! whole story fits the budget is kept (docs/viewer.md, "Watchable on every machine").
 
 use super::ViewError;
 use crate::drive::start_gpu;
 use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::scene::init;
-use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use std::sync::Arc;
 use std::time::Instant;
@@ -38,55 +37,55 @@ pub fn target_ratio(duration: f64, story: f64) -> f64 {
     (0.8 * duration / story.max(1e-9)).max(duration / STORY_WALL).min(1.0)
 }
 
-/// Seconds per step of `scene` on `ctx`, after a warm-up batch.
-pub fn step_time(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
+/// Wall seconds per simulated second of `scene` on `ctx`, over `steps` steps after a
+/// warm-up of 2: measured on the time the solver reports, so a solver whose step varies
+/// is measured right.
+pub fn wall_per_second(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
     let mut s = start_gpu(scene, ctx)?.solver;
     s.advance(2).map_err(ViewError::sim)?;
-    let t0 = Instant::now();
-    s.advance(steps).map_err(ViewError::sim)?;
-    Ok(t0.elapsed().as_secs_f64() / steps.max(1) as f64)
+    let (t0, time0) = (Instant::now(), s.time());
+    s.advance(steps.max(1)).map_err(ViewError::sim)?;
+    Ok(t0.elapsed().as_secs_f64() / (s.time() - time0))
 }
 
 /// The scene as given when it fits the budget, else scaled down (never below
 /// [`MIN_PARTICLES`]).
 pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calibration, ViewError> {
     let n_full = init::particle_count(scene);
-    let steps_full = Params::new(scene).steps_for(scene.duration) as f64;
-    let t_full = step_time(ctx, scene, 8)?;
-    let story = |t_step: f64, steps: f64| t_step * steps;
-    if story(t_full, steps_full) <= budget || n_full <= MIN_PARTICLES {
+    let w_full = wall_per_second(ctx, scene, 8)?;
+    let story = |wall_per_s: f64| wall_per_s * scene.duration;
+    if story(w_full) <= budget || n_full <= MIN_PARTICLES {
         let note = format!(
-            "{n_full} particles: {:.0} steps/s measured, the {:.0} s scene plays in about {:.0} s",
-            1.0 / t_full,
+            "{n_full} particles: {:.3} simulated s per wall s measured, the {:.0} s scene plays in about {:.0} s",
+            1.0 / w_full,
             scene.duration,
-            story(t_full, steps_full)
+            story(w_full)
         );
-        let target_ratio = target_ratio(scene.duration, story(t_full, steps_full));
+        let target_ratio = target_ratio(scene.duration, story(w_full));
         return Ok(Calibration { scene: scene.clone(), particles: n_full, note, target_ratio });
     }
     let small = scene.with_particles((n_full / 16).max(MIN_PARTICLES))?;
     let n_small = init::particle_count(&small);
-    let t_small = step_time(ctx, &small, 8)?;
-    let b = ((t_full - t_small) / (n_full as f64 - n_small as f64)).max(0.0);
-    let a = (t_small - b * n_small as f64).max(0.0);
+    // A copy coarsened by s takes steps s times as long (dt × s), so a simulated second
+    // costs (a + b·N)/s: the fit is on wall seconds per simulated second times s.
+    let s_small = small.fluid.spacing / scene.fluid.spacing;
+    let (c_full, c_small) = (w_full, wall_per_second(ctx, &small, 8)? * s_small);
+    let b = ((c_full - c_small) / (n_full as f64 - n_small as f64)).max(0.0);
+    let a = (c_small - b * n_small as f64).max(0.0);
     let dim = f64::from(scene.dimension);
-    // Coarser scenes take longer steps too (dt grows with the spacing).
-    let fits = |n: f64| {
-        let s = (n_full as f64 / n).powf(1.0 / dim);
-        story(a + b * n, steps_full / s) <= budget
-    };
+    let scale = |n: f64| (n_full as f64 / n).powf(1.0 / dim);
+    let fits = |n: f64| story((a + b * n) / scale(n)) <= budget;
     let mut n = n_full as f64;
     while n > MIN_PARTICLES as f64 && !fits(n) {
         n *= 0.9;
     }
     let chosen = scene.with_particles((n as usize).max(MIN_PARTICLES))?;
     let particles = init::particle_count(&chosen);
-    let s = (n_full as f64 / particles as f64).powf(1.0 / dim);
-    let predicted = story(a + b * particles as f64, steps_full / s);
+    let predicted = story((a + b * particles as f64) / scale(particles as f64));
     let note = format!(
-        "slow adapter ({:.0} steps/s at {n_full} particles): {particles} particles (about {predicted:.0} s of \
-         simulation for the {:.0} s scene); --particles N overrides",
-        1.0 / t_full,
+        "slow adapter ({:.3} simulated s per wall s at {n_full} particles): {particles} particles (about \
+         {predicted:.0} s of simulation for the {:.0} s scene); --particles N overrides",
+        1.0 / w_full,
         scene.duration
     );
     Ok(Calibration { scene: chosen, particles, note, target_ratio: target_ratio(scene.duration, predicted) })

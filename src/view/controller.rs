@@ -88,7 +88,8 @@ pub struct Controller {
     paused: bool,
     /// Why the health check stopped the live simulation.
     stopped: Option<String>,
-    /// The step of the last health check (none yet: the first frame checks the start).
+    /// The output times at or before the last health check (none yet: the first frame
+    /// checks the start).
     checked: Option<u64>,
     substeps: Option<u32>,
     auto: f64,
@@ -244,12 +245,11 @@ impl Controller {
     /// broken pauses it for good and is kept for the panel and the exit status.
     fn check(&mut self) -> Result<(), ViewError> {
         let Feed::Live(run) = &mut self.feed else { return Ok(()) };
-        let interval = run.params.output_interval();
-        let steps = run.solver.steps();
-        if self.stopped.is_some() || self.checked.is_some_and(|c| steps / interval == c / interval) {
+        let outputs = run.params.outputs_until(run.solver.time());
+        if self.stopped.is_some() || self.checked == Some(outputs) {
             return Ok(());
         }
-        self.checked = Some(steps);
+        self.checked = Some(outputs);
         if let Err(rule) = run.check()? {
             self.stopped = Some(rule.to_string());
             self.paused = true;
