@@ -35,8 +35,8 @@ pub struct Case {
     /// Particles in place of the scene's lattice (at rest).
     pub points: Option<Vec<[f64; 3]>>,
     pub engine: Engine,
-    /// Steps to run (the scene's duration unless capped).
-    pub steps: u64,
+    /// Simulated time to run to, s (the scene's end unless capped).
+    pub until: f64,
 }
 
 /// How a case ended.
@@ -46,6 +46,8 @@ pub struct Verdict {
     pub label: String,
     pub particles: usize,
     pub steps: u64,
+    /// The simulated time reached, s.
+    pub time: f64,
     /// The first step the health check stops, its time and why; `None` when stable.
     pub failure: Option<(u64, f64, String)>,
     /// The first step that breaks physical sense (the run goes on), its time and why.
@@ -81,8 +83,8 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
     let p = Params::new(&b);
     let mut out = Vec::new();
     let mut push = |group, label: String, scene: Scene, points| {
-        let n = Params::new(&scene).steps_for(scene.duration);
-        out.push(Case { group, label, scene, points, engine: Engine::CpuF32, steps: n });
+        let until = Params::new(&scene).end_time(scene.duration);
+        out.push(Case { group, label, scene, points, engine: Engine::CpuF32, until });
     };
     for k in [5e3, 5e5, 5e7, 5e9] {
         push("wall K", format!("K = {k:.0e}"), variant(&b, "wall K", |s| s.wall.stiffness = k)?, None);
@@ -170,13 +172,15 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
             s.sph.h = 0.01;
             s.dt = 0.25 * limit / 10.0;
         })?;
+        // Five steps of the GPU's fixed dt.
+        let until = 5.0 * big.dt;
         out.push(Case {
             group: "count",
             label: "1M (gpu, 5 steps)".into(),
             scene: big,
             points: None,
             engine: Engine::Gpu,
-            steps: 5,
+            until,
         });
     }
     Ok(out)
@@ -247,6 +251,7 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Verdict, Stud
         label: case.label.clone(),
         particles: points.len(),
         steps: 0,
+        time: 0.0,
         failure: None,
         nonphysical: None,
         max_compression: 0.0,
@@ -255,9 +260,11 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Verdict, Stud
         wall_s: 0.0,
     };
     let start = Instant::now();
-    for step in 1..=case.steps {
+    // One step at a time, each checked, to the case's end.
+    while solver.time() < case.until - 1e-9 {
         solver.advance(1).map_err(err)?;
-        o.steps = step;
+        let step = solver.steps();
+        (o.steps, o.time) = (step, solver.time());
         // The rules that stop `sphview run` (src/sim/health.rs), checked every step.
         if let Err(e) = health.check(&solver.health().map_err(err)?) {
             o.failure = Some((step, solver.time(), e.to_string()));

@@ -10,6 +10,7 @@ use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::params::Params;
+use crate::sim::solver::{Solver, SolverError};
 use std::path::Path;
 
 /// The shipped validation scenes (scenes/validation-*.toml).
@@ -82,17 +83,16 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
         (x + half - left) / a
     };
     let e0 = energy(&diag(&sv));
-    let every = sv.params.steps_for(1.0 / (per_unit as f64 * time_scale)).max(1);
+    // The sample period as the solver keeps it (whole steps); sample k at k periods.
+    let period = params.period(1.0 / (per_unit as f64 * time_scale));
     let mut samples = vec![FrontSample { t: 0.0, z: front(&sv), energy_gain: 0.0 }];
-    while sv.time * time_scale < t_end - 1e-9 {
-        for _ in 0..every {
-            sv.step();
-        }
+    while sv.time() * time_scale < t_end - 1e-9 {
+        sv.advance_to(samples.len() as f64 * period).map_err(sim)?;
         let d = diag(&sv);
         if d.non_finite > 0 || d.outside > 0 {
-            return Err(diverged(sv.time));
+            return Err(diverged(sv.time()));
         }
-        samples.push(FrontSample { t: sv.time * time_scale, z: front(&sv), energy_gain: (energy(&d) - e0) / e0 });
+        samples.push(FrontSample { t: sv.time() * time_scale, z: front(&sv), energy_gain: (energy(&d) - e0) / e0 });
     }
     Ok(DamBreakReport {
         particles: sv.particles.pos.len(),
@@ -102,6 +102,10 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
         max_energy_gain: samples.iter().map(|s| s.energy_gain).fold(0.0, f64::max),
         samples,
     })
+}
+
+fn sim(e: SolverError) -> StudyError {
+    StudyError::Run { case: "validation".into(), message: e.to_string() }
 }
 
 fn diverged(time: f64) -> StudyError {
@@ -177,15 +181,17 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
     let mut sv = start_cpu::<f32>(scene)?.solver;
     let height = |sv: &CpuSolver<f32>| 2.0 * (diag(sv).centre_of_mass[1] - floor);
     let initial_height = height(&sv);
-    for _ in 0..sv.params.steps_for(seconds) {
-        sv.step();
-    }
+    let settled = params.end_time(seconds);
+    sv.advance_to(settled).map_err(sim)?;
     let n = sv.particles.pos.len();
     let (mut y_sum, mut p_sum) = (vec![0.0; n], vec![0.0; n]);
     let (mut heights, mut compression, mut max_compression) = (0.0, 0.0, 0.0f64);
-    let samples = sv.params.steps_for(window).max(1);
-    for _ in 0..samples {
-        sv.step();
+    // Every step of the window (a period: at least one step) is a sample.
+    let end = settled + params.period(window);
+    let mut samples = 0u64;
+    while sv.time() < end - 1e-9 {
+        sv.advance(1).map_err(sim)?;
+        samples += 1;
         let p = &sv.particles;
         for ((x, &pr), &id) in p.pos.iter().zip(&p.pressure).zip(&p.id) {
             y_sum[id as usize] += x.y as f64 - floor;
@@ -193,7 +199,7 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
         }
         let d = diag(&sv);
         if d.non_finite > 0 || d.outside > 0 {
-            return Err(diverged(sv.time));
+            return Err(diverged(sv.time()));
         }
         heights += height(&sv);
         compression += d.mean_compression;

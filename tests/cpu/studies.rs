@@ -103,19 +103,20 @@ fn stability_reduced() {
     let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
     for (o, c) in rows.iter().zip(&known_stable) {
         assert!(o.stable() && o.nonphysical.is_none(), "{o:?}");
-        assert_eq!(o.steps, c.steps);
+        assert!(o.steps > 0 && (o.time - c.until).abs() < 1e-9, "ran to its end: {o:?}");
         assert!(o.energy_drift <= stability::ENERGY_GROWTH, "{o:?}");
     }
     let odd = stability::run(&known_nonphysical, None, &mut |_| {}).unwrap();
     for (o, c) in odd.iter().zip(&known_nonphysical) {
-        let (step, _, why) = o.nonphysical.clone().unwrap_or_else(|| panic!("{o:?} should be flagged"));
-        assert!(o.stable() && o.steps == c.steps && step < c.steps && why.contains("energy"), "{o:?}");
+        let (step, t, why) = o.nonphysical.clone().unwrap_or_else(|| panic!("{o:?} should be flagged"));
+        let to_end = (o.time - c.until).abs() < 1e-9;
+        assert!(o.stable() && to_end && step < o.steps && t < c.until && why.contains("energy"), "{o:?}");
     }
     let bad = stability::run(&known_unstable, None, &mut |_| {}).unwrap();
     for (o, c) in bad.iter().zip(&known_unstable) {
         // Stopped by the run's own health check, at the step it names.
         let (step, t, why) = o.failure.clone().unwrap_or_else(|| panic!("{o:?} should fail"));
-        assert!(step == o.steps && step < c.steps && t > 0.0, "{o:?}");
+        assert!(step == o.steps && t == o.time && t < c.until - 1e-9 && t > 0.0, "{o:?}");
         assert!(why.contains(&format!("step {step},")), "{why}");
     }
     let all: Vec<_> = rows.into_iter().chain(odd).chain(bad).collect();
