@@ -1,6 +1,7 @@
 //! Choosing a particle count the adapter can play: a short measured run of the scene
 //! (and of a coarse copy when the full one is too slow) gives its wall seconds per
-//! simulated second, the step time is fitted as a + b·N, and the largest count whose
+//! simulated second, times the coarsening factor s is fitted as a + b·N (steps are s
+//! times longer in a copy coarsened by s), and the largest count whose
 //! whole story fits the budget is kept (docs/viewer.md, "Watchable on every machine").
 
 use super::ViewError;
