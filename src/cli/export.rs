@@ -3,7 +3,6 @@
 use super::progress::Progress;
 use crate::drive::{Choice, SimulateWith, Source, is_stored_run};
 use crate::io::export::{self, ExportFormat};
-use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -42,7 +41,7 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
             .map_or_else(|| PathBuf::from("."), PathBuf::from)
             .join(a.format.extension()),
     };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    crate::io::output::create_folder(&out)?;
     let mut entries = Vec::new();
     let sim = SimulateWith { choice: Choice::Auto, gpu: None };
     let count = source.states(a.every, None, sim, &mut Progress::interruptible(true), |i, _, s| {

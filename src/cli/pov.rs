@@ -4,7 +4,7 @@
 use super::progress::Progress;
 use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::io::pov::{self, View};
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -49,7 +49,7 @@ pub struct Frames {
 
 /// Writes `frame_NNNNNN.pov` for the chosen states, and the materials include.
 pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Result<Frames> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    crate::io::output::create_folder(out)?;
     pov::write_materials(out)?;
     let mut paths = Vec::new();
     let mut changed = 0;

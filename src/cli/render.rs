@@ -4,7 +4,7 @@ use super::pov::{FrameArgs, write_frames};
 use crate::drive::Source;
 use crate::io::pov;
 use crate::io::render::{self, RenderOptions};
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -63,7 +63,7 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         // Before the frames are written, not after: a video that cannot be written
         // fails at once.
         if let Some(parent) = video.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+            crate::io::output::create_folder(parent)?;
         }
     }
     let pov_dir = a.input.is_dir() && !a.input.join(crate::io::run_file::FILE_NAME).exists();

@@ -4,7 +4,6 @@ use crate::gpu::Context;
 use crate::scene::Scene;
 use crate::study::error::{self, ErrorStudy, Knob, Row};
 use crate::study::{plot, stability};
-use anyhow::Context as _;
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -110,7 +109,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    crate::io::output::create_folder(&a.out)?;
     outln!(
         "{:<11} {:<34} {:>9} {:>9} {:>11} {:>11} {:>11}",
         "knob",
@@ -161,7 +160,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
         None
     };
     let cases = stability::matrix(a.large, ctx.is_some())?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    crate::io::output::create_folder(&a.out)?;
     outln!(
         "{} cases; unstable: stopped by the run's health check; nonphysical: density beyond {} ρ0 or energy growth \
          beyond {} of the available",
@@ -203,7 +202,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
 fn write(dir: &std::path::Path, name: &str, csv: String, md: String) -> anyhow::Result<()> {
     for (ext, text) in [("csv", csv), ("md", md)] {
         let p = dir.join(format!("{name}.{ext}"));
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+        crate::io::output::write_atomic(&p, |w| w.write_all(text.as_bytes()))?;
     }
     Ok(())
 }

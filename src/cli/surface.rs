@@ -7,7 +7,7 @@ use super::progress::Progress;
 use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
-use crate::io::write_atomic;
+use crate::io::output::write_atomic;
 use crate::study::surface::analyse;
 use crate::surface::{FieldKind, Refine, SurfaceParams};
 use anyhow::bail;

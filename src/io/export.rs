@@ -10,8 +10,8 @@
 //!   `x y z vx vy vz density pressure` (float), for Blender and MeshLab;
 //! - **csv**: a header `x,y,z,vx,vy,vz,density,pressure`, one particle per line.
 
+use crate::io::output::write_atomic;
 use crate::io::state_file;
-use crate::io::write_atomic;
 use crate::sim::state::State;
 use std::io::Write;
 use std::path::{Path, PathBuf};

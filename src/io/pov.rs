@@ -19,7 +19,7 @@
 //! The materials live in `sphview_materials.inc` beside the .pov files, which users can
 //! edit; [`write_materials`] writes it only where there is none.
 
-use crate::io::write_atomic;
+use crate::io::output::write_atomic;
 use crate::sim::params::Params;
 use crate::sim::state::State;
 use std::io::Write;

@@ -1,11 +1,12 @@
 //! Rendering POV-Ray frames to PNG images in parallel, and assembling them into a video.
 //!
 //! Each `frame_NNNNNN.pov` renders to `frame_NNNNNN.png` beside it, through a temporary
-//! `.frame_NNNNNN.partial.png` renamed when POV-Ray has finished, so an image that exists
-//! is complete. A frame whose image exists, is not older than its .pov file and has the
-//! requested size is skipped: a render that was interrupted resumes where it stopped.
+//! `.frame_NNNNNN.partial.png` put into place (by the rule of `output`) when POV-Ray has
+//! finished, so an image that exists is complete. A frame whose image exists, is not
+//! older than its .pov file and has the requested size is skipped: a render that was
+//! interrupted resumes where it stopped.
 
-use crate::io::{IoError, os};
+use crate::io::{IoError, os, output};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::io::Read;
@@ -63,7 +64,8 @@ pub fn require_tool(program: &str, probe: &str, package: &str) -> Result<()> {
 /// Whether the frame's image is complete, current and of the requested size.
 fn is_current(pov: &Path, width: u32, height: u32) -> bool {
     let png = image_path(pov);
-    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    // Only a regular file is read: a FIFO there would block.
+    let modified = |p: &Path| std::fs::metadata(p).ok().filter(|m| m.is_file()).and_then(|m| m.modified().ok());
     let (Some(img), Some(src)) = (modified(&png), modified(pov)) else {
         return false;
     };
@@ -126,14 +128,13 @@ pub fn render_frames(frames: &[PathBuf], o: &RenderOptions) -> Result<RenderRepo
 }
 
 fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> Result<()> {
-    let dir = pov.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = pov
-        .file_name()
-        .ok_or_else(|| IoError::Invalid(format!("{}: a frame path needs a file name", pov.display())))?;
+    let dir = folder_of(pov);
+    let no_name = || IoError::Invalid(format!("{}: a frame path needs a file name", pov.display()));
+    let name = pov.file_name().ok_or_else(no_name)?;
     let partial = partial_path(pov);
-    let partial_name = partial
-        .file_name()
-        .ok_or_else(|| IoError::Invalid(format!("{}: a frame path needs a file name", pov.display())))?;
+    let partial_name = partial.file_name().ok_or_else(no_name)?;
+    // Named bare: POV-Ray runs in the frame's folder, where its includes are and where
+    // its file security lets it write.
     let out = Command::new("povray")
         .current_dir(dir)
         .arg(format!("+I{}", name.to_string_lossy()))
@@ -157,8 +158,11 @@ fn render_one(pov: &Path, o: &RenderOptions, threads: usize) -> Result<()> {
             .unwrap_or("no message");
         return Err(IoError::Tool(format!("povray failed on {}: {why}", pov.display())));
     }
-    let png = image_path(pov);
-    std::fs::rename(&partial, &png).map_err(os("write", png.display()))
+    output::put(&partial, &image_path(pov))
+}
+
+fn folder_of(path: &Path) -> &Path {
+    path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
 /// A frame rate as ffmpeg's rational `NUM/DEN`: the closest fraction with a
@@ -188,7 +192,8 @@ pub fn frame_rate_arg(fps: f64) -> String {
 }
 
 /// Assembles `dir/frame_%06d.png` (frames 0 .. count) into a video at `fps` with ffmpeg
-/// (H.264 in the container the extension of `out` names), written atomically.
+/// (H.264 in the container the extension of `out` names), written by the rule of
+/// [`output`].
 pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> Result<()> {
     if count == 0 {
         return Err(IoError::Invalid("no frames to make a video of".into()));
@@ -198,8 +203,8 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> Result<
     }
     require_tool("ffmpeg", "-version", "ffmpeg")?;
     let ext = out.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_else(|| "mp4".into());
-    let stem = out.file_stem().unwrap_or_default().to_string_lossy();
-    let partial = out.with_file_name(format!(".{stem}.partial.{ext}"));
+    // In the frames' folder (ours), not beside `out`, which may be a device's.
+    let partial = dir.join(format!(".video.partial.{ext}"));
     let result = Command::new("ffmpeg")
         .args(["-y", "-loglevel", "error", "-framerate"])
         .arg(frame_rate_arg(fps))
@@ -222,5 +227,5 @@ pub fn assemble_video(dir: &Path, count: usize, fps: f64, out: &Path) -> Result<
             why.unwrap_or("no message")
         )));
     }
-    std::fs::rename(&partial, out).map_err(os("write", out.display()))
+    output::put(&partial, out)
 }

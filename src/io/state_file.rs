@@ -21,7 +21,7 @@
 //! **csv**: header `x,y,z,vx,vy,vz,density,pressure`, one particle per line.
 
 use crate::io::IoError;
-use crate::io::write_atomic;
+use crate::io::output::write_atomic;
 use crate::sim::state::State;
 use std::io::Write;
 use std::path::{Path, PathBuf};

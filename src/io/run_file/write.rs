@@ -4,8 +4,7 @@ use super::{
     END_FIXED, END_TAG, Ending, FILE_NAME, FIXED_HEADER, LOCK_NAME, MAGIC, MAX_REASON, MAX_TEXT, RECORD_HEADER,
     RECORD_TAG, Result, RunEnd, VERSION,
 };
-use crate::io::state_file;
-use crate::io::{IoError, os};
+use crate::io::{IoError, os, output, state_file};
 use crate::sim::state::State;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -21,7 +20,7 @@ pub struct RunFolder {
 impl RunFolder {
     /// Fails, saying so, when another process holds the folder's lock.
     pub fn lock(dir: &Path) -> Result<Self> {
-        std::fs::create_dir_all(dir).map_err(os("create", dir.display()))?;
+        output::create_folder(dir)?;
         let path = dir.join(LOCK_NAME);
         let lock = std::fs::OpenOptions::new()
             .create(true)
@@ -86,15 +85,12 @@ pub struct RunWriter {
 }
 
 impl RunWriter {
-    /// Writes the header into a new file and renames it over `path`: an earlier run
-    /// there stays whole until then, and a header that cannot be encoded (a scene text
-    /// too long) leaves it untouched.
+    /// Writes the header into a new file and renames it over `path` (by the rule of
+    /// [`output`]): an earlier run there stays whole until then, and a header that cannot
+    /// be encoded (a scene text too long) leaves it untouched.
     pub fn create(path: &Path, scene: &str, dim: u32, particles: usize) -> Result<Self> {
         let header = encode_header(scene, dim, particles as u64)?;
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let mut tmp = crate::io::temp_file(dir)?;
-        tmp.write_all(&header).and_then(|_| tmp.flush()).map_err(os("write", path.display()))?;
-        let file = tmp.persist(path).map_err(|e| e.error).map_err(os("create", path.display()))?;
+        let file = output::write_and_keep(path, |w| w.write_all(&header))?;
         Ok(Self { file: BufWriter::new(file), path: path.to_path_buf(), particles, dim, written: 0, finished: false })
     }
 
@@ -139,7 +135,9 @@ impl RunWriter {
         payload.extend_from_slice(&end.time.to_le_bytes());
         payload.extend_from_slice(&end.step.to_le_bytes());
         payload.extend_from_slice(reason.as_bytes());
-        self.put_record(END_TAG, &payload)
+        self.put_record(END_TAG, &payload)?;
+        // The run is reported written once it is on the disk.
+        output::sync(self.file.get_ref()).map_err(os("write", self.path.display()))
     }
 
     /// States appended so far.
