@@ -26,8 +26,10 @@ pub enum StudyError {
     Surface(#[from] crate::surface::SurfaceError),
     #[error("{case}: {message}")]
     Run { case: String, message: String },
-    #[error("cannot write {path}: {message}")]
-    Write { path: String, message: String },
+    #[error("cannot draw {path}: {message}")]
+    Plot { path: String, message: String },
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
     #[error("{0}")]
     Invalid(String),
 }

@@ -15,14 +15,36 @@ fn font() {
 }
 
 fn fail(path: &Path, e: impl std::fmt::Display) -> StudyError {
-    StudyError::Write { path: path.display().to_string(), message: e.to_string() }
+    StudyError::Plot { path: path.display().to_string(), message: e.to_string() }
+}
+
+/// The drawing area `draw` is given.
+pub type Canvas<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draws a picture of `size` pixels with `draw` in memory, then writes it as PNG at
+/// `path` (by the rule of [`crate::io::output`]; plotters' own file writer is not used).
+pub fn png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Canvas) -> Result<(), StudyError>,
+) -> Result<(), StudyError> {
+    let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(|e| fail(path, e))?;
+    }
+    Ok(crate::io::output::write_png(path, &pixels, [size.0, size.1], image::ExtendedColorType::Rgb8)?)
 }
 
 /// The work-precision plot: each error against wall time, log–log, one series per
 /// knob, one panel per error measure. Unstable cases and zero errors are left out.
 pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
     font();
-    let root = BitMapBackend::new(path, (1400, 560)).into_drawing_area();
+    png(path, (1400, 560), |root| draw_work_precision(rows, path, root))
+}
+
+fn draw_work_precision(rows: &[Row], path: &Path, root: &Canvas) -> Result<(), StudyError> {
     root.fill(&WHITE).map_err(|e| fail(path, e))?;
     let measures: [Measure; 3] = [
         ("centre-of-mass error, m", |r| r.com),
@@ -84,7 +106,6 @@ pub fn work_precision(rows: &[Row], path: &Path) -> Result<(), StudyError> {
             .draw()
             .map_err(|e| fail(path, e))?;
     }
-    root.present().map_err(|e| fail(path, e))?;
     Ok(())
 }
 
@@ -102,33 +123,35 @@ pub fn stability_matrix(rows: &[super::stability::Verdict], path: &Path) -> Resu
     let cols = groups.iter().map(|g| rows.iter().filter(|r| r.group == *g).count()).max().unwrap_or(1);
     let (cell_w, cell_h, left, top) = (230i32, 56i32, 150i32, 40i32);
     let size = ((left + cell_w * cols as i32 + 10) as u32, (top + cell_h * groups.len() as i32 + 10) as u32);
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(path, e))?;
-    let text = |s: &str, x: i32, y: i32, px: u32| {
-        root.draw(&Text::new(s.to_string(), (x, y), ("sans-serif", px).into_font().color(&BLACK)))
-    };
-    text("stability: green = stable, orange = stable but nonphysical (density or energy), red = stopped by the health check", 10, 10, 18).map_err(|e| fail(path, e))?;
-    for (gi, g) in groups.iter().enumerate() {
-        let y = top + cell_h * gi as i32;
-        text(g, 10, y + cell_h / 2 - 8, 16).map_err(|e| fail(path, e))?;
-        for (ci, r) in rows.iter().filter(|r| r.group == *g).enumerate() {
-            let x = left + cell_w * ci as i32;
-            let colour = match (&r.failure, &r.nonphysical) {
-                (Some(_), _) => RGBColor(230, 110, 100),
-                (None, Some(_)) => RGBColor(240, 190, 90),
-                (None, None) => RGBColor(120, 200, 120),
-            };
-            root.draw(&Rectangle::new([(x + 2, y + 2), (x + cell_w - 2, y + cell_h - 2)], colour.filled()))
-                .map_err(|e| fail(path, e))?;
-            text(&r.label, x + 8, y + 8, 15).map_err(|e| fail(path, e))?;
-            let detail = match (&r.failure, &r.nonphysical) {
-                (Some((step, _, _)), _) => format!("stopped at step {step}"),
-                (None, Some((step, _, why))) => format!("from step {step}: {}", why.split(" of").next().unwrap_or(why)),
-                (None, None) => format!("compression {:.2}, drift {:+.1e}", r.max_compression, r.energy_drift),
-            };
-            text(&detail, x + 8, y + 30, 13).map_err(|e| fail(path, e))?;
+    png(path, size, |root| {
+        root.fill(&WHITE).map_err(|e| fail(path, e))?;
+        let text = |s: &str, x: i32, y: i32, px: u32| {
+            root.draw(&Text::new(s.to_string(), (x, y), ("sans-serif", px).into_font().color(&BLACK)))
+        };
+        text("stability: green = stable, orange = stable but nonphysical (density or energy), red = stopped by the health check", 10, 10, 18).map_err(|e| fail(path, e))?;
+        for (gi, g) in groups.iter().enumerate() {
+            let y = top + cell_h * gi as i32;
+            text(g, 10, y + cell_h / 2 - 8, 16).map_err(|e| fail(path, e))?;
+            for (ci, r) in rows.iter().filter(|r| r.group == *g).enumerate() {
+                let x = left + cell_w * ci as i32;
+                let colour = match (&r.failure, &r.nonphysical) {
+                    (Some(_), _) => RGBColor(230, 110, 100),
+                    (None, Some(_)) => RGBColor(240, 190, 90),
+                    (None, None) => RGBColor(120, 200, 120),
+                };
+                root.draw(&Rectangle::new([(x + 2, y + 2), (x + cell_w - 2, y + cell_h - 2)], colour.filled()))
+                    .map_err(|e| fail(path, e))?;
+                text(&r.label, x + 8, y + 8, 15).map_err(|e| fail(path, e))?;
+                let detail = match (&r.failure, &r.nonphysical) {
+                    (Some((step, _, _)), _) => format!("stopped at step {step}"),
+                    (None, Some((step, _, why))) => {
+                        format!("from step {step}: {}", why.split(" of").next().unwrap_or(why))
+                    }
+                    (None, None) => format!("compression {:.2}, drift {:+.1e}", r.max_compression, r.energy_drift),
+                };
+                text(&detail, x + 8, y + 30, 13).map_err(|e| fail(path, e))?;
+            }
         }
-    }
-    root.present().map_err(|e| fail(path, e))?;
-    Ok(())
+        Ok(())
+    })
 }

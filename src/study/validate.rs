@@ -237,28 +237,29 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
 /// legend is in the command's output).
 pub fn plot_front(path: &Path, report: &DamBreakReport) -> Result<(), StudyError> {
     use plotters::prelude::*;
-    let err =
-        |e: &dyn std::fmt::Display| StudyError::Write { path: path.display().to_string(), message: e.to_string() };
-    let root = BitMapBackend::new(path, (800, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let t_max = report.samples.last().map_or(T_COMPARED, |s| s.t).max(3.5);
-    let z_max = report.samples.iter().map(|s| s.z).fold(4.5, f64::max);
-    let mut chart =
-        ChartBuilder::on(&root).margin(20).build_cartesian_2d(0.0..t_max, 0.0..z_max).map_err(|e| err(&e))?;
-    let grey = RGBColor(220, 220, 220);
-    for k in 0..=(t_max.ceil() as i32) {
-        let t = f64::from(k);
-        chart.draw_series(LineSeries::new([(t, 0.0), (t, z_max)], grey)).map_err(|e| err(&e))?;
-    }
-    for k in 0..=(z_max.ceil() as i32) {
-        let z = f64::from(k);
-        chart.draw_series(LineSeries::new([(0.0, z), (t_max, z)], grey)).map_err(|e| err(&e))?;
-    }
-    chart
-        .draw_series(LineSeries::new(report.samples.iter().map(|s| (s.t, s.z)), BLUE.stroke_width(2)))
-        .map_err(|e| err(&e))?;
-    chart.draw_series(MARTIN_MOYCE.iter().map(|&p| Circle::new(p, 5, RED.filled()))).map_err(|e| err(&e))?;
-    chart.draw_series(KOSHIZUKA_OKA.iter().map(|&p| TriangleMarker::new(p, 6, BLACK.filled()))).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+    let err = |e: &dyn std::fmt::Display| StudyError::Plot { path: path.display().to_string(), message: e.to_string() };
+    super::plot::png(path, (800, 600), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let t_max = report.samples.last().map_or(T_COMPARED, |s| s.t).max(3.5);
+        let z_max = report.samples.iter().map(|s| s.z).fold(4.5, f64::max);
+        let mut chart =
+            ChartBuilder::on(root).margin(20).build_cartesian_2d(0.0..t_max, 0.0..z_max).map_err(|e| err(&e))?;
+        let grey = RGBColor(220, 220, 220);
+        for k in 0..=(t_max.ceil() as i32) {
+            let t = f64::from(k);
+            chart.draw_series(LineSeries::new([(t, 0.0), (t, z_max)], grey)).map_err(|e| err(&e))?;
+        }
+        for k in 0..=(z_max.ceil() as i32) {
+            let z = f64::from(k);
+            chart.draw_series(LineSeries::new([(0.0, z), (t_max, z)], grey)).map_err(|e| err(&e))?;
+        }
+        chart
+            .draw_series(LineSeries::new(report.samples.iter().map(|s| (s.t, s.z)), BLUE.stroke_width(2)))
+            .map_err(|e| err(&e))?;
+        chart.draw_series(MARTIN_MOYCE.iter().map(|&p| Circle::new(p, 5, RED.filled()))).map_err(|e| err(&e))?;
+        chart
+            .draw_series(KOSHIZUKA_OKA.iter().map(|&p| TriangleMarker::new(p, 6, BLACK.filled())))
+            .map_err(|e| err(&e))?;
+        Ok(())
+    })
 }

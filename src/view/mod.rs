@@ -26,8 +26,8 @@ pub enum ViewError {
     Drive(#[from] crate::drive::DriveError),
     #[error("simulation: {0}")]
     Sim(String),
-    #[error("cannot write {path}: {message}")]
-    Image { path: String, message: String },
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
     #[error("window: {0}")]
     Window(String),
     #[error("{0}")]

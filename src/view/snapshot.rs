@@ -63,10 +63,9 @@ pub fn capture(
     image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| ViewError::Sim("snapshot size mismatch".into()))
 }
 
-/// Writes a picture as PNG.
+/// Writes a picture as PNG (by the rule of [`crate::io::output`]).
 pub fn save(img: &image::RgbaImage, path: &Path) -> Result<(), ViewError> {
-    img.save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| ViewError::Image { path: path.display().to_string(), message: e.to_string() })
+    Ok(crate::io::output::write_png(path, img.as_raw(), [img.width(), img.height()], image::ExtendedColorType::Rgba8)?)
 }
 
 /// Parses "WxH".
