@@ -22,8 +22,8 @@ pub struct ViewArgs {
     /// a short measured run says the adapter cannot play it in about ten minutes.
     #[arg(long)]
     pub particles: Option<usize>,
-    /// Close after this many frames (window or headless).
-    #[arg(long)]
+    /// Close after this many frames (window or headless); at least 1.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub exit_after_frames: Option<u64>,
     /// Start paused (space runs it): frames/s of drawing alone, for benchmarks.
     #[arg(long)]

@@ -524,3 +524,11 @@ fn check_says_what_wall_stiffness_does() {
     let out = sphview_ok(&["check", path(&tiny_scene(tmp.path()))]);
     assert!(out.contains("K = 500000 sets only the contact time"), "{out}");
 }
+
+#[test]
+fn view_refuses_zero_frames() {
+    // Zero frames used to open the window and draw one anyway.
+    let o = sphview(&["view", "--exit-after-frames", "0"]);
+    assert_clean_failure(&o, "--exit-after-frames");
+    assert!(stderr(&o).contains("1.."), "the range is named: {}", stderr(&o));
+}
