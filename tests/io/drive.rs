@@ -153,9 +153,7 @@ fn the_error_study_samples_a_moving_block_at_the_sample_times() {
 #[test]
 fn a_stored_run_is_indexed_and_read_one_state_at_a_time_in_any_order() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
     let whole = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap();
     let mut stored = Source::open(Some(&dir)).unwrap().stored_states(&mut Quiet).unwrap();
     assert_eq!(stored.entries().len(), TINY_STATES);

@@ -95,9 +95,7 @@ fn a_new_run_removes_the_state_files_of_the_old_one_and_says_so() {
 fn output_files_have_the_usual_mode_and_no_temporaries_are_left() {
     use std::os::unix::fs::PermissionsExt;
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu", "--format", "csv"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu", "--format", "csv"]);
     sphview_ok(&["export", path(&dir), "--format", "vtk"]);
     sphview_ok(&["pov", path(&dir), "--out", path(&tmp.path().join("pov")), "--quiet"]);
     // What File::create gives under this process's umask (0644 under the usual 022).
@@ -383,9 +381,7 @@ fn a_header_claiming_billions_of_particles_is_refused_before_allocating() {
 #[test]
 fn a_state_with_time_nan_is_damage_everywhere() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
     let file = dir.join(run_file::FILE_NAME);
     let run = run_file::read(&file).unwrap();
     let bytes = rewritten(&run, |i, payload| {
@@ -408,9 +404,7 @@ fn a_state_with_time_nan_is_damage_everywhere() {
 #[test]
 fn a_run_without_its_end_record_is_reported_cut_short() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
     let file = dir.join(run_file::FILE_NAME);
     let out = sphview_ok(&["replay", path(&dir)]);
     assert!(out.contains("end        the run ended as planned at t = 0.1500 s (step 150)"), "{out}");
@@ -428,9 +422,7 @@ fn a_run_without_its_end_record_is_reported_cut_short() {
 #[test]
 fn replay_checks_every_state_not_only_the_last() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
     let file = dir.join(run_file::FILE_NAME);
     let mut run = run_file::read(&file).unwrap();
     run.states[1].pos[17][1] = f32::NAN;
@@ -502,9 +494,7 @@ fn an_f64_run_replays_with_no_particle_outside() {
     assert!(out.contains("states     48, up to t = 1.9740 s"), "{out}");
     assert!(out.contains("outside container 0, non-finite 0"), "{out}");
 
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &["--backend", "cpu", "--precision", "f64"]);
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu", "--precision", "f64"]);
 
     // A position rounded to f32 just past the wall is inside within f32's rounding; a
     // real escape is not.

@@ -93,9 +93,7 @@ fn run_out_stores_the_states_it_simulates() {
 #[test]
 fn a_truncated_run_is_reported_and_its_intact_states_load() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &[]);
+    let dir = tiny_run(tmp.path(), &[]);
     let file = dir.join(run_file::FILE_NAME);
     let bytes = std::fs::read(&file).unwrap();
     let whole = stored(&dir).states;
@@ -126,9 +124,7 @@ fn a_truncated_run_is_reported_and_its_intact_states_load() {
 #[test]
 fn a_corrupted_state_or_header_is_reported() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &[]);
+    let dir = tiny_run(tmp.path(), &[]);
     let file = dir.join(run_file::FILE_NAME);
     let bytes = std::fs::read(&file).unwrap();
     let record = 16 + 40 + 32 * 384;
@@ -174,9 +170,7 @@ fn floats_after(bytes: &[u8], marker: &[u8], n: usize, big_endian: bool) -> Vec<
 #[test]
 fn exports_read_back_to_the_same_positions() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = tiny_scene(tmp.path());
-    let dir = tmp.path().join("run");
-    store_run(&scene, &dir, &[]);
+    let dir = tiny_run(tmp.path(), &[]);
     let states = stored(&dir).states;
     let n = states[0].len();
     for format in ["vtk", "vtu", "ply", "csv"] {

@@ -67,6 +67,14 @@ pub fn store_run(scene: &Path, dir: &Path, extra: &[&str]) {
     sphview_ok(&args);
 }
 
+/// The tiny scene written into `tmp` and stored as a run in `tmp`/run (`extra` as for
+/// [`store_run`]); the run folder.
+pub fn tiny_run(tmp: &Path, extra: &[&str]) -> PathBuf {
+    let dir = tmp.join("run");
+    store_run(&tiny_scene(tmp), &dir, extra);
+    dir
+}
+
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
