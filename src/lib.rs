@@ -6,6 +6,7 @@ pub mod cli;
 pub mod drive;
 pub mod gpu;
 pub mod io;
+pub mod number;
 pub mod scene;
 pub mod sim;
 pub mod study;

@@ -20,10 +20,11 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     pub backend: Vec<super::run::Backend>,
     /// Particle counts (approximate: the block is filled on a lattice).
-    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000,1000000")]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "1000,10000,100000,1000000",
+          value_parser = super::bounds::count::<u64>(1..=crate::scene::MAX_PARTICLES))]
     pub sizes: Vec<u64>,
     /// Seconds of timing per backend and size (at least 2 steps are timed).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 2.0, value_parser = super::bounds::closed(1e-3, 3600.0))]
     pub seconds: f64,
 }
 

@@ -17,14 +17,11 @@ pub struct ExportArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Export every K-th state only.
-    #[arg(long, default_value_t = 1, value_name = "K")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_name = "K", value_parser = super::bounds::count::<usize>(1..=usize::MAX as u64))]
     pub every: usize,
 }
 
 pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
-    if a.every == 0 {
-        anyhow::bail!("--every must be ≥ 1");
-    }
     let not_a_run = || anyhow::anyhow!("{}: not a stored run (give its folder or its .sphrun file)", a.run.display());
     if !is_stored_run(&a.run) {
         return Err(not_a_run());

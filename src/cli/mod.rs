@@ -22,6 +22,7 @@ macro_rules! note {
 
 mod adapters;
 mod bench;
+mod bounds;
 mod check;
 mod export;
 mod formats;
@@ -96,9 +97,13 @@ pub fn load_scene(path: Option<&PathBuf>) -> anyhow::Result<Scene> {
 /// Runs the program; the error, if any, is printed by `main` on one line.
 pub fn main() -> anyhow::Result<()> {
     // clap's own `parse` ignores a failed write of --help or --version; these report it.
+    // A usage error is one line on stderr, with clap's exit status (2).
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) if e.use_stderr() => e.exit(),
+        Err(e) if e.use_stderr() => {
+            note!("{}", bounds::one_line(&e.render().to_string()));
+            std::process::exit(e.exit_code());
+        }
         Err(e) => return e.print().context("cannot write to stdout"),
     };
     match cli.command {

@@ -27,11 +27,11 @@ pub struct FrameArgs {
     #[arg(long)]
     pub particles: bool,
     /// Use every K-th state only.
-    #[arg(long, default_value_t = 1, value_name = "K")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_name = "K", value_parser = super::bounds::count::<usize>(1..=usize::MAX as u64))]
     pub every: usize,
     /// Only the states up to this time, s (a scene: simulate until it; default: the
     /// scene's duration, or all of a stored run).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::bounds::time)]
     pub until: Option<f64>,
     /// No progress bar.
     #[arg(long)]
@@ -55,14 +55,6 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut changed = 0;
     let mut fps = 0.0;
     let mut view: Option<View> = None;
-    if a.every == 0 {
-        bail!("--every must be ≥ 1");
-    }
-    if let Some(t) = a.until
-        && !(t.is_finite() && t >= 0.0)
-    {
-        bail!("--until must be a time ≥ 0, got {t}");
-    }
     // A scene is simulated on the CPU in f32: the frames are the same on every machine.
     let sim = SimulateWith { choice: Choice::Only(Engine::CpuF32), gpu: None };
     source.states(a.every, a.until, sim, &mut Progress::interruptible(a.quiet), |i, params, s| {

@@ -21,7 +21,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "640x480", value_parser = parse_size)]
     pub size: (u32, u32),
     /// POV-Ray processes at once (default: one per core).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::bounds::count::<usize>(1..=1024))]
     pub jobs: Option<usize>,
     /// Assemble the images into this video file (H.264; .mp4, .mkv, …).
     #[arg(long)]
@@ -29,14 +29,14 @@ pub struct RenderArgs {
     /// Video frame rate (default: the stored states' own rate, 1 / (output interval · dt),
     /// over --every, so the video runs in real time; 24 for a folder
     /// of .pov files).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::bounds::closed(1e-3, 1000.0))]
     pub fps: Option<f64>,
     /// Render every frame again, even those whose image is current.
     #[arg(long)]
     pub force: bool,
     /// Anti-aliasing threshold (POV-Ray's +A; smaller is smoother and slower); 0 turns
-    /// it off, for quick drafts.
-    #[arg(long, default_value_t = 0.3, value_name = "THRESHOLD")]
+    /// it off, for quick drafts; POV-Ray takes 0 to 3.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.3, value_name = "THRESHOLD", value_parser = super::bounds::closed(0.0, 3.0))]
     pub antialias: f64,
     #[command(flatten)]
     pub frames: FrameArgs,
@@ -88,7 +88,6 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
     };
     let fps = a.fps.unwrap_or(fps);
     let jobs = match a.jobs {
-        Some(0) => bail!("--jobs must be ≥ 1"),
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };

@@ -20,17 +20,12 @@ pub struct ReplayArgs {
     pub run: PathBuf,
     /// Print a line of diagnostics every this many simulated seconds (default: each
     /// state).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::bounds::positive)]
     pub log_every: Option<f64>,
 }
 
 pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
     let path = run_file::locate(&a.run);
-    if let Some(t) = a.log_every
-        && !(t.is_finite() && t > 0.0)
-    {
-        bail!("--log-every must be a time > 0, got {t}");
-    }
     let mut reader = RunReader::open(&path)?;
     let h = reader.header().clone();
     let scene = run_scene(&path, &h)?;

@@ -9,6 +9,7 @@
 //! Every output interval the health check ([`crate::sim::health`]) looks at the
 //! particles; the first violation stops the run, with the states before it stored.
 
+use super::bounds;
 use super::progress::Progress;
 use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, drive, start};
 use crate::io::run_file::{RunFolder, RunWriter};
@@ -57,10 +58,10 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t)]
     pub precision: Precision,
     /// Simulate until this time, s (default: the scene's duration).
-    #[arg(long, conflicts_with = "steps")]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "steps", value_parser = bounds::time)]
     pub until: Option<f64>,
     /// Simulate this many steps.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::count::<u64>(0..=u64::MAX))]
     pub steps: Option<u64>,
     /// Store the run in this folder (run.sphrun) at the scene's output rate.
     #[arg(long)]
@@ -69,10 +70,10 @@ pub struct RunArgs {
     #[arg(long, value_enum, requires = "out")]
     pub format: Option<Format>,
     /// Worker threads of the CPU backend (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::count::<usize>(1..=4096))]
     pub threads: Option<usize>,
     /// Print a line of diagnostics every this many simulated seconds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::positive)]
     pub log_every: Option<f64>,
     /// No progress bar.
     #[arg(long)]
@@ -89,25 +90,15 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     // scene's fixed dt.
     let until = match (a.steps, a.until) {
         (Some(n), _) => n as f64 * params.dt,
-        (None, Some(t)) if t.is_finite() && t >= 0.0 => params.end_time(t),
-        (None, Some(t)) => bail!("--until must be a time ≥ 0, got {t}"),
+        (None, Some(t)) => params.end_time(t),
         (None, None) => params.end_time(params.duration),
     };
-    let log_every = match a.log_every {
-        Some(t) if t.is_finite() && t > 0.0 => {
-            // Whole output intervals (at least one); beyond u64 (a huge --log-every)
-            // only the last line.
-            Some((params.period(t) / params.output_period() - 1e-9).ceil().max(1.0) as u64)
-        }
-        Some(t) => bail!("--log-every must be a time > 0, got {t}"),
-        None => None,
-    };
+    // Whole output intervals (at least one); beyond u64 (a huge --log-every) only the
+    // last line.
+    let log_every = a.log_every.map(|t| (params.period(t) / params.output_period() - 1e-9).ceil().max(1.0) as u64);
     let choice = choice(a.backend, a.precision)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
-        if t == 0 {
-            bail!("--threads must be ≥ 1");
-        }
         builder = builder.num_threads(t);
     }
     let pool = builder.build().context("cannot start worker threads")?;

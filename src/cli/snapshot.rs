@@ -1,9 +1,11 @@
 //! `sphview snapshot [SCENE|RUN_DIR] --at T --out file.png`: the viewer's picture,
 //! offscreen, with no window.
 
+use super::bounds;
 use super::progress::Progress;
 use crate::drive::Source;
 use crate::gpu::Context;
+use crate::scene::MAX_PARTICLES;
 use crate::surface::sensor::{Axis, Quantity};
 use crate::view::render::{ColourBy, Show};
 use crate::view::snapshot;
@@ -47,7 +49,7 @@ pub struct SnapshotArgs {
     /// --at: the latest at or before it); the built-in default scene when left out.
     pub source: Option<PathBuf>,
     /// Simulated time of the picture, s.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0, value_parser = bounds::time)]
     pub at: f64,
     /// The PNG to write.
     #[arg(long)]
@@ -63,7 +65,7 @@ pub struct SnapshotArgs {
     #[arg(long, value_enum, default_value_t = Colour::Speed)]
     pub colour: Colour,
     /// Scale a scene to about this many particles.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::count::<usize>(1..=MAX_PARTICLES))]
     pub particles: Option<usize>,
     /// Leave the container out.
     #[arg(long)]
@@ -75,7 +77,7 @@ pub struct SnapshotArgs {
     #[arg(long, value_enum, default_value_t = AxisArg::Z)]
     pub sensor_axis: AxisArg,
     /// The slice's position along its axis, m (default: the container's centre).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::finite_f32)]
     pub sensor_offset: Option<f32>,
     /// Draw the slice's velocity arrows instead of its colours.
     #[arg(long)]
@@ -84,9 +86,6 @@ pub struct SnapshotArgs {
 
 pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
     let size = snapshot::parse_size(&a.size)?;
-    if !(a.at.is_finite() && a.at >= 0.0) {
-        anyhow::bail!("--at must be a time ≥ 0, got {}", a.at);
-    }
     let mut source = Source::open(a.source.as_deref())?;
     if let Some(n) = a.particles {
         source = source.with_particles(n)?;

@@ -52,19 +52,19 @@ pub struct ErrorArgs {
     #[arg(long, default_value = "study-error")]
     pub out: PathBuf,
     /// Simulated time of every case, s.
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.4, value_parser = super::bounds::positive)]
     pub until: f64,
-    /// Sample times in (0, until].
-    #[arg(long, default_value_t = 8)]
+    /// Sample times in (0, until] (1 to 1000).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 8, value_parser = super::bounds::count::<usize>(1..=1000))]
     pub samples: usize,
     /// Knobs to sweep, comma-separated (default: all; backend needs a GPU adapter).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub knobs: Vec<KnobArg>,
     /// Time-step factors of the dt series.
-    #[arg(long, value_delimiter = ',', default_value = "1,0.5,0.25")]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "1,0.5,0.25", value_parser = super::bounds::closed(1e-3, 10.0))]
     pub dt_factors: Vec<f64>,
     /// Spacing factors of the resolution series (≥ 1).
-    #[arg(long, value_delimiter = ',', default_value = "2,1.5,1")]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "2,1.5,1", value_parser = super::bounds::closed(1.0, 16.0))]
     pub spacing_factors: Vec<f64>,
 }
 

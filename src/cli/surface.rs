@@ -3,13 +3,14 @@
 //! quality figures and the timings (src/study/surface.rs); optionally written as PLY
 //! surfels and an OBJ mesh.
 
+use super::bounds;
 use super::progress::Progress;
 use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
 use crate::io::output::write_atomic;
 use crate::study::surface::analyse;
-use crate::surface::{FieldKind, Refine, SurfaceParams};
+use crate::surface::{FieldKind, MIN_ISO, Refine, SurfaceParams};
 use anyhow::bail;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -41,7 +42,7 @@ pub struct SurfaceArgs {
     /// the built-in default scene when left out.
     pub input: Option<PathBuf>,
     /// The time of the state, s (the latest state at or before it).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0, value_parser = bounds::time)]
     pub at: f64,
     /// Write the CPU surfels here (PLY with normals, radius and field value).
     #[arg(long)]
@@ -60,26 +61,27 @@ pub struct SurfaceArgs {
     pub field: Field,
     #[arg(long, value_enum, default_value_t = Refinement::Descent)]
     pub refine: Refinement,
-    /// Refinement steps (0: none).
-    #[arg(long, default_value_t = 3)]
+    /// Refinement steps (0: none; at most 100).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3, value_parser = bounds::count::<u32>(0..=100))]
     pub steps: u32,
-    /// The descent's α.
-    #[arg(long, default_value_t = 0.01)]
+    /// The descent's α (≥ 0).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.01, value_parser = bounds::non_negative)]
     pub alpha: f64,
-    /// The colour level of the reference (and of Newton refinement).
-    #[arg(long, default_value_t = 0.001)]
+    /// The colour level of the reference (and of Newton refinement), in [1e-6, 1): f32
+    /// sums resolve no lower level.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.001, value_parser = bounds::half_open(MIN_ISO, 1.0))]
     pub iso: f64,
-    /// Template points per particle.
-    #[arg(long, default_value_t = 96)]
+    /// Template points per particle (1 to 4096).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 96, value_parser = bounds::count::<u32>(1..=4096))]
     pub points: u32,
-    /// 2D level curve: cells per side.
-    #[arg(long, default_value_t = 200)]
+    /// 2D level curve: cells per side (50 to 500).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = bounds::count::<u32>(50..=500))]
     pub resolution: u32,
     /// The reference's cube side as a fraction of the kernel support (0: no reference).
-    #[arg(long, default_value_t = 0.125)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.125, value_parser = bounds::non_negative)]
     pub cell: f64,
-    /// Timed repeats (the best is shown).
-    #[arg(long, default_value_t = 3)]
+    /// Timed repeats (the best is shown; 1 to 100).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3, value_parser = bounds::count::<u32>(1..=100))]
     pub repeats: u32,
 }
 
@@ -106,9 +108,6 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             }
         },
     };
-    if !(a.at.is_finite() && a.at >= 0.0) {
-        bail!("--at must be a time ≥ 0, got {}", a.at);
-    }
     let source = Source::open(a.input.as_deref())?;
     // A scene is simulated where the surface is extracted: on the GPU when there is one.
     let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });

@@ -18,7 +18,7 @@ pub struct ValidateArgs {
     #[arg(long, default_value = "dam-break-front.png")]
     pub plot: PathBuf,
     /// Run until this T = t √(2g/a).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3.0, value_parser = super::bounds::positive)]
     pub until: f64,
 }
 
@@ -30,9 +30,6 @@ fn scene(path: Option<&PathBuf>, builtin: &str, name: &str) -> anyhow::Result<Sc
 }
 
 pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
-    if !(a.until.is_finite() && a.until > 0.0) {
-        anyhow::bail!("--until must be a time > 0, got {}", a.until);
-    }
     let dam = scene(a.dam_break.as_ref(), DAM_BREAK_SCENE, "<built-in validation-dam-break-2d.toml>")?;
     let r = validate::dam_break(&dam, a.until, 20)?;
     outln!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a)?;

@@ -12,8 +12,8 @@ use std::sync::Arc;
 pub struct VerifyArgs {
     /// Scene file (TOML); the built-in default scene when left out.
     pub scene: Option<PathBuf>,
-    /// Steps for the drift of the integrals.
-    #[arg(long, default_value_t = 500)]
+    /// Steps for the drift of the integrals (1 to 10⁶).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 500, value_parser = super::bounds::count::<u64>(1..=1_000_000))]
     pub steps: u64,
 }
 

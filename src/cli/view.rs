@@ -1,9 +1,11 @@
 //! `sphview view [SCENE|RUN_DIR]` (and `sphview` alone): the live window, or the
 //! headless fallback without a display.
 
+use super::bounds;
 use super::progress::Progress;
 use crate::drive::Source;
 use crate::gpu::Context;
+use crate::scene::MAX_PARTICLES;
 use crate::view::controller::Event;
 use crate::view::headless;
 use crate::view::launch;
@@ -20,10 +22,10 @@ pub struct ViewArgs {
     pub source: Option<PathBuf>,
     /// Particle count (the scene scaled to it); default: the scene's own, or fewer when
     /// a short measured run says the adapter cannot play it in about ten minutes.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::count::<usize>(1..=MAX_PARTICLES))]
     pub particles: Option<usize>,
     /// Close after this many frames (window or headless); at least 1.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_parser = bounds::count::<u64>(1..=u64::MAX))]
     pub exit_after_frames: Option<u64>,
     /// Start paused (space runs it): frames/s of drawing alone, for benchmarks.
     #[arg(long)]

@@ -108,6 +108,10 @@ impl Default for SurfaceParams {
     }
 }
 
+/// The lowest colour level: the field is summed in f32 (about 7 digits), so a lower
+/// level is the edge of the supports itself, where the reference mesh degenerates.
+pub const MIN_ISO: f64 = 1e-6;
+
 impl SurfaceParams {
     /// Checks the ranges; a bad value is a user error, not a panic.
     pub fn validate(&self) -> Result<(), SurfaceError> {
@@ -128,8 +132,8 @@ impl SurfaceParams {
                 format!("α = {}, {} steps", self.descent_alpha, self.descent_steps),
             );
         }
-        if !(self.iso > 0.0 && self.iso < 1.0) {
-            return bad("the iso level", "in (0, 1)", self.iso.to_string());
+        if !(MIN_ISO..1.0).contains(&self.iso) {
+            return bad("the iso level", "in [1e-6, 1)", format!("{:e}", self.iso));
         }
         let [lo, hi] = self.zb_window;
         if !(lo <= hi && lo.is_finite() && hi.is_finite() && self.zb_radius > 0.0 && self.zb_radius.is_finite()) {

@@ -10,6 +10,7 @@ mod support;
 
 mod drive;
 mod fuzz;
+mod inputs;
 #[cfg(unix)]
 mod outputs;
 mod reliability;

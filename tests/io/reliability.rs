@@ -520,5 +520,5 @@ fn view_refuses_zero_frames() {
     // Zero frames used to open the window and draw one anyway.
     let o = sphview(&["view", "--exit-after-frames", "0"]);
     assert_clean_failure(&o, "--exit-after-frames");
-    assert!(stderr(&o).contains("1.."), "the range is named: {}", stderr(&o));
+    assert!(stderr(&o).contains("≥ 1"), "the range is named: {}", stderr(&o));
 }
