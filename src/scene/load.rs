@@ -116,11 +116,19 @@ fn field_at(text: &str, offset: usize) -> Option<String> {
             _ => return,
         };
         for (seg, start, child) in children {
-            if (start..=child.span().end).contains(&offset) {
+            if (start..=extent(child)).contains(&offset) {
                 name.push_str(&seg);
                 walk(child.get_ref(), offset, name);
                 return;
             }
+        }
+    }
+    /// Where a value's text ends: a table opened by a `[header]` spans only its
+    /// header, so its keys' values count too.
+    fn extent(v: &toml::Spanned<DeValue>) -> usize {
+        match v.get_ref() {
+            DeValue::Table(t) => t.values().map(extent).fold(v.span().end, usize::max),
+            _ => v.span().end,
         }
     }
     let root = DeTable::parse(text).ok()?;

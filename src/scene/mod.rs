@@ -314,20 +314,20 @@ pub struct Timeline {
     /// Keyframes `[t, g]` (s, m/s²), linearly interpolated, held before the first and
     /// after the last. Two keyframes at one time make a jump. Default: 9.81 always.
     #[serde(default = "default_gravity")]
-    pub gravity: Vec<[f64; 2]>,
+    pub gravity: Vec<Vec<f64>>,
     /// Keyframes `[t, angle]` (s, degrees) of the box's turn about Z. Default: 0.
     #[serde(default = "default_angle")]
-    pub box_angle: Vec<[f64; 2]>,
+    pub box_angle: Vec<Vec<f64>>,
     /// Intervals where the central force is on.
     #[serde(default)]
     pub central_force: Vec<CentralForce>,
 }
 
-fn default_gravity() -> Vec<[f64; 2]> {
-    vec![[0.0, 9.81]]
+fn default_gravity() -> Vec<Vec<f64>> {
+    vec![vec![0.0, 9.81]]
 }
-fn default_angle() -> Vec<[f64; 2]> {
-    vec![[0.0, 0.0]]
+fn default_angle() -> Vec<Vec<f64>> {
+    vec![vec![0.0, 0.0]]
 }
 
 impl Default for Timeline {

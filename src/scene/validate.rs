@@ -132,13 +132,16 @@ pub(super) fn validate(s: &Scene) -> Check {
     validate_fluid(s, dim, (lo, hi))
 }
 
-fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {
+fn keyframes(path: &[Seg], frames: &[Vec<f64>], what: &str) -> Check {
     if frames.is_empty() {
         return Err(fail(path, format!("needs at least one [time, {what}] keyframe")));
     }
     let mut last = f64::NEG_INFINITY;
-    for (i, [t, v]) in frames.iter().copied().enumerate() {
+    for (i, frame) in frames.iter().enumerate() {
         let p = join(path, I(i));
+        let &[t, v] = frame.as_slice() else {
+            return Err(fail(&p, format!("must be [time, {what}], 2 numbers, got {}", frame.len())));
+        };
         finite(&p, t)?;
         finite(&p, v)?;
         if t < last {

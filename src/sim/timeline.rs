@@ -64,7 +64,9 @@ impl Schedule {
                 friction: c.friction,
             })
             .collect();
-        Self { gravity: t.gravity.clone(), angle: t.box_angle.clone(), central }
+        // Validation made every keyframe two numbers.
+        let pairs = |k: &[Vec<f64>]| k.iter().map(|f| [f[0], f[1]]).collect();
+        Self { gravity: pairs(&t.gravity), angle: pairs(&t.box_angle), central }
     }
 
     pub fn at(&self, t: f64) -> Environment {

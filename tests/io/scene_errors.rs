@@ -162,3 +162,31 @@ fn shipped_scenes_are_valid_and_sized_as_promised() {
         assert!((min..=max).contains(&n), "{name}: {n} particles");
     }
 }
+
+#[test]
+fn every_array_field_has_the_arity_it_documents() {
+    // Every array field of the format, one extra number in each in turn.
+    let all = GOOD.replace("max = [0.6, 0.6]", "max = [0.6, 0.6]\nvelocity = [0.0, 0.0]")
+        + "\n[[fluid.ball]]\ncentre = [0.7, 0.7]\nradius = 0.1\nvelocity = [0.0, 0.0]\n\
+           [timeline]\ngravity = [[0.0, 9.81]]\nbox_angle = [[0.0, 0.0]]\n\
+           [[timeline.central_force]]\nstart = 0.0\nend = 0.5\nforce = 1.0\nradius = 0.3\ncentre = [0.5, 0.5]\n";
+    assert!(check(&all).0, "{}", check(&all).2);
+    for (from, to, field) in [
+        ("min = [0.0, 0.0]", "min = [0.0, 0.0, 0.0]", "container.min"),
+        ("max = [1.0, 1.0]", "max = [1.0, 1.0, 1.0]", "container.max"),
+        ("min = [0.2, 0.2]", "min = [0.2, 0.2, 0.2]", "fluid.block[0].min"),
+        ("max = [0.6, 0.6]", "max = [0.6, 0.6, 0.6]", "fluid.block[0].max"),
+        ("velocity = [0.0, 0.0]\n\n", "velocity = [0.0, 0.0, 0.0]\n\n", "fluid.block[0].velocity"),
+        ("centre = [0.7, 0.7]", "centre = [0.7, 0.7, 0.7]", "fluid.ball[0].centre"),
+        ("radius = 0.1\nvelocity = [0.0, 0.0]", "radius = 0.1\nvelocity = [0.0, 0.0, 1.0]", "fluid.ball[0].velocity"),
+        ("gravity = [[0.0, 9.81]]", "gravity = [[0.0, 9.81, 1.0]]", "timeline.gravity[0]"),
+        ("box_angle = [[0.0, 0.0]]", "box_angle = [[0.0, 0.0], [1.0]]", "timeline.box_angle[1]"),
+        ("centre = [0.5, 0.5]", "centre = [0.5, 0.5, 0.5]", "timeline.central_force[0].centre"),
+    ] {
+        assert!(all.contains(from), "{from}");
+        let text = all.replacen(from, to, 1);
+        // The line of the last line of `to`, where the changed array is.
+        let line = text[..text.find(to).unwrap()].lines().count() + to.trim_end().lines().count();
+        assert_error(&text, &[&format!("scene.toml:{line}: {field}: must "), "2"]);
+    }
+}
