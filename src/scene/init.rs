@@ -2,13 +2,16 @@
 //!
 //! One lattice for the whole scene, anchored half a spacing inside the container's
 //! lower corner, so a block that starts at a wall gets its first layer s/2 from it and
-//! overlapping shapes never put two particles at one place.
+//! overlapping shapes never put two particles at one place. Each shape is filled over
+//! its own box (shapes far apart cost their own sites, not their union's box) and a site
+//! two shapes hold is counted once, for the first.
 //!
 //! The scene's own: validation counts these points and scaling aims at a count of them,
 //! so they live below the solver, which starts from them.
 
 use super::Scene;
 use rand::{Rng, SeedableRng};
+use std::ops::ControlFlow;
 
 /// A shape of fluid, resolved to 3-vectors (z = 0 in 2D).
 #[derive(Clone, Copy, Debug)]
@@ -61,23 +64,26 @@ fn index_range(anchor: f64, s: f64, lo: f64, hi: f64) -> std::ops::RangeInclusiv
     ((lo - anchor) / s - tol).ceil() as i64..=((hi - anchor) / s + tol).floor() as i64
 }
 
-/// An upper bound on the particle count, cheap to compute before filling anything.
+/// An upper bound on the particle count, cheap to compute before filling anything: the
+/// lattice sites of every shape's own box (an overlap counts once per shape).
 pub fn lattice_bound(s: &Scene) -> u64 {
-    let sp = s.fluid.spacing;
-    let axes = s.dimension as usize;
-    shapes(s)
-        .iter()
-        .map(|sh| {
-            let (lo, hi) = sh.bounds();
-            (0..axes).map(|k| ((hi[k] - lo[k]) / sp).floor() + 1.0).product::<f64>()
-        })
-        .sum::<f64>()
-        .min(u64::MAX as f64) as u64
+    let lattice = Lattice::new(s);
+    lattice.shapes.iter().map(|sh| lattice.sites(sh)).sum::<f64>().min(u64::MAX as f64) as u64
 }
 
-/// The number of particles the scene starts with.
+/// The number of particles the scene starts with, counted without making them.
 pub fn particle_count(s: &Scene) -> usize {
-    lattice_points(s).len()
+    count_up_to(s, u64::MAX) as usize
+}
+
+/// The particle count, or the first count over `most` (the filling stops there).
+pub fn count_up_to(s: &Scene, most: u64) -> u64 {
+    let mut n = 0u64;
+    Lattice::new(s).visit(|_, _, _| {
+        n += 1;
+        if n > most { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    });
+    n
 }
 
 /// Lattice points inside the union of the shapes and at least half a spacing inside
@@ -98,48 +104,99 @@ pub fn starts_moving(s: &Scene) -> bool {
     shapes(s).iter().any(|sh| sh.velocity() != [0.0; 3])
 }
 
-/// The lattice points with the index of the first shape holding each.
-fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
-    let dim = s.dimension;
-    let sp = s.fluid.spacing;
-    let c = &s.container;
-    let (cmin, cmax) = (pad(&c.min), pad(&c.max));
-    let container = ContainerSdf::new(dim, cmin, cmax, c.corner_radius);
-    let shapes = shapes(s);
-    let anchor = [cmin[0] + 0.5 * sp, cmin[1] + 0.5 * sp, if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 }];
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for sh in &shapes {
-        let (a, b) = sh.bounds();
-        for k in 0..3 {
-            lo[k] = lo[k].min(a[k]).max(cmin[k]);
-            hi[k] = hi[k].max(b[k]).min(cmax[k]);
+/// The scene's one lattice, its shapes and its container.
+struct Lattice {
+    dim: u32,
+    spacing: f64,
+    anchor: [f64; 3],
+    bounds: ([f64; 3], [f64; 3]),
+    container: ContainerSdf,
+    shapes: Vec<Shape>,
+}
+
+impl Lattice {
+    fn new(s: &Scene) -> Self {
+        let (dim, sp, c) = (s.dimension, s.fluid.spacing, &s.container);
+        let (cmin, cmax) = (pad(&c.min), pad(&c.max));
+        Self {
+            dim,
+            spacing: sp,
+            anchor: [cmin[0] + 0.5 * sp, cmin[1] + 0.5 * sp, if dim == 3 { cmin[2] + 0.5 * sp } else { 0.0 }],
+            bounds: (cmin, cmax),
+            container: ContainerSdf::new(dim, cmin, cmax, c.corner_radius),
+            shapes: shapes(s),
         }
     }
-    let range = |k: usize| {
-        if k == 2 && dim == 2 { 0..=0 } else { index_range(anchor[k], sp, lo[k], hi[k]) }
-    };
-    let tol = 1e-9 * sp;
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(s.fluid.seed);
-    let jitter = s.fluid.jitter * sp;
-    let mut out = Vec::new();
-    for iz in range(2) {
-        for iy in range(1) {
-            for ix in range(0) {
-                let p = [
-                    anchor[0] + ix as f64 * sp,
-                    anchor[1] + iy as f64 * sp,
-                    if dim == 3 { anchor[2] + iz as f64 * sp } else { 0.0 },
-                ];
-                let Some(k) = shapes.iter().position(|sh| sh.contains(p, tol)) else { continue };
-                if container.sdf(p) > -0.49 * sp {
-                    continue;
+
+    /// The index ranges of a shape's box, within the container's.
+    fn ranges(&self, sh: &Shape) -> [std::ops::RangeInclusive<i64>; 3] {
+        let (a, b) = sh.bounds();
+        let (cmin, cmax) = self.bounds;
+        std::array::from_fn(|k| {
+            if k == 2 && self.dim == 2 {
+                0..=0
+            } else {
+                index_range(self.anchor[k], self.spacing, a[k].max(cmin[k]), b[k].min(cmax[k]))
+            }
+        })
+    }
+
+    /// The sites of a shape's box (what filling it costs).
+    fn sites(&self, sh: &Shape) -> f64 {
+        self.ranges(sh).iter().map(|r| (r.end() - r.start() + 1).max(0) as f64).product()
+    }
+
+    /// Calls `f(site, point, shape)` for each lattice point of the fluid, once, with the
+    /// first shape holding it, walking each shape's own box (so the cost is the shapes'
+    /// sites, not their union's bounding box): shape by shape, z, y, x within each.
+    fn visit(&self, mut f: impl FnMut([i64; 3], [f64; 3], usize) -> ControlFlow<()>) {
+        let sp = self.spacing;
+        let tol = 1e-9 * sp;
+        for (k, sh) in self.shapes.iter().enumerate() {
+            let [rx, ry, rz] = self.ranges(sh);
+            for iz in rz {
+                for iy in ry.clone() {
+                    for ix in rx.clone() {
+                        let p = [
+                            self.anchor[0] + ix as f64 * sp,
+                            self.anchor[1] + iy as f64 * sp,
+                            if self.dim == 3 { self.anchor[2] + iz as f64 * sp } else { 0.0 },
+                        ];
+                        // A site an earlier shape holds is that shape's particle.
+                        if !sh.contains(p, tol) || self.shapes[..k].iter().any(|e| e.contains(p, tol)) {
+                            continue;
+                        }
+                        if self.container.sdf(p) > -0.49 * sp {
+                            continue;
+                        }
+                        if f([iz, iy, ix], p, k).is_break() {
+                            return;
+                        }
+                    }
                 }
-                out.push((if jitter > 0.0 { jittered(p, jitter, dim, &mut rng, &container) } else { p }, k));
             }
         }
     }
-    out
+}
+
+/// The lattice points with the index of the first shape holding each, in z, y, x order
+/// over the whole lattice, jittered in that order.
+fn fill(s: &Scene) -> Vec<([f64; 3], usize)> {
+    let lattice = Lattice::new(s);
+    let mut sites = Vec::new();
+    lattice.visit(|site, p, k| {
+        sites.push((site, p, k));
+        ControlFlow::Continue(())
+    });
+    sites.sort_unstable_by_key(|&(site, _, _)| site);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(s.fluid.seed);
+    let jitter = s.fluid.jitter * s.fluid.spacing;
+    sites
+        .into_iter()
+        .map(|(_, p, k)| {
+            (if jitter > 0.0 { jittered(p, jitter, lattice.dim, &mut rng, &lattice.container) } else { p }, k)
+        })
+        .collect()
 }
 
 /// `p` moved by a random offset in [−j, j] per axis, unless that would put it within a

@@ -52,6 +52,9 @@ pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail>
 
 /// The largest particle count a scene may ask for (memory, not physics, is the limit).
 pub const MAX_PARTICLES: u64 = 50_000_000;
+/// The most lattice sites the shapes' own boxes may hold (what filling them costs): a
+/// ball fills about half its box, and overlapping shapes each walk their own.
+pub const MAX_LATTICE_SITES: u64 = 4 * MAX_PARTICLES;
 /// The most grid cells (of side = kernel support) over the container: 2²⁷, half a GiB
 /// of cell ranges, well inside u32 indices on the CPU and the GPU.
 pub const MAX_CELLS: u64 = 1 << 27;
@@ -231,15 +234,20 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
             return Err(fail(&p, "the block reaches outside the container"));
         }
     }
-    let estimate = init::lattice_bound(s);
-    if estimate > MAX_PARTICLES {
+    // Filling costs the shapes' own sites; they are bounded before any is visited, and
+    // the count (each site once, however many shapes hold it) stops at the limit.
+    let sites = init::lattice_bound(s);
+    if sites > MAX_LATTICE_SITES {
         return Err(fail(
             &join(&fp, K("spacing")),
-            format!("would make up to {estimate} particles, over the limit of {MAX_PARTICLES}"),
+            format!("the shapes' boxes hold {sites} lattice sites, over the limit of {MAX_LATTICE_SITES}"),
         ));
     }
-    if init::particle_count(s) == 0 {
-        return Err(fail(&fp, "no particles: the shapes hold no lattice point at this spacing"));
+    match init::count_up_to(s, MAX_PARTICLES) {
+        0 => Err(fail(&fp, "no particles: the shapes hold no lattice point at this spacing")),
+        n if n > MAX_PARTICLES => {
+            Err(fail(&join(&fp, K("spacing")), format!("makes more than {MAX_PARTICLES} particles, the limit")))
+        }
+        _ => Ok(()),
     }
-    Ok(())
 }

@@ -5,6 +5,7 @@
 
 use crate::support::cli::*;
 use clap::{CommandFactory, Parser};
+use sphview::scene::{MAX_PARTICLES, Scene, init};
 use std::any::TypeId;
 
 /// Options whose value is a number.
@@ -87,4 +88,75 @@ fn a_number_out_of_range_is_one_line_naming_the_option_and_the_range() {
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("error: ") && err.contains(wants), "{args:?}: wanted {wants:?} in {err}");
     }
+}
+
+/// A 3D scene: a unit box, spacing `spacing`, `h`, and these `[[fluid.block]]`s
+/// (`min`, `max` corners as TOML arrays).
+fn blocks_scene(size: f64, spacing: f64, h: f64, blocks: &[(&str, &str)]) -> String {
+    let mut s = format!(
+        "dimension = 3\nduration = 0.1\ndt = 0.001\n[container]\nmin = [0.0, 0.0, 0.0]\nmax = [{size}, {size}, {size}]\n\
+         corner_radius = 0.05\n[fluid]\nspacing = {spacing}\nparticle_mass = 1.0\n"
+    );
+    for (lo, hi) in blocks {
+        s += &format!("[[fluid.block]]\nmin = {lo}\nmax = {hi}\n");
+    }
+    s + &format!("[sph]\nh = {h}\neos = {{ kind = \"linear\", k = 30.0 }}\n")
+}
+
+/// Runs `f` on a thread; fails the test when it takes longer than `secs`.
+fn within<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(f()));
+    rx.recv_timeout(std::time::Duration::from_secs(secs)).unwrap_or_else(|_| panic!("still working after {secs} s"))
+}
+
+#[test]
+fn the_lattice_fill_costs_the_shapes_sites_not_their_union_box() {
+    // Two blocks of 8³ sites in opposite corners of a 1 km box at 1/8 m spacing: the
+    // union's box holds 8000³ = 5e11 sites (hours), the blocks 1024.
+    let text = blocks_scene(
+        1000.0,
+        0.125,
+        2.0,
+        &[("[1.0, 1.0, 1.0]", "[2.0, 2.0, 2.0]"), ("[998.0, 998.0, 998.0]", "[999.0, 999.0, 999.0]")],
+    );
+    let (n, points) = within(20, move || {
+        let scene = Scene::parse(&text, "far-apart.toml").expect("valid");
+        (init::particle_count(&scene), init::lattice_points(&scene))
+    });
+    assert_eq!(n, 2 * 8 * 8 * 8);
+    assert_eq!(points.len(), n);
+    // Still the lattice's z, y, x order over the whole scene.
+    assert!(points.windows(2).all(|w| [w[0][2], w[0][1], w[0][0]] < [w[1][2], w[1][1], w[1][0]]));
+}
+
+#[test]
+fn overlapping_shapes_are_counted_once_against_the_particle_limit() {
+    // Two copies of a block of 297³ ≈ 26.2 M sites: 52.4 M counted twice, over the
+    // limit of 50 M; one block's particles counted once.
+    let block = ("[0.1, 0.1, 0.1]", "[0.9, 0.9, 0.9]");
+    let twice = blocks_scene(1.0, 0.0027, 0.006, &[block, block]);
+    let once = Scene::parse(&blocks_scene(1.0, 0.0027, 0.006, &[block]), "once.toml").expect("valid");
+    let n = init::particle_count(&once) as u64;
+    assert!(2 * n > MAX_PARTICLES && n < MAX_PARTICLES, "{n}");
+    let twice = Scene::parse(&twice, "twice.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(init::particle_count(&twice) as u64, n);
+}
+
+#[test]
+fn counting_the_particles_allocates_nothing_in_proportion_to_them() {
+    // 1.3 M particles: filling them would allocate 40 MB.
+    let text = blocks_scene(1.0, 0.0084, 0.02, &[("[0.05, 0.05, 0.05]", "[0.95, 0.95, 0.95]")]);
+    let ((scene, n), largest) = crate::fuzz::largest_allocation(|| {
+        let scene = Scene::parse(&text, "big.toml").expect("valid");
+        let n = init::particle_count(&scene);
+        (scene, n)
+    });
+    assert!(n > 1_000_000, "{n}");
+    assert!(largest < 1 << 16, "largest allocation {largest} bytes for {n} particles");
+    // `check` prints the same count.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = sphview_ok(&["check", path(&write_scene(tmp.path(), "big.toml", &text))]);
+    assert!(out.contains(&format!("particles      {n}\n")), "{out}");
+    drop(scene);
 }
