@@ -11,7 +11,7 @@
 
 use super::bounds;
 use super::progress::Progress;
-use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, drive, start};
+use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, check_steps, drive, start};
 use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::diagnostics::Diagnostics;
@@ -96,6 +96,7 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
     // Whole output intervals (at least one); beyond u64 (a huge --log-every) only the
     // last line.
     let log_every = a.log_every.map(|t| (params.period(t) / params.output_period() - 1e-9).ceil().max(1.0) as u64);
+    check_steps(&params, 0.0, until)?;
     let choice = choice(a.backend, a.precision)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {

@@ -18,7 +18,7 @@ pub mod stored;
 
 pub use engine::{Choice, Engine, Initial, Started, start, start_cpu, start_from, start_gpu};
 pub use source::{SimulateWith, Source, is_stored_run};
-pub use stepping::{Driven, Outputs, Quiet, Stop, Tick, Watch, advance_to, drive};
+pub use stepping::{Driven, Outputs, Quiet, Stop, Tick, Watch, advance_to, check_steps, drive};
 
 use crate::gpu::context::GpuError;
 use crate::io::IoError;

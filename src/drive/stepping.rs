@@ -6,7 +6,10 @@
 
 use super::{DriveError, Started};
 use crate::io::run_file::{Ending, RunEnd, RunWriter};
+use crate::number::short;
+use crate::scene::MAX_STEPS;
 use crate::sim::health::HealthError;
+use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
 use std::time::Instant;
@@ -82,6 +85,21 @@ pub struct Outputs<'a> {
     pub file: Option<&'a mut RunWriter>,
 }
 
+/// Refuses a drive from `from` to `until` (s) of more than [`MAX_STEPS`] steps, before
+/// it starts (callers that replace files check it before they do).
+pub fn check_steps(params: &Params, from: f64, until: f64) -> Result<(), DriveError> {
+    let steps = (params.state_time(until) - from).max(0.0) / params.dt;
+    if steps > MAX_STEPS as f64 {
+        return Err(DriveError::Invalid(format!(
+            "simulating to t = {} s is {} steps of dt = {} s, over the limit of {MAX_STEPS} steps",
+            short(until),
+            short(steps),
+            short(params.dt)
+        )));
+    }
+    Ok(())
+}
+
 /// Advances `run` to the state at `until` (absolute simulated time, s; the solver's
 /// [`Solver::advance_to`] says where it lands), output time by output time. The initial
 /// state (step 0), every state at an output time and the last one are checked, and
@@ -101,6 +119,7 @@ pub fn drive<S: Solver + ?Sized>(
     let from = run.solver.time();
     let end = run.params.state_time(until).max(from);
     let total = end - from;
+    check_steps(&run.params, from, until)?;
     let reached = |t: f64| t >= end - TOLERANCE;
     let mut kept = 0;
     // Checks the state now; at an output time keeps it and passes it on.

@@ -10,7 +10,7 @@ mod scale;
 mod validate;
 
 pub use load::{SceneError, Seg, field_name};
-pub use validate::{MAX_CELLS, MAX_LATTICE_SITES, MAX_PARTICLES, MAX_SUPPORT_SPACINGS};
+pub use validate::{MAX_CELLS, MAX_LATTICE_SITES, MAX_PARTICLES, MAX_STEPS, MAX_SUPPORT_SPACINGS};
 
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;

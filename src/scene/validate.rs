@@ -3,6 +3,7 @@
 //! the loader can name its line.
 
 use super::{Eos, Scene, Seg, VMax, Viscosity, init};
+use crate::number::short;
 
 type Fail = (Vec<Seg>, String);
 type Check = Result<(), Fail>;
@@ -52,6 +53,9 @@ pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail>
 
 /// The largest particle count a scene may ask for (memory, not physics, is the limit).
 pub const MAX_PARTICLES: u64 = 50_000_000;
+/// The most steps a run may be asked for at once (a scene's duration, `--until`,
+/// `--at`): 350 times the longest shipped scene (thesis-2d, 1.8e5 steps).
+pub const MAX_STEPS: u64 = 100_000_000;
 /// The most lattice sites the shapes' own boxes may hold (what filling them costs): a
 /// ball fills about half its box, and overlapping shapes each walk their own.
 pub const MAX_LATTICE_SITES: u64 = 4 * MAX_PARTICLES;
@@ -71,6 +75,13 @@ pub(super) fn validate(s: &Scene) -> Check {
     positive(&[K("dt")], s.dt)?;
     if s.dt > s.duration {
         return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", s.dt, s.duration)));
+    }
+    let steps = s.duration / s.dt;
+    if steps > MAX_STEPS as f64 {
+        return Err(fail(
+            &[K("duration")],
+            format!("{} s is {} steps of dt, over the limit of {MAX_STEPS}", short(s.duration), short(steps)),
+        ));
     }
     positive(&[K("output_rate")], s.output_rate)?;
     if let VMax::Limit(v) = s.v_max {

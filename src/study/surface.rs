@@ -8,7 +8,7 @@ use crate::gpu::surface::{Options, SurfacePasses};
 use crate::gpu::{Context, GpuSolver};
 use crate::sim::params::Params;
 use crate::surface::field::Cloud;
-use crate::surface::reference::{Mesh, Quality, marching_cubes};
+use crate::surface::reference::{Mesh, Quality, marching_cubes, reference_grid};
 use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
 use std::sync::Arc;
 use std::time::Instant;
@@ -133,19 +133,17 @@ pub fn analyse(
     with_splashsurf: bool,
 ) -> Result<Report, StudyError> {
     sp.validate()?;
+    // The reference's size is checked before any extraction.
+    if let Some(cell) = cell.filter(|_| p.dim == 3 && !pos.is_empty()) {
+        let c = &p.container;
+        let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        reference_grid(bounds, p.support, cell, pos.iter().map(|q| q.map(f64::from)))?;
+    }
     let (surfels, cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;
     let iso = reference_level(sp);
     let (mesh, quality) = match cell {
         Some(cell) if p.dim == 3 => {
-            if !(cell > 0.0 && cell.is_finite()) {
-                return Err(SurfaceError::Param {
-                    what: "the reference cube side",
-                    expected: "> 0",
-                    got: cell.to_string(),
-                }
-                .into());
-            }
             let t = Instant::now();
             let mesh = marching_cubes(&Cloud::<f64>::new(p, sp, pos), sp.field, iso, cell)?;
             let seconds = t.elapsed().as_secs_f64();

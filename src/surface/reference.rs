@@ -4,6 +4,7 @@
 
 use super::field::Cloud;
 use super::{FieldKind, SurfaceError, Surfel};
+use crate::number::short;
 use crate::sim::real::Vec3;
 use rayon::prelude::*;
 use splashsurf_lib::marching_cubes::triangulate_density_map;
@@ -35,18 +36,10 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
     if cloud.pos.is_empty() {
         return Ok(Mesh::default());
     }
-    let support = cloud.consts.kernels.support;
     let c = &cloud.container;
-    let (blo, bhi) = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &cloud.pos {
-        for (a, x) in p.to_f64().iter().enumerate() {
-            lo[a] = lo[a].min(x - support - cell).max(blo[a]);
-            hi[a] = hi[a].max(x + support + cell).min(bhi[a]);
-        }
-    }
-    let cubes: [i64; 3] = [0, 1, 2].map(|a| (((hi[a] - lo[a]) / cell).ceil() as i64).max(1));
+    let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+    let support = cloud.consts.kernels.support;
+    let (lo, cubes) = reference_grid(bounds, support, cell, cloud.pos.iter().map(|p| p.to_f64()))?;
     let reference = |e: String| SurfaceError::Reference(e);
     let grid = UniformGrid::<i64, f64>::new(&Vector3::new(lo[0], lo[1], lo[2]), &cubes, cell)
         .map_err(|e| reference(e.to_string()))?;
@@ -65,6 +58,41 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
         vertices: tri.vertices.iter().map(|v| [v.x, v.y, v.z]).collect(),
         triangles: tri.triangles.iter().map(|t| t.map(|i| i as u32)).collect(),
     })
+}
+
+/// The most grid points of the reference (f64 field values: 256 MiB), ≈ 320³.
+pub const MAX_REFERENCE_POINTS: u64 = 1 << 25;
+
+/// The reference's grid over `points`' box grown by the support and a cube, within the
+/// container's box `bounds`: its lower corner and its cubes per axis. A grid of more
+/// than [`MAX_REFERENCE_POINTS`] points is an error, before anything is sampled.
+pub fn reference_grid(
+    (blo, bhi): ([f64; 3], [f64; 3]),
+    support: f64,
+    cell: f64,
+    points: impl Iterator<Item = [f64; 3]>,
+) -> Result<([f64; 3], [i64; 3]), SurfaceError> {
+    if !(cell.is_finite() && cell > 0.0) {
+        return Err(SurfaceError::Param { what: "the reference cube side", expected: "> 0", got: short(cell) });
+    }
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for (a, x) in p.iter().enumerate() {
+            lo[a] = lo[a].min(x - support - cell).max(blo[a]);
+            hi[a] = hi[a].max(x + support + cell).min(bhi[a]);
+        }
+    }
+    let per_axis = [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell).ceil().max(1.0));
+    let points: f64 = per_axis.iter().map(|n| n + 1.0).product();
+    if points > MAX_REFERENCE_POINTS as f64 {
+        return Err(SurfaceError::Reference(format!(
+            "a cube side of {} m makes {} grid points, over the limit of {MAX_REFERENCE_POINTS}: choose a larger cube side",
+            short(cell),
+            short(points)
+        )));
+    }
+    Ok((lo, per_axis.map(|n| n as i64)))
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -185,16 +213,26 @@ impl Buckets {
     }
 
     /// The smallest `dist(item)` over all items, growing the search ring until the
-    /// answer is certain (items beyond `ring` cells are at least `ring · cell` away).
+    /// answer is certain (items beyond `ring` cells are at least `ring · cell` away),
+    /// up to `max_ring`. Ring r costs (2r + 1)³ lookups, so once the rings have cost
+    /// more lookups than there are cells with items, every item is looked at instead:
+    /// a point far from all items costs one pass over them, never ring⁴.
     pub fn nearest(&self, p: [f64; 3], max_ring: i64, dist: impl Fn(u32) -> f64) -> Option<(u32, f64)> {
+        let update = |best: &mut Option<(u32, f64)>, i: u32| {
+            let d = dist(i);
+            if best.is_none_or(|(_, b)| d < b) {
+                *best = Some((i, d));
+            }
+        };
         let mut best: Option<(u32, f64)> = None;
+        let mut lookups = 0u64;
         for ring in 1..=max_ring.max(1) {
-            self.near(p, ring, |i| {
-                let d = dist(i);
-                if best.is_none_or(|(_, b)| d < b) {
-                    best = Some((i, d));
-                }
-            });
+            lookups += (2 * ring as u64 + 1).pow(3);
+            if lookups > self.map.len() as u64 {
+                self.map.values().flatten().for_each(|&i| update(&mut best, i));
+                return best;
+            }
+            self.near(p, ring, |i| update(&mut best, i));
             if best.is_some_and(|(_, d)| d <= ring as f64 * self.cell) {
                 break;
             }

@@ -103,6 +103,22 @@ fn blocks_scene(size: f64, spacing: f64, h: f64, blocks: &[(&str, &str)]) -> Str
     s + &format!("[sph]\nh = {h}\neos = {{ kind = \"linear\", k = 30.0 }}\n")
 }
 
+/// Runs sphview with `args`; kills it and fails the test after `secs` seconds.
+fn sphview_within(secs: u64, args: &[&str]) -> std::process::Output {
+    use std::process::Stdio;
+    let mut child = command().args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() >= secs {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("sphview {args:?} still running after {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
 /// Runs `f` on a thread; fails the test when it takes longer than `secs`.
 fn within<T: Send + 'static>(secs: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
     let (tx, rx) = std::sync::mpsc::channel();
@@ -159,4 +175,50 @@ fn counting_the_particles_allocates_nothing_in_proportion_to_them() {
     let out = sphview_ok(&["check", path(&write_scene(tmp.path(), "big.toml", &text))]);
     assert!(out.contains(&format!("particles      {n}\n")), "{out}");
     drop(scene);
+}
+
+#[test]
+fn the_nearest_item_search_is_bounded_far_from_every_item() {
+    use sphview::surface::reference::Buckets;
+    // Two points in cells of 1 mm, asked from 10 m away: rings of up to 4096 cells
+    // cost Σ (2r + 1)³ ≈ 3e14 lookups; the search looks at the items instead.
+    let buckets = Buckets::of_points(1e-3, &[[0.0; 3], [1e-3, 0.0, 0.0]]);
+    let far = [10.0, 0.0, 0.0];
+    let d = |q: [f64; 3]| move |i: u32| (q[0] - 1e-3 * f64::from(i)).hypot(q[1]).hypot(q[2]);
+    let (i, dist) = within(20, move || buckets.nearest(far, 1 << 12, d(far)).expect("an item"));
+    assert_eq!(i, 1);
+    assert!((dist - (10.0 - 1e-3)).abs() < 1e-12, "{dist}");
+}
+
+#[test]
+fn the_surface_reference_grid_is_refused_over_its_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(tmp.path());
+    // A cube side of support/10⁴: (0.6 m / 10 µm)³ = 2e14 grid points.
+    let o = sphview_within(60, &["surface", path(&scene), "--devices", "cpu", "--cell", "1e-4"]);
+    assert_clean_failure(&o, "over the limit of 33554432");
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+}
+
+#[test]
+fn simulated_steps_are_refused_over_their_limit_before_any_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tiny_run(tmp.path(), &["--backend", "cpu"]);
+    let file = run.join(sphview::io::run_file::FILE_NAME);
+    let before = std::fs::read(&file).unwrap();
+    let scene = tmp.path().join("tiny.toml");
+    for args in [
+        vec!["run", path(&scene), "--backend", "cpu", "--until", "1e6", "--out", path(&run)],
+        vec!["run", path(&scene), "--backend", "cpu", "--steps", "1000000000", "--out", path(&run)],
+    ] {
+        let o = sphview_within(60, &args);
+        assert_clean_failure(&o, "1e9 steps of dt = 0.001 s, over the limit of 100000000 steps");
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), before, "the earlier run was replaced");
+    // A scene's own duration is bounded the same way, naming the field.
+    let long = write_scene(tmp.path(), "long.toml", &TINY_SCENE.replace("duration = 0.15", "duration = 1e300"));
+    for args in [vec!["check", path(&long)], vec!["surface", path(&long), "--at", "1e6", "--devices", "cpu"]] {
+        let o = sphview_within(60, &args);
+        assert_clean_failure(&o, "long.toml:4: duration: 1e300 s is 1e303 steps of dt, over the limit of 100000000");
+    }
 }
