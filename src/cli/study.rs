@@ -5,6 +5,7 @@ use crate::scene::Scene;
 use crate::study::error::{self, ErrorStudy, Knob, Row};
 use crate::study::{plot, stability};
 use clap::{Args, Subcommand, ValueEnum};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -120,7 +121,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
         "profile m",
         "density"
     )?;
-    // The callback cannot fail: a failed write of a row is kept and reported after.
+    // A failed write of a row (a closed stdout) stops the study; it is reported after.
     let mut failed_write = None;
     let rows = error::run(&study, ctx.as_ref(), &mut |r: &Row| {
         let line = outln!(
@@ -134,8 +135,12 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
             r.density,
             r.unstable.as_ref().map_or(String::new(), |w| format!("  unstable {w}"))
         );
-        if let Err(e) = line {
-            failed_write.get_or_insert(e);
+        match line {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failed_write = Some(e);
+                ControlFlow::Break(())
+            }
         }
     })?;
     if let Some(e) = failed_write {
@@ -168,7 +173,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
         stability::MAX_DENSITY_RATIO,
         stability::ENERGY_GROWTH
     )?;
-    // As in the error study: a failed write of a row is kept and reported after.
+    // As in the error study: a failed write of a row stops it and is reported after.
     let mut failed_write = None;
     let rows = stability::run(&cases, ctx.as_ref(), &mut |o| {
         let result = match (&o.failure, &o.nonphysical) {
@@ -184,8 +189,12 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
             o.steps,
             o.wall_s
         );
-        if let Err(e) = line {
-            failed_write.get_or_insert(e);
+        match line {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failed_write = Some(e);
+                ControlFlow::Break(())
+            }
         }
     })?;
     if let Some(e) = failed_write {

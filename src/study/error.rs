@@ -18,6 +18,7 @@ use crate::drive::{Choice, DriveError, Engine, Quiet, Started, advance_to, start
 use crate::gpu::Context;
 use crate::scene::KernelSet;
 use crate::scene::Scene;
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
 /// Bins of the volume profile along x.
@@ -281,11 +282,12 @@ pub fn compare(case: &Case, t: &Trace, reference: &Trace) -> Row {
     }
 }
 
-/// Runs the whole study, calling `progress` after each case with its row.
+/// Runs the whole study, calling `progress` after each case with its row; a `Break`
+/// from it stops the study there (the rows so far are returned).
 pub fn run(
     study: &ErrorStudy,
     ctx: Option<&Arc<Context>>,
-    progress: &mut dyn FnMut(&Row),
+    progress: &mut dyn FnMut(&Row) -> ControlFlow<()>,
 ) -> Result<Vec<Row>, StudyError> {
     if !(study.until.is_finite() && study.until > 0.0) || study.samples == 0 {
         return Err(StudyError::Invalid("the study needs a time > 0 and at least one sample".into()));
@@ -299,11 +301,16 @@ pub fn run(
         });
     }
     let mut rows = vec![compare(&reference, &r, &r)];
-    progress(&rows[0]);
+    if progress(&rows[0]).is_break() {
+        return Ok(rows);
+    }
     for c in &cases {
         let row = compare(c, &trace(c, study, ctx)?, &r);
-        progress(&row);
+        let flow = progress(&row);
         rows.push(row);
+        if flow.is_break() {
+            break;
+        }
     }
     Ok(rows)
 }

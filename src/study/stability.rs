@@ -18,6 +18,7 @@ use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::limits;
 use crate::sim::params::Params;
+use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -294,13 +295,16 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Verdict, Stud
 pub fn run(
     cases: &[Case],
     ctx: Option<&Arc<Context>>,
-    progress: &mut dyn FnMut(&Verdict),
+    progress: &mut dyn FnMut(&Verdict) -> ControlFlow<()>,
 ) -> Result<Vec<Verdict>, StudyError> {
     let mut out = Vec::new();
     for c in cases {
         let o = run_case(c, ctx)?;
-        progress(&o);
+        let flow = progress(&o);
         out.push(o);
+        if flow.is_break() {
+            break;
+        }
     }
     Ok(out)
 }

@@ -5,6 +5,7 @@ use crate::support;
 use sphview::scene::Scene;
 use sphview::study::error::{self, ErrorStudy, Knob, Row};
 use sphview::study::{plot, vary};
+use std::ops::ControlFlow;
 
 fn base() -> Scene {
     vary::with_resolution(&support::scenes::shipped("dam-break-2d.toml"), 2.0).unwrap()
@@ -27,6 +28,7 @@ fn error_study_reduced() {
     let rows = error::run(&study, ctx.as_ref(), &mut |r| {
         seen += 1;
         eprintln!("{r:?}");
+        ControlFlow::Continue(())
     })
     .unwrap();
     assert_eq!(seen, rows.len());
@@ -100,19 +102,19 @@ fn stability_reduced() {
     // bound keep their verdict.
     let known_nonphysical = [pick("inviscid, no v_max", "dt × 16 limit"), pick("jet 50 m/s", "into a corner")];
     let known_unstable = [pick("inviscid, no v_max", "dt × 64 limit"), pick("inviscid, no v_max", "dt × 256 limit")];
-    let rows = stability::run(&known_stable, None, &mut |_| {}).unwrap();
+    let rows = stability::run(&known_stable, None, &mut |_| ControlFlow::Continue(())).unwrap();
     for (o, c) in rows.iter().zip(&known_stable) {
         assert!(o.stable() && o.nonphysical.is_none(), "{o:?}");
         assert!(o.steps > 0 && (o.time - c.until).abs() < 1e-9, "ran to its end: {o:?}");
         assert!(o.energy_drift <= stability::ENERGY_GROWTH, "{o:?}");
     }
-    let odd = stability::run(&known_nonphysical, None, &mut |_| {}).unwrap();
+    let odd = stability::run(&known_nonphysical, None, &mut |_| ControlFlow::Continue(())).unwrap();
     for (o, c) in odd.iter().zip(&known_nonphysical) {
         let (step, t, why) = o.nonphysical.clone().unwrap_or_else(|| panic!("{o:?} should be flagged"));
         let to_end = (o.time - c.until).abs() < 1e-9;
         assert!(o.stable() && to_end && step < o.steps && t < c.until && why.contains("energy"), "{o:?}");
     }
-    let bad = stability::run(&known_unstable, None, &mut |_| {}).unwrap();
+    let bad = stability::run(&known_unstable, None, &mut |_| ControlFlow::Continue(())).unwrap();
     for (o, c) in bad.iter().zip(&known_unstable) {
         // Stopped by the run's own health check, at the step it names.
         let (step, t, why) = o.failure.clone().unwrap_or_else(|| panic!("{o:?} should fail"));
