@@ -3,6 +3,7 @@
 use super::progress::Progress;
 use crate::drive::{Choice, SimulateWith, Source, is_stored_run};
 use crate::io::export::{self, ExportFormat};
+use crate::io::manifest::Manifest;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -39,16 +40,37 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
             .join(a.format.extension()),
     };
     crate::io::output::create_folder(&out)?;
+    let mut manifest = Manifest::load(&out)?;
+    let mut written = Vec::new();
     let mut entries = Vec::new();
     let sim = SimulateWith { choice: Choice::Auto, gpu: None };
     let count = source.states(a.every, None, sim, &mut Progress::interruptible(true), |i, _, s| {
         let path = export::state_path(&out, i, a.format);
         export::write_state(&path, s, a.format)?;
+        written.push(path.clone());
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         entries.push((name.into_owned(), s.time));
         Ok(())
     })?;
     let index = export::write_index(&out, a.format, &entries)?;
+    written.extend(index.clone());
+    // What an earlier export wrote here and this one did not (a longer run's states).
+    let ext = format!(".{}", a.format.extension());
+    let is_export = |name: &str| name.starts_with("state_") && name.ends_with(&ext) || name.starts_with("states.");
+    let removed = manifest.remove_except(&written, &is_export)?;
+    if removed > 0 {
+        note!("note: removed {removed} files an earlier export wrote into {}", out.display());
+    }
+    written.iter().for_each(|p| manifest.add(p, false));
+    manifest.save()?;
+    // The run's own folder lists its export, which a new run into it removes.
+    if a.out.is_none()
+        && let Some(run_dir) = out.parent()
+    {
+        let mut run = Manifest::load(run_dir)?;
+        run.add(&out, true);
+        run.save()?;
+    }
     outln!("exported   {count} states as {} to {}", a.format.extension(), out.display())?;
     if let Some(index) = index {
         outln!("index      {} (open it in ParaView)", index.display())?;

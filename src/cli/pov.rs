@@ -3,7 +3,9 @@
 
 use super::progress::Progress;
 use crate::drive::{Choice, Engine, SimulateWith, Source};
+use crate::io::manifest::Manifest;
 use crate::io::pov::{self, View};
+use crate::io::render::image_path;
 use anyhow::bail;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -72,6 +74,17 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     if paths.is_empty() {
         bail!("no states to write frames of");
     }
+    // The frames and images of an earlier, longer set are not these frames' (`render`
+    // of the folder would take them for more); those of these frames are kept to resume.
+    let mut manifest = Manifest::load(out)?;
+    let ours: Vec<PathBuf> = paths.iter().flat_map(|p| [p.clone(), image_path(p)]).collect();
+    let is_frame = |name: &str| name.starts_with("frame_") && (name.ends_with(".pov") || name.ends_with(".png"));
+    let removed = manifest.remove_except(&ours, &is_frame)?;
+    if removed > 0 {
+        note!("note: removed {removed} frames and images an earlier sphview run wrote into {}", out.display());
+    }
+    ours.iter().for_each(|p| manifest.add(p, false));
+    manifest.save()?;
     Ok(Frames { paths, fps, changed })
 }
 

@@ -12,6 +12,7 @@
 use super::bounds;
 use super::progress::Progress;
 use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, check_steps, drive, start};
+use crate::io::manifest::Manifest;
 use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::diagnostics::Diagnostics;
@@ -116,6 +117,17 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
                 if old > 0 {
                     note!("note: removed {old} state files of an earlier run from {}", f.dir().display());
                 }
+                // The earlier run's exports and frames are not this run's.
+                let mut manifest = Manifest::load(f.dir())?;
+                let derived = manifest.remove_except(&[f.run_path()], &|_| true)?;
+                if derived > 0 {
+                    note!(
+                        "note: removed {derived} files (exports, frames) made from an earlier run in {}",
+                        f.dir().display()
+                    );
+                }
+                manifest.add(&f.run_path(), false);
+                manifest.save()?;
                 Some(w)
             }
             None => None,

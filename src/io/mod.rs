@@ -2,6 +2,7 @@
 //! their rendering, all written by one rule (`output`).
 
 pub mod export;
+pub mod manifest;
 pub mod output;
 pub mod pov;
 pub mod render;
