@@ -420,6 +420,23 @@ fn a_run_without_its_end_record_is_reported_cut_short() {
 }
 
 #[test]
+fn a_run_file_cut_inside_its_header_is_called_cut_short() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
+    let file = dir.join(run_file::FILE_NAME);
+    let bytes = std::fs::read(&file).unwrap();
+    // Inside the fixed part (the magic whole, or only begun) and inside the texts.
+    for cut in [0, 5, 8, 20, 40] {
+        std::fs::write(&file, &bytes[..cut]).unwrap();
+        let o = sphview(&["replay", path(&dir)]);
+        assert_clean_failure(&o, "run file");
+        let err = stderr(&o);
+        assert!(!err.contains("not a sphview run file"), "cut at {cut}: {err}");
+        assert!(err.contains("cut short") || err.contains("truncated"), "cut at {cut}: {err}");
+    }
+}
+
+#[test]
 fn replay_checks_every_state_not_only_the_last() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);

@@ -45,9 +45,15 @@ impl RunReader {
         let len = file.metadata().map_err(os("read", &name))?.len();
         let mut file = BufReader::new(file);
         let mut fixed = [0u8; FIXED_HEADER];
-        let full = read_full(&mut file, &mut fixed).map_err(os("read", &name))?;
-        if !full || &fixed[..8] != MAGIC {
+        let got = read_some(&mut file, &mut fixed).map_err(os("read", &name))?;
+        let magic = got.min(MAGIC.len());
+        if fixed[..magic] != MAGIC[..magic] {
             return Err(IoError::Damaged(format!("{name}: not a sphview run file (no SPHVRUN header)")));
+        }
+        if got < FIXED_HEADER {
+            return Err(IoError::Damaged(format!(
+                "{name}: run file cut short inside its header ({got} of its first {FIXED_HEADER} bytes)"
+            )));
         }
         let u32_at = |o: usize| u32::from_le_bytes(fixed[o..o + 4].try_into().expect("4 bytes"));
         let format_version = u32_at(8);
