@@ -11,6 +11,7 @@ use super::stored::{StoredStates, read_at, run_scene, stream};
 use super::{DriveError, Started};
 use crate::gpu::Context;
 use crate::io::run_file::{self, Mark, RunHeader, RunReader};
+use crate::number::short;
 use crate::scene::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, Scene, SceneError};
 use crate::sim::params::Params;
 use crate::sim::state::State;
@@ -217,11 +218,16 @@ impl Source {
         match last {
             Some(s) if past || t <= s.time + period => Ok((Params::new(scene), s)),
             Some(s) => Err(DriveError::Invalid(format!(
-                "t = {t} s is past the end of {}: its last state is at t = {:.6} s",
+                "t = {} s is past the end of {}: its last state is at t = {:.6} s",
+                short(t),
                 path.display(),
                 s.time
             ))),
-            None => Err(DriveError::Invalid(format!("{} has no intact state at or before t = {t} s", path.display()))),
+            None => Err(DriveError::Invalid(format!(
+                "{} has no intact state at or before t = {} s",
+                path.display(),
+                short(t)
+            ))),
         }
     }
 
@@ -253,8 +259,9 @@ impl Source {
         };
         if t > scene.duration + AT_TOLERANCE {
             return Err(DriveError::Invalid(format!(
-                "t = {t} s is past the end of {name}: its duration is {} s",
-                scene.duration
+                "t = {} s is past the end of {name}: its duration is {} s",
+                short(t),
+                short(scene.duration)
             )));
         }
         Ok(scene)
@@ -272,6 +279,6 @@ fn check_time(t: f64) -> Result<(), DriveError> {
     if t.is_finite() && t >= 0.0 {
         Ok(())
     } else {
-        Err(DriveError::Invalid(format!("a time must be ≥ 0 s, got {t}")))
+        Err(DriveError::Invalid(format!("a time must be ≥ 0 s, got {}", short(t))))
     }
 }

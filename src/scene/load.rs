@@ -55,9 +55,16 @@ impl Scene {
         let scene: Scene = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
             let (line, column) = line_col(text, offset);
-            let message = match field_at(text, offset) {
-                Some(field) => format!("{field}: {}", one_line(e.message())),
-                None => one_line(e.message()),
+            let message = one_line(e.message());
+            // A missing field is reported at its table, whose first key is not it.
+            let message = match (message.strip_prefix("missing field `"), field_at(text, offset)) {
+                (Some(rest), _) => {
+                    let table = table_at(text, offset);
+                    let dot = if table.is_empty() { "" } else { "." };
+                    format!("{table}{dot}{}: missing; this field is required", rest.trim_end_matches('`'))
+                }
+                (None, Some(field)) => format!("{field}: {message}"),
+                (None, None) => message,
             };
             SceneError::Parse { file: file.to_string(), line, column, message }
         })?;
@@ -123,18 +130,46 @@ fn field_at(text: &str, offset: usize) -> Option<String> {
             }
         }
     }
-    /// Where a value's text ends: a table opened by a `[header]` spans only its
-    /// header, so its keys' values count too.
-    fn extent(v: &toml::Spanned<DeValue>) -> usize {
-        match v.get_ref() {
-            DeValue::Table(t) => t.values().map(extent).fold(v.span().end, usize::max),
-            _ => v.span().end,
-        }
-    }
     let root = DeTable::parse(text).ok()?;
     let mut name = String::new();
     walk(&DeValue::Table(root.into_inner()), offset, &mut name);
     (!name.is_empty()).then(|| name.trim_start_matches('.').to_string())
+}
+
+/// The dotted name of the deepest table (header, inline or in an array of tables)
+/// whose text starts at or contains `offset`; empty for the top level.
+fn table_at(text: &str, offset: usize) -> String {
+    use toml::de::{DeTable, DeValue};
+    fn walk(v: &DeValue, offset: usize, name: &mut String) {
+        let children: Vec<(String, &toml::Spanned<DeValue>)> = match v {
+            DeValue::Table(t) => t.iter().map(|(k, v)| (format!(".{}", k.get_ref()), v)).collect(),
+            DeValue::Array(a) => a.iter().enumerate().map(|(i, v)| (format!("[{i}]"), v)).collect(),
+            _ => return,
+        };
+        for (seg, child) in children {
+            let nested = matches!(child.get_ref(), DeValue::Table(_) | DeValue::Array(_));
+            if nested && (child.span().start..=extent(child)).contains(&offset) {
+                name.push_str(&seg);
+                walk(child.get_ref(), offset, name);
+                return;
+            }
+        }
+    }
+    let Ok(root) = DeTable::parse(text) else {
+        return String::new();
+    };
+    let mut name = String::new();
+    walk(&DeValue::Table(root.into_inner()), offset, &mut name);
+    name.trim_start_matches('.').to_string()
+}
+
+/// Where a value's text ends: a table opened by a `[header]` spans only its header, so
+/// its keys' values count too.
+fn extent(v: &toml::Spanned<toml::de::DeValue>) -> usize {
+    match v.get_ref() {
+        toml::de::DeValue::Table(t) => t.values().map(extent).fold(v.span().end, usize::max),
+        _ => v.span().end,
+    }
 }
 
 /// The line of the deepest part of `path` present in the file (line 1 if none is).

@@ -21,23 +21,27 @@ fn join(path: &[Seg], seg: Seg) -> Vec<Seg> {
 use Seg::{Index as I, Key as K};
 
 fn finite(path: &[Seg], v: f64) -> Check {
-    if v.is_finite() { Ok(()) } else { Err(fail(path, format!("must be a finite number, got {v}"))) }
+    if v.is_finite() { Ok(()) } else { Err(fail(path, format!("must be a finite number, got {}", short(v)))) }
 }
 
 fn positive(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v > 0.0 { Ok(()) } else { Err(fail(path, format!("must be > 0, got {v}"))) }
+    if v > 0.0 { Ok(()) } else { Err(fail(path, format!("must be > 0, got {}", short(v)))) }
 }
 
 fn non_negative(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v >= 0.0 { Ok(()) } else { Err(fail(path, format!("must be ≥ 0, got {v}"))) }
+    if v >= 0.0 { Ok(()) } else { Err(fail(path, format!("must be ≥ 0, got {}", short(v)))) }
 }
 
 /// lo ≤ v < hi.
 fn half_open(path: &[Seg], v: f64, lo: f64, hi: f64) -> Check {
     finite(path, v)?;
-    if (lo..hi).contains(&v) { Ok(()) } else { Err(fail(path, format!("must be in [{lo}, {hi}), got {v}"))) }
+    if (lo..hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be in [{}, {}), got {}", short(lo), short(hi), short(v))))
+    }
 }
 
 /// A point of the scene's dimension, padded with z = 0 in 2D.
@@ -74,7 +78,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     positive(&[K("duration")], s.duration)?;
     positive(&[K("dt")], s.dt)?;
     if s.dt > s.duration {
-        return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", s.dt, s.duration)));
+        return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", short(s.dt), short(s.duration))));
     }
     let steps = s.duration / s.dt;
     if steps > MAX_STEPS as f64 {
@@ -94,7 +98,10 @@ pub(super) fn validate(s: &Scene) -> Check {
     let hi = point(&join(&cp, K("max")), &c.max, dim)?;
     for k in 0..dim as usize {
         if hi[k] <= lo[k] {
-            return Err(fail(&join(&cp, K("max")), format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k])));
+            return Err(fail(
+                &join(&cp, K("max")),
+                format!("component {k} ({}) must exceed min's ({})", short(hi[k]), short(lo[k])),
+            ));
         }
     }
     non_negative(&join(&cp, K("corner_radius")), c.corner_radius)?;
@@ -102,7 +109,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     if c.corner_radius > shortest_half {
         return Err(fail(
             &join(&cp, K("corner_radius")),
-            format!("{} exceeds half the shortest side ({shortest_half})", c.corner_radius),
+            format!("{} exceeds half the shortest side ({})", short(c.corner_radius), short(shortest_half)),
         ));
     }
 
@@ -114,7 +121,9 @@ pub(super) fn validate(s: &Scene) -> Check {
         return Err(fail(
             &join(&sph, K("h")),
             format!(
-                "a kernel support of {support} m makes {cells:.3e} grid cells over the container, over the limit of {MAX_CELLS}"
+                "a kernel support of {} m makes {} grid cells over the container, over the limit of {MAX_CELLS}",
+                short(support),
+                short(cells)
             ),
         ));
     }
@@ -125,7 +134,7 @@ pub(super) fn validate(s: &Scene) -> Check {
             positive(&join(&eos, K("b")), b)?;
             finite(&join(&eos, K("gamma")), gamma)?;
             if gamma < 1.0 {
-                return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {gamma}")));
+                return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {}", short(gamma))));
             }
         }
     }
@@ -159,7 +168,10 @@ fn keyframes(path: &[Seg], frames: &[Vec<f64>], what: &str) -> Check {
         finite(&p, t)?;
         finite(&p, v)?;
         if t < last {
-            return Err(fail(&p, format!("keyframe time {t} comes before the previous one ({last})")));
+            return Err(fail(
+                &p,
+                format!("keyframe time {} comes before the previous one ({})", short(t), short(last)),
+            ));
         }
         last = t;
     }
@@ -175,7 +187,10 @@ fn validate_timeline(s: &Scene, dim: u32) -> Check {
         finite(&join(&p, K("start")), cf.start)?;
         finite(&join(&p, K("end")), cf.end)?;
         if cf.end <= cf.start {
-            return Err(fail(&join(&p, K("end")), format!("{} must be after start ({})", cf.end, cf.start)));
+            return Err(fail(
+                &join(&p, K("end")),
+                format!("{} must be after start ({})", short(cf.end), short(cf.start)),
+            ));
         }
         finite(&join(&p, K("force")), cf.force)?;
         positive(&join(&p, K("radius")), cf.radius)?;
@@ -194,8 +209,9 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         return Err(fail(
             &join(&fp, K("spacing")),
             format!(
-                "the kernel support ({support} m) spans more than {MAX_SUPPORT_SPACINGS} spacings ({} m): choose h ≈ 2–4 spacings",
-                f.spacing
+                "the kernel support ({} m) spans more than {MAX_SUPPORT_SPACINGS} spacings ({} m): choose h ≈ 2–4 spacings",
+                short(support),
+                short(f.spacing)
             ),
         ));
     }
@@ -237,7 +253,7 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
             if hi[k] <= lo[k] {
                 return Err(fail(
                     &join(&p, K("max")),
-                    format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k]),
+                    format!("component {k} ({}) must exceed min's ({})", short(hi[k]), short(lo[k])),
                 ));
             }
         }

@@ -190,3 +190,36 @@ fn every_array_field_has_the_arity_it_documents() {
         assert_error(&text, &[&format!("scene.toml:{line}: {field}: must "), "2"]);
     }
 }
+
+#[test]
+fn a_missing_field_is_named_not_the_first_key() {
+    // toml reports a missing field at its table, whose first key is another field.
+    let titled = "title = \"t\"\n".to_string() + GOOD;
+    for (text, field) in [
+        (titled.replacen("dt = 0.001\n", "", 1), "dt"),
+        (replace("h = 0.1\n", ""), "sph.h"),
+        (replace("spacing = 0.05\n", ""), "fluid.spacing"),
+        (replace("max = [0.6, 0.6]\n", ""), "fluid.block[0].max"),
+        (replace("k = 100.0 }", "}"), "sph.eos.k"),
+    ] {
+        assert_error(&text, &[&format!(": {field}: missing; this field is required")]);
+        assert!(!check(&text).2.contains("title"), "{}", check(&text).2);
+    }
+}
+
+#[test]
+fn numbers_in_messages_are_short() {
+    // `{}` of 1e-300 writes 300 zeros.
+    for (from, to, wants) in [
+        ("h = 0.1", "h = 1e-300", "a kernel support of 1e-300 m"),
+        ("corner_radius = 0.05", "corner_radius = 1e300", "1e300 exceeds half the shortest side (0.5)"),
+        (
+            "k = 100.0 }",
+            "k = 100.0 }\n[timeline]\ngravity = [[1e-300, 9.81], [0.0, 1.0]]",
+            "keyframe time 0 comes before the previous one (1e-300)",
+        ),
+    ] {
+        let (ok, _, err) = check(&replace(from, to));
+        assert!(!ok && err.len() < 200 && err.contains(wants), "{err}");
+    }
+}
