@@ -152,3 +152,25 @@ fn without_a_display_it_runs_headless_and_writes_a_png() {
     assert!(stdout.contains("snapshot") && stdout.contains("render"), "points to the other commands");
     assert!(varied(&out) > 20, "the fallback picture is not blank");
 }
+
+#[test]
+fn an_unreachable_display_is_named_without_a_build_path() {
+    // DISPLAY set to a display no X server serves: winit's error names its own source
+    // file (a cargo registry path) before the reason.
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let out = tmp.path().join("fallback.png");
+    let o = command()
+        .args(["view", "--particles", "500", "--exit-after-frames", "1", "--headless-out"])
+        .arg(&out)
+        .env("DISPLAY", ":2147")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("sphview runs");
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let first = stdout.lines().next().unwrap_or_default();
+    assert!(first.starts_with("cannot connect to the display: "), "{stdout}{stderr}");
+    assert!(first.contains("X server"), "the reason stays: {first}");
+    for text in [&stdout, &stderr] {
+        assert!(!text.contains(".cargo") && !text.contains(".rs:"), "a build path: {text}");
+    }
+}

@@ -118,6 +118,18 @@ struct App {
     no_window: Option<String>,
 }
 
+/// winit's OS errors begin with their place in winit's source ("os error at
+/// /root/.cargo/registry/…/linux/mod.rs:788: Failed to open connection to X server"):
+/// a build path, not the user's. The message after it.
+fn unplaced(e: &impl std::fmt::Display) -> String {
+    let s = e.to_string();
+    let after = s.strip_prefix("os error at ").and_then(|r| r.find(".rs:").map(|i| &r[i + 4..]));
+    match after.and_then(|r| r.split_once(": ")) {
+        Some((line, message)) if line.bytes().all(|b| b.is_ascii_digit()) => message.to_string(),
+        _ => s,
+    }
+}
+
 /// Opens the window and runs until it closes.
 pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewError> {
     let no_display = ["DISPLAY", "WAYLAND_DISPLAY"].iter().all(|v| std::env::var_os(v).is_none());
@@ -126,7 +138,7 @@ pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewE
     }
     let event_loop = match EventLoop::new() {
         Ok(el) => el,
-        Err(e) => return Ok(WindowEnd::NoWindow(format!("cannot connect to the display: {e}"), make)),
+        Err(e) => return Ok(WindowEnd::NoWindow(format!("cannot connect to the display: {}", unplaced(&e)), make)),
     };
     let mut app = App {
         opts,
