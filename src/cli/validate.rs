@@ -2,7 +2,7 @@
 //! break against Martin & Moyce and Koshizuka & Oka, and the hydrostatic tank.
 
 use crate::scene::Scene;
-use crate::study::validate::{self, DAM_BREAK_SCENE, T_COMPARED, TANK_SCENE};
+use crate::study::validate::{self, DAM_BREAK_SCENE, TANK_SCENE};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -37,7 +37,7 @@ pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
     for s in r.samples.iter().step_by(5) {
         outln!("{:>8.3} {:>8.3} {:>12.3e}", s.t, s.z, s.energy_gain)?;
     }
-    outln!("front RMS error for T ≤ {T_COMPARED} (units of a):")?;
+    outln!("front RMS error for T ≤ {:.3} (units of a):", r.compared_to)?;
     outln!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce)?;
     outln!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka)?;
     outln!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain)?;

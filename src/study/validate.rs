@@ -6,6 +6,7 @@
 
 use super::StudyError;
 use crate::drive::start_cpu;
+use crate::number::short;
 use crate::scene::Scene;
 use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
@@ -53,7 +54,9 @@ pub struct DamBreakReport {
     /// Column width a, m.
     pub a: f64,
     pub samples: Vec<FrontSample>,
-    /// RMS of Z − Z_data over the data points with T ≤ T_COMPARED, per data set.
+    /// The data compared with: T ≤ this, the lesser of T_COMPARED and the run's end.
+    pub compared_to: f64,
+    /// RMS of Z − Z_data over the data points with T ≤ `compared_to`, per data set.
     pub rms_martin_moyce: f64,
     pub rms_koshizuka_oka: f64,
     /// max over the samples of (KE + PE − E0)/E0.
@@ -63,6 +66,20 @@ pub struct DamBreakReport {
 /// Runs a 2D dam break (the first fluid block is the column, its left side on the
 /// container's left wall) to T = `t_end`, sampling `per_unit` times per unit of T.
 pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakReport, StudyError> {
+    if scene.dimension != 2 {
+        return Err(StudyError::Invalid(format!(
+            "the dam break is the 2D experiment of Martin & Moyce; this scene is {}D",
+            scene.dimension
+        )));
+    }
+    let first = MARTIN_MOYCE[0].0;
+    if t_end.is_nan() || t_end < first {
+        return Err(StudyError::Invalid(format!(
+            "the dam break must run to T ≥ {first} (Martin & Moyce's first point) to be compared, got T = {}",
+            short(t_end)
+        )));
+    }
+    let compared_to = t_end.min(T_COMPARED);
     let block = scene
         .fluid
         .block
@@ -97,8 +114,9 @@ pub fn dam_break(scene: &Scene, t_end: f64, per_unit: usize) -> Result<DamBreakR
     Ok(DamBreakReport {
         particles: sv.particles.pos.len(),
         a,
-        rms_martin_moyce: rms_against(&samples, &MARTIN_MOYCE),
-        rms_koshizuka_oka: rms_against(&samples, &KOSHIZUKA_OKA),
+        compared_to,
+        rms_martin_moyce: rms_against(&samples, &MARTIN_MOYCE, compared_to),
+        rms_koshizuka_oka: rms_against(&samples, &KOSHIZUKA_OKA, compared_to),
         max_energy_gain: samples.iter().map(|s| s.energy_gain).fold(0.0, f64::max),
         samples,
     })
@@ -128,11 +146,11 @@ fn gravity_magnitude(p: &Params) -> f64 {
     p.timeline.at(0.0).gravity.iter().map(|g| g * g).sum::<f64>().sqrt()
 }
 
-/// RMS of the simulated Z (linearly interpolated in T) minus the data, T ≤ T_COMPARED.
-pub fn rms_against(samples: &[FrontSample], data: &[(f64, f64)]) -> f64 {
+/// RMS of the simulated Z (linearly interpolated in T) minus the data, T ≤ `upto`.
+pub fn rms_against(samples: &[FrontSample], data: &[(f64, f64)], upto: f64) -> f64 {
     let errs: Vec<f64> = data
         .iter()
-        .filter(|(t, _)| *t <= T_COMPARED)
+        .filter(|(t, _)| *t <= upto)
         .filter_map(|&(t, z)| interpolate(samples, t).map(|zs| zs - z))
         .collect();
     if errs.is_empty() {

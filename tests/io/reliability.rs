@@ -599,3 +599,16 @@ fn a_new_run_removes_what_sphview_made_from_the_old_one_and_nothing_else() {
         .count();
     assert_eq!(count, TINY_STATES.div_ceil(2));
 }
+
+#[test]
+fn validate_refuses_a_run_too_short_to_compare_and_a_3d_scene() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plot = tmp.path().join("front.png");
+    // T = 0.01 reaches no data point: the RMS was NaN, with exit 0.
+    let o = sphview(&["validate", "--until", "0.01", "--plot", path(&plot)]);
+    assert_clean_failure(&o, "must run to T ≥ 0.832");
+    assert!(!stdout(&o).contains("NaN"), "{}", stdout(&o));
+    let o = sphview(&["validate", "--dam-break", path(&tiny_scene(tmp.path())), "--plot", path(&plot)]);
+    assert_clean_failure(&o, "the 2D experiment of Martin & Moyce; this scene is 3D");
+    assert!(!plot.exists());
+}
