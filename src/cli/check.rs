@@ -2,7 +2,7 @@
 
 use crate::scene::init;
 use crate::scene::{Eos, Viscosity};
-use crate::sim::cpu::grid::Grid;
+use crate::sim::cpu::grid::geometry;
 use crate::sim::health::{Health, f32_warnings};
 use crate::sim::limits;
 use crate::sim::params::Params;
@@ -20,7 +20,8 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     let scene = crate::scene::Scene::load(&a.scene)?;
     let p = Params::new(&scene);
     let n = init::particle_count(&scene);
-    let grid = Grid::new(&p);
+    // The grid's shape only: building it would allocate its cells.
+    let (_, dims) = geometry(p.dim, &p.container, p.support);
     outln!("{}: valid", a.scene.display())?;
     outln!("title          {}", scene.title)?;
     outln!("dimension      {}", p.dim)?;
@@ -52,11 +53,11 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     )?;
     outln!(
         "grid           {} × {} × {} = {} cells of {} m",
-        grid.dims[0],
-        grid.dims[1],
-        grid.dims[2],
-        grid.cell_count(),
-        grid.cell
+        dims[0],
+        dims[1],
+        dims[2],
+        dims.iter().map(|&d| u64::from(d)).product::<u64>(),
+        p.support
     )?;
     outln!("v_max          {}", p.v_max.map_or("off".to_string(), |v| format!("{v} m/s")))?;
     let end = p.end_time(p.duration);

@@ -222,3 +222,21 @@ fn simulated_steps_are_refused_over_their_limit_before_any_step() {
         assert_clean_failure(&o, "long.toml:4: duration: 1e300 s is 1e303 steps of dt, over the limit of 100000000");
     }
 }
+
+#[test]
+fn check_runs_in_little_memory_whatever_the_scene_sizes() {
+    // A grid of 500³ = 1.25e8 cells (the limit is 2²⁷ ≈ 1.34e8): building it took
+    // 500 MB for `check` to print its shape. Under a 400 MB address-space limit.
+    let tmp = tempfile::tempdir().unwrap();
+    let text = blocks_scene(1000.0, 0.125, 2.0, &[("[1.0, 1.0, 1.0]", "[2.0, 2.0, 2.0]")]);
+    let scene = write_scene(tmp.path(), "wide.toml", &text);
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 400000 && exec \"$0\" check \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_sphview"))
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("grid           500 × 500 × 500 = 125000000 cells"), "{}", stdout(&o));
+}
