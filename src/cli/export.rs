@@ -54,9 +54,10 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
     })?;
     let index = export::write_index(&out, a.format, &entries)?;
     written.extend(index.clone());
-    // What an earlier export wrote here and this one did not (a longer run's states).
+    // The states of this format an earlier export wrote here and this one did not (a
+    // longer run's); another format's export may share the folder.
     let ext = format!(".{}", a.format.extension());
-    let is_export = |name: &str| name.starts_with("state_") && name.ends_with(&ext) || name.starts_with("states.");
+    let is_export = |name: &str| name.starts_with("state_") && name.ends_with(&ext);
     let removed = manifest.remove_except(&written, &is_export)?;
     if removed > 0 {
         note!("note: removed {removed} files an earlier export wrote into {}", out.display());

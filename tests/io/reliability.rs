@@ -598,6 +598,12 @@ fn a_new_run_removes_what_sphview_made_from_the_old_one_and_nothing_else() {
         .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "pov"))
         .count();
     assert_eq!(count, TINY_STATES.div_ceil(2));
+
+    // A shorter export into the same folder: the longer one's extra states go.
+    let csv = tmp.path().join("csv");
+    sphview_ok(&["export", path(&dir), "--format", "csv", "--out", path(&csv)]);
+    sphview_ok(&["export", path(&dir), "--format", "csv", "--out", path(&csv), "--every", "2"]);
+    assert!(csv.join("state_000001.csv").is_file() && !csv.join("state_000002.csv").exists());
 }
 
 #[test]
