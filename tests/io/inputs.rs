@@ -240,3 +240,35 @@ fn check_runs_in_little_memory_whatever_the_scene_sizes() {
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).contains("grid           500 × 500 × 500 = 125000000 cells"), "{}", stdout(&o));
 }
+
+#[test]
+fn a_study_stops_when_its_reader_goes_away() {
+    // `sphview study stability | head -1`: the header line is read, then the pipe
+    // closes; the first case's row fails to write and the study stops there (the whole
+    // matrix is 30 cases of seconds each), exiting as a process killed by SIGPIPE.
+    use std::io::BufRead;
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("study");
+    let mut child = command()
+        .args(["study", "stability", "--out", path(&out)])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    assert!(first.contains("cases"), "{first}");
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed().as_secs() > 30 {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the study went on after its reader left");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(141));
+    assert!(!out.join("stability.csv").exists(), "a stopped study is not written as done");
+}

@@ -1,6 +1,7 @@
 //! Files in and out, mostly through the program as a user runs it: scene errors and
 //! scaling, damaged input (fuzzed), stored runs and exports, POV-Ray rendering, the
-//! reliability failures, and what an output may touch.
+//! reliability failures, what an output may touch, the input limits, what a new run
+//! removes from a folder, and the messages of issue 20.
 //!
 //! One binary (not one per file) so that it links once. `fuzz` installs a counting
 //! global allocator: it records per thread, so the other tests here only pay for it.
@@ -9,8 +10,10 @@
 mod support;
 
 mod drive;
+mod folders;
 mod fuzz;
 mod inputs;
+mod messages;
 #[cfg(unix)]
 mod outputs;
 mod reliability;

@@ -420,23 +420,6 @@ fn a_run_without_its_end_record_is_reported_cut_short() {
 }
 
 #[test]
-fn a_run_file_cut_inside_its_header_is_called_cut_short() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
-    let file = dir.join(run_file::FILE_NAME);
-    let bytes = std::fs::read(&file).unwrap();
-    // Inside the fixed part (the magic whole, or only begun) and inside the texts.
-    for cut in [0, 5, 8, 20, 40] {
-        std::fs::write(&file, &bytes[..cut]).unwrap();
-        let o = sphview(&["replay", path(&dir)]);
-        assert_clean_failure(&o, "run file");
-        let err = stderr(&o);
-        assert!(!err.contains("not a sphview run file"), "cut at {cut}: {err}");
-        assert!(err.contains("cut short") || err.contains("truncated"), "cut at {cut}: {err}");
-    }
-}
-
-#[test]
 fn replay_checks_every_state_not_only_the_last() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
@@ -538,83 +521,4 @@ fn view_refuses_zero_frames() {
     let o = sphview(&["view", "--exit-after-frames", "0"]);
     assert_clean_failure(&o, "--exit-after-frames");
     assert!(stderr(&o).contains("≥ 1"), "the range is named: {}", stderr(&o));
-}
-
-#[test]
-fn a_study_stops_when_its_reader_goes_away() {
-    // `sphview study stability | head -1`: the header line is read, then the pipe
-    // closes; the first case's row fails to write and the study stops there (the whole
-    // matrix is 30 cases of seconds each), exiting as a process killed by SIGPIPE.
-    use std::io::BufRead;
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("study");
-    let mut child = command().args(["study", "stability", "--out", path(&out)]).stdout(Stdio::piped()).spawn().unwrap();
-    let mut first = String::new();
-    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    assert!(first.contains("cases"), "{first}");
-    let start = std::time::Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed().as_secs() > 30 {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("the study went on after its reader left");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    };
-    assert_eq!(status.code(), Some(141));
-    assert!(!out.join("stability.csv").exists(), "a stopped study is not written as done");
-}
-
-#[test]
-fn a_new_run_removes_what_sphview_made_from_the_old_one_and_nothing_else() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
-    sphview_ok(&["export", path(&dir), "--format", "csv"]);
-    sphview_ok(&["pov", path(&dir), "--out", path(&dir), "--quiet"]);
-    let frame = |i: usize| dir.join(format!("frame_{i:06}.pov"));
-    assert!(dir.join("csv/state_000003.csv").is_file() && frame(3).is_file());
-    // The user's own files, beside and among sphview's.
-    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
-    std::fs::write(dir.join("csv/mine.txt"), "mine").unwrap();
-
-    let o = sphview(&["run", path(&tmp.path().join("tiny.toml")), "--out", path(&dir), "--backend", "cpu", "--quiet"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("made from an earlier run"), "{}", stderr(&o));
-    assert!(!dir.join("csv/state_000000.csv").exists() && !frame(0).exists(), "the old run's exports and frames stay");
-    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
-    assert_eq!(std::fs::read_to_string(dir.join("csv/mine.txt")).unwrap(), "mine");
-    assert!(dir.join(run_file::FILE_NAME).is_file());
-
-    // Fewer frames into the same folder: the earlier set's extra frames go, so a render
-    // of the folder does not take them for this run's.
-    let frames = tmp.path().join("frames");
-    sphview_ok(&["pov", path(&dir), "--out", path(&frames), "--quiet"]);
-    sphview_ok(&["pov", path(&dir), "--out", path(&frames), "--quiet", "--every", "2"]);
-    let count = std::fs::read_dir(&frames)
-        .unwrap()
-        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "pov"))
-        .count();
-    assert_eq!(count, TINY_STATES.div_ceil(2));
-
-    // A shorter export into the same folder: the longer one's extra states go.
-    let csv = tmp.path().join("csv");
-    sphview_ok(&["export", path(&dir), "--format", "csv", "--out", path(&csv)]);
-    sphview_ok(&["export", path(&dir), "--format", "csv", "--out", path(&csv), "--every", "2"]);
-    assert!(csv.join("state_000001.csv").is_file() && !csv.join("state_000002.csv").exists());
-}
-
-#[test]
-fn validate_refuses_a_run_too_short_to_compare_and_a_3d_scene() {
-    let tmp = tempfile::tempdir().unwrap();
-    let plot = tmp.path().join("front.png");
-    // T = 0.01 reaches no data point: the RMS was NaN, with exit 0.
-    let o = sphview(&["validate", "--until", "0.01", "--plot", path(&plot)]);
-    assert_clean_failure(&o, "must run to T ≥ 0.832");
-    assert!(!stdout(&o).contains("NaN"), "{}", stdout(&o));
-    let o = sphview(&["validate", "--dam-break", path(&tiny_scene(tmp.path())), "--plot", path(&plot)]);
-    assert_clean_failure(&o, "the 2D experiment of Martin & Moyce; this scene is 3D");
-    assert!(!plot.exists());
 }
