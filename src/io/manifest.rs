@@ -3,7 +3,8 @@
 //! folder removes what the earlier ones listed and it does not write again, and nothing
 //! else: a file the user put there is never touched. A name ending in `/` is a folder
 //! sphview filled (an export in a run's folder): it is emptied by its own manifest and
-//! removed when nothing else is left in it.
+//! removed when nothing else is left in it. Only names directly in the folder are kept,
+//! and only regular files and real folders (never links) are removed.
 
 use super::output::write_atomic;
 use super::{IoError, os};
@@ -19,10 +20,12 @@ pub struct Manifest {
     names: BTreeSet<String>,
 }
 
-/// A name of a file or folder directly or further below the folder: no `..`, no root.
+/// A name of a file or folder directly in the folder: one plain component, so that no
+/// name reaches outside it, through `..` or through a link to a folder elsewhere (a
+/// deeper folder has its own manifest).
 fn inside(name: &str) -> bool {
-    let p = Path::new(name.trim_end_matches('/'));
-    !name.is_empty() && p.components().all(|c| matches!(c, Component::Normal(_)))
+    let mut parts = Path::new(name.trim_end_matches('/')).components();
+    matches!((parts.next(), parts.next()), (Some(Component::Normal(_)), None))
 }
 
 impl Manifest {

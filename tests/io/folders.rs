@@ -41,3 +41,30 @@ fn a_new_run_removes_what_sphview_made_from_the_old_one_and_nothing_else() {
     sphview_ok(&["export", path(&dir), "--format", "csv", "--out", path(&csv), "--every", "2"]);
     assert!(csv.join("state_000001.csv").is_file() && !csv.join("state_000002.csv").exists());
 }
+
+#[cfg(unix)]
+#[test]
+fn a_manifest_never_reaches_outside_its_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(tmp.path());
+    let (dir, elsewhere) = (tmp.path().join("run"), tmp.path().join("elsewhere"));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    for name in ["victim.txt", "through-link.txt", "linked.txt"] {
+        std::fs::write(elsewhere.join(name), "keep").unwrap();
+    }
+    std::os::unix::fs::symlink(&elsewhere, dir.join("link")).unwrap();
+    std::os::unix::fs::symlink(elsewhere.join("linked.txt"), dir.join("file-link")).unwrap();
+    // A crafted manifest: a way out, an absolute path, a name through a link to a
+    // folder, a link to a file, a linked folder as a folder.
+    let crafted = format!(
+        "../elsewhere/victim.txt\n{}\nlink/through-link.txt\nfile-link\nlink/\n",
+        elsewhere.join("victim.txt").display()
+    );
+    std::fs::write(dir.join(sphview::io::manifest::FILE_NAME), crafted).unwrap();
+    store_run(&scene, &dir, &["--backend", "cpu"]);
+    for name in ["victim.txt", "through-link.txt", "linked.txt"] {
+        assert_eq!(std::fs::read_to_string(elsewhere.join(name)).unwrap(), "keep", "{name} was removed");
+    }
+    assert!(dir.join("link").is_symlink() && dir.join("file-link").is_symlink());
+}
