@@ -3,7 +3,9 @@
 
 use super::progress::Progress;
 use crate::drive::{Choice, Engine, SimulateWith, Source};
+use crate::io::manifest::Manifest;
 use crate::io::pov::{self, View};
+use crate::io::render::image_path;
 use anyhow::bail;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -27,11 +29,11 @@ pub struct FrameArgs {
     #[arg(long)]
     pub particles: bool,
     /// Use every K-th state only.
-    #[arg(long, default_value_t = 1, value_name = "K")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_name = "K", value_parser = super::bounds::count::<usize>(1..=usize::MAX as u64))]
     pub every: usize,
     /// Only the states up to this time, s (a scene: simulate until it; default: the
     /// scene's duration, or all of a stored run).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::bounds::time)]
     pub until: Option<f64>,
     /// No progress bar.
     #[arg(long)]
@@ -55,14 +57,6 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut changed = 0;
     let mut fps = 0.0;
     let mut view: Option<View> = None;
-    if a.every == 0 {
-        bail!("--every must be ≥ 1");
-    }
-    if let Some(t) = a.until
-        && !(t.is_finite() && t >= 0.0)
-    {
-        bail!("--until must be a time ≥ 0, got {t}");
-    }
     // A scene is simulated on the CPU in f32: the frames are the same on every machine.
     let sim = SimulateWith { choice: Choice::Only(Engine::CpuF32), gpu: None };
     source.states(a.every, a.until, sim, &mut Progress::interruptible(a.quiet), |i, params, s| {
@@ -80,6 +74,17 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     if paths.is_empty() {
         bail!("no states to write frames of");
     }
+    // The frames and images of an earlier, longer set are not these frames' (`render`
+    // of the folder would take them for more); those of these frames are kept to resume.
+    let mut manifest = Manifest::load(out)?;
+    let ours: Vec<PathBuf> = paths.iter().flat_map(|p| [p.clone(), image_path(p)]).collect();
+    let is_frame = |name: &str| name.starts_with("frame_") && (name.ends_with(".pov") || name.ends_with(".png"));
+    let removed = manifest.remove_except(&ours, &is_frame)?;
+    if removed > 0 {
+        note!("note: removed {removed} frames and images an earlier sphview run wrote into {}", out.display());
+    }
+    ours.iter().for_each(|p| manifest.add(p, false));
+    manifest.save()?;
     Ok(Frames { paths, fps, changed })
 }
 

@@ -5,6 +5,7 @@ use crate::scene::Scene;
 use crate::study::error::{self, ErrorStudy, Knob, Row};
 use crate::study::{plot, stability};
 use clap::{Args, Subcommand, ValueEnum};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -52,19 +53,19 @@ pub struct ErrorArgs {
     #[arg(long, default_value = "study-error")]
     pub out: PathBuf,
     /// Simulated time of every case, s.
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.4, value_parser = super::bounds::positive)]
     pub until: f64,
-    /// Sample times in (0, until].
-    #[arg(long, default_value_t = 8)]
+    /// Sample times in (0, until] (1 to 1000).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 8, value_parser = super::bounds::count::<usize>(1..=1000))]
     pub samples: usize,
     /// Knobs to sweep, comma-separated (default: all; backend needs a GPU adapter).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub knobs: Vec<KnobArg>,
     /// Time-step factors of the dt series.
-    #[arg(long, value_delimiter = ',', default_value = "1,0.5,0.25")]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "1,0.5,0.25", value_parser = super::bounds::closed(1e-3, 10.0))]
     pub dt_factors: Vec<f64>,
     /// Spacing factors of the resolution series (≥ 1).
-    #[arg(long, value_delimiter = ',', default_value = "2,1.5,1")]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "2,1.5,1", value_parser = super::bounds::closed(1.0, 16.0))]
     pub spacing_factors: Vec<f64>,
 }
 
@@ -120,7 +121,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
         "profile m",
         "density"
     )?;
-    // The callback cannot fail: a failed write of a row is kept and reported after.
+    // A failed write of a row (a closed stdout) stops the study; it is reported after.
     let mut failed_write = None;
     let rows = error::run(&study, ctx.as_ref(), &mut |r: &Row| {
         let line = outln!(
@@ -134,8 +135,12 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
             r.density,
             r.unstable.as_ref().map_or(String::new(), |w| format!("  unstable {w}"))
         );
-        if let Err(e) = line {
-            failed_write.get_or_insert(e);
+        match line {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failed_write = Some(e);
+                ControlFlow::Break(())
+            }
         }
     })?;
     if let Some(e) = failed_write {
@@ -168,7 +173,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
         stability::MAX_DENSITY_RATIO,
         stability::ENERGY_GROWTH
     )?;
-    // As in the error study: a failed write of a row is kept and reported after.
+    // As in the error study: a failed write of a row stops it and is reported after.
     let mut failed_write = None;
     let rows = stability::run(&cases, ctx.as_ref(), &mut |o| {
         let result = match (&o.failure, &o.nonphysical) {
@@ -184,8 +189,12 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
             o.steps,
             o.wall_s
         );
-        if let Err(e) = line {
-            failed_write.get_or_insert(e);
+        match line {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failed_write = Some(e);
+                ControlFlow::Break(())
+            }
         }
     })?;
     if let Some(e) = failed_write {

@@ -2,7 +2,7 @@
 //! break against Martin & Moyce and Koshizuka & Oka, and the hydrostatic tank.
 
 use crate::scene::Scene;
-use crate::study::validate::{self, DAM_BREAK_SCENE, T_COMPARED, TANK_SCENE};
+use crate::study::validate::{self, DAM_BREAK_SCENE, TANK_SCENE};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ pub struct ValidateArgs {
     #[arg(long, default_value = "dam-break-front.png")]
     pub plot: PathBuf,
     /// Run until this T = t √(2g/a).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3.0, value_parser = super::bounds::positive)]
     pub until: f64,
 }
 
@@ -30,9 +30,6 @@ fn scene(path: Option<&PathBuf>, builtin: &str, name: &str) -> anyhow::Result<Sc
 }
 
 pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
-    if !(a.until.is_finite() && a.until > 0.0) {
-        anyhow::bail!("--until must be a time > 0, got {}", a.until);
-    }
     let dam = scene(a.dam_break.as_ref(), DAM_BREAK_SCENE, "<built-in validation-dam-break-2d.toml>")?;
     let r = validate::dam_break(&dam, a.until, 20)?;
     outln!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a)?;
@@ -40,7 +37,7 @@ pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
     for s in r.samples.iter().step_by(5) {
         outln!("{:>8.3} {:>8.3} {:>12.3e}", s.t, s.z, s.energy_gain)?;
     }
-    outln!("front RMS error for T ≤ {T_COMPARED} (units of a):")?;
+    outln!("front RMS error for T ≤ {:.3} (units of a):", r.compared_to)?;
     outln!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce)?;
     outln!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka)?;
     outln!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain)?;

@@ -3,6 +3,7 @@
 //! the loader can name its line.
 
 use super::{Eos, Scene, Seg, VMax, Viscosity, init};
+use crate::number::short;
 
 type Fail = (Vec<Seg>, String);
 type Check = Result<(), Fail>;
@@ -20,23 +21,27 @@ fn join(path: &[Seg], seg: Seg) -> Vec<Seg> {
 use Seg::{Index as I, Key as K};
 
 fn finite(path: &[Seg], v: f64) -> Check {
-    if v.is_finite() { Ok(()) } else { Err(fail(path, format!("must be a finite number, got {v}"))) }
+    if v.is_finite() { Ok(()) } else { Err(fail(path, format!("must be a finite number, got {}", short(v)))) }
 }
 
 fn positive(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v > 0.0 { Ok(()) } else { Err(fail(path, format!("must be > 0, got {v}"))) }
+    if v > 0.0 { Ok(()) } else { Err(fail(path, format!("must be > 0, got {}", short(v)))) }
 }
 
 fn non_negative(path: &[Seg], v: f64) -> Check {
     finite(path, v)?;
-    if v >= 0.0 { Ok(()) } else { Err(fail(path, format!("must be ≥ 0, got {v}"))) }
+    if v >= 0.0 { Ok(()) } else { Err(fail(path, format!("must be ≥ 0, got {}", short(v)))) }
 }
 
 /// lo ≤ v < hi.
 fn half_open(path: &[Seg], v: f64, lo: f64, hi: f64) -> Check {
     finite(path, v)?;
-    if (lo..hi).contains(&v) { Ok(()) } else { Err(fail(path, format!("must be in [{lo}, {hi}), got {v}"))) }
+    if (lo..hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(fail(path, format!("must be in [{}, {}), got {}", short(lo), short(hi), short(v))))
+    }
 }
 
 /// A point of the scene's dimension, padded with z = 0 in 2D.
@@ -52,6 +57,12 @@ pub(crate) fn point(path: &[Seg], v: &[f64], dim: u32) -> Result<[f64; 3], Fail>
 
 /// The largest particle count a scene may ask for (memory, not physics, is the limit).
 pub const MAX_PARTICLES: u64 = 50_000_000;
+/// The most steps a run may be asked for at once (a scene's duration, `--until`,
+/// `--at`): 350 times the longest shipped scene (thesis-2d, 1.8e5 steps).
+pub const MAX_STEPS: u64 = 100_000_000;
+/// The most lattice sites the shapes' own boxes may hold (what filling them costs): a
+/// ball fills about half its box, and overlapping shapes each walk their own.
+pub const MAX_LATTICE_SITES: u64 = 4 * MAX_PARTICLES;
 /// The most grid cells (of side = kernel support) over the container: 2²⁷, half a GiB
 /// of cell ranges, well inside u32 indices on the CPU and the GPU.
 pub const MAX_CELLS: u64 = 1 << 27;
@@ -67,7 +78,14 @@ pub(super) fn validate(s: &Scene) -> Check {
     positive(&[K("duration")], s.duration)?;
     positive(&[K("dt")], s.dt)?;
     if s.dt > s.duration {
-        return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", s.dt, s.duration)));
+        return Err(fail(&[K("dt")], format!("{} s is longer than the duration {} s", short(s.dt), short(s.duration))));
+    }
+    let steps = s.duration / s.dt;
+    if steps > MAX_STEPS as f64 {
+        return Err(fail(
+            &[K("duration")],
+            format!("{} s is {} steps of dt, over the limit of {MAX_STEPS}", short(s.duration), short(steps)),
+        ));
     }
     positive(&[K("output_rate")], s.output_rate)?;
     if let VMax::Limit(v) = s.v_max {
@@ -80,7 +98,10 @@ pub(super) fn validate(s: &Scene) -> Check {
     let hi = point(&join(&cp, K("max")), &c.max, dim)?;
     for k in 0..dim as usize {
         if hi[k] <= lo[k] {
-            return Err(fail(&join(&cp, K("max")), format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k])));
+            return Err(fail(
+                &join(&cp, K("max")),
+                format!("component {k} ({}) must exceed min's ({})", short(hi[k]), short(lo[k])),
+            ));
         }
     }
     non_negative(&join(&cp, K("corner_radius")), c.corner_radius)?;
@@ -88,7 +109,7 @@ pub(super) fn validate(s: &Scene) -> Check {
     if c.corner_radius > shortest_half {
         return Err(fail(
             &join(&cp, K("corner_radius")),
-            format!("{} exceeds half the shortest side ({shortest_half})", c.corner_radius),
+            format!("{} exceeds half the shortest side ({})", short(c.corner_radius), short(shortest_half)),
         ));
     }
 
@@ -100,7 +121,9 @@ pub(super) fn validate(s: &Scene) -> Check {
         return Err(fail(
             &join(&sph, K("h")),
             format!(
-                "a kernel support of {support} m makes {cells:.3e} grid cells over the container, over the limit of {MAX_CELLS}"
+                "a kernel support of {} m makes {} grid cells over the container, over the limit of {MAX_CELLS}",
+                short(support),
+                short(cells)
             ),
         ));
     }
@@ -111,7 +134,7 @@ pub(super) fn validate(s: &Scene) -> Check {
             positive(&join(&eos, K("b")), b)?;
             finite(&join(&eos, K("gamma")), gamma)?;
             if gamma < 1.0 {
-                return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {gamma}")));
+                return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {}", short(gamma))));
             }
         }
     }
@@ -132,17 +155,23 @@ pub(super) fn validate(s: &Scene) -> Check {
     validate_fluid(s, dim, (lo, hi))
 }
 
-fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {
+fn keyframes(path: &[Seg], frames: &[Vec<f64>], what: &str) -> Check {
     if frames.is_empty() {
         return Err(fail(path, format!("needs at least one [time, {what}] keyframe")));
     }
     let mut last = f64::NEG_INFINITY;
-    for (i, [t, v]) in frames.iter().copied().enumerate() {
+    for (i, frame) in frames.iter().enumerate() {
         let p = join(path, I(i));
+        let &[t, v] = frame.as_slice() else {
+            return Err(fail(&p, format!("must be [time, {what}], 2 numbers, got {}", frame.len())));
+        };
         finite(&p, t)?;
         finite(&p, v)?;
         if t < last {
-            return Err(fail(&p, format!("keyframe time {t} comes before the previous one ({last})")));
+            return Err(fail(
+                &p,
+                format!("keyframe time {} comes before the previous one ({})", short(t), short(last)),
+            ));
         }
         last = t;
     }
@@ -158,7 +187,10 @@ fn validate_timeline(s: &Scene, dim: u32) -> Check {
         finite(&join(&p, K("start")), cf.start)?;
         finite(&join(&p, K("end")), cf.end)?;
         if cf.end <= cf.start {
-            return Err(fail(&join(&p, K("end")), format!("{} must be after start ({})", cf.end, cf.start)));
+            return Err(fail(
+                &join(&p, K("end")),
+                format!("{} must be after start ({})", short(cf.end), short(cf.start)),
+            ));
         }
         finite(&join(&p, K("force")), cf.force)?;
         positive(&join(&p, K("radius")), cf.radius)?;
@@ -177,8 +209,9 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
         return Err(fail(
             &join(&fp, K("spacing")),
             format!(
-                "the kernel support ({support} m) spans more than {MAX_SUPPORT_SPACINGS} spacings ({} m): choose h ≈ 2–4 spacings",
-                f.spacing
+                "the kernel support ({} m) spans more than {MAX_SUPPORT_SPACINGS} spacings ({} m): choose h ≈ 2–4 spacings",
+                short(support),
+                short(f.spacing)
             ),
         ));
     }
@@ -220,7 +253,7 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
             if hi[k] <= lo[k] {
                 return Err(fail(
                     &join(&p, K("max")),
-                    format!("component {k} ({}) must exceed min's ({})", hi[k], lo[k]),
+                    format!("component {k} ({}) must exceed min's ({})", short(hi[k]), short(lo[k])),
                 ));
             }
         }
@@ -228,15 +261,20 @@ fn validate_fluid(s: &Scene, dim: u32, (cmin, cmax): ([f64; 3], [f64; 3])) -> Ch
             return Err(fail(&p, "the block reaches outside the container"));
         }
     }
-    let estimate = init::lattice_bound(s);
-    if estimate > MAX_PARTICLES {
+    // Filling costs the shapes' own sites; they are bounded before any is visited, and
+    // the count (each site once, however many shapes hold it) stops at the limit.
+    let sites = init::lattice_bound(s);
+    if sites > MAX_LATTICE_SITES {
         return Err(fail(
             &join(&fp, K("spacing")),
-            format!("would make up to {estimate} particles, over the limit of {MAX_PARTICLES}"),
+            format!("the shapes' boxes hold {sites} lattice sites, over the limit of {MAX_LATTICE_SITES}"),
         ));
     }
-    if init::particle_count(s) == 0 {
-        return Err(fail(&fp, "no particles: the shapes hold no lattice point at this spacing"));
+    match init::count_up_to(s, MAX_PARTICLES) {
+        0 => Err(fail(&fp, "no particles: the shapes hold no lattice point at this spacing")),
+        n if n > MAX_PARTICLES => {
+            Err(fail(&join(&fp, K("spacing")), format!("makes more than {MAX_PARTICLES} particles, the limit")))
+        }
+        _ => Ok(()),
     }
-    Ok(())
 }
