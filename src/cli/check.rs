@@ -30,8 +30,9 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     outln!("mass           {:.6e} kg", p.mass)?;
     outln!("rest density   {:.6e}", p.rest_density)?;
     match p.eos {
-        Eos::Linear { k } => outln!("eos            linear, k = {k}")?,
-        Eos::Tait { b, gamma } => outln!("eos            tait, B = {b}, γ = {gamma}")?,
+        Some(Eos::Linear { k }) => outln!("eos            linear, k = {k}")?,
+        Some(Eos::Tait { b, gamma }) => outln!("eos            tait, B = {b}, γ = {gamma}")?,
+        None => outln!("eos            none (DFSPH: incompressible)")?,
     }
     outln!("sound speed    {:.4} m/s", p.speed_of_sound)?;
     match p.viscosity {

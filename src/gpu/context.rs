@@ -19,6 +19,8 @@ pub enum GpuError {
     Limit { what: String, needed: u64, limit: &'static str, max: u64 },
     #[error("GPU error: {0}")]
     Wgpu(String),
+    #[error("the GPU solver does not run DFSPH yet (sph.solver = \"dfsph\"): use --backend cpu")]
+    Unsupported,
     #[error(transparent)]
     Surface(#[from] crate::surface::SurfaceError),
 }

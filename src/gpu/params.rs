@@ -65,8 +65,10 @@ impl Sim {
         let c = p.container.cast::<f32>();
         let inner = c.inner();
         let (eos_k, eos_gamma) = match p.eos {
-            Eos::Linear { k } => (k, 1.0),
-            Eos::Tait { b, gamma } => (b, gamma),
+            Some(Eos::Linear { k }) => (k, 1.0),
+            Some(Eos::Tait { b, gamma }) => (b, gamma),
+            // The GPU refuses DFSPH scenes (gpu::solver); no pressure from an EOS.
+            None => (0.0, 1.0),
         };
         let (mu, alpha, beta, eta2) = match p.viscosity {
             scene::Viscosity::Laplacian { mu } => (mu, 0.0, 0.0, 0.0),

@@ -98,6 +98,9 @@ impl GpuSolver {
     }
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
+        if params.dfsph.is_some() {
+            return Err(GpuError::Unsupported);
+        }
         let buffers = SolverBuffers::new(&ctx, &params, points, slots)?;
         let spec = Specialisation { neighbour_slots: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);

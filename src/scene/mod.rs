@@ -169,7 +169,17 @@ pub struct Sph {
     /// `"muller"` (default) or `"bspline"`.
     #[serde(default)]
     pub kernel: KernelSet,
-    pub eos: Eos,
+    /// `"wcsph"` (default): weakly compressible, pressure from `eos`; `"dfsph"`:
+    /// divergence-free SPH, pressure from two solves per step and a CFL time step
+    /// (docs/model.md, incompressible solver).
+    #[serde(default)]
+    pub solver: SolverKind,
+    /// The equation of state: required by WCSPH, refused with DFSPH (which has none).
+    #[serde(default)]
+    pub eos: Option<Eos>,
+    /// DFSPH's tolerances, iteration cap and time-step rule (only with `solver = "dfsph"`).
+    #[serde(default)]
+    pub dfsph: Option<Dfsph>,
     /// `"clamp"` (default): pressures below zero are set to zero; `"keep"`: the equation
     /// of state's negative pressures act as attraction. Free-surface particles have too
     /// few neighbours, so their density is low and, kept, their negative pressure pulls
@@ -203,6 +213,66 @@ pub enum NegativePressure {
     #[default]
     Clamp,
     Keep,
+}
+
+/// How pressure is found (docs/model.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolverKind {
+    /// Weakly compressible: pressure from the equation of state, a fixed dt.
+    #[default]
+    Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2015, 2017).
+    Dfsph,
+}
+
+/// DFSPH's settings (docs/model.md, incompressible solver); every field has a default.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Dfsph {
+    /// The density solve stops when the mean compression (ρ* − ρ0)/ρ0 is below this
+    /// (default 0.001, 0.1 %).
+    #[serde(default = "default_density_error")]
+    pub density_error: f64,
+    /// The divergence solve stops when the mean dρ/dt · dt/ρ0 is below this (default 0.001).
+    #[serde(default = "default_divergence_error")]
+    pub divergence_error: f64,
+    /// The most iterations of either solve per step (default 100); a solve that
+    /// reaches it is counted and reported.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u32,
+    /// The CFL number λ of dt = λ · spacing / max |v| (default 0.4), within
+    /// [`dt_min`](Self::dt_min), the scene's `dt`.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// The smallest time step, s (default the scene's `dt` / 100).
+    #[serde(default)]
+    pub dt_min: Option<f64>,
+}
+
+fn default_density_error() -> f64 {
+    0.001
+}
+fn default_divergence_error() -> f64 {
+    0.001
+}
+fn default_max_iterations() -> u32 {
+    100
+}
+fn default_cfl() -> f64 {
+    0.4
+}
+
+impl Default for Dfsph {
+    fn default() -> Self {
+        Self {
+            density_error: default_density_error(),
+            divergence_error: default_divergence_error(),
+            max_iterations: default_max_iterations(),
+            cfl: default_cfl(),
+            dt_min: None,
+        }
+    }
 }
 
 /// The kernel family (docs/model.md, kernels); the discriminant is the shaders'

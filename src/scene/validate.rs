@@ -2,7 +2,7 @@
 //! shapes lie inside the container and hold particles. Errors carry the field's path so
 //! the loader can name its line.
 
-use super::{Eos, Scene, Seg, VMax, Viscosity, init};
+use super::{Eos, Scene, Seg, SolverKind, VMax, Viscosity, init};
 
 type Fail = (Vec<Seg>, String);
 type Check = Result<(), Fail>;
@@ -105,19 +105,34 @@ pub(super) fn validate(s: &Scene) -> Check {
         ));
     }
     let eos = join(&sph, K("eos"));
-    match s.sph.eos {
-        Eos::Linear { k } => positive(&join(&eos, K("k")), k)?,
-        Eos::Tait { b, gamma } => {
+    match (s.sph.solver, &s.sph.eos) {
+        (SolverKind::Wcsph, None) => {
+            return Err(fail(&eos, "missing: the WCSPH solver needs an equation of state (or set sph.solver = \"dfsph\")"));
+        }
+        (SolverKind::Dfsph, Some(_)) => {
+            return Err(fail(&eos, "DFSPH has no equation of state (its pressure comes from the solves): remove it"));
+        }
+        (_, Some(Eos::Linear { k })) => positive(&join(&eos, K("k")), *k)?,
+        (_, Some(Eos::Tait { b, gamma })) => {
+            let (b, gamma) = (*b, *gamma);
             positive(&join(&eos, K("b")), b)?;
             finite(&join(&eos, K("gamma")), gamma)?;
             if gamma < 1.0 {
                 return Err(fail(&join(&eos, K("gamma")), format!("must be ≥ 1, got {gamma}")));
             }
         }
+        (SolverKind::Dfsph, None) => {}
     }
+    validate_dfsph(s, &sph)?;
     let visc = join(&sph, K("viscosity"));
     match s.sph.viscosity {
         Viscosity::Laplacian { mu } => non_negative(&join(&visc, K("mu")), mu)?,
+        Viscosity::Monaghan { .. } if s.sph.solver == SolverKind::Dfsph => {
+            return Err(fail(
+                &visc,
+                "DFSPH takes kind = \"laplacian\" (Monaghan's artificial viscosity needs a speed of sound)",
+            ));
+        }
         Viscosity::Monaghan { alpha, beta, eta2 } => {
             non_negative(&join(&visc, K("alpha")), alpha)?;
             non_negative(&join(&visc, K("beta")), beta)?;
@@ -130,6 +145,28 @@ pub(super) fn validate(s: &Scene) -> Check {
 
     validate_timeline(s, dim)?;
     validate_fluid(s, dim, (lo, hi))
+}
+
+fn validate_dfsph(s: &Scene, sph: &[Seg]) -> Check {
+    let path = join(sph, K("dfsph"));
+    let Some(d) = &s.sph.dfsph else { return Ok(()) };
+    if s.sph.solver != SolverKind::Dfsph {
+        return Err(fail(&path, "only with sph.solver = \"dfsph\""));
+    }
+    for (key, v) in [("density_error", d.density_error), ("divergence_error", d.divergence_error)] {
+        half_open(&join(&path, K(key)), v, 1e-9, 0.5)?;
+    }
+    if !(1..=10_000).contains(&d.max_iterations) {
+        return Err(fail(&join(&path, K("max_iterations")), format!("must be in 1 … 10000, got {}", d.max_iterations)));
+    }
+    half_open(&join(&path, K("cfl")), d.cfl, 1e-3, 1.0)?;
+    if let Some(dt_min) = d.dt_min {
+        positive(&join(&path, K("dt_min")), dt_min)?;
+        if dt_min > s.dt {
+            return Err(fail(&join(&path, K("dt_min")), format!("{dt_min} s exceeds the largest step dt = {} s", s.dt)));
+        }
+    }
+    Ok(())
 }
 
 fn keyframes(path: &[Seg], frames: &[[f64; 2]], what: &str) -> Check {

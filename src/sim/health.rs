@@ -205,11 +205,13 @@ fn magnitudes(p: &Params) -> Vec<(&'static str, f64)> {
         }
         KernelSet::Bspline => (bspline_constant(p.dim, p.h), bspline_constant(p.dim, p.h)),
     };
-    let pressure = match p.eos {
-        Eos::Linear { k } => k * p.rest_density,
-        Eos::Tait { b, .. } => b,
-    };
     let extent = p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
+    let pressure = match p.eos {
+        Some(Eos::Linear { k }) => k * p.rest_density,
+        Some(Eos::Tait { b, .. }) => b,
+        // DFSPH: the hydrostatic pressure of a column as tall as the box.
+        None => p.rest_density * strongest_force(p) * 2.0 * extent,
+    };
     vec![
         ("particle mass", p.mass),
         ("rest density", p.rest_density),

@@ -213,3 +213,21 @@ pub fn lattice_kernel_sum(kernels: &Kernels<f64>, spacing: f64) -> f64 {
     }
     sum
 }
+
+/// The neighbours of a particle deep inside the initial lattice: the lattice points
+/// within the support, itself excluded.
+pub fn lattice_neighbours<R: Real>(kernels: &Kernels<R>, spacing: f64) -> usize {
+    let s = kernels.support.f64();
+    let reach = (s / spacing).ceil() as i64;
+    let zr = if kernels.dim == 3 { reach } else { 0 };
+    let mut count = 0;
+    for k in -zr..=zr {
+        for j in -reach..=reach {
+            for i in -reach..=reach {
+                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
+                count += usize::from(r2 < s * s && r2 > 0.0);
+            }
+        }
+    }
+    count
+}

@@ -1,7 +1,7 @@
 //! The resolved simulation parameters of a scene: everything the solvers need, derived
 //! once, with the derivations documented.
 
-use crate::scene::{Eos, KernelSet, NegativePressure, PressureForce, Scene, VMax, Viscosity};
+use crate::scene::{Dfsph, Eos, KernelSet, NegativePressure, PressureForce, Scene, SolverKind, VMax, Viscosity};
 use crate::sim::container::{RoundedBox, restitution};
 use crate::sim::kernels::{Kernels, lattice_kernel_sum};
 use crate::sim::timeline::Schedule;
@@ -19,9 +19,13 @@ pub struct Params {
     pub mass: f64,
     /// Rest density ρ0.
     pub rest_density: f64,
-    pub eos: Eos,
+    /// The equation of state (WCSPH); `None` with DFSPH.
+    pub eos: Option<Eos>,
+    /// DFSPH's settings, with `dt_min` resolved; `None` with WCSPH.
+    pub dfsph: Option<Dfsph>,
     pub negative_pressure: NegativePressure,
-    /// Speed of sound c: √k (linear) or √(Bγ/ρ0) (Tait, at rest).
+    /// Speed of sound c: √k (linear) or √(Bγ/ρ0) (Tait, at rest); 0 with DFSPH (the
+    /// fluid is incompressible).
     pub speed_of_sound: f64,
     pub viscosity: Viscosity,
     pub pressure_force: PressureForce,
@@ -57,9 +61,14 @@ impl Params {
             (None, None) => unreachable!("validation requires particle_mass or rest_density"),
         };
         let speed_of_sound = match s.sph.eos {
-            Eos::Linear { k } => k.sqrt(),
-            Eos::Tait { b, gamma } => (b * gamma / rest_density).sqrt(),
+            Some(Eos::Linear { k }) => k.sqrt(),
+            Some(Eos::Tait { b, gamma }) => (b * gamma / rest_density).sqrt(),
+            None => 0.0,
         };
+        let dfsph = (s.sph.solver == SolverKind::Dfsph).then(|| {
+            let d = s.sph.dfsph.clone().unwrap_or_default();
+            Dfsph { dt_min: Some(d.dt_min.unwrap_or(s.dt / 100.0)), ..d }
+        });
         let c = &s.container;
         let pad = |v: &[f64]| [v[0], v[1], v.get(2).copied().unwrap_or(0.0)];
         Self {
@@ -70,6 +79,7 @@ impl Params {
             mass,
             rest_density,
             eos: s.sph.eos.clone(),
+            dfsph,
             negative_pressure: s.sph.negative_pressure,
             speed_of_sound,
             viscosity: s.sph.viscosity.clone(),

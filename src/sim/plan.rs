@@ -5,7 +5,7 @@
 //! prints the plan and `bench` times its GPU passes.
 
 use crate::scene::KernelSet;
-use crate::scene::{Eos, PressureForce, Viscosity};
+use crate::scene::{Eos, PressureForce, SolverKind, Viscosity};
 use crate::sim::params::Params;
 
 /// A stage of the step, in the order the step runs them.
@@ -15,9 +15,22 @@ pub enum Stage {
     /// scatter (src/sim/cpu/grid.rs; on the GPU grid.rs, prefix_sum.rs, scatter.rs).
     Grid,
     Density,
+    /// DFSPH: the gradients the solves reuse and each particle's factor α.
+    Factor,
+    /// DFSPH: the divergence solve, dρ/dt → 0 (on the velocities the step starts with).
+    Divergence,
+    /// The accelerations (for DFSPH those other than pressure).
     Forces,
     /// Leapfrog, v_max, friction, collision and wall response.
     Integrate,
+    /// DFSPH: the CFL time step.
+    TimeStep,
+    /// DFSPH: v* = v + dt a.
+    Predict,
+    /// DFSPH: the density solve, ρ* → ρ0.
+    Pressure,
+    /// DFSPH: v_max, friction, x += dt v, collision and wall response.
+    Advect,
 }
 
 impl Stage {
@@ -28,6 +41,10 @@ impl Stage {
             Stage::Density => &[GpuPass::Density],
             Stage::Forces => &[GpuPass::Forces],
             Stage::Integrate => &[GpuPass::Integrate],
+            // The GPU does not run DFSPH yet (GpuSolver refuses its scenes).
+            Stage::Factor | Stage::Divergence | Stage::TimeStep | Stage::Predict | Stage::Pressure | Stage::Advect => {
+                &[]
+            }
         }
     }
 }
@@ -99,6 +116,8 @@ pub struct Pass {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
+    /// WCSPH or DFSPH (the stages differ).
+    pub solver: SolverKind,
     pub features: Features,
     pub passes: Vec<Pass>,
 }
@@ -114,16 +133,20 @@ impl Plan {
                 Viscosity::Laplacian { .. } => ViscosityTerm::Laplacian,
                 Viscosity::Monaghan { .. } => ViscosityTerm::Monaghan,
             },
-            tait: matches!(p.eos, Eos::Tait { .. }),
+            tait: matches!(p.eos, Some(Eos::Tait { .. })),
             central_force: !central.is_empty(),
             friction: central.iter().any(|c| c.friction > 0.0),
             v_max: p.v_max.is_some(),
             symmetric_pressure: p.pressure_force == PressureForce::Symmetric,
             wall_density: p.wall_density,
         };
-        let mut forces = vec![if f.symmetric_pressure { "symmetric pressure" } else { "müller pressure" }];
-        if f.wall_density {
-            forces.push("wall pressure");
+        let dfsph = p.dfsph.is_some();
+        let mut forces = Vec::new();
+        if !dfsph {
+            forces.push(if f.symmetric_pressure { "symmetric pressure" } else { "müller pressure" });
+            if f.wall_density {
+                forces.push("wall pressure");
+            }
         }
         match f.viscosity {
             ViscosityTerm::None => {}
@@ -142,17 +165,39 @@ impl Plan {
             integrate.push("friction");
         }
         integrate.push("collide");
-        let mut density = vec![if f.tait { "tait eos" } else { "linear eos" }];
+        let mut density = match (dfsph, f.tait) {
+            (true, _) => vec!["kernel sum"],
+            (false, true) => vec!["tait eos"],
+            (false, false) => vec!["linear eos"],
+        };
         if f.wall_density {
             density.insert(0, "wall density");
         }
-        let passes = vec![
-            Pass { stage: Stage::Grid, terms: vec!["cell index", "count", "prefix sum", "scatter"] },
-            Pass { stage: Stage::Density, terms: density },
-            Pass { stage: Stage::Forces, terms: forces },
-            Pass { stage: Stage::Integrate, terms: integrate },
-        ];
-        Self { features: f, passes }
+        let grid = Pass { stage: Stage::Grid, terms: vec!["cell index", "count", "prefix sum", "scatter"] };
+        let passes = if dfsph {
+            let walls = |t: &'static str| if f.wall_density { vec![t, "walls"] } else { vec![t] };
+            integrate[0] = "x += dt v";
+            vec![
+                grid,
+                Pass { stage: Stage::Density, terms: density },
+                Pass { stage: Stage::Factor, terms: walls("α") },
+                Pass { stage: Stage::Divergence, terms: walls("jacobi, warm start") },
+                Pass { stage: Stage::Forces, terms: forces },
+                Pass { stage: Stage::TimeStep, terms: vec!["cfl"] },
+                Pass { stage: Stage::Predict, terms: vec!["v += dt a"] },
+                Pass { stage: Stage::Pressure, terms: walls("jacobi, warm start") },
+                Pass { stage: Stage::Advect, terms: integrate },
+            ]
+        } else {
+            vec![
+                grid,
+                Pass { stage: Stage::Density, terms: density },
+                Pass { stage: Stage::Forces, terms: forces },
+                Pass { stage: Stage::Integrate, terms: integrate },
+            ]
+        };
+        let solver = if dfsph { SolverKind::Dfsph } else { SolverKind::Wcsph };
+        Self { solver, features: f, passes }
     }
 
     /// The GPU passes of a step, in order.
@@ -169,8 +214,9 @@ impl Plan {
     pub fn describe(&self) -> Vec<String> {
         let f = &self.features;
         let mut out = vec![format!(
-            "{}D, {:?} kernels{}",
+            "{}D, {:?}, {:?} kernels{}",
             f.dim,
+            self.solver,
             f.kernel,
             if f.central_force { ", central-force phase" } else { "" }
         )];

@@ -91,10 +91,10 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
     }
     for f in [1.0, 10.0, 100.0, 1000.0] {
         let s = variant(&b, "eos", |s| {
-            s.sph.eos = match s.sph.eos {
+            s.sph.eos = s.sph.eos.as_ref().map(|e| match *e {
                 Eos::Linear { k } => Eos::Linear { k: k * f },
                 Eos::Tait { b, gamma } => Eos::Tait { b: b * f, gamma },
-            }
+            })
         })?;
         push("EOS stiffness", format!("× {f}"), s, None);
     }
@@ -116,7 +116,7 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
     push("v_max", "off".into(), variant(&b, "v_max", |s| s.v_max = VMax::Off)?, None);
     let stiff = |s: &mut Scene| {
         s.v_max = VMax::Off;
-        if let Eos::Tait { b, .. } = &mut s.sph.eos {
+        if let Some(Eos::Tait { b, .. }) = &mut s.sph.eos {
             *b *= 1000.0;
         }
     };
@@ -200,8 +200,10 @@ pub fn internal_energy(p: &Params, density: &[f32]) -> f64 {
             }
             p.mass
                 * match p.eos {
-                    Eos::Linear { k } => k * ((r / rho0).ln() + rho0 / r - 1.0),
-                    Eos::Tait { b, gamma } => {
+                    Some(Eos::Linear { k }) => k * ((r / rho0).ln() + rho0 / r - 1.0),
+                    // DFSPH holds the density: no energy is stored in compression.
+                    None => 0.0,
+                    Some(Eos::Tait { b, gamma }) => {
                         b * ((r.powf(gamma - 1.0) - rho0.powf(gamma - 1.0)) / ((gamma - 1.0) * rho0.powf(gamma))
                             + 1.0 / r
                             - 1.0 / rho0)

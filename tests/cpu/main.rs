@@ -10,6 +10,7 @@
 mod support;
 
 mod container;
+mod dfsph;
 mod grid;
 mod imports;
 mod kernels;

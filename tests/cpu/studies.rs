@@ -137,7 +137,7 @@ fn internal_energy_is_the_integral_of_p_over_rho_squared() {
     let rho = 1.05 * p.rest_density;
     // Trapezoid rule over [ρ0, ρ] of p(ρ')/ρ'² with the scene's Tait law.
     let (b, gamma) = match p.eos {
-        sphview::scene::Eos::Tait { b, gamma } => (b, gamma),
+        Some(sphview::scene::Eos::Tait { b, gamma }) => (b, gamma),
         _ => unreachable!("the base scene is Tait"),
     };
     let f = |r: f64| b * ((r / p.rest_density).powf(gamma) - 1.0) / (r * r);

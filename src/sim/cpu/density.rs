@@ -282,8 +282,9 @@ impl<R: Real> Consts<R> {
     #[inline]
     pub fn pressure(&self, rho: R) -> R {
         let p = match self.eos {
-            CpuEos::Linear { k } => k * (rho - self.rest_density),
-            CpuEos::Tait { b, gamma } => b * ((rho / self.rest_density).powf(gamma) - R::one()),
+            Some(CpuEos::Linear { k }) => k * (rho - self.rest_density),
+            Some(CpuEos::Tait { b, gamma }) => b * ((rho / self.rest_density).powf(gamma) - R::one()),
+            None => R::zero(),
         };
         if self.clamp_negative { p.max(R::zero()) } else { p }
     }

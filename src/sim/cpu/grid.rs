@@ -157,6 +157,7 @@ pub struct SortBuffers<R> {
     pos: Vec<Vec3<R>>,
     vel: Vec<Vec3<R>>,
     id: Vec<u32>,
+    warm: Vec<[R; 2]>,
 }
 
 /// Sorts the particles into cell order (stable, so deterministic) and fills the cell
@@ -202,4 +203,9 @@ pub fn build_with<R: Real>(grid: &mut Grid, p: &mut Particles<R>, b: &mut SortBu
     std::mem::swap(&mut p.pos, &mut b.pos);
     std::mem::swap(&mut p.vel, &mut b.vel);
     std::mem::swap(&mut p.id, &mut b.id);
+    if !p.warm.is_empty() {
+        b.warm.resize(n, [R::zero(); 2]);
+        b.warm.par_iter_mut().zip(keys).for_each(|(w, &key)| *w = p.warm[key as u32 as usize]);
+        std::mem::swap(&mut p.warm, &mut b.warm);
+    }
 }

@@ -23,24 +23,47 @@ pub struct Io<'a, R> {
 pub fn run<R: Real>(io: Io<R>) {
     let Io { k, env, accel, pos, vel, first } = io;
     let kick = if first { k.dt * R::c(0.5) } else { k.dt };
-    let friction = env.central.and_then(|c| {
-        (c.friction > 0.0).then(|| (Vec3::<R>::from_f64(c.centre), R::c(c.radius), R::one() - R::c(c.friction)))
-    });
+    let friction = Friction::of(env);
     pos.par_iter_mut().zip(vel.par_iter_mut()).zip(accel.par_iter()).for_each(|((x, v), a)| {
-        let mut nv = *v + *a * kick;
-        if let Some(vmax) = k.v_max {
-            let s2 = nv.norm2();
-            if s2 > vmax * vmax {
-                nv = nv * (vmax / s2.sqrt());
-            }
-        }
-        if let Some((c, radius, keep)) = friction
-            && (*x - c).norm2() <= radius * radius
-        {
-            nv = nv * keep;
-        }
-        let (nx, nv) = k.container.advance(&k.wall, *x, nv, k.dt);
-        *x = nx;
-        *v = nv;
+        let nv = limit(k, friction, *x, *v + *a * kick);
+        (*x, *v) = k.container.advance(&k.wall, *x, nv, k.dt);
     });
+}
+
+/// The central force's friction while it acts: centre, radius and the share of the
+/// velocity kept.
+#[derive(Clone, Copy, Debug)]
+pub struct Friction<R> {
+    centre: Vec3<R>,
+    radius: R,
+    keep: R,
+}
+
+impl<R: Real> Friction<R> {
+    pub fn of(env: &Environment) -> Option<Self> {
+        env.central.and_then(|c| {
+            (c.friction > 0.0).then(|| Self {
+                centre: Vec3::from_f64(c.centre),
+                radius: R::c(c.radius),
+                keep: R::one() - R::c(c.friction),
+            })
+        })
+    }
+}
+
+/// A new velocity at `x` after the terminal-velocity cap and the friction.
+#[inline]
+pub fn limit<R: Real>(k: &Consts<R>, friction: Option<Friction<R>>, x: Vec3<R>, mut v: Vec3<R>) -> Vec3<R> {
+    if let Some(vmax) = k.v_max {
+        let s2 = v.norm2();
+        if s2 > vmax * vmax {
+            v = v * (vmax / s2.sqrt());
+        }
+    }
+    if let Some(f) = friction
+        && (x - f.centre).norm2() <= f.radius * f.radius
+    {
+        v = v * f.keep;
+    }
+    v
 }

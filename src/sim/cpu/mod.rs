@@ -3,7 +3,9 @@
 //! `f32` and `f64`, multithreaded with rayon and deterministic: every particle's sums
 //! run over its neighbours in one fixed order, so 1 or N threads give the same bits.
 
+pub mod advect;
 pub mod density;
+pub mod dfsph;
 pub mod forces;
 pub mod grid;
 pub mod integrate;
@@ -11,7 +13,7 @@ pub mod simd;
 
 use crate::scene;
 use crate::sim::container::{RoundedBox, WallResponse};
-use crate::sim::kernels::Kernels;
+use crate::sim::kernels::{Kernels, lattice_neighbours};
 use crate::sim::params::Params;
 use crate::sim::plan::{Plan, Stage};
 use crate::sim::real::{Real, Vec3};
@@ -43,7 +45,8 @@ pub struct Consts<R> {
     pub mass: R,
     pub rest_density: R,
     pub speed_of_sound: R,
-    pub eos: CpuEos<R>,
+    /// `None` with DFSPH, whose pressure comes from its solves.
+    pub eos: Option<CpuEos<R>>,
     /// Set negative pressures to zero.
     pub clamp_negative: bool,
     pub visc: Visc<R>,
@@ -55,6 +58,8 @@ pub struct Consts<R> {
     pub v_max: Option<R>,
     pub container: RoundedBox<R>,
     pub wall: WallResponse<R>,
+    /// Present for DFSPH scenes.
+    pub dfsph: Option<dfsph::DfsphConsts<R>>,
 }
 
 impl<R: Real> Consts<R> {
@@ -66,10 +71,10 @@ impl<R: Real> Consts<R> {
             mass: R::c(p.mass),
             rest_density: R::c(p.rest_density),
             speed_of_sound: R::c(p.speed_of_sound),
-            eos: match p.eos {
+            eos: p.eos.as_ref().map(|e| match *e {
                 scene::Eos::Linear { k } => CpuEos::Linear { k: R::c(k) },
                 scene::Eos::Tait { b, gamma } => CpuEos::Tait { b: R::c(b), gamma: R::c(gamma) },
-            },
+            }),
             clamp_negative: p.negative_pressure == scene::NegativePressure::Clamp,
             visc: match p.viscosity {
                 scene::Viscosity::Laplacian { mu } => Visc::Laplacian { mu: R::c(mu) },
@@ -83,6 +88,17 @@ impl<R: Real> Consts<R> {
             v_max: p.v_max.map(R::c),
             container: p.container.cast(),
             wall: WallResponse { factor: R::c(p.wall_factor) },
+            dfsph: p.dfsph.as_ref().map(|d| dfsph::DfsphConsts {
+                density_error: R::c(d.density_error),
+                divergence_error: R::c(d.divergence_error),
+                max_iterations: d.max_iterations,
+                cfl: d.cfl,
+                dt_min: d.dt_min.unwrap_or(p.dt),
+                dt_max: p.dt,
+                spacing: p.spacing,
+                min_neighbours: (0.6 * lattice_neighbours(&kernels, p.spacing) as f64).ceil() as usize,
+                eps: R::c(1e-9 * (p.rest_density / p.h).powi(2)),
+            }),
         }
     }
 }
@@ -97,6 +113,9 @@ pub struct Particles<R> {
     pub pressure: Vec<R>,
     pub accel: Vec<Vec3<R>>,
     pub id: Vec<u32>,
+    /// DFSPH: the stiffness each solve applied last step, [density, divergence] (the
+    /// next step's warm start); empty for WCSPH.
+    pub warm: Vec<[R; 2]>,
 }
 
 impl<R: Real> Particles<R> {
@@ -109,6 +128,7 @@ impl<R: Real> Particles<R> {
             pressure: vec![R::zero(); n],
             accel: vec![Vec3::zero(); n],
             id: (0..n as u32).collect(),
+            warm: Vec::new(),
         }
     }
 }
@@ -121,6 +141,9 @@ pub struct Workspace<R> {
     /// Recorded by `density`, walked by `forces`.
     pub neighbours: density::Neighbours,
     pub forces: forces::Packing<R>,
+    pub dfsph: dfsph::Work<R>,
+    /// The stiffness of one solve, unpacked from `Particles::warm`.
+    pub kappa: Vec<R>,
 }
 
 /// The CPU solver: parameters, constants, the particles and the grid.
@@ -139,6 +162,18 @@ pub struct CpuSolver<R> {
     pub time: f64,
     /// Steps taken.
     pub step: u64,
+    /// DFSPH: how the last step went, and the capped solves so far.
+    pub solves: Solves,
+}
+
+/// DFSPH's last step: its dt and both solves; with the count of solves so far that
+/// reached the iteration cap above tolerance.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Solves {
+    pub dt: f64,
+    pub divergence: dfsph::Solve,
+    pub density: dfsph::Solve,
+    pub capped: u64,
 }
 
 impl<R: Real> CpuSolver<R> {
@@ -146,7 +181,10 @@ impl<R: Real> CpuSolver<R> {
         let consts = Consts::new(&params);
         let grid = Grid::fine(&params);
         let plan = Plan::of(&params);
-        let particles = Particles::new(points);
+        let mut particles = Particles::new(points);
+        if params.dfsph.is_some() {
+            particles.warm = vec![[R::zero(); 2]; points.len()];
+        }
         Self {
             consts,
             grid,
@@ -157,6 +195,7 @@ impl<R: Real> CpuSolver<R> {
             isa: Isa::detect(),
             time: 0.0,
             step: 0,
+            solves: Solves::default(),
         }
     }
 
@@ -167,7 +206,13 @@ impl<R: Real> CpuSolver<R> {
 
     /// One time step: the plan's stages in order.
     pub fn step(&mut self) {
+        self.step_to(None);
+    }
+
+    /// One time step; a DFSPH step is shortened to land on `until` when it is near.
+    pub fn step_to(&mut self, until: Option<f64>) {
         let env = self.environment();
+        let mut dt = self.params.dt;
         let (p, w, k, isa) = (&mut self.particles, &mut self.work, &self.consts, self.isa);
         for pass in &self.plan.passes {
             match pass.stage {
@@ -198,6 +243,51 @@ impl<R: Real> CpuSolver<R> {
                         isa,
                     });
                 }
+                Stage::Factor => {
+                    dfsph::factor(dfsph::FactorIo { nb: &w.neighbours, pos: &p.pos, k, work: &mut w.dfsph })
+                }
+                Stage::Divergence if std::env::var("NODIV").is_ok() => {}
+                Stage::Divergence | Stage::Pressure => {
+                    let (kind, slot, step_dt) = match pass.stage {
+                        // The divergence of the velocities the last step left, over its dt.
+                        Stage::Divergence => {
+                            let last = if self.step == 0 { self.params.dt } else { self.solves.dt };
+                            (dfsph::Kind::Divergence, 1, last)
+                        }
+                        _ => (dfsph::Kind::Density, 0, dt),
+                    };
+                    w.kappa.clear();
+                    w.kappa.extend(p.warm.iter().map(|s| s[slot]));
+                    let solve = dfsph::solve(dfsph::SolveIo {
+                        nb: &w.neighbours,
+                        k,
+                        density: &p.density,
+                        vel: &mut p.vel,
+                        kappa: &mut w.kappa,
+                        work: &mut w.dfsph,
+                        dt: R::c(step_dt),
+                        kind,
+                    });
+                    for (s, &kappa) in p.warm.iter_mut().zip(&w.kappa) {
+                        s[slot] = kappa;
+                    }
+                    self.solves.capped += u64::from(solve.capped);
+                    match kind {
+                        dfsph::Kind::Divergence => self.solves.divergence = solve,
+                        dfsph::Kind::Density => {
+                            self.solves.density = solve;
+                            // The pressure the density solve applied, p = κ ρ².
+                            for ((pr, &kappa), &rho) in p.pressure.iter_mut().zip(&w.dfsph.applied).zip(&p.density) {
+                                *pr = kappa * rho * rho;
+                            }
+                        }
+                    }
+                }
+                Stage::TimeStep => dt = advect::time_step(k, &p.vel, &p.accel, self.time, until),
+                Stage::Predict => advect::predict(&p.accel, &mut p.vel, R::c(dt)),
+                Stage::Advect => {
+                    advect::advect(advect::Io { k, env: &env, pos: &mut p.pos, vel: &mut p.vel, dt: R::c(dt) })
+                }
                 Stage::Integrate => {
                     let first = self.step == 0;
                     integrate::run(integrate::Io {
@@ -212,7 +302,16 @@ impl<R: Real> CpuSolver<R> {
             }
         }
         self.step += 1;
-        self.time = self.step as f64 * self.params.dt;
+        if self.consts.dfsph.is_some() {
+            self.solves.dt = dt;
+            // Land exactly: the last step to a target is its remainder.
+            self.time = match until {
+                Some(t) if (t - (self.time + dt)).abs() <= 1e-12 * t.abs().max(1.0) => t,
+                _ => self.time + dt,
+            };
+        } else {
+            self.time = self.step as f64 * self.params.dt;
+        }
     }
 
     /// The particles in id order, as f32.
@@ -239,3 +338,4 @@ impl<R: Real> CpuSolver<R> {
         s
     }
 }
+
