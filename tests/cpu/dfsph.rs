@@ -34,7 +34,7 @@ fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
 
 #[test]
 fn explore_tank() {
-    let s = tank(0.004);
+    let s = tank(std::env::var("DT").map_or(0.004, |v| v.parse().unwrap()));
     let mut sv = solver::<f64>(&s);
     let mut t_out = 0.0;
     while sv.time < 2.0 - 1e-12 {

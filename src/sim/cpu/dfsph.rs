@@ -168,7 +168,7 @@ pub fn solve<R: Real>(io: SolveIo<R>) -> Solve {
         let Work { alpha, source, kappa: step, applied, .. } = &mut *work;
         let this = step.par_iter_mut().zip(kappa.par_iter_mut()).zip(applied.par_iter_mut());
         this.zip(source.par_iter().zip(alpha.par_iter())).for_each(|(((s, total), all), (&e, &a))| {
-            *s = e * a * scale;
+            *s = e * a * scale * R::c(std::env::var("OMEGA").map_or(1.0, |v| v.parse().unwrap()));
             *total = *total + *s;
             *all = *all + *s;
         });
