@@ -145,3 +145,22 @@ fn explore_track() {
         println!("{line}");
     }
 }
+
+#[test]
+fn explore_first_kick() {
+    // The floor row after one step: who moves sideways, and what their sums are at t = 0.
+    let s = tank(std::env::var("DT").map_or(0.004, |v| v.parse().unwrap()));
+    let mut sv = solver::<f64>(&s);
+    sv.step();
+    let p = &sv.particles;
+    let mut rows: Vec<usize> = (0..p.pos.len()).filter(|&i| p.pos[i].y < 0.0075 || p.pos[i].y > 0.2925).collect();
+    rows.sort_by(|&a, &b| p.pos[a].x.total_cmp(&p.pos[b].x));
+    for &i in rows.iter().filter(|&&i| p.vel[i].x.abs() > 0.01 || p.pos[i].x > 0.36 || p.pos[i].x < 0.04) {
+        let g = sphview::sim::cpu::dfsph::wall_gradient(&sv.consts, p.pos[i]);
+        println!(
+            "x {:.4} y {:.4} v ({:+.4}, {:+.4}) rho {:.2} p {:.0} wallrho {:.1} wallgrad ({:.0}, {:.0}) nb {}",
+            p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.density[i], p.pressure[i],
+            sv.consts.wall_density(p.pos[i]), g.x, g.y, sv.work.neighbours.of(i).len()
+        );
+    }
+}

@@ -109,7 +109,8 @@ pub fn factor<R: Real>(io: FactorIo<R>) {
                     Some(t) => t.share(&k.container, xi).1 * k.rest_density,
                     None => Vec3::zero(),
                 }};
-                let denom = (sum + *wall).norm2() + sum2;
+                let w2 = if std::env::var("MIRROR").is_ok() { *wall * R::c(2.0) } else { *wall };
+                let denom = (sum + w2).dot(sum + *wall) + sum2;
                 *alpha = if denom > eps { R::one() / denom } else { R::zero() };
             }
         });
@@ -253,7 +254,8 @@ fn kick<R: Real>(nb: &Neighbours, work: &Work<R>, which: WhichKappa, vel: &mut [
             }
             let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
             let ki = kappa[i];
-            let mut push = wall[i] * ki;
+            let mirror = if std::env::var("MIRROR").is_ok() { R::c(2.0) } else { R::one() };
+            let mut push = wall[i] * (ki * mirror);
             for (g, &j) in grads[c][range.clone()].iter().zip(&chunk.list[range]) {
                 push += *g * (ki + kappa[j as usize]);
             }
