@@ -216,7 +216,7 @@ fn sources<R: Real>(
                     rate = rate + (vi - vel[j as usize]).dot(*g);
                 }
                 *s = match kind {
-                    Kind::Divergence if range.len() < d.min_neighbours => R::zero(),
+                    Kind::Divergence if std::env::var("DIVRHO").map_or(range.len() < d.min_neighbours, |f| density[i] < k.rest_density * R::c(f.parse().unwrap())) => R::zero(),
                     Kind::Divergence => rate.max(R::zero()),
                     Kind::Density => (density[i] + dt * rate - k.rest_density).max(R::zero()),
                 };
