@@ -248,6 +248,11 @@ pub struct Dfsph {
     /// The smallest time step, s (default the scene's `dt` / 100).
     #[serde(default)]
     pub dt_min: Option<f64>,
+    /// ω of the relaxed Jacobi iterations, κ += ω α s (default 0.5): plain Jacobi
+    /// (ω = 1) diverges on the shortest waves of a lattice (docs/model.md,
+    /// incompressible solver).
+    #[serde(default = "default_relaxation")]
+    pub relaxation: f64,
 }
 
 fn default_density_error() -> f64 {
@@ -262,6 +267,9 @@ fn default_max_iterations() -> u32 {
 fn default_cfl() -> f64 {
     0.4
 }
+fn default_relaxation() -> f64 {
+    0.5
+}
 
 impl Default for Dfsph {
     fn default() -> Self {
@@ -271,6 +279,7 @@ impl Default for Dfsph {
             max_iterations: default_max_iterations(),
             cfl: default_cfl(),
             dt_min: None,
+            relaxation: default_relaxation(),
         }
     }
 }

@@ -107,7 +107,10 @@ pub(super) fn validate(s: &Scene) -> Check {
     let eos = join(&sph, K("eos"));
     match (s.sph.solver, &s.sph.eos) {
         (SolverKind::Wcsph, None) => {
-            return Err(fail(&eos, "missing: the WCSPH solver needs an equation of state (or set sph.solver = \"dfsph\")"));
+            return Err(fail(
+                &eos,
+                "missing: the WCSPH solver needs an equation of state (or set sph.solver = \"dfsph\")",
+            ));
         }
         (SolverKind::Dfsph, Some(_)) => {
             return Err(fail(&eos, "DFSPH has no equation of state (its pressure comes from the solves): remove it"));
@@ -160,10 +163,18 @@ fn validate_dfsph(s: &Scene, sph: &[Seg]) -> Check {
         return Err(fail(&join(&path, K("max_iterations")), format!("must be in 1 … 10000, got {}", d.max_iterations)));
     }
     half_open(&join(&path, K("cfl")), d.cfl, 1e-3, 1.0)?;
+    let omega = join(&path, K("relaxation"));
+    finite(&omega, d.relaxation)?;
+    if !(0.05..=1.0).contains(&d.relaxation) {
+        return Err(fail(&omega, format!("must be in [0.05, 1], got {}", d.relaxation)));
+    }
     if let Some(dt_min) = d.dt_min {
         positive(&join(&path, K("dt_min")), dt_min)?;
         if dt_min > s.dt {
-            return Err(fail(&join(&path, K("dt_min")), format!("{dt_min} s exceeds the largest step dt = {} s", s.dt)));
+            return Err(fail(
+                &join(&path, K("dt_min")),
+                format!("{dt_min} s exceeds the largest step dt = {} s", s.dt),
+            ));
         }
     }
     Ok(())

@@ -25,6 +25,7 @@ fn tank(dt: f64) -> Scene {
         .set("wall.density", std::env::var("NOWALL").is_err())
         .set("sph.dfsph.density_error", std::env::var("DE").map_or(0.001, |v| v.parse().unwrap()))
         .set("sph.dfsph.divergence_error", std::env::var("VE").map_or(0.001, |v| v.parse().unwrap()))
+        .set("sph.dfsph.relaxation", std::env::var("OMEGA").map_or(0.5, |v| v.parse().unwrap()))
         .scene("dfsph tank")
 }
 
@@ -37,8 +38,8 @@ fn explore_tank() {
     let s = tank(std::env::var("DT").map_or(0.004, |v| v.parse().unwrap()));
     let mut sv = solver::<f64>(&s);
     let mut t_out = 0.0;
-    while sv.time < 2.0 - 1e-12 {
-        t_out += if sv.step < 40 { 0.004 } else { 0.1 };
+    while sv.time < std::env::var("UNTIL").map_or(2.0, |v| v.parse().unwrap()) - 1e-12 {
+        t_out += if sv.step < 40 { 0.004 } else { std::env::var("OUT").map_or(0.1, |v| v.parse().unwrap()) };
         while sv.time < t_out - 1e-12 {
             sv.step_to(Some(t_out));
         }
@@ -47,11 +48,22 @@ fn explore_tank() {
         let top = p.pos.iter().map(|x| x.y).fold(0.0, f64::max);
         let f = p.vel.iter().position(|v| v.norm() == vmax).unwrap();
         let nbs = sv.work.neighbours.of(f).len();
-        println!("fastest at ({:.4}, {:.4}) v ({:.3e}, {:.3e}) rho {:.1} p {:.1} nb {nbs}", p.pos[f].x, p.pos[f].y, p.vel[f].x, p.vel[f].y, p.density[f], p.pressure[f]);
+        println!(
+            "fastest at ({:.4}, {:.4}) v ({:.3e}, {:.3e}) rho {:.1} p {:.1} nb {nbs}",
+            p.pos[f].x, p.pos[f].y, p.vel[f].x, p.vel[f].y, p.density[f], p.pressure[f]
+        );
         let mean_rho = p.density.iter().sum::<f64>() / p.density.len() as f64;
         println!(
             "t {:.3} steps {} dt {:.2e} div {:?} dens {:?} capped {} vmax {:.2e} top {:.4} mean rho {:.2}",
-            sv.time, sv.step, sv.solves.dt, sv.solves.divergence, sv.solves.density, sv.solves.capped, vmax, top, mean_rho
+            sv.time,
+            sv.step,
+            sv.solves.dt,
+            sv.solves.divergence,
+            sv.solves.density,
+            sv.solves.capped,
+            vmax,
+            top,
+            mean_rho
         );
     }
 }
@@ -80,18 +92,6 @@ fn explore_steps() {
 }
 
 #[test]
-fn explore_wall() {
-    let s = tank(0.004);
-    let sv = solver::<f64>(&s);
-    for y in [0.002, 0.003, 0.004, 0.0045, 0.005, 0.0055, 0.006, 0.008, 0.01, 0.015] {
-        let x = sphview::sim::real::Vec3::new(0.2, y, 0.0);
-        let g = sphview::sim::cpu::dfsph::wall_gradient(&sv.consts, x);
-        let t = sv.consts.wall_table.as_ref().unwrap().share(&sv.consts.container, x);
-        println!("y {y}: wall rho {:.2} fd grad {:?} table {:?}", sv.consts.wall_density(x), g, t.1 * 1000.0);
-    }
-}
-
-#[test]
 fn explore_free() {
     let s = SceneToml::new(2)
         .set("duration", 1.0)
@@ -111,14 +111,19 @@ fn explore_free() {
         *v = sphview::sim::real::Vec3::new(0.1, 0.0, 0.0);
     }
     for (x, v) in sv.particles.pos.iter().zip(sv.particles.vel.iter_mut()) {
-        if x.x > 0.5 { v.x = -0.1; }
+        if x.x > 0.5 {
+            v.x = -0.1;
+        }
     }
     for _ in 0..30 {
         sv.step();
         let p = &sv.particles;
         let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let rmax = p.density.iter().copied().fold(0.0, f64::max);
-        println!("step {} dt {:.1e} div {:?} dens {:?} vmax {:.3} rho max {:.1}", sv.step, sv.solves.dt, sv.solves.divergence, sv.solves.density, vmax, rmax);
+        println!(
+            "step {} dt {:.1e} div {:?} dens {:?} vmax {:.3} rho max {:.1}",
+            sv.step, sv.solves.dt, sv.solves.divergence, sv.solves.density, vmax, rmax
+        );
     }
 }
 
@@ -127,40 +132,72 @@ fn explore_track() {
     let s = tank(0.004);
     let mut sv = solver::<f64>(&s);
     let pts = init::lattice_points(&s);
-    let ids: Vec<usize> = [[0.205, 0.005], [0.205, 0.015], [0.205, 0.025], [0.005, 0.005], [0.015, 0.005]]
+    let at: Vec<[f64; 2]> = match std::env::var("AT") {
+        Ok(v) => v
+            .split(';')
+            .map(|q| {
+                let c: Vec<f64> = q.split(',').map(|x| x.parse().unwrap()).collect();
+                [c[0], c[1]]
+            })
+            .collect(),
+        Err(_) => vec![[0.205, 0.005], [0.205, 0.015], [0.205, 0.025], [0.005, 0.005], [0.015, 0.005]],
+    };
+    let ids: Vec<usize> = at
         .iter()
         .map(|q| {
             let d = |p: &[f64; 3]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
             (0..pts.len()).min_by(|&a, &b| d(&pts[a]).total_cmp(&d(&pts[b]))).unwrap()
         })
         .collect();
-    for _ in 0..8 {
+    for _ in 0..std::env::var("N").map_or(8, |v| v.parse().unwrap()) {
         sv.step();
         let p = &sv.particles;
         let mut line = format!("step {} dt {:.1e} it {}:", sv.step, sv.solves.dt, sv.solves.density.iterations);
         for &id in &ids {
             let i = p.id.iter().position(|&x| x as usize == id).unwrap();
-            line += &format!(" | y {:.5} vy {:+.3} rho {:.1} p {:.0} wall {:.1}", p.pos[i].y, p.vel[i].y, p.density[i], p.pressure[i], sv.consts.wall_density(p.pos[i]));
+            line += &format!(
+                " | x {:.5} vx {:+.3} y {:.5} vy {:+.3} rho {:.1} p {:.0} ",
+                p.pos[i].x, p.vel[i].x, p.pos[i].y, p.vel[i].y, p.density[i], p.pressure[i]
+            );
         }
         println!("{line}");
     }
 }
 
 #[test]
-fn explore_first_kick() {
-    // The floor row after one step: who moves sideways, and what their sums are at t = 0.
-    let s = tank(std::env::var("DT").map_or(0.004, |v| v.parse().unwrap()));
+fn explore_sink() {
+    // A floor particle pushed toward the floor: does its density (fluid + images) rise?
+    let s = tank(0.004);
     let mut sv = solver::<f64>(&s);
     sv.step();
     let p = &sv.particles;
-    let mut rows: Vec<usize> = (0..p.pos.len()).filter(|&i| p.pos[i].y < 0.0075 || p.pos[i].y > 0.2925).collect();
-    rows.sort_by(|&a, &b| p.pos[a].x.total_cmp(&p.pos[b].x));
-    for &i in rows.iter().filter(|&&i| p.vel[i].x.abs() > 0.01 || p.pos[i].x > 0.36 || p.pos[i].x < 0.04) {
-        let g = sphview::sim::cpu::dfsph::wall_gradient(&sv.consts, p.pos[i]);
-        println!(
-            "x {:.4} y {:.4} v ({:+.4}, {:+.4}) rho {:.2} p {:.0} wallrho {:.1} wallgrad ({:.0}, {:.0}) nb {}",
-            p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.density[i], p.pressure[i],
-            sv.consts.wall_density(p.pos[i]), g.x, g.y, sv.work.neighbours.of(i).len()
-        );
+    let i = (0..p.pos.len())
+        .min_by(|&a, &b| {
+            let d = |x: &sphview::sim::real::Vec3<f64>| (x.x - 0.205).powi(2) + (x.y - 0.005).powi(2);
+            d(&p.pos[a]).total_cmp(&d(&p.pos[b]))
+        })
+        .unwrap();
+    println!("particle at {:?} density {} nb {}", p.pos[i], p.density[i], sv.work.neighbours.of(i).len());
+    let k = &sv.consts;
+    for y in [0.005, 0.004, 0.003, 0.002, 0.001] {
+        let mut pos = p.pos.clone();
+        pos[i].y = y;
+        let (mut fluid, mut ghost) = (k.mass * k.kernels.density(0.0), 0.0);
+        for x in &pos {
+            let d = pos[i] - *x;
+            let r2 = d.norm2();
+            if r2 > 0.0 && r2 < k.support2 {
+                fluid += k.mass * k.kernels.density(r2);
+            }
+            let m = sphview::sim::real::Vec3::new(x.x, -x.y, 0.0);
+            let d = pos[i] - m;
+            if d.norm2() < k.support2 {
+                ghost += k.mass * k.kernels.density(d.norm2());
+            }
+        }
+        let mut g = sphview::sim::cpu::ghosts::Ghosts::default();
+        g.clear();
+        let share = g.gather(k, &pos, i, sv.work.neighbours.of(i));
+        println!("y {y}: fluid {fluid:.1} images {ghost:.1} total {:.1}; gather {:.1}", fluid + ghost, share.density);
     }
 }

@@ -22,7 +22,8 @@ pub fn time_step<R: Real>(k: &Consts<R>, vel: &[Vec3<R>], accel: &[Vec3<R>], now
     match until {
         Some(t) if t > now => {
             let left = t - now;
-            left / (left / dt).ceil().max(1.0)
+            // A rounding's worth over a whole number of steps is not one more step.
+            left / (left / dt * (1.0 - 1e-9)).ceil().max(1.0)
         }
         _ => dt,
     }
@@ -46,8 +47,26 @@ pub struct Io<'a, R> {
 pub fn advect<R: Real>(io: Io<R>) {
     let Io { k, env, pos, vel, dt } = io;
     let friction = Friction::of(env);
+    let gap =
+        R::c(k.dfsph.as_ref().map_or(0.0, |d| d.spacing) * std::env::var("GAP").map_or(0.25, |v| v.parse().unwrap()));
+    let (lo, hi) =
+        ((k.container.centre - k.container.half).to_array(), (k.container.centre + k.container.half).to_array());
     pos.par_iter_mut().zip(vel.par_iter_mut()).for_each(|(x, v)| {
         let nv = limit(k, friction, *x, *v);
         (*x, *v) = k.container.advance(&k.wall, *x, nv, dt);
+        if k.ghost_walls {
+            // A particle on a face would coincide with its own image.
+            let (mut p, mut u) = (x.to_array(), v.to_array());
+            for a in 0..k.container.dim as usize {
+                if p[a] < lo[a] + gap {
+                    p[a] = lo[a] + gap;
+                    u[a] = u[a].max(R::zero());
+                } else if p[a] > hi[a] - gap {
+                    p[a] = hi[a] - gap;
+                    u[a] = u[a].min(R::zero());
+                }
+            }
+            (*x, *v) = (Vec3::from_array(p), Vec3::from_array(u));
+        }
     });
 }

@@ -1,16 +1,18 @@
 //! Stages `factor`, `divergence` and `pressure` of the incompressible solver, DFSPH
 //! (Bender & Koschier 2015, 2017; docs/model.md, incompressible solver). Both solves
-//! are Jacobi iterations over the neighbour lists the `density` stage recorded: a
-//! particle's stiffness κ_i (p/ρ², m⁵/(kg s²)) comes from its own source term and
-//! factor α_i alone, and the velocities change by
-//! Δv_i = −dt [Σ_j (κ_i + κ_j) m∇W_ij + κ_i ρ0 Γ_i] (ρ0 Γ_i: the walls' share of the
-//! gradient sum, docs/model.md, walls). The source is the compression ρ*_i − ρ0 ≥ 0 of the
-//! predicted density (density solve) or dρ_i/dt ≥ 0 (divergence solve). Every pass is
-//! per particle and every sum runs in the neighbour lists' order, and the errors are
-//! summed chunk by chunk in a fixed order, so 1 or N threads give the same bits.
+//! are relaxed Jacobi iterations over the neighbour lists the `density` stage recorded
+//! and the walls' mirror images ([`ghosts`](super::ghosts)): a particle's stiffness κ_i
+//! (p/ρ², m⁵/(kg s²)) comes from its own source term and factor α_i alone, and the
+//! velocities change by Δv_i = −dt Σ_j (κ_i + κ_j) m∇W_ij over its neighbours and its
+//! neighbours' images (an image has its original's stiffness). The source is the
+//! compression ρ*_i − ρ0 ≥ 0 of the predicted density (density solve) or dρ_i/dt ≥ 0
+//! (divergence solve). Every pass is per particle and every sum runs in the lists'
+//! order, and the errors are summed chunk by chunk in a fixed order, so 1 or N threads
+//! give the same bits.
 
 use super::Consts;
 use super::density::{CHUNK, Neighbours};
+use super::ghosts::{self, Ghosts};
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -22,13 +24,15 @@ pub struct DfsphConsts<R> {
     /// Mean dρ/dt · dt/ρ0 at which the divergence solve stops.
     pub divergence_error: R,
     pub max_iterations: u32,
+    /// ω of κ += ω α s.
+    pub relaxation: R,
     /// dt = cfl · spacing / max |v|, within [dt_min, dt_max].
     pub cfl: f64,
     pub dt_min: f64,
     pub dt_max: f64,
     pub spacing: f64,
-    /// Particles with fewer neighbours have no divergence source: at the free surface
-    /// the sum misses the fluid that is not there (as SPlisHSPlasH does).
+    /// Particles with fewer neighbours (images included) have no divergence source: at
+    /// the free surface the sum misses the fluid that is not there (as SPlisHSPlasH).
     pub min_neighbours: usize,
     /// Denominators of α below this give α = 0 (a particle with no neighbours).
     pub eps: R,
@@ -57,9 +61,9 @@ pub struct Solve {
 pub struct Work<R> {
     /// m∇W_ij for every neighbour in the lists' layout: chunk c, entry t of its list.
     grads: Vec<Vec<Vec3<R>>>,
-    /// ρ0 Γ_i: the walls' share of Σ m∇W_ij (outward; zero when walls do not count).
-    wall: Vec<Vec3<R>>,
-    /// α_i = 1 / (|Σ_j m∇W_ij + ρ0 Γ_i|² + Σ_j |m∇W_ij|²).
+    /// The walls' images near each particle, per chunk.
+    ghosts: Vec<Ghosts<R>>,
+    /// α_i = 1 / (|Σ_j m∇W_ij|² + Σ_j |m∇W_ij|²), images included.
     pub alpha: Vec<R>,
     /// This iteration's source term, then its stiffness κ_i.
     source: Vec<R>,
@@ -74,43 +78,50 @@ pub struct FactorIo<'a, R> {
     pub nb: &'a Neighbours,
     pub pos: &'a [Vec3<R>],
     pub k: &'a Consts<R>,
+    /// In: the fluid's kernel sum; out: with the images' share.
+    pub density: &'a mut [R],
     pub work: &'a mut Work<R>,
 }
 
-/// Stage `factor`: the gradients the solves reuse, the walls' share and α.
+/// Stage `factor`: the gradients the solves reuse, the images of the walls (their share
+/// of the density) and α.
 pub fn factor<R: Real>(io: FactorIo<R>) {
-    let FactorIo { nb, pos, k, work } = io;
+    let FactorIo { nb, pos, k, density, work } = io;
     let n = pos.len();
     let eps = k.dfsph.as_ref().map_or(R::zero(), |d| d.eps);
     work.grads.resize_with(nb.chunks.len(), Vec::new);
-    work.wall.resize(n, Vec3::zero());
+    work.ghosts.resize_with(nb.chunks.len(), Ghosts::default);
     work.alpha.resize(n, R::zero());
     work.source.resize(n, R::zero());
     work.kappa.resize(n, R::zero());
     work.grads
         .par_iter_mut()
-        .zip(work.alpha.par_chunks_mut(CHUNK).zip(work.wall.par_chunks_mut(CHUNK)))
+        .zip(work.ghosts.par_iter_mut())
+        .zip(work.alpha.par_chunks_mut(CHUNK).zip(density.par_chunks_mut(CHUNK)))
         .enumerate()
-        .for_each(|(c, (grads, (alpha, wall)))| {
+        .for_each(|(c, ((grads, images), (alpha, density)))| {
             let chunk = &nb.chunks[c];
             grads.resize(chunk.list.len(), Vec3::zero());
-            for (l, (alpha, wall)) in alpha.iter_mut().zip(wall.iter_mut()).enumerate() {
+            images.clear();
+            for (l, (alpha, rho)) in alpha.iter_mut().zip(density.iter_mut()).enumerate() {
                 let i = c * CHUNK + l;
                 let xi = pos[i];
                 let (mut sum, mut sum2) = (Vec3::zero(), R::zero());
                 let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
-                for (g, &j) in grads[range.clone()].iter_mut().zip(&chunk.list[range]) {
+                for (g, &j) in grads[range.clone()].iter_mut().zip(&chunk.list[range.clone()]) {
                     let d = xi - pos[j as usize];
                     *g = k.kernels.grad(d, d.norm()) * k.mass;
                     sum += *g;
                     sum2 = sum2 + g.norm2();
                 }
-                *wall = if std::env::var("FD").is_ok() { wall_gradient(k, xi) } else { match &k.wall_table {
-                    Some(t) => t.share(&k.container, xi).1 * k.rest_density,
-                    None => Vec3::zero(),
-                }};
-                let w2 = if std::env::var("MIRROR").is_ok() { *wall * R::c(2.0) } else { *wall };
-                let denom = (sum + w2).dot(sum + *wall) + sum2;
+                if k.ghost_walls {
+                    let share = images.gather(k, pos, i, &chunk.list[range]);
+                    *rho = *rho + share.density;
+                    sum += share.sum;
+                    sum2 = sum2 + share.sum2;
+                }
+                images.close();
+                let denom = sum.norm2() + sum2;
                 *alpha = if denom > eps { R::one() / denom } else { R::zero() };
             }
         });
@@ -123,62 +134,54 @@ pub struct SolveIo<'a, R> {
     pub k: &'a Consts<R>,
     pub density: &'a [R],
     pub vel: &'a mut [Vec3<R>],
-    /// In: the warm start; out: the stiffness the solve applied in all (for the
-    /// divergence solve times dt, which does not depend on dt).
+    /// In: the warm start; out: the stiffness the solve applied in all, with dt taken
+    /// out (dt κ for the divergence, whose κ scales as 1/dt; dt² κ for the density).
     pub kappa: &'a mut [R],
     pub work: &'a mut Work<R>,
     pub dt: R,
     pub kind: Kind,
 }
 
-/// Stages `divergence` and `pressure`: warm start, then Jacobi iterations until the
-/// mean source is within the tolerance (at least one iteration for the divergence, two
-/// for the density, as Bender & Koschier) or the cap is reached. As in SPlisHSPlasH,
-/// the warm start is the last step's iterations (half of them for the divergence),
-/// applied only where the source is positive now, and what is kept for the next step
-/// is this step's iterations alone, with dt taken out (dt κ for the divergence, whose
-/// κ scales as 1/dt; dt² κ for the density): warm-starting with everything ever
-/// applied would keep pushing particles that no longer need it.
+/// Stages `divergence` and `pressure`: warm start, then relaxed Jacobi iterations until
+/// the mean source is within the tolerance (at least one iteration for the divergence,
+/// two for the density, as Bender & Koschier) or the cap is reached. As in
+/// SPlisHSPlasH, the warm start is half of what the last step applied, only where the
+/// source is positive now; what is kept for the next step is the warm start plus this
+/// step's iterations, so an unchanged load is carried half by the warm start and half
+/// by the iterations.
 pub fn solve<R: Real>(io: SolveIo<R>) -> Solve {
     let SolveIo { nb, k, density, vel, kappa, work, dt, kind } = io;
     let d = k.dfsph.as_ref().expect("a DFSPH scene's constants");
     let rho0 = k.rest_density;
-    let (scale, tolerance, least, warm) = match kind {
-        Kind::Divergence => (R::one() / dt, d.divergence_error * rho0 / dt, 1, R::c(0.5) / dt),
-        Kind::Density => (R::one() / (dt * dt), d.density_error * rho0, 2, R::one() / (dt * dt)),
+    let (scale, tolerance, least, keep) = match kind {
+        Kind::Divergence => (R::one() / dt, d.divergence_error * rho0 / dt, 1, dt),
+        Kind::Density => (R::one() / (dt * dt), d.density_error * rho0, 2, dt * dt),
     };
     let tolerance = tolerance.f64();
+    let step = d.relaxation * scale;
     sources(nb, k, density, vel, work, dt, kind);
     work.applied.resize(kappa.len(), R::zero());
-    work.applied.par_iter_mut().zip(kappa.par_iter_mut()).for_each(|(a, k)| {
-        *a = *k * warm;
-        *k = R::zero();
+    let half = R::c(std::env::var("WARM").map_or(0.5, |v| v.parse().unwrap())) / keep;
+    work.applied.par_iter_mut().zip(kappa.par_iter_mut()).zip(work.source.par_iter()).for_each(|((a, k), &e)| {
+        *a = if e > R::zero() { *k * half } else { R::zero() };
+        *k = *a;
     });
-    kick(nb, work, WhichKappa::Applied, vel, dt, true);
-    work.applied.par_iter_mut().zip(work.source.par_iter()).for_each(|(a, &e)| {
-        if e <= R::zero() {
-            *a = R::zero();
-        }
-    });
+    kick(nb, work, WhichKappa::Applied, vel, dt);
     let mut iterations = 0;
     let error = loop {
         let error = sources(nb, k, density, vel, work, dt, kind);
         if (iterations >= least && error <= tolerance) || iterations >= d.max_iterations {
             break error;
         }
-        let Work { alpha, source, kappa: step, applied, .. } = &mut *work;
-        let this = step.par_iter_mut().zip(kappa.par_iter_mut()).zip(applied.par_iter_mut());
+        let Work { alpha, source, kappa: now, applied, .. } = &mut *work;
+        let this = now.par_iter_mut().zip(kappa.par_iter_mut()).zip(applied.par_iter_mut());
         this.zip(source.par_iter().zip(alpha.par_iter())).for_each(|(((s, total), all), (&e, &a))| {
-            *s = e * a * scale * R::c(std::env::var("OMEGA").map_or(1.0, |v| v.parse().unwrap()));
+            *s = e * a * step;
             *total = *total + *s;
             *all = *all + *s;
         });
-        kick(nb, work, WhichKappa::Step, vel, dt, false);
+        kick(nb, work, WhichKappa::Step, vel, dt);
         iterations += 1;
-    };
-    let keep = match kind {
-        Kind::Divergence => dt,
-        Kind::Density => dt * dt,
     };
     kappa.par_iter_mut().for_each(|k| *k = *k * keep);
     let relative = match kind {
@@ -200,7 +203,7 @@ fn sources<R: Real>(
 ) -> f64 {
     let n = vel.len();
     let d = k.dfsph.as_ref().expect("a DFSPH scene's constants");
-    let Work { grads, wall, source, .. } = work;
+    let Work { grads, ghosts, source, .. } = work;
     let partial: Vec<f64> = source
         .par_chunks_mut(CHUNK)
         .enumerate()
@@ -211,12 +214,16 @@ fn sources<R: Real>(
                 let i = c * CHUNK + l;
                 let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
                 let vi = vel[i];
-                let mut rate = vi.dot(wall[i]);
+                let mut rate = R::zero();
                 for (g, &j) in grads[c][range.clone()].iter().zip(&chunk.list[range.clone()]) {
                     rate = rate + (vi - vel[j as usize]).dot(*g);
                 }
+                let images = ghosts[c].of(l);
+                for g in images {
+                    rate = rate + (vi - ghosts::reflect_velocity(vel[g.j as usize], g.mask)).dot(g.grad);
+                }
                 *s = match kind {
-                    Kind::Divergence if std::env::var("DIVRHO").map_or(range.len() < d.min_neighbours, |f| density[i] < k.rest_density * R::c(f.parse().unwrap())) => R::zero(),
+                    Kind::Divergence if range.len() + images.len() < d.min_neighbours => R::zero(),
                     Kind::Divergence => rate.max(R::zero()),
                     Kind::Density => (density[i] + dt * rate - k.rest_density).max(R::zero()),
                 };
@@ -237,43 +244,27 @@ enum WhichKappa {
     Applied,
 }
 
-/// Δv_i = −dt [Σ_j (κ_i + κ_j) m∇W_ij + κ_i ρ0 Γ_i]; `positive`: only for the
-/// particles whose source is positive (the warm start).
-fn kick<R: Real>(nb: &Neighbours, work: &Work<R>, which: WhichKappa, vel: &mut [Vec3<R>], dt: R, positive: bool) {
+/// Δv_i = −dt Σ_j (κ_i + κ_j) m∇W_ij over the neighbours and the images.
+fn kick<R: Real>(nb: &Neighbours, work: &Work<R>, which: WhichKappa, vel: &mut [Vec3<R>], dt: R) {
     let kappa = match which {
         WhichKappa::Step => &work.kappa,
         WhichKappa::Applied => &work.applied,
     };
-    let (grads, wall, source) = (&work.grads, &work.wall, &work.source);
+    let (grads, ghosts) = (&work.grads, &work.ghosts);
     vel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
         let chunk = &nb.chunks[c];
         for (l, v) in out.iter_mut().enumerate() {
             let i = c * CHUNK + l;
-            if positive && source[i] <= R::zero() {
-                continue;
-            }
             let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
             let ki = kappa[i];
-            let mirror = if std::env::var("MIRROR").is_ok() { R::c(2.0) } else { R::one() };
-            let mut push = wall[i] * (ki * mirror);
+            let mut push = Vec3::zero();
             for (g, &j) in grads[c][range.clone()].iter().zip(&chunk.list[range]) {
                 push += *g * (ki + kappa[j as usize]);
+            }
+            for g in ghosts[c].of(l) {
+                push += g.grad * (ki + kappa[g.j as usize]);
             }
             *v -= push * dt;
         }
     });
-}
-
-/// ρ0 ∇Φ at `x`: the gradient of the walls' share of the density, by central
-/// differences of the share the `density` stage adds, so that the solves predict the
-/// density it will compute (the tabulated Γ n is the nearest plane's alone, and the share
-/// switches between the plane and the sharp box: docs/model.md, walls).
-pub fn wall_gradient<R: Real>(k: &Consts<R>, x: Vec3<R>) -> Vec3<R> {
-    let Some(t) = &k.wall_table else { return Vec3::zero() };
-    let h = k.kernels.support * R::c(1e-3);
-    let at = |d: Vec3<R>| t.share(&k.container, x + d).0;
-    let axis = |a: Vec3<R>| (at(a * h) - at(a * -h)) / (h + h);
-    let (ex, ey) = (Vec3::new(R::one(), R::zero(), R::zero()), Vec3::new(R::zero(), R::one(), R::zero()));
-    let gz = if k.kernels.dim == 3 { axis(Vec3::new(R::zero(), R::zero(), R::one())) } else { R::zero() };
-    Vec3::new(axis(ex), axis(ey), gz) * k.rest_density
 }

@@ -7,6 +7,7 @@ pub mod advect;
 pub mod density;
 pub mod dfsph;
 pub mod forces;
+pub mod ghosts;
 pub mod grid;
 pub mod integrate;
 pub mod simd;
@@ -52,8 +53,11 @@ pub struct Consts<R> {
     pub visc: Visc<R>,
     /// The symmetric pressure force (else Müller's; docs/model.md, pressure force).
     pub symmetric: bool,
-    /// Present when the walls count in the density (docs/model.md, walls).
+    /// Present when the walls count in the density of a WCSPH scene (docs/model.md,
+    /// walls).
     pub wall_table: Option<WallTable<R>>,
+    /// DFSPH with walls that count: the walls are the fluid's mirror images.
+    pub ghost_walls: bool,
     pub dt: R,
     pub v_max: Option<R>,
     pub container: RoundedBox<R>,
@@ -83,7 +87,8 @@ impl<R: Real> Consts<R> {
                 }
             },
             symmetric: p.pressure_force == scene::PressureForce::Symmetric,
-            wall_table: p.wall_density.then(|| WallTable::of(p).cast()),
+            wall_table: (p.wall_density && p.dfsph.is_none()).then(|| WallTable::of(p).cast()),
+            ghost_walls: p.wall_density && p.dfsph.is_some(),
             dt: R::c(p.dt),
             v_max: p.v_max.map(R::c),
             container: p.container.cast(),
@@ -92,6 +97,7 @@ impl<R: Real> Consts<R> {
                 density_error: R::c(d.density_error),
                 divergence_error: R::c(d.divergence_error),
                 max_iterations: d.max_iterations,
+                relaxation: R::c(d.relaxation),
                 cfl: d.cfl,
                 dt_min: d.dt_min.unwrap_or(p.dt),
                 dt_max: p.dt,
@@ -243,10 +249,13 @@ impl<R: Real> CpuSolver<R> {
                         isa,
                     });
                 }
-                Stage::Factor => {
-                    dfsph::factor(dfsph::FactorIo { nb: &w.neighbours, pos: &p.pos, k, work: &mut w.dfsph })
-                }
-                Stage::Divergence if std::env::var("NODIV").is_ok() => {}
+                Stage::Factor => dfsph::factor(dfsph::FactorIo {
+                    nb: &w.neighbours,
+                    pos: &p.pos,
+                    k,
+                    density: &mut p.density,
+                    work: &mut w.dfsph,
+                }),
                 Stage::Divergence | Stage::Pressure => {
                     let (kind, slot, step_dt) = match pass.stage {
                         // The divergence of the velocities the last step left, over its dt.
@@ -338,4 +347,3 @@ impl<R: Real> CpuSolver<R> {
         s
     }
 }
-
