@@ -248,7 +248,7 @@ pub struct Dfsph {
     /// The smallest time step, s (default the scene's `dt` / 100).
     #[serde(default)]
     pub dt_min: Option<f64>,
-    /// ω of the relaxed Jacobi iterations, κ += ω α s (default 0.5): plain Jacobi
+    /// ω of the relaxed Jacobi iterations, κ += ω α s (default 0.6): plain Jacobi
     /// (ω = 1) diverges on the shortest waves of a lattice (docs/model.md,
     /// incompressible solver).
     #[serde(default = "default_relaxation")]
@@ -268,7 +268,7 @@ fn default_cfl() -> f64 {
     0.4
 }
 fn default_relaxation() -> f64 {
-    0.5
+    0.6
 }
 
 impl Default for Dfsph {

@@ -5,27 +5,24 @@ use sphview::scene::Scene;
 use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
 use sphview::sim::params::Params;
-use sphview::sim::real::Real;
+use sphview::sim::real::{Real, Vec3};
 
-fn tank(dt: f64) -> Scene {
+/// A 0.4 m × 0.3 m column of water at rest in a sharp 2D box, spacing 1 cm.
+fn tank() -> Scene {
     SceneToml::new(2)
-        .set("duration", 2.0)
-        .set("dt", dt)
+        .set("duration", 1.0)
+        .set("dt", 0.004)
         .set("v_max", "off")
         .set("container.max", [0.4, 0.5])
-        .set("container.corner_radius", std::env::var("CR").map_or(0.01, |v| v.parse().unwrap()))
+        .set("container.corner_radius", 0.0)
         .set("fluid.spacing", 0.01)
         .set("fluid.rest_density", 1000.0)
         .block(&[0.0, 0.0], &[0.4, 0.3])
         .set("sph.h", 0.013)
         .set("sph.kernel", "bspline")
         .set("sph.solver", "dfsph")
-        .set("sph.viscosity", laplacian(std::env::var("MU").map_or(0.001, |v| v.parse().unwrap())))
-        .set("timeline.gravity", [[0.0, std::env::var("G").map_or(9.81, |v| v.parse().unwrap())]])
-        .set("wall.density", std::env::var("NOWALL").is_err())
-        .set("sph.dfsph.density_error", std::env::var("DE").map_or(0.001, |v| v.parse().unwrap()))
-        .set("sph.dfsph.divergence_error", std::env::var("VE").map_or(0.001, |v| v.parse().unwrap()))
-        .set("sph.dfsph.relaxation", std::env::var("OMEGA").map_or(0.5, |v| v.parse().unwrap()))
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 9.81]])
         .scene("dfsph tank")
 }
 
@@ -33,171 +30,106 @@ fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
     CpuSolver::new(Params::new(s), &init::lattice_points(s))
 }
 
-#[test]
-fn explore_tank() {
-    let s = tank(std::env::var("DT").map_or(0.004, |v| v.parse().unwrap()));
-    let mut sv = solver::<f64>(&s);
-    let mut t_out = 0.0;
-    while sv.time < std::env::var("UNTIL").map_or(2.0, |v| v.parse().unwrap()) - 1e-12 {
-        t_out += if sv.step < 40 { 0.004 } else { std::env::var("OUT").map_or(0.1, |v| v.parse().unwrap()) };
-        while sv.time < t_out - 1e-12 {
-            sv.step_to(Some(t_out));
-        }
-        let p = &sv.particles;
-        let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let top = p.pos.iter().map(|x| x.y).fold(0.0, f64::max);
-        let f = p.vel.iter().position(|v| v.norm() == vmax).unwrap();
-        let nbs = sv.work.neighbours.of(f).len();
-        println!(
-            "fastest at ({:.4}, {:.4}) v ({:.3e}, {:.3e}) rho {:.1} p {:.1} nb {nbs}",
-            p.pos[f].x, p.pos[f].y, p.vel[f].x, p.vel[f].y, p.density[f], p.pressure[f]
-        );
-        let mean_rho = p.density.iter().sum::<f64>() / p.density.len() as f64;
-        println!(
-            "t {:.3} steps {} dt {:.2e} div {:?} dens {:?} capped {} vmax {:.2e} top {:.4} mean rho {:.2}",
-            sv.time,
-            sv.step,
-            sv.solves.dt,
-            sv.solves.divergence,
-            sv.solves.density,
-            sv.solves.capped,
-            vmax,
-            top,
-            mean_rho
-        );
-    }
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
 }
 
+/// The walls as mirror images carry the pressure gradient along the wall: with a
+/// wall share that depends on the distance alone, the rows beside the side walls had
+/// half the support and sank (0.1 m/s after 0.05 s), and the floor row fell through.
+/// Over the first 0.2 s the side rows move with the inside, nothing moves faster than
+/// 5 mm/s, and the floor carries the column's weight.
 #[test]
-fn explore_steps() {
-    let s = tank(0.004);
+fn resting_column_is_held_by_its_walls() {
+    let s = tank();
     let mut sv = solver::<f64>(&s);
-    for _ in 0..6 {
-        sv.step();
-        let p = &sv.particles;
-        let (mut worst, mut at) = (0.0, 0);
-        for (i, &r) in p.density.iter().enumerate() {
-            if r > worst {
-                worst = r;
-                at = i;
-            }
-        }
-        let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let f = p.vel.iter().position(|v| v.norm() == vmax).unwrap();
-        println!(
-            "step {} dt {:.1e} dens {:?}\n  max rho {:.2} at {:?}; fastest {:.3} at {:?} rho {:.1}",
-            sv.step, sv.solves.dt, sv.solves.density, worst, p.pos[at], vmax, p.pos[f], p.density[f]
-        );
+    while sv.time < 0.2 - 1e-12 {
+        sv.step_to(Some(0.2));
     }
+    let p = &sv.particles;
+    let mean_vy = |keep: &dyn Fn(&Vec3<f64>) -> bool| {
+        let v: Vec<f64> = p.pos.iter().zip(&p.vel).filter(|(x, _)| keep(x)).map(|(_, v)| v.y).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let side = mean_vy(&|x| (x.x < 0.01 || x.x > 0.39) && x.y > 0.05 && x.y < 0.25);
+    let inside = mean_vy(&|x| (0.1..0.3).contains(&x.x) && x.y > 0.05 && x.y < 0.25);
+    assert!((side - inside).abs() < 1e-3, "side rows {side:.2e} m/s, inside {inside:.2e} m/s");
+    let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(vmax < 5e-3, "fastest particle {vmax:.2e} m/s");
+    let floor: Vec<f64> = p
+        .pos
+        .iter()
+        .zip(&p.pressure)
+        .filter(|(x, _)| x.y < 0.01 && (0.1..0.3).contains(&x.x))
+        .map(|(_, &q)| q)
+        .collect();
+    let mean = floor.iter().sum::<f64>() / floor.len() as f64;
+    let hydrostatic = 1000.0 * 9.81 * (0.3 - 0.005);
+    assert!((mean / hydrostatic - 1.0).abs() < 0.03, "floor row {mean:.0} Pa, ρ0 g H {hydrostatic:.0} Pa");
+    assert_eq!(sv.solves.capped, 0, "a capped solve");
 }
 
-#[test]
-fn explore_free() {
+/// A blob clear of the walls, no gravity, zero-mean pseudo-random velocities: the
+/// pair terms (κ_i + κ_j) m∇W_ij and the viscosity are antisymmetric, so the momentum
+/// stays at round-off over 1 000 steps.
+fn blob_momentum<R: Real>() -> f64 {
     let s = SceneToml::new(2)
-        .set("duration", 1.0)
-        .set("dt", 0.004)
+        .set("duration", 4.0)
+        .set("dt", 0.001)
         .set("v_max", "off")
+        .set("container.max", [1.0, 1.0])
         .set("fluid.spacing", 0.01)
         .set("fluid.rest_density", 1000.0)
-        .block(&[0.3, 0.3], &[0.7, 0.7])
+        .block(&[0.4, 0.4], &[0.6, 0.6])
         .set("sph.h", 0.013)
         .set("sph.kernel", "bspline")
         .set("sph.solver", "dfsph")
         .set("sph.viscosity", laplacian(0.001))
         .set("timeline.gravity", [[0.0, 0.0]])
-        .scene("dfsph free");
-    let mut sv = solver::<f64>(&s);
-    for v in sv.particles.vel.iter_mut() {
-        *v = sphview::sim::real::Vec3::new(0.1, 0.0, 0.0);
+        .scene("dfsph blob");
+    let mut sv = solver::<R>(&s);
+    let n = sv.particles.vel.len();
+    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
+    let mut v: Vec<[f64; 2]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233)]).collect();
+    for a in 0..2 {
+        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
+        v.iter_mut().for_each(|u| u[a] -= mean);
     }
-    for (x, v) in sv.particles.pos.iter().zip(sv.particles.vel.iter_mut()) {
-        if x.x > 0.5 {
-            v.x = -0.1;
-        }
+    for (dst, u) in sv.particles.vel.iter_mut().zip(&v) {
+        *dst = Vec3::new(R::c(u[0]), R::c(u[1]), R::zero());
     }
-    for _ in 0..30 {
+    for _ in 0..1000 {
         sv.step();
-        let p = &sv.particles;
-        let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let rmax = p.density.iter().copied().fold(0.0, f64::max);
-        println!(
-            "step {} dt {:.1e} div {:?} dens {:?} vmax {:.3} rho max {:.1}",
-            sv.step, sv.solves.dt, sv.solves.divergence, sv.solves.density, vmax, rmax
-        );
     }
-}
-
-#[test]
-fn explore_track() {
-    let s = tank(0.004);
-    let mut sv = solver::<f64>(&s);
-    let pts = init::lattice_points(&s);
-    let at: Vec<[f64; 2]> = match std::env::var("AT") {
-        Ok(v) => v
-            .split(';')
-            .map(|q| {
-                let c: Vec<f64> = q.split(',').map(|x| x.parse().unwrap()).collect();
-                [c[0], c[1]]
-            })
-            .collect(),
-        Err(_) => vec![[0.205, 0.005], [0.205, 0.015], [0.205, 0.025], [0.005, 0.005], [0.015, 0.005]],
-    };
-    let ids: Vec<usize> = at
-        .iter()
-        .map(|q| {
-            let d = |p: &[f64; 3]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-            (0..pts.len()).min_by(|&a, &b| d(&pts[a]).total_cmp(&d(&pts[b]))).unwrap()
-        })
-        .collect();
-    for _ in 0..std::env::var("N").map_or(8, |v| v.parse().unwrap()) {
-        sv.step();
-        let p = &sv.particles;
-        let mut line = format!("step {} dt {:.1e} it {}:", sv.step, sv.solves.dt, sv.solves.density.iterations);
-        for &id in &ids {
-            let i = p.id.iter().position(|&x| x as usize == id).unwrap();
-            line += &format!(
-                " | x {:.5} vx {:+.3} y {:.5} vy {:+.3} rho {:.1} p {:.0} ",
-                p.pos[i].x, p.vel[i].x, p.pos[i].y, p.vel[i].y, p.density[i], p.pressure[i]
-            );
-        }
-        println!("{line}");
-    }
-}
-
-#[test]
-fn explore_sink() {
-    // A floor particle pushed toward the floor: does its density (fluid + images) rise?
-    let s = tank(0.004);
-    let mut sv = solver::<f64>(&s);
-    sv.step();
     let p = &sv.particles;
-    let i = (0..p.pos.len())
-        .min_by(|&a, &b| {
-            let d = |x: &sphview::sim::real::Vec3<f64>| (x.x - 0.205).powi(2) + (x.y - 0.005).powi(2);
-            d(&p.pos[a]).total_cmp(&d(&p.pos[b]))
+    let total = p.vel.iter().fold(Vec3::<f64>::zero(), |s, v| s + Vec3::from_f64(v.to_f64()));
+    let speed: f64 = p.vel.iter().map(|v| v.norm().f64()).sum();
+    total.norm() / speed
+}
+
+#[test]
+fn free_blob_keeps_its_momentum() {
+    let f64_drift = blob_momentum::<f64>();
+    assert!(f64_drift <= 1e-9, "f64: |Σ m v| / Σ m |v| = {f64_drift:.1e}");
+    let f32_drift = blob_momentum::<f32>();
+    assert!(f32_drift <= 1e-4, "f32: |Σ m v| / Σ m |v| = {f32_drift:.1e}");
+}
+
+/// The solves sum in fixed orders: 1 or 2 threads give the same bits.
+#[test]
+fn same_bits_with_one_or_two_threads() {
+    let s = tank();
+    let run = |threads| {
+        in_pool(threads, || {
+            let mut sv = solver::<f32>(&s);
+            for _ in 0..30 {
+                sv.step();
+            }
+            (sv.state(), sv.solves.density.iterations, sv.time)
         })
-        .unwrap();
-    println!("particle at {:?} density {} nb {}", p.pos[i], p.density[i], sv.work.neighbours.of(i).len());
-    let k = &sv.consts;
-    for y in [0.005, 0.004, 0.003, 0.002, 0.001] {
-        let mut pos = p.pos.clone();
-        pos[i].y = y;
-        let (mut fluid, mut ghost) = (k.mass * k.kernels.density(0.0), 0.0);
-        for x in &pos {
-            let d = pos[i] - *x;
-            let r2 = d.norm2();
-            if r2 > 0.0 && r2 < k.support2 {
-                fluid += k.mass * k.kernels.density(r2);
-            }
-            let m = sphview::sim::real::Vec3::new(x.x, -x.y, 0.0);
-            let d = pos[i] - m;
-            if d.norm2() < k.support2 {
-                ghost += k.mass * k.kernels.density(d.norm2());
-            }
-        }
-        let mut g = sphview::sim::cpu::ghosts::Ghosts::default();
-        g.clear();
-        let share = g.gather(k, &pos, i, sv.work.neighbours.of(i));
-        println!("y {y}: fluid {fluid:.1} images {ghost:.1} total {:.1}; gather {:.1}", fluid + ghost, share.density);
-    }
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.0.pos, two.0.pos);
+    assert_eq!(one.0.vel, two.0.vel);
+    assert_eq!((one.1, one.2), (two.1, two.2));
 }

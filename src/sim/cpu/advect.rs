@@ -34,6 +34,9 @@ pub fn predict<R: Real>(accel: &[Vec3<R>], vel: &mut [Vec3<R>], dt: R) {
     vel.par_iter_mut().zip(accel).for_each(|(v, &a)| *v += a * dt);
 }
 
+/// How near a face (in spacings) a particle may come when the walls are images.
+const GAP: f64 = 0.25;
+
 /// What `advect` reads and writes.
 pub struct Io<'a, R> {
     pub k: &'a Consts<R>,
@@ -47,15 +50,15 @@ pub struct Io<'a, R> {
 pub fn advect<R: Real>(io: Io<R>) {
     let Io { k, env, pos, vel, dt } = io;
     let friction = Friction::of(env);
-    let gap =
-        R::c(k.dfsph.as_ref().map_or(0.0, |d| d.spacing) * std::env::var("GAP").map_or(0.25, |v| v.parse().unwrap()));
+    let gap = R::c(k.dfsph.as_ref().map_or(0.0, |d| d.spacing) * GAP);
     let (lo, hi) =
         ((k.container.centre - k.container.half).to_array(), (k.container.centre + k.container.half).to_array());
     pos.par_iter_mut().zip(vel.par_iter_mut()).for_each(|(x, v)| {
         let nv = limit(k, friction, *x, *v);
         (*x, *v) = k.container.advance(&k.wall, *x, nv, dt);
         if k.ghost_walls {
-            // A particle on a face would coincide with its own image.
+            // A particle on a face would coincide with its own image and feel no push
+            // from it (docs/model.md, walls of the incompressible solver).
             let (mut p, mut u) = (x.to_array(), v.to_array());
             for a in 0..k.container.dim as usize {
                 if p[a] < lo[a] + gap {

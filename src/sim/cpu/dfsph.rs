@@ -161,7 +161,7 @@ pub fn solve<R: Real>(io: SolveIo<R>) -> Solve {
     let step = d.relaxation * scale;
     sources(nb, k, density, vel, work, dt, kind);
     work.applied.resize(kappa.len(), R::zero());
-    let half = R::c(std::env::var("WARM").map_or(0.5, |v| v.parse().unwrap())) / keep;
+    let half = R::c(0.5) / keep;
     work.applied.par_iter_mut().zip(kappa.par_iter_mut()).zip(work.source.par_iter()).for_each(|((a, k), &e)| {
         *a = if e > R::zero() { *k * half } else { R::zero() };
         *k = *a;

@@ -1,12 +1,12 @@
 //! The walls of the incompressible solver as mirror images of the fluid (docs/model.md,
-//! walls): a particle within the support of a face of the container sees, beyond it,
-//! the mirror image of every neighbour and of itself, with the original's velocity
-//! reflected (free slip) and its stiffness; near an edge or a corner also the images
-//! across two and three faces. The fluid with its images is then a symmetric fluid
-//! without walls, so the solves hold a particle at a wall as they hold one inside: the
-//! images carry the pressure gradient along the wall too, which a wall share that is a
-//! function of the distance alone cannot (a column's side rows sank at about g/4).
-//! Faces are the sharp box's; a rounded corner is taken as sharp.
+//! incompressible solver, walls): a particle within the support of a face of the box
+//! sees, beyond it, the mirror image of every neighbour and of itself, with the
+//! original's velocity reflected (free slip) and its stiffness; near an edge or a corner
+//! also the images across two and three faces. The fluid with its images is then a
+//! symmetric fluid without walls, so the solves hold a particle at a wall as they hold
+//! one inside: the images carry the pressure gradient along the wall too, which a wall
+//! share that is a function of the distance alone cannot (a column's side rows sank at
+//! about g/4). Faces are the sharp box's; a rounded corner is taken as sharp.
 
 use super::Consts;
 use crate::sim::real::{Real, Vec3};
