@@ -127,6 +127,30 @@ pub fn factor<R: Real>(io: FactorIo<R>) {
         });
 }
 
+/// Stage `forces`' share of the walls when they are images: the Laplacian viscosity
+/// with each image, μ m (v_j' − v_i) ∇²W / (ρ_i ρ_j), so that a particle at a wall
+/// feels the same friction from its images as inside (the fluid's own terms are the
+/// `forces` stage's). Without it the rows at a wall lag the inside wherever the
+/// velocity varies along the wall's normal.
+pub fn wall_viscosity<R: Real>(k: &Consts<R>, vel: &[Vec3<R>], density: &[R], work: &Work<R>, accel: &mut [Vec3<R>]) {
+    let super::Visc::Laplacian { mu } = k.visc else { return };
+    if mu == R::zero() {
+        return;
+    }
+    accel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+        for (l, a) in out.iter_mut().enumerate() {
+            let i = c * CHUNK + l;
+            let mut f = Vec3::zero();
+            for g in work.ghosts[c].of(l) {
+                let j = g.j as usize;
+                let vj = ghosts::reflect_velocity(vel[j], g.mask);
+                f += (vj - vel[i]) * (mu * k.mass * k.kernels.visc_laplacian(g.r) / density[j]);
+            }
+            *a += f / density[i];
+        }
+    });
+}
+
 /// What a solve reads and writes: the velocities it corrects, and the stiffness it
 /// starts from (the previous step's, re-ordered with the particles) and leaves.
 pub struct SolveIo<'a, R> {

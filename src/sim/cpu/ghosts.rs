@@ -11,12 +11,13 @@
 use super::Consts;
 use crate::sim::real::{Real, Vec3};
 
-/// One image: of particle `j`, across the faces in `mask` (bit a: axis a), with
-/// m∇W(x_i − x_j') at the particle that sees it.
+/// One image: of particle `j`, across the faces in `mask` (bit a: axis a), at
+/// distance `r` from the particle that sees it, with m∇W(x_i − x_j') there.
 #[derive(Clone, Copy, Debug)]
 pub struct Ghost<R> {
     pub j: u32,
     pub mask: u8,
+    pub r: R,
     pub grad: Vec3<R>,
 }
 
@@ -82,7 +83,7 @@ impl<R: Real> Ghosts<R> {
                     let grad = k.kernels.grad(d, r) * k.mass;
                     share.sum += grad;
                     share.sum2 = share.sum2 + grad.norm2();
-                    self.list.push(Ghost { j, mask, grad });
+                    self.list.push(Ghost { j, mask, r, grad });
                 }
             }
         }

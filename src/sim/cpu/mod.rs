@@ -248,6 +248,9 @@ impl<R: Real> CpuSolver<R> {
                         packing: &mut w.forces,
                         isa,
                     });
+                    if k.ghost_walls {
+                        dfsph::wall_viscosity(k, &p.vel, &p.density, &w.dfsph, &mut p.accel);
+                    }
                 }
                 Stage::Factor => dfsph::factor(dfsph::FactorIo {
                     nb: &w.neighbours,
