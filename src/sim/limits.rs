@@ -31,10 +31,15 @@ fn expected_extremes(p: &Params) -> (f64, f64) {
 pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
     let (v, a) = expected_extremes(p);
     let h = smoothing_length(p);
-    let mut out = vec![
-        (format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)),
-        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY }),
-    ];
+    let force =
+        (format!("0.25 √(h/|a|max), |a|max = {a:.3}"), if a > 0.0 { 0.25 * (h / a).sqrt() } else { f64::INFINITY });
+    // DFSPH picks each step by its own CFL rule; dt is only its largest.
+    let mut out = match &p.dfsph {
+        Some(_) => vec![force],
+        None => {
+            vec![(format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)), force]
+        }
+    };
     let nu = match p.viscosity {
         Viscosity::Laplacian { mu } => mu / p.rest_density,
         Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
@@ -50,7 +55,11 @@ pub fn dt_limit(p: &Params) -> f64 {
 }
 
 /// The largest speed at which the scene's dt still meets the CFL bound,
-/// 0.25 h/dt − c (negative when dt breaks it even at rest).
+/// 0.25 h/dt − c (negative when dt breaks it even at rest); unbounded for DFSPH, whose
+/// steps shrink with the speed.
 pub fn cfl_speed(p: &Params) -> f64 {
-    0.25 * smoothing_length(p) / p.dt - p.speed_of_sound
+    match p.dfsph {
+        Some(_) => f64::INFINITY,
+        None => 0.25 * smoothing_length(p) / p.dt - p.speed_of_sound,
+    }
 }

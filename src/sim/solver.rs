@@ -58,6 +58,18 @@ impl<R: Real> Solver for CpuSolver<R> {
         }
         Ok(())
     }
+    fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
+        if self.params.dfsph.is_none() {
+            let n = self.params.steps_at(t).saturating_sub(self.step);
+            return self.advance(n);
+        }
+        // DFSPH's steps vary and the last one lands on t exactly (a rounding's worth
+        // short is there: the drive's tolerance).
+        while self.time < t - 1e-9 {
+            self.step_to(Some(t));
+        }
+        Ok(())
+    }
     fn time(&self) -> f64 {
         self.time
     }
