@@ -1,0 +1,135 @@
+//! DFSPH on the CPU (docs/model.md, incompressible solver).
+
+use crate::support::scenes::{SceneToml, laplacian};
+use sphview::scene::Scene;
+use sphview::scene::init;
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::params::Params;
+use sphview::sim::real::{Real, Vec3};
+
+/// A 0.4 m × 0.3 m column of water at rest in a sharp 2D box, spacing 1 cm.
+fn tank() -> Scene {
+    SceneToml::new(2)
+        .set("duration", 1.0)
+        .set("dt", 0.004)
+        .set("v_max", "off")
+        .set("container.max", [0.4, 0.5])
+        .set("container.corner_radius", 0.0)
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.0, 0.0], &[0.4, 0.3])
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 9.81]])
+        .scene("dfsph tank")
+}
+
+fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
+    CpuSolver::new(Params::new(s), &init::lattice_points(s))
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
+}
+
+/// The walls as mirror images carry the pressure gradient along the wall: with a
+/// wall share that depends on the distance alone, the rows beside the side walls had
+/// half the support and sank (0.1 m/s after 0.05 s), and the floor row fell through.
+/// Over the first 0.2 s the side rows move with the inside, nothing moves faster than
+/// 5 mm/s, and the floor carries the column's weight.
+#[test]
+fn resting_column_is_held_by_its_walls() {
+    let s = tank();
+    let mut sv = solver::<f64>(&s);
+    while sv.time < 0.2 - 1e-12 {
+        sv.step_to(Some(0.2));
+    }
+    let p = &sv.particles;
+    let mean_vy = |keep: &dyn Fn(&Vec3<f64>) -> bool| {
+        let v: Vec<f64> = p.pos.iter().zip(&p.vel).filter(|(x, _)| keep(x)).map(|(_, v)| v.y).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let side = mean_vy(&|x| (x.x < 0.01 || x.x > 0.39) && x.y > 0.05 && x.y < 0.25);
+    let inside = mean_vy(&|x| (0.1..0.3).contains(&x.x) && x.y > 0.05 && x.y < 0.25);
+    assert!((side - inside).abs() < 1e-3, "side rows {side:.2e} m/s, inside {inside:.2e} m/s");
+    let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(vmax < 5e-3, "fastest particle {vmax:.2e} m/s");
+    let floor: Vec<f64> = p
+        .pos
+        .iter()
+        .zip(&p.pressure)
+        .filter(|(x, _)| x.y < 0.01 && (0.1..0.3).contains(&x.x))
+        .map(|(_, &q)| q)
+        .collect();
+    let mean = floor.iter().sum::<f64>() / floor.len() as f64;
+    let hydrostatic = 1000.0 * 9.81 * (0.3 - 0.005);
+    assert!((mean / hydrostatic - 1.0).abs() < 0.03, "floor row {mean:.0} Pa, ρ0 g H {hydrostatic:.0} Pa");
+    assert_eq!(sv.solves.capped, 0, "a capped solve");
+}
+
+/// A blob clear of the walls, no gravity, zero-mean pseudo-random velocities: the
+/// pair terms (κ_i + κ_j) m∇W_ij and the viscosity are antisymmetric, so the momentum
+/// stays at round-off over 1 000 steps.
+fn blob_momentum<R: Real>() -> f64 {
+    let s = SceneToml::new(2)
+        .set("duration", 4.0)
+        .set("dt", 0.001)
+        .set("v_max", "off")
+        .set("container.max", [1.0, 1.0])
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.4, 0.4], &[0.6, 0.6])
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 0.0]])
+        .scene("dfsph blob");
+    let mut sv = solver::<R>(&s);
+    let n = sv.particles.vel.len();
+    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
+    let mut v: Vec<[f64; 2]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233)]).collect();
+    for a in 0..2 {
+        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
+        v.iter_mut().for_each(|u| u[a] -= mean);
+    }
+    for (dst, u) in sv.particles.vel.iter_mut().zip(&v) {
+        *dst = Vec3::new(R::c(u[0]), R::c(u[1]), R::zero());
+    }
+    for _ in 0..1000 {
+        sv.step();
+    }
+    let p = &sv.particles;
+    let total = p.vel.iter().fold(Vec3::<f64>::zero(), |s, v| s + Vec3::from_f64(v.to_f64()));
+    let speed: f64 = p.vel.iter().map(|v| v.norm().f64()).sum();
+    total.norm() / speed
+}
+
+#[test]
+fn free_blob_keeps_its_momentum() {
+    let f64_drift = blob_momentum::<f64>();
+    assert!(f64_drift <= 1e-9, "f64: |Σ m v| / Σ m |v| = {f64_drift:.1e}");
+    let f32_drift = blob_momentum::<f32>();
+    assert!(f32_drift <= 1e-4, "f32: |Σ m v| / Σ m |v| = {f32_drift:.1e}");
+}
+
+/// The solves sum in fixed orders: 1 or 2 threads give the same bits.
+#[test]
+fn same_bits_with_one_or_two_threads() {
+    let s = tank();
+    let run = |threads| {
+        in_pool(threads, || {
+            let mut sv = solver::<f32>(&s);
+            for _ in 0..30 {
+                sv.step();
+            }
+            (sv.state(), sv.solves.density.iterations, sv.time)
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.0.pos, two.0.pos);
+    assert_eq!(one.0.vel, two.0.vel);
+    assert_eq!((one.1, one.2), (two.1, two.2));
+}
