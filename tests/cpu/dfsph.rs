@@ -133,3 +133,20 @@ fn same_bits_with_one_or_two_threads() {
     assert_eq!(one.0.vel, two.0.vel);
     assert_eq!((one.1, one.2), (two.1, two.2));
 }
+
+/// The experimental DFSPH scenes load and run, holding the density.
+#[test]
+fn experimental_scenes_run() {
+    for name in ["experimental/validation-dam-break-2d-dfsph.toml", "experimental/peer-dam-break-dfsph.toml"] {
+        let s = crate::support::scenes::shipped(name);
+        let mut sv = solver::<f32>(&s);
+        while sv.time < 0.05 - 1e-9 {
+            sv.step_to(Some(0.05));
+        }
+        let p = &sv.particles;
+        assert!(p.pos.iter().chain(&p.vel).all(|v| v.to_f64().iter().all(|x| x.is_finite())), "{name}");
+        let rho0 = sv.params.rest_density as f32;
+        let mean = p.density.iter().map(|&r| (r / rho0 - 1.0).max(0.0)).sum::<f32>() / p.density.len() as f32;
+        assert!(mean <= 0.002, "{name}: mean compression {mean}");
+    }
+}
