@@ -37,6 +37,9 @@ pub struct ViewArgs {
 
 pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
     let source = Source::open(a.source.as_deref())?;
+    if a.particles.is_some() && matches!(source, Source::Stored { .. }) {
+        anyhow::bail!("--particles scales a scene; a stored run replays the particles it stored");
+    }
     let title = match (&a.source, source.scene().title.as_str()) {
         (Some(p), _) => format!("sphview — {}", p.display()),
         (None, t) => format!("sphview — {t}"),

@@ -413,6 +413,8 @@ fn a_run_without_its_end_record_is_reported_cut_short() {
     std::fs::write(&file, &bytes[..bytes.len() - 36]).unwrap();
     let o = sphview(&["replay", path(&dir)]);
     assert_clean_failure(&o, "the run was cut short at t = 0.1260 s");
+    // A run another sphview is still writing looks the same; the message says so.
+    assert!(stderr(&o).contains("or is still being written"), "{}", stderr(&o));
     assert!(stdout(&o).contains("states     4"));
     let o = sphview(&["export", path(&dir), "--format", "csv"]);
     assert!(o.status.success());
@@ -521,4 +523,13 @@ fn view_refuses_zero_frames() {
     let o = sphview(&["view", "--exit-after-frames", "0"]);
     assert_clean_failure(&o, "--exit-after-frames");
     assert!(stderr(&o).contains("≥ 1"), "the range is named: {}", stderr(&o));
+}
+
+#[test]
+fn view_of_a_stored_run_refuses_particles() {
+    // --particles scales a scene; a stored run's count used to be kept without a word.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tiny_run(tmp.path(), &["--backend", "cpu"]);
+    let o = sphview(&["view", dir.to_str().unwrap(), "--particles", "5"]);
+    assert_clean_failure(&o, "--particles");
 }

@@ -124,15 +124,19 @@ impl RunReader {
     }
 
     /// After the last state: `None` when the run ended (its end record says how, see
-    /// [`Self::end`]); else the warning that it was cut short, naming the time of the
-    /// last state. Format 1 files record no end and get no warning.
+    /// [`Self::end`]); else the warning that it was cut short (or a writer has not
+    /// finished it: the file cannot tell), naming the time of the last state. Format 1
+    /// files record no end and get no warning.
     pub fn cut_short(&self) -> Option<String> {
         if self.end.is_some() || self.header.format_version < 2 {
             return None;
         }
         Some(match self.last_time {
-            Some(t) => format!("the run was cut short at t = {t:.4} s (no end record after state {})", self.index - 1),
-            None => "the run was cut short before its first state (no end record)".into(),
+            Some(t) => format!(
+                "the run was cut short at t = {t:.4} s, or is still being written (no end record after state {})",
+                self.index - 1
+            ),
+            None => "the run was cut short before its first state, or is still being written (no end record)".into(),
         })
     }
 
