@@ -356,3 +356,77 @@ fn the_undamaged_run_file_reads_whole() {
     assert!(largest >= 40 + 32 * run.states[0].len(), "{largest}");
     assert_eq!(run.end.map(|e| e.ending), Some(Ending::Planned));
 }
+
+/// Every subcommand with each of its long options, from clap's own description.
+fn vocabulary() -> Vec<(String, Vec<String>)> {
+    use clap::CommandFactory;
+    sphview::cli::Cli::command()
+        .get_subcommands()
+        .map(|c| {
+            let longs = c.get_arguments().filter_map(|a| a.get_long().map(|l| format!("--{l}"))).collect();
+            (c.get_name().to_string(), longs)
+        })
+        .collect()
+}
+
+/// Values a hostile user might give any option.
+const NASTY: &[&str] = &[
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "1e400",
+    "-1e400",
+    "-1",
+    "0",
+    "-0",
+    "1e-30",
+    "1e-320",
+    "",
+    "1x",
+    "0x10",
+    "99999999999999999999999",
+    "0.5",
+    "3",
+    "1,2",
+    "1e308",
+    "/dev/null",
+    "/",
+    "💥",
+    "--",
+    "-",
+    "true",
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Random command lines built from the real subcommands, options and hostile values
+    /// are parsed to a result or a usage error; none panics (a value parser's panic
+    /// would surface here) and every error renders.
+    #[test]
+    fn random_command_lines_never_panic(
+        pick in any::<prop::sample::Index>(),
+        opts in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 0..6),
+        positional in prop::option::of(any::<prop::sample::Index>()),
+    ) {
+        use clap::Parser;
+        let words = vocabulary();
+        let (name, longs) = &words[pick.index(words.len())];
+        let mut argv = vec!["sphview".to_string(), name.clone()];
+        if let Some(p) = positional {
+            argv.push(NASTY[p.index(NASTY.len())].to_string());
+        }
+        for (o, v) in &opts {
+            if !longs.is_empty() {
+                argv.push(longs[o.index(longs.len())].clone());
+            }
+            argv.push(NASTY[v.index(NASTY.len())].to_string());
+        }
+        let started = Instant::now();
+        if let Err(e) = sphview::cli::Cli::try_parse_from(&argv) {
+            prop_assert!(!e.render().to_string().is_empty(), "{argv:?}");
+        }
+        prop_assert!(started.elapsed() < Duration::from_secs(2), "{argv:?} took {:?}", started.elapsed());
+    }
+}
