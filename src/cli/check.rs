@@ -72,7 +72,16 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
         p.stored_rate(),
         p.output_rate
     )?;
-    outln!("time step      dt = {} s against the limits of docs/model.md (time integration):", p.dt)?;
+    match &p.dfsph {
+        Some(d) => outln!(
+            "time step      dt = {} · spacing / max |v| within [{}, {}] s (DFSPH), the largest against the limits \
+             of docs/model.md (time integration):",
+            d.cfl,
+            crate::number::short(d.dt_min.unwrap_or(p.dt)),
+            crate::number::short(p.dt)
+        )?,
+        None => outln!("time step      dt = {} s against the limits of docs/model.md (time integration):", p.dt)?,
+    }
     let mut exceeded = false;
     for (name, limit) in limits::dt_limits(&p) {
         let ok = p.dt <= limit;
