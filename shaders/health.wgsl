@@ -7,7 +7,8 @@
 @group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> id: array<u32>;
 // non_finite, first_non_finite, outside, first_outside, fastest, bits of max |v|²,
-// bits of Σ |v|², unused.
+// bits of Σ |v|², particles at the v_max cap (|v| ≥ 0.999 v_max: AT_CAP in
+// src/sim/health/rules.rs).
 @group(0) @binding(4) var<storage, read_write> result: array<u32, 8>;
 
 var<workgroup> w_nf: array<u32, WG>;
@@ -17,6 +18,7 @@ var<workgroup> w_out_id: array<u32, WG>;
 var<workgroup> w_v2: array<f32, WG>;
 var<workgroup> w_fast: array<u32, WG>;
 var<workgroup> w_ke: array<f32, WG>;
+var<workgroup> w_cap: array<u32, WG>;
 
 fn finite3(v: vec3<f32>) -> bool {
     let e = bitcast<vec3<u32>>(v) & vec3<u32>(0x7f800000u);
@@ -32,6 +34,9 @@ fn main(@builtin(local_invocation_index) l: u32) {
     var v2max = 0.0;
     var fast = 0xffffffffu;
     var ke = 0.0;
+    var cap = 0u;
+    // Negative when there is no cap.
+    let cap_v = 0.999 * sim.v_max;
     for (var i = l; i < sim.n; i += WG) {
         let x = pos[i].xyz;
         let v = vel[i].xyz;
@@ -51,6 +56,9 @@ fn main(@builtin(local_invocation_index) l: u32) {
             fast = k;
         }
         ke += v2;
+        if sim.v_max >= 0.0 && v2 >= cap_v * cap_v {
+            cap += 1u;
+        }
     }
     w_nf[l] = nf;
     w_nf_id[l] = nf_id;
@@ -59,6 +67,7 @@ fn main(@builtin(local_invocation_index) l: u32) {
     w_v2[l] = v2max;
     w_fast[l] = fast;
     w_ke[l] = ke;
+    w_cap[l] = cap;
     for (var half = WG / 2u; half > 0u; half /= 2u) {
         workgroupBarrier();
         if l < half {
@@ -72,6 +81,7 @@ fn main(@builtin(local_invocation_index) l: u32) {
                 w_fast[l] = w_fast[o];
             }
             w_ke[l] += w_ke[o];
+            w_cap[l] += w_cap[o];
         }
     }
     if l == 0u {
@@ -82,6 +92,6 @@ fn main(@builtin(local_invocation_index) l: u32) {
         result[4] = w_fast[0];
         result[5] = bitcast<u32>(w_v2[0]);
         result[6] = bitcast<u32>(w_ke[0]);
-        result[7] = 0u;
+        result[7] = w_cap[0];
     }
 }

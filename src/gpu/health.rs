@@ -67,6 +67,8 @@ impl HealthPass {
             fastest: if w[4] == u32::MAX { 0 } else { w[4] },
             max_speed: v2.sqrt(),
             kinetic_energy: 0.5 * mass * f64::from(f32::from_bits(w[6])),
+            at_cap: w[7],
+            capped_run: None,
         })
     }
 }

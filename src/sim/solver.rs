@@ -85,7 +85,8 @@ impl<R: Real> Solver for CpuSolver<R> {
     }
     fn health(&mut self) -> Result<health::Summary, SolverError> {
         let p = &self.particles;
-        Ok(health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0))
+        let s = health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0);
+        Ok(health::Summary { capped_run: self.solves.overrun, ..s })
     }
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {
         let p = &mut self.particles;

@@ -1,12 +1,15 @@
-//! The health check: its bounds and rules, the CPU summary, and the GPU `health`
-//! reduction against its CPU twin `Summary::of` on the same particles.
+//! The health check: its bounds and rules, its physics rules' thresholds, the CPU
+//! summary, and the GPU `health` reduction against its CPU twin `Summary::of` on the
+//! same particles.
 
 use crate::support;
 use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
 use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
+use sphview::sim::health::rules::{CAPPED_STEPS, CFL_FACTOR, CFL_TIME, CLAMP_SHARE, CLAMP_TIME, Rule, Rules};
 use sphview::sim::health::{ENERGY_FACTOR, Health, HealthError, SPEED_FACTOR, Summary};
+use sphview::sim::limits::smoothing_length;
 use sphview::sim::params::Params;
 use sphview::sim::real::Vec3;
 use sphview::sim::solver::Solver;
@@ -76,8 +79,8 @@ fn assert_twins(gpu: &mut GpuSolver, scene: &Scene, p: &Params) {
     let ids: Vec<u32> = (0..f.pos.len() as u32).collect();
     let c = Summary::of(p, gpu.steps(), gpu.time(), &v(&f.pos), &v(&f.vel), &ids, 0.0);
     assert_eq!(
-        (g.particles, g.non_finite, g.first_non_finite, g.outside, g.first_outside, g.fastest),
-        (c.particles, c.non_finite, c.first_non_finite, c.outside, c.first_outside, c.fastest),
+        (g.particles, g.non_finite, g.first_non_finite, g.outside, g.first_outside, g.fastest, g.at_cap),
+        (c.particles, c.non_finite, c.first_non_finite, c.outside, c.first_outside, c.fastest, c.at_cap),
         "gpu {g:?}\ncpu {c:?}"
     );
     // Bounds: max |v|² is one f32 product either way (1e-6); Σ|v|² sums in f32 on the
@@ -130,4 +133,92 @@ fn the_cpu_solvers_summary_agrees_with_the_stored_state() {
     assert_eq!((live.non_finite, live.outside, live.fastest), (stored.non_finite, stored.outside, stored.fastest));
     assert!((live.max_speed - stored.max_speed).abs() <= 1e-6 * live.max_speed);
     assert!((live.kinetic_energy - stored.kinetic_energy).abs() <= 1e-9 * live.kinetic_energy);
+}
+
+fn at(step: u64, time: f64, at_cap: u32, max_speed: f64) -> Summary {
+    Summary { step, time, particles: 100, at_cap, max_speed, ..Default::default() }
+}
+
+#[test]
+fn the_clamp_rule_fires_past_its_share_for_longer_than_its_time() {
+    let (_, p, _) = block();
+    let mut r = Rules::new(&p);
+    assert!(r.cfl_number(0.0) < CFL_FACTOR, "the block meets its CFL bound at rest");
+    let over = (CLAMP_SHARE * 100.0) as u32 + 1;
+    // At the share (not over it), however long: nothing.
+    assert_eq!(r.observe(&at(0, 0.0, over - 1, 0.0)), None);
+    assert_eq!(r.observe(&at(900, 0.9, over - 1, 0.0)), None);
+    // Over it from step 1000: for just under the time, nothing; past it, the rule,
+    // named where the stretch began; once.
+    assert_eq!(r.observe(&at(1000, 1.0, over, 0.0)), None);
+    assert_eq!(r.observe(&at(1045, 1.0 + 0.99 * CLAMP_TIME, over, 0.0)), None);
+    let e = r.observe(&at(1060, 1.0 + 1.2 * CLAMP_TIME, over, 0.0)).expect("the clamp rule");
+    assert!(matches!(e, HealthError::Unphysical { rule: Rule::Clamp, step: 1000, .. }), "{e:?}");
+    assert!(
+        e.to_string().starts_with(
+            "step 1000, t = 1.000000 s: rule `v-max-clamp` broken (more than 5 % of the particles at |v| ≥ 0.999 \
+             v_max for more than 0.05 s): 6.0 % of the particles at the cap (10 m/s) at t = 1.060000 s"
+        ),
+        "{e}"
+    );
+    assert_eq!(r.observe(&at(1100, 1.1, over, 0.0)), None);
+    // A stretch that heals starts again; without v_max the rule does not apply.
+    let mut r = Rules::new(&p);
+    assert_eq!(r.observe(&at(0, 0.0, 50, 0.0)), None);
+    assert_eq!(r.observe(&at(30, 0.03, 0, 0.0)), None);
+    assert_eq!(r.observe(&at(40, 0.04, 50, 0.0)), None);
+    assert_eq!(r.observe(&at(80, 0.08, 50, 0.0)), None);
+    assert!(matches!(r.observe(&at(100, 0.1, 50, 0.0)), Some(HealthError::Unphysical { step: 40, .. })));
+    let mut r = Rules::new(&Params { v_max: None, ..p });
+    assert_eq!(r.observe(&at(0, 0.0, 100, 0.0)), None);
+    assert_eq!(r.observe(&at(100, 1.0, 100, 0.0)), None);
+}
+
+#[test]
+fn the_cfl_rule_fires_past_its_factor_for_longer_than_its_time() {
+    let (_, p, _) = block();
+    let mut r = Rules::new(&p);
+    // The speed at which the CFL number is the rule's factor.
+    let k = smoothing_length(&p);
+    let v = CFL_FACTOR * 0.25 * k / p.dt - p.speed_of_sound;
+    assert!(v > 0.0 && (r.cfl_number(v) - CFL_FACTOR).abs() < 1e-9, "{v}");
+    assert_eq!(r.observe(&at(0, 0.0, 0, 0.999 * v)), None);
+    assert_eq!(r.observe(&at(500, 0.5, 0, 0.999 * v)), None);
+    assert_eq!(r.observe(&at(600, 0.6, 0, 1.001 * v)), None);
+    assert_eq!(r.observe(&at(650, 0.6 + 0.99 * CFL_TIME, 0, 1.001 * v)), None);
+    let e = r.observe(&at(700, 0.6 + 1.2 * CFL_TIME, 0, 1.001 * v)).expect("the CFL rule");
+    assert!(matches!(e, HealthError::Unphysical { rule: Rule::Cfl, step: 600, .. }), "{e:?}");
+    assert!(e.to_string().contains("rule `cfl` broken (dt (c₀ + |v|max) / (0.25 h) over 2 × the CFL bound"), "{e}");
+    // Both broken at once: the CFL rule first, the clamp rule at the next check.
+    let mut r = Rules::new(&p);
+    assert_eq!(r.observe(&at(0, 0.0, 100, 2.0 * v)), None);
+    assert!(matches!(r.observe(&at(100, 0.1, 100, 2.0 * v)), Some(HealthError::Unphysical { rule: Rule::Cfl, .. })));
+    assert!(matches!(r.observe(&at(110, 0.11, 100, 2.0 * v)), Some(HealthError::Unphysical { rule: Rule::Clamp, .. })));
+}
+
+#[test]
+fn the_density_solve_rule_fires_at_the_step_the_solver_names() {
+    let (_, p, _) = block();
+    let mut r = Rules::new(&p);
+    let s = Summary { capped_run: Some((CAPPED_STEPS + 8, 0.25)), ..at(70, 0.3, 0, 0.0) };
+    let e = r.observe(&s).expect("the density-solve rule");
+    assert!(matches!(e, HealthError::Unphysical { rule: Rule::DensitySolve, step, .. } if step == CAPPED_STEPS + 8));
+    assert!(e.to_string().contains("in more than 50 steps in a row"), "{e}");
+}
+
+#[test]
+fn gpu_health_counts_the_particles_at_the_cap_as_its_cpu_twin() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let (scene, p, points) = block();
+    let v_max = p.v_max.expect("the block has v_max");
+    // At the cap, within 0.1 % of it, over it (not yet clamped) and just below.
+    let mut vel = vec![[0.0; 3]; points.len()];
+    vel[..100].fill([v_max, 0.0, 0.0]);
+    vel[100..150].fill([0.0, 0.9995 * v_max, 0.0]);
+    vel[150] = [0.0, 0.0, -2.0 * v_max];
+    vel[151..181].fill([0.998 * v_max, 0.0, 0.0]);
+    let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
+    gpu.set_velocities(&vel).unwrap();
+    assert_twins(&mut gpu, &scene, &p);
+    assert_eq!(gpu.health().unwrap().at_cap, 151);
 }

@@ -14,6 +14,7 @@ pub mod simd;
 
 use crate::scene;
 use crate::sim::container::{RoundedBox, WallResponse};
+use crate::sim::health::rules::CAPPED_STEPS;
 use crate::sim::kernels::{Kernels, lattice_neighbours};
 use crate::sim::params::Params;
 use crate::sim::plan::{Plan, Stage};
@@ -173,13 +174,17 @@ pub struct CpuSolver<R> {
 }
 
 /// DFSPH's last step: its dt and both solves; with the count of solves so far that
-/// reached the iteration cap above tolerance.
+/// reached the iteration cap above tolerance, the density solve's current run of capped
+/// steps and where such a run first grew past the health rule's
+/// [`CAPPED_STEPS`](crate::sim::health::rules::CAPPED_STEPS) (step, time).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Solves {
     pub dt: f64,
     pub divergence: dfsph::Solve,
     pub density: dfsph::Solve,
     pub capped: u64,
+    pub streak: u64,
+    pub overrun: Option<(u64, f64)>,
 }
 
 impl<R: Real> CpuSolver<R> {
@@ -316,11 +321,16 @@ impl<R: Real> CpuSolver<R> {
         self.step += 1;
         if self.consts.dfsph.is_some() {
             self.solves.dt = dt;
+            let s = &mut self.solves;
+            s.streak = if s.density.capped { s.streak + 1 } else { 0 };
             // Land exactly: the last step to a target is its remainder.
             self.time = match until {
                 Some(t) if (t - (self.time + dt)).abs() <= 1e-12 * t.abs().max(1.0) => t,
                 _ => self.time + dt,
             };
+            if self.solves.streak > CAPPED_STEPS && self.solves.overrun.is_none() {
+                self.solves.overrun = Some((self.step, self.time));
+            }
         } else {
             self.time = self.step as f64 * self.params.dt;
         }

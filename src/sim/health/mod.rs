@@ -2,13 +2,17 @@
 //! viewer and a stability study. A [`Summary`] of the particles (computed on the CPU by
 //! [`Summary::of`], on the GPU by the `health` reduction pass, its twin) is checked
 //! against [`Health`]'s bounds, derived from the scene; the first violation is an error
-//! that names the step, the time, the particle and the limit. See docs/health.md.
+//! that names the step, the time, the particle and the limit; [`rules`] then judges
+//! whether the run is still physics. See docs/health.md.
+
+pub mod rules;
 
 use crate::scene::{Eos, KernelSet, Scene};
 use crate::sim::kernels::{bspline_constant, muller_constants};
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::state::State;
+use rules::{ALLOW_FLAG, Rule};
 use thiserror::Error;
 
 /// A state's speed bound is this many times the largest speed the scene can expect.
@@ -35,6 +39,11 @@ pub struct Summary {
     pub fastest: u32,
     /// ½ m Σ |v|², J.
     pub kinetic_energy: f64,
+    /// Finite particles at the v_max cap, |v| ≥ [`rules::AT_CAP`] v_max (0 without v_max).
+    pub at_cap: u32,
+    /// DFSPH (CPU): the step and time at which the density solve had first ended at its
+    /// cap above tolerance in more than [`rules::CAPPED_STEPS`] steps in a row.
+    pub capped_run: Option<(u64, f64)>,
 }
 
 impl Summary {
@@ -55,6 +64,7 @@ impl Summary {
         let (mut nf_id, mut out_id, mut fast_id) = (u32::MAX, u32::MAX, u32::MAX);
         let mut max2 = R::zero();
         let mut ke2 = 0.0;
+        let cap2 = p.v_max.map(|v| R::c(rules::AT_CAP * v)).map(|c| c * c);
         for ((x, v), &k) in pos.iter().zip(vel).zip(id) {
             if !x.is_finite() || !v.is_finite() {
                 s.non_finite += 1;
@@ -66,6 +76,7 @@ impl Summary {
                 out_id = out_id.min(k);
             }
             let v2 = v.dot(*v);
+            s.at_cap += u32::from(cap2.is_some_and(|c| v2 >= c));
             if v2 > max2 || (v2 == max2 && k < fast_id) {
                 max2 = v2;
                 fast_id = k;
@@ -117,6 +128,13 @@ pub enum HealthError {
          ({ENERGY_FACTOR} × the work of the body forces across the box + ½ M c₀²; fastest particle {particle})"
     )]
     Energy { step: u64, time: f64, particle: u32, energy: f64, limit: f64 },
+    /// A physics rule ([`rules`]) broken beyond its threshold, from `step` on.
+    #[error(
+        "step {step}, t = {time:.6} s: rule `{rule}` broken ({threshold}): {value}; the run has stopped being \
+         physics ({ALLOW_FLAG} goes on)",
+        threshold = .rule.threshold()
+    )]
+    Unphysical { rule: Rule, step: u64, time: f64, value: String },
 }
 
 /// The bounds of a scene.
