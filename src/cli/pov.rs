@@ -38,6 +38,10 @@ pub struct FrameArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Go on, with a warning, past a broken physics rule of the health check
+    /// (docs/health.md, "Physics rules"; the scene field `allow_unphysical`).
+    #[arg(long)]
+    pub allow_unphysical: bool,
 }
 
 /// The frames written, and the frame rate that plays them in real time (the states'
@@ -89,7 +93,8 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
 }
 
 pub fn pov(a: &PovArgs) -> anyhow::Result<()> {
-    let frames = write_frames(&Source::open(Some(&a.input))?, &a.out, &a.frames)?;
+    let frames =
+        write_frames(&Source::open(Some(&a.input))?.allowing_unphysical(a.frames.allow_unphysical), &a.out, &a.frames)?;
     outln!(
         "frames     {} in {} ({} new or changed, {:.6} fps)",
         frames.paths.len(),

@@ -83,7 +83,11 @@ pub fn render(a: &RenderArgs) -> anyhow::Result<()> {
         let Some(out) = &a.out else {
             bail!("--out DIR is needed for the frames of a run or a scene");
         };
-        let f = write_frames(&Source::open(Some(&a.input))?, out, &a.frames)?;
+        let f = write_frames(
+            &Source::open(Some(&a.input))?.allowing_unphysical(a.frames.allow_unphysical),
+            out,
+            &a.frames,
+        )?;
         (out.clone(), f.paths, f.fps)
     };
     let fps = a.fps.unwrap_or(fps);

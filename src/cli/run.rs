@@ -79,10 +79,14 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Go on, with a warning, past a broken physics rule of the health check
+    /// (docs/health.md, "Physics rules"; the scene field `allow_unphysical`).
+    #[arg(long)]
+    pub allow_unphysical: bool,
 }
 
 pub fn run(a: &RunArgs) -> anyhow::Result<()> {
-    let source = Source::open(a.scene.as_deref())?;
+    let source = Source::open(a.scene.as_deref())?.allowing_unphysical(a.allow_unphysical);
     let Source::Scene { scene, text, .. } = &source else {
         bail!("{}: `run` simulates a scene; this is a stored run (see `sphview replay`)", source.name());
     };

@@ -82,11 +82,15 @@ pub struct SnapshotArgs {
     /// Draw the slice's velocity arrows instead of its colours.
     #[arg(long)]
     pub arrows: bool,
+    /// Go on, with a warning, past a broken physics rule of the health check
+    /// (docs/health.md, "Physics rules"; the scene field `allow_unphysical`).
+    #[arg(long)]
+    pub allow_unphysical: bool,
 }
 
 pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
     let size = snapshot::parse_size(&a.size)?;
-    let mut source = Source::open(a.source.as_deref())?;
+    let mut source = Source::open(a.source.as_deref())?.allowing_unphysical(a.allow_unphysical);
     if let Some(n) = a.particles {
         source = source.with_particles(n)?;
     }

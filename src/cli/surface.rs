@@ -41,6 +41,10 @@ pub struct SurfaceArgs {
     /// A scene file (TOML, simulated to --at) or a stored run (its folder or run.sphrun);
     /// the built-in default scene when left out.
     pub input: Option<PathBuf>,
+    /// Go on, with a warning, past a broken physics rule of the health check
+    /// (docs/health.md, "Physics rules"; the scene field `allow_unphysical`).
+    #[arg(long)]
+    pub allow_unphysical: bool,
     /// The time of the state, s (the latest state at or before it).
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.0, value_parser = bounds::time)]
     pub at: f64,
@@ -108,7 +112,7 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             }
         },
     };
-    let source = Source::open(a.input.as_deref())?;
+    let source = Source::open(a.input.as_deref())?.allowing_unphysical(a.allow_unphysical);
     // A scene is simulated where the surface is extracted: on the GPU when there is one.
     let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });
     let (params, state) =

@@ -33,10 +33,14 @@ pub struct ViewArgs {
     /// Where the headless fallback writes its picture (default sphview-headless.png).
     #[arg(long)]
     pub headless_out: Option<PathBuf>,
+    /// Go on, with a warning, past a broken physics rule of the health check
+    /// (docs/health.md, "Physics rules"; the scene field `allow_unphysical`).
+    #[arg(long)]
+    pub allow_unphysical: bool,
 }
 
 pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
-    let source = Source::open(a.source.as_deref())?;
+    let source = Source::open(a.source.as_deref())?.allowing_unphysical(a.allow_unphysical);
     let title = match (&a.source, source.scene().title.as_str()) {
         (Some(p), _) => format!("sphview — {}", p.display()),
         (None, t) => format!("sphview — {t}"),

@@ -5,6 +5,7 @@ use crate::gpu::{Context, GpuSolver};
 use crate::scene::Scene;
 use crate::scene::init;
 use crate::sim::cpu::CpuSolver;
+use crate::sim::health::rules::Rules;
 use crate::sim::health::{self, Health, HealthError};
 use crate::sim::params::Params;
 use crate::sim::real::Real;
@@ -40,11 +41,17 @@ pub enum Choice {
 }
 
 /// A run ready to step: the solver at its initial state (velocities set), the
-/// resolved parameters and the health check's bounds for it.
+/// resolved parameters, the health check's bounds for it and its physics rules.
 pub struct Started<S: Solver + ?Sized = dyn Solver> {
     pub solver: Box<S>,
     pub params: Params,
     pub health: Health,
+    pub rules: Rules,
+    /// The scene's `allow_unphysical`: a broken physics rule goes into `waived`, not
+    /// into the check's result.
+    pub allow_unphysical: bool,
+    /// Physics rules broken and let pass, not yet told to the user.
+    pub waived: Vec<HealthError>,
     pub engine: Engine,
     pub particles: usize,
     /// What the caller should tell the user before the first step: why the engine is
@@ -54,9 +61,19 @@ pub struct Started<S: Solver + ?Sized = dyn Solver> {
 
 impl<S: Solver + ?Sized> Started<S> {
     /// The health check on the current state (on the GPU a reduction that reads back a
-    /// few bytes): `Ok(Err(rule))` for the first rule it breaks.
+    /// few bytes), its bounds then its physics rules: `Ok(Err(rule))` for the first rule
+    /// it breaks (a physics rule the scene allows is kept in `waived` instead).
     pub fn check(&mut self) -> Result<Result<(), HealthError>, DriveError> {
-        Ok(self.health.check(&self.solver.health()?))
+        let s = self.solver.health()?;
+        if let Err(e) = self.health.check(&s) {
+            return Ok(Err(e));
+        }
+        match self.rules.observe(&s) {
+            Some(e) if self.allow_unphysical => self.waived.push(e),
+            Some(e) => return Ok(Err(e)),
+            None => {}
+        }
+        Ok(Ok(()))
     }
 }
 
@@ -156,5 +173,7 @@ fn ready<S: Solver + ?Sized>(
     } else {
         health::f32_warnings(&params).into_iter().map(|w| format!("warning: {w}")).collect()
     };
-    Ok(Started { solver, params, health, engine, particles: initial.points.len(), notes })
+    let (rules, allow_unphysical, waived) = (Rules::new(&params), scene.allow_unphysical, Vec::new());
+    let particles = initial.points.len();
+    Ok(Started { solver, params, health, rules, allow_unphysical, waived, engine, particles, notes })
 }

@@ -66,6 +66,14 @@ impl Source {
         Ok(Source::Stored { path, header, scene })
     }
 
+    /// The same source, its scene's `allow_unphysical` set when `allow` is
+    /// (`--allow-unphysical`, docs/health.md).
+    pub fn allowing_unphysical(mut self, allow: bool) -> Self {
+        let (Source::Scene { scene, .. } | Source::Stored { scene, .. }) = &mut self;
+        scene.allow_unphysical |= allow;
+        self
+    }
+
     /// A scene made or changed in code (its text the scene written back as TOML).
     pub fn of_scene(scene: Scene) -> Self {
         Source::Scene { text: scene.to_toml(), scene, name: "<scene made in code>".into() }

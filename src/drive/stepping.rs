@@ -123,23 +123,27 @@ pub fn drive<S: Solver + ?Sized>(
     let reached = |t: f64| t >= end - TOLERANCE;
     let mut kept = 0;
     // Checks the state now; at an output time keeps it and passes it on.
-    let mut visit = |run: &mut Started<S>, output: Option<u64>| -> Result<Option<Stop>, DriveError> {
-        if let Err(e) = run.check()? {
-            return Ok(Some(Stop::Health(e)));
-        }
-        let state = if output.is_some() && keep { Some(run.solver.state()?) } else { None };
-        if let (Some(file), Some(s)) = (out.file.as_deref_mut(), &state) {
-            file.append(s)?;
-        }
-        let now = run.solver.time();
-        let tick =
-            Tick { done: now - from, total, output, end: reached(now), state: state.as_ref().map(|s| (kept, s)) };
-        each(&mut run.solver, tick)?;
-        kept += usize::from(state.is_some());
-        Ok(None)
-    };
+    let mut visit =
+        |run: &mut Started<S>, output: Option<u64>, watch: &mut dyn Watch| -> Result<Option<Stop>, DriveError> {
+            if let Err(e) = run.check()? {
+                return Ok(Some(Stop::Health(e)));
+            }
+            for e in run.waived.drain(..) {
+                watch.note(&format!("warning: going on as the scene allows: {e}"));
+            }
+            let state = if output.is_some() && keep { Some(run.solver.state()?) } else { None };
+            if let (Some(file), Some(s)) = (out.file.as_deref_mut(), &state) {
+                file.append(s)?;
+            }
+            let now = run.solver.time();
+            let tick =
+                Tick { done: now - from, total, output, end: reached(now), state: state.as_ref().map(|s| (kept, s)) };
+            each(&mut run.solver, tick)?;
+            kept += usize::from(state.is_some());
+            Ok(None)
+        };
     watch.progress(0.0, total, from);
-    let mut stop = if run.solver.steps() == 0 { visit(run, Some(0))? } else { None };
+    let mut stop = if run.solver.steps() == 0 { visit(run, Some(0), watch)? } else { None };
     // The first output time after the start.
     let mut next = run.params.outputs_until(from);
     while stop.is_none() && !reached(run.solver.time()) {
@@ -150,7 +154,7 @@ pub fn drive<S: Solver + ?Sized>(
         let at = run.params.output_time(next);
         let output = at <= end + TOLERANCE;
         run.solver.advance_to(if output { at } else { end })?;
-        stop = visit(run, output.then_some(next))?;
+        stop = visit(run, output.then_some(next), watch)?;
         next += u64::from(output);
         let now = run.solver.time();
         watch.progress(now - from, total, now);

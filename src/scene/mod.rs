@@ -39,6 +39,10 @@ pub struct Scene {
     /// Artificial terminal velocity, m/s, or `"off"` (default 10; docs/model.md, time integration).
     #[serde(default)]
     pub v_max: VMax,
+    /// Go on past a broken physics rule with a warning (docs/health.md, "Physics
+    /// rules"; `--allow-unphysical` sets it).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_unphysical: bool,
     pub container: Container,
     pub fluid: Fluid,
     pub sph: Sph,

@@ -223,7 +223,7 @@ pub fn trace(case: &Case, study: &ErrorStudy, ctx: Option<&Arc<Context>>) -> Res
     let mut wall = 0.0;
     for k in 1..=study.samples {
         let at = study.until * k as f64 / study.samples as f64;
-        // The health check of `sphview run` (src/sim/health.rs) at every output time
+        // The health check of `sphview run` (src/sim/health/) at every output time
         // on the way, so both call the same runs unstable.
         let sample = advance_to(&mut run, at, &mut Quiet).and_then(|secs| {
             wall += secs;

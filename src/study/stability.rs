@@ -1,7 +1,7 @@
 //! Stability on stiff and extreme cases: a matrix of variations of one base scene (a
 //! block of water collapsing in a closed box), each run until it ends or fails. A case
 //! is unstable at the first step that breaks the health check that stops `sphview run`
-//! (src/sim/health.rs, docs/health.md): a non-finite value, a particle outside, a speed
+//! (src/sim/health/, docs/health.md): a non-finite value, a particle outside, a speed
 //! or kinetic energy beyond the scene's bounds. Beside that the study flags, without
 //! stopping, the first step that stops making physical sense: a density beyond
 //! `MAX_DENSITY_RATIO` ρ0, or growth of the total energy — kinetic, potential and the
@@ -268,7 +268,8 @@ pub fn run_case(case: &Case, ctx: Option<&Arc<Context>>) -> Result<Verdict, Stud
         solver.advance(1).map_err(err)?;
         let step = solver.steps();
         (o.steps, o.time) = (step, solver.time());
-        // The rules that stop `sphview run` (src/sim/health.rs), checked every step.
+        // The bounds that stop `sphview run` (src/sim/health/), checked every step; its
+        // physics rules are left out: the study flags nonphysical states its own way.
         if let Err(e) = health.check(&solver.health().map_err(err)?) {
             o.failure = Some((step, solver.time(), e.to_string()));
             break;

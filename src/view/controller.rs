@@ -58,6 +58,8 @@ pub struct Status {
     /// The health check's verdict that stopped the live simulation (docs/health.md):
     /// it stays paused until a restart.
     pub stopped: Option<String>,
+    /// The last physics rule broken and let pass (the scene's `allow_unphysical`).
+    pub waived: Option<String>,
 }
 
 /// What the frames show: a live simulation or stored states.
@@ -88,6 +90,8 @@ pub struct Controller {
     paused: bool,
     /// Why the health check stopped the live simulation.
     stopped: Option<String>,
+    /// The last physics rule it let pass.
+    waived: Option<String>,
     /// The output times at or before the last health check (none yet: the first frame
     /// checks the start).
     checked: Option<u64>,
@@ -159,6 +163,7 @@ impl Controller {
             feed,
             paused: false,
             stopped: None,
+            waived: None,
             checked: None,
             substeps: None,
             auto: 1.0,
@@ -219,6 +224,7 @@ impl Controller {
                     self.generation += 1;
                     // A run the health check had stopped runs again from the start.
                     self.paused &= self.stopped.take().is_none();
+                    self.waived = None;
                     self.checked = None;
                 }
                 Feed::Replay(r) => r.clock = r.states.entries()[0].time,
@@ -253,6 +259,9 @@ impl Controller {
         if let Err(rule) = run.check()? {
             self.stopped = Some(rule.to_string());
             self.paused = true;
+        }
+        if let Some(e) = run.waived.drain(..).next_back() {
+            self.waived = Some(e.to_string());
         }
         Ok(())
     }
@@ -369,6 +378,7 @@ impl Controller {
             overrides: self.overrides,
             angle_deg: self.angle_deg(),
             stopped: self.stopped.clone(),
+            waived: self.waived.clone(),
         }
     }
 }

@@ -150,6 +150,9 @@ impl UiState {
                 ui.colored_label(egui::Color32::from_rgb(255, 110, 90), format!("stopped by the health check: {why}"));
                 ui.small("restart (r) to run again; docs/health.md");
             }
+            if let Some(why) = &st.waived {
+                ui.colored_label(egui::Color32::from_rgb(255, 190, 90), format!("going on as allowed: {why}"));
+            }
             ui.separator();
             ui.horizontal(|ui| {
                 if ui.button(if st.paused { "run (space)" } else { "pause (space)" }).clicked() {
