@@ -150,3 +150,40 @@ fn experimental_scenes_run() {
         assert!(mean <= 0.002, "{name}: mean compression {mean}");
     }
 }
+
+/// The largest eigenvalue over its diagonal of the Jacobi iteration on a square 2D
+/// lattice, for modes κ_j = e^{ik·x_j}: |Σ_j m∇W_ij sin(k·r_ij)|² / Σ_j |m∇W_ij|²
+/// (docs/model.md, incompressible solver, relaxation).
+fn jacobi_max(h_in_spacings: f64) -> f64 {
+    use sphview::scene::KernelSet;
+    use sphview::sim::kernels::Kernels;
+    let k = Kernels::<f64>::new(KernelSet::Bspline, 2, h_in_spacings);
+    let reach = k.support.ceil() as i32;
+    let grads: Vec<([f64; 2], Vec3<f64>)> = (-reach..=reach)
+        .flat_map(|i| (-reach..=reach).map(move |j| [i as f64, j as f64]))
+        .filter(|r| (r[0] != 0.0 || r[1] != 0.0) && r[0].hypot(r[1]) < k.support)
+        .map(|r| (r, k.grad(Vec3::new(r[0], r[1], 0.0), r[0].hypot(r[1]))))
+        .collect();
+    let diag: f64 = grads.iter().map(|(_, g)| g.norm2()).sum();
+    let n = 60;
+    let mut best = 0.0f64;
+    for a in 0..=n {
+        for b in 0..=n {
+            let kv = [std::f64::consts::PI * a as f64 / n as f64, std::f64::consts::PI * b as f64 / n as f64];
+            let s = grads.iter().fold(Vec3::zero(), |s, (r, g)| s + *g * (kv[0] * r[0] + kv[1] * r[1]).sin());
+            best = best.max(s.norm2() / diag);
+        }
+    }
+    best
+}
+
+/// Plain Jacobi diverges on the product kernel's lattice (its largest ratio is above 2)
+/// and the default relaxation ω brings ω · max below 2, with a margin.
+#[test]
+fn default_relaxation_converges_on_the_product_lattice() {
+    let max = jacobi_max(1.3);
+    assert!((2.8..3.0).contains(&max), "h = 1.3 spacings: {max:.3} (docs/model.md says 2.88)");
+    let omega = sphview::scene::Dfsph::default().relaxation;
+    assert!(omega * max < 1.8, "ω = {omega}: ω · max = {:.2}", omega * max);
+    assert!(jacobi_max(1.0) > 2.0, "even h = 1.0 spacing needs ω < 1: {:.3}", jacobi_max(1.0));
+}
