@@ -533,3 +533,21 @@ fn view_of_a_stored_run_refuses_particles() {
     let o = sphview(&["view", dir.to_str().unwrap(), "--particles", "5"]);
     assert_clean_failure(&o, "--particles");
 }
+
+#[test]
+fn view_of_a_dfsph_scene_says_how_to_see_it() {
+    // The viewer simulates on the GPU, which does not run DFSPH yet.
+    let scene = crate::support::scenes::shipped_dir().join("experimental/validation-dam-break-2d-dfsph.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("v.png");
+    let o = sphview(&[
+        "view",
+        scene.to_str().unwrap(),
+        "--exit-after-frames",
+        "1",
+        "--headless-out",
+        png.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, "run --backend cpu --out DIR");
+    assert!(!png.exists(), "no picture of a run that did not start");
+}
