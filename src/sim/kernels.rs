@@ -200,34 +200,23 @@ impl<R: Real> Kernels<R> {
 /// Σ W over an infinite lattice of the given spacing, centred on a lattice point:
 /// the SPH density per unit mass of a particle deep inside the initial fluid.
 pub fn lattice_kernel_sum(kernels: &Kernels<f64>, spacing: f64) -> f64 {
-    let reach = (kernels.support / spacing).ceil() as i64;
-    let zr = if kernels.dim == 3 { reach } else { 0 };
-    let mut sum = 0.0;
-    for k in -zr..=zr {
-        for j in -reach..=reach {
-            for i in -reach..=reach {
-                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
-                sum += kernels.density(r2);
-            }
-        }
-    }
-    sum
+    lattice_r2(kernels.dim, kernels.support, spacing).map(|r2| kernels.density(r2)).sum()
 }
 
 /// The neighbours of a particle deep inside the initial lattice: the lattice points
 /// within the support, itself excluded.
 pub fn lattice_neighbours<R: Real>(kernels: &Kernels<R>, spacing: f64) -> usize {
     let s = kernels.support.f64();
-    let reach = (s / spacing).ceil() as i64;
-    let zr = if kernels.dim == 3 { reach } else { 0 };
-    let mut count = 0;
-    for k in -zr..=zr {
-        for j in -reach..=reach {
-            for i in -reach..=reach {
-                let r2 = ((i * i + j * j + k * k) as f64) * spacing * spacing;
-                count += usize::from(r2 < s * s && r2 > 0.0);
-            }
-        }
-    }
-    count
+    lattice_r2(kernels.dim, s, spacing).filter(|&r2| r2 < s * s && r2 > 0.0).count()
+}
+
+/// r² of the lattice points within a cube of half side `support` around a lattice
+/// point (itself included), in a fixed order: z, then y, then x.
+fn lattice_r2(dim: u32, support: f64, spacing: f64) -> impl Iterator<Item = f64> {
+    let reach = (support / spacing).ceil() as i64;
+    let zr = if dim == 3 { reach } else { 0 };
+    (-zr..=zr).flat_map(move |k| {
+        (-reach..=reach)
+            .flat_map(move |j| (-reach..=reach).map(move |i| ((i * i + j * j + k * k) as f64) * spacing * spacing))
+    })
 }

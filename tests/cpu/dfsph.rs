@@ -1,10 +1,8 @@
 //! DFSPH on the CPU (docs/model.md, incompressible solver).
 
+use crate::physics::{in_pool, solver};
 use crate::support::scenes::{SceneToml, laplacian};
 use sphview::scene::Scene;
-use sphview::scene::init;
-use sphview::sim::cpu::CpuSolver;
-use sphview::sim::params::Params;
 use sphview::sim::real::{Real, Vec3};
 
 /// A 0.4 m × 0.3 m column of water at rest in a sharp 2D box, spacing 1 cm.
@@ -24,14 +22,6 @@ fn tank() -> Scene {
         .set("sph.viscosity", laplacian(0.001))
         .set("timeline.gravity", [[0.0, 9.81]])
         .scene("dfsph tank")
-}
-
-fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
-    CpuSolver::new(Params::new(s), &init::lattice_points(s))
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
 }
 
 /// The walls as mirror images carry the pressure gradient along the wall: with a

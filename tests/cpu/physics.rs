@@ -10,7 +10,8 @@ use sphview::sim::cpu::CpuSolver;
 use sphview::sim::diagnostics::Diagnostics;
 use sphview::sim::params::Params;
 use sphview::sim::real::Real;
-fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
+
+pub fn solver<R: Real>(s: &Scene) -> CpuSolver<R> {
     CpuSolver::new(Params::new(s), &init::lattice_points(s))
 }
 
@@ -19,7 +20,7 @@ fn diag<R: Real>(s: &CpuSolver<R>) -> Diagnostics {
     Diagnostics::of(&s.params, s.time, &p.pos, &p.vel, &p.density)
 }
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+pub fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool").install(f)
 }
 
