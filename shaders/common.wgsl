@@ -75,6 +75,8 @@ struct Step {
     friction_keep: f32,
     central_on: u32,
     friction_on: u32,
+    // The step's slot in the health log (health.wgsl).
+    slot: u32,
 }
 
 // Dispatches beyond 65 535 workgroups are split over y; this is the flat index.

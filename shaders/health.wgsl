@@ -1,15 +1,20 @@
-// Stage `health` (twin: Summary::of in src/sim/health.rs): one workgroup reduces every
-// particle to the few numbers the health check needs, so a check reads back 32 bytes,
-// not the state. Finiteness is tested on the bits: WGSL may assume floats are finite.
+// Stage `health` (twin: Summary::of in src/sim/health/mod.rs): after every step one
+// workgroup reduces every particle to the few numbers the health check needs, into the
+// step's slot of the health log, so a check reads back 40 bytes a step, not the state.
+// Finiteness is tested on the bits: WGSL may assume floats are finite.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
-@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> vel: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> id: array<u32>;
-// non_finite, first_non_finite, outside, first_outside, fastest, bits of max |v|²,
-// bits of Σ |v|², particles at the v_max cap (|v| ≥ 0.999 v_max: AT_CAP in
-// src/sim/health/rules.rs).
-@group(0) @binding(4) var<storage, read_write> result: array<u32, 8>;
+@group(0) @binding(1) var<uniform> step: Step;
+@group(0) @binding(2) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> vel: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> id: array<u32>;
+@group(0) @binding(5) var<storage, read> density: array<f32>;
+// Per slot, WORDS words: non_finite, first_non_finite, outside, first_outside, fastest,
+// bits of max |v|², bits of Σ |v|², particles at the v_max cap (|v| ≥ 0.999 v_max:
+// AT_CAP in src/sim/health/rules.rs), bits of −Σ g·(x − c), bits of Σ e(ρ).
+@group(0) @binding(6) var<storage, read_write> health_log: array<u32>;
+
+const WORDS: u32 = 10u;
 
 var<workgroup> w_nf: array<u32, WG>;
 var<workgroup> w_nf_id: array<u32, WG>;
@@ -19,6 +24,22 @@ var<workgroup> w_v2: array<f32, WG>;
 var<workgroup> w_fast: array<u32, WG>;
 var<workgroup> w_ke: array<f32, WG>;
 var<workgroup> w_cap: array<u32, WG>;
+var<workgroup> w_pe: array<f32, WG>;
+var<workgroup> w_u: array<f32, WG>;
+
+// e(ρ) = ∫ from ρ0 to ρ of p/ρ'² dρ', J/kg (twin: eos_energy in
+// src/sim/health/energy.rs), in x = ρ/ρ0.
+fn eos_energy(rho: f32) -> f32 {
+    if !(rho > 0.0) || (sim.clamp_negative != 0u && rho < sim.rest_density) {
+        return 0.0;
+    }
+    let x = rho / sim.rest_density;
+    if TAIT == 0u {
+        return sim.eos_k * (log(x) + 1.0 / x - 1.0);
+    }
+    let g1 = sim.eos_gamma - 1.0;
+    return sim.eos_k / sim.rest_density * ((pow(x, g1) - 1.0) / g1 + 1.0 / x - 1.0);
+}
 
 fn finite3(v: vec3<f32>) -> bool {
     let e = bitcast<vec3<u32>>(v) & vec3<u32>(0x7f800000u);
@@ -35,6 +56,9 @@ fn main(@builtin(local_invocation_index) l: u32) {
     var fast = 0xffffffffu;
     var ke = 0.0;
     var cap = 0u;
+    var pe = 0.0;
+    var u = 0.0;
+    let g = step.gravity.xyz;
     // Negative when there is no cap.
     let cap_v = 0.999 * sim.v_max;
     for (var i = l; i < sim.n; i += WG) {
@@ -46,6 +70,8 @@ fn main(@builtin(local_invocation_index) l: u32) {
             nf_id = min(nf_id, k);
             continue;
         }
+        pe -= dot(g, x - sim.box_centre.xyz);
+        u += eos_energy(density[i]);
         if sdf(sim, x) > 0.0 {
             out += 1u;
             out_id = min(out_id, k);
@@ -68,6 +94,8 @@ fn main(@builtin(local_invocation_index) l: u32) {
     w_fast[l] = fast;
     w_ke[l] = ke;
     w_cap[l] = cap;
+    w_pe[l] = pe;
+    w_u[l] = u;
     for (var half = WG / 2u; half > 0u; half /= 2u) {
         workgroupBarrier();
         if l < half {
@@ -82,16 +110,21 @@ fn main(@builtin(local_invocation_index) l: u32) {
             }
             w_ke[l] += w_ke[o];
             w_cap[l] += w_cap[o];
+            w_pe[l] += w_pe[o];
+            w_u[l] += w_u[o];
         }
     }
     if l == 0u {
-        result[0] = w_nf[0];
-        result[1] = w_nf_id[0];
-        result[2] = w_out[0];
-        result[3] = w_out_id[0];
-        result[4] = w_fast[0];
-        result[5] = bitcast<u32>(w_v2[0]);
-        result[6] = bitcast<u32>(w_ke[0]);
-        result[7] = w_cap[0];
+        let b = step.slot * WORDS;
+        health_log[b] = w_nf[0];
+        health_log[b + 1u] = w_nf_id[0];
+        health_log[b + 2u] = w_out[0];
+        health_log[b + 3u] = w_out_id[0];
+        health_log[b + 4u] = w_fast[0];
+        health_log[b + 5u] = bitcast<u32>(w_v2[0]);
+        health_log[b + 6u] = bitcast<u32>(w_ke[0]);
+        health_log[b + 7u] = w_cap[0];
+        health_log[b + 8u] = bitcast<u32>(w_pe[0]);
+        health_log[b + 9u] = bitcast<u32>(w_u[0]);
     }
 }

@@ -91,7 +91,7 @@ pub fn check(a: &CheckArgs) -> anyhow::Result<()> {
     if exceeded {
         outln!("  warning: dt exceeds a stability limit; the run may blow up")?;
     }
-    let health = Health::new(&scene, &p, n);
+    let health = Health::new(&p, n);
     outln!(
         "health check   speed ≤ {:.4e} m/s, kinetic energy ≤ {:.4e} J, every particle finite and inside",
         health.max_speed,

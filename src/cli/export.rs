@@ -51,7 +51,17 @@ pub fn export(a: &ExportArgs) -> anyhow::Result<()> {
         let name = path.file_name().unwrap_or_default().to_string_lossy();
         entries.push((name.into_owned(), s.time));
         Ok(())
-    })?;
+    });
+    // An export cut short (Ctrl-C, a failed write) still lists what it wrote, so a
+    // later run or export into the folder removes it.
+    let count = match count {
+        Ok(n) => n,
+        Err(e) => {
+            written.iter().for_each(|p| manifest.add(p, false));
+            manifest.save()?;
+            return Err(e.into());
+        }
+    };
     let index = export::write_index(&out, a.format, &entries)?;
     written.extend(index.clone());
     // The states of this format an earlier export wrote here and this one did not (a

@@ -63,7 +63,7 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
     let mut view: Option<View> = None;
     // A scene is simulated on the CPU in f32: the frames are the same on every machine.
     let sim = SimulateWith { choice: Choice::Only(Engine::CpuF32), gpu: None };
-    source.states(a.every, a.until, sim, &mut Progress::interruptible(a.quiet), |i, params, s| {
+    let made = source.states(a.every, a.until, sim, &mut Progress::interruptible(a.quiet), |i, params, s| {
         let view = view.get_or_insert_with(|| View::new(params));
         fps = params.stored_rate() / a.every as f64;
         let angle = params.timeline.at(s.time).angle_deg;
@@ -74,13 +74,20 @@ pub fn write_frames(source: &Source, out: &Path, a: &FrameArgs) -> anyhow::Resul
         }
         paths.push(path);
         Ok(())
-    })?;
+    });
+    let mut manifest = Manifest::load(out)?;
+    // Frames cut short (Ctrl-C, a failed write) are still listed, so a later set or
+    // run into the folder removes them.
+    if let Err(e) = made {
+        paths.iter().for_each(|p| manifest.add(p, false));
+        manifest.save()?;
+        return Err(e.into());
+    }
     if paths.is_empty() {
         bail!("no states to write frames of");
     }
     // The frames and images of an earlier, longer set are not these frames' (`render`
     // of the folder would take them for more); those of these frames are kept to resume.
-    let mut manifest = Manifest::load(out)?;
     let ours: Vec<PathBuf> = paths.iter().flat_map(|p| [p.clone(), image_path(p)]).collect();
     let is_frame = |name: &str| name.starts_with("frame_") && (name.ends_with(".pov") || name.ends_with(".png"));
     let removed = manifest.remove_except(&ours, &is_frame)?;

@@ -30,7 +30,7 @@ pub fn replay(a: &ReplayArgs) -> anyhow::Result<()> {
     let h = reader.header().clone();
     let scene = run_scene(&path, &h)?;
     let params = Params::new(&scene);
-    let health = Health::new(&scene, &params, h.particles as usize);
+    let health = Health::new(&params, h.particles as usize);
     outln!("run        {}", path.display())?;
     outln!("written by sphview {}", h.program_version)?;
     outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;

@@ -16,7 +16,6 @@ use crate::io::manifest::Manifest;
 use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::limits::cfl_speed;
 use crate::sim::solver::Solver;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
@@ -139,16 +138,14 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         outln!("scene      {}", if scene.title.is_empty() { "(untitled)" } else { &scene.title })?;
         outln!("backend    {}", run.solver.describe())?;
         let mut watch = Progress::interruptible(a.quiet);
-        let mut speed = SpeedWatch { limit: cfl_speed(&run.params), warned: false };
         let bar = watch.bar.clone();
         let out = Outputs { states: false, file: stored.as_mut() };
         let report = drive(&mut run, until, out, &mut watch, &mut |solver, tick: Tick<'_>| {
-            after_stretch(solver, &tick, a, log_every, &mut speed, &bar).map_err(|e| DriveError::Caller(e.into()))
+            after_stretch(solver, &tick, a, log_every, &bar).map_err(|e| DriveError::Caller(e.into()))
         });
         bar.finish_and_clear();
         let report = report?;
         let d = run.solver.diagnostics()?;
-        speed.check(d.max_speed, d.time);
         print_summary(&d, run.solver.steps(), report.wall, run.solver.time())?;
         if let Some(w) = &stored {
             outln!("states     {} stored in {}", report.states, w.path().display())?;
@@ -173,7 +170,6 @@ fn after_stretch(
     tick: &Tick<'_>,
     a: &RunArgs,
     log_every: Option<u64>,
-    speed: &mut SpeedWatch,
     bar: &ProgressBar,
 ) -> anyhow::Result<()> {
     if let (Some((i, state)), Some(dir), Some(format)) = (tick.state, &a.out, a.format) {
@@ -183,34 +179,13 @@ fn after_stretch(
         && tick.done > 0.0
         && (tick.output.is_some_and(|k| k.is_multiple_of(every)) || tick.end)
     {
-        bar.suspend(|| log_line(solver, speed))?;
+        bar.suspend(|| log_line(solver))?;
     }
     Ok(())
 }
 
-/// Warns once when a measured speed breaks the CFL bound the run started under
-/// (docs/model.md, time integration); checked at the log lines and at the end.
-struct SpeedWatch {
-    limit: f64,
-    warned: bool,
-}
-
-impl SpeedWatch {
-    fn check(&mut self, speed: f64, time: f64) {
-        if !self.warned && speed > self.limit {
-            self.warned = true;
-            note!(
-                "warning: at t = {time:.4} s the speed {speed:.3} m/s breaks the CFL bound of dt, \
-                 0.25 h/dt − c = {:.3} m/s; the run may be unstable (see `sphview check`)",
-                self.limit
-            );
-        }
-    }
-}
-
-fn log_line(solver: &mut dyn Solver, watch: &mut SpeedWatch) -> anyhow::Result<()> {
+fn log_line(solver: &mut dyn Solver) -> anyhow::Result<()> {
     let d = solver.diagnostics()?;
-    watch.check(d.max_speed, d.time);
     let c = d.centre_of_mass;
     outln!(
         "t {:9.4}  KE {:.4e}  PE {:.4e}  com [{:.4}, {:.4}, {:.4}]  rg {:.4}  compression max {:.2} % mean {:.3} %  under-dense {:.1} %  vmax {:.3}  out {}",

@@ -9,7 +9,7 @@ use crate::drive::{Choice, Engine, SimulateWith, Source};
 use crate::gpu::Context;
 use crate::io::export::write_surfels_ply;
 use crate::io::output::write_atomic;
-use crate::study::surface::analyse;
+use crate::study::surface::{analyse, check_reference};
 use crate::surface::{FieldKind, MIN_ISO, Refine, SurfaceParams};
 use anyhow::bail;
 use clap::{Args, ValueEnum};
@@ -101,6 +101,11 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     sp.validate()?;
+    let source = Source::open(a.input.as_deref())?.allowing_unphysical(a.allow_unphysical);
+    if a.cell > 0.0 {
+        let p = source.params();
+        check_reference(&p, a.cell * p.support)?;
+    }
     let gpu = match a.devices {
         Some(Devices::Cpu) => None,
         Some(Devices::Both) => Some(Arc::new(Context::new()?)),
@@ -112,7 +117,6 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
             }
         },
     };
-    let source = Source::open(a.input.as_deref())?.allowing_unphysical(a.allow_unphysical);
     // A scene is simulated where the surface is extracted: on the GPU when there is one.
     let choice = Choice::Only(if gpu.is_some() { Engine::Gpu } else { Engine::CpuF32 });
     let (params, state) =

@@ -60,18 +60,24 @@ pub struct Started<S: Solver + ?Sized = dyn Solver> {
 }
 
 impl<S: Solver + ?Sized> Started<S> {
-    /// The health check on the current state (on the GPU a reduction that reads back a
-    /// few bytes), its bounds then its physics rules: `Ok(Err(rule))` for the first rule
-    /// it breaks (a physics rule the scene allows is kept in `waived` instead).
+    /// The health check of every step since the last check (the solver's health log;
+    /// the current state when no step was taken), its bounds then its physics rules:
+    /// `Ok(Err(rule))` for the first rule a step breaks (a physics rule the scene allows
+    /// is kept in `waived` instead).
     pub fn check(&mut self) -> Result<Result<(), HealthError>, DriveError> {
-        let s = self.solver.health()?;
-        if let Err(e) = self.health.check(&s) {
-            return Ok(Err(e));
+        let (mut log, full) = self.solver.health_log()?;
+        if log.is_empty() || full {
+            log.push(self.solver.health()?);
         }
-        match self.rules.observe(&s) {
-            Some(e) if self.allow_unphysical => self.waived.push(e),
-            Some(e) => return Ok(Err(e)),
-            None => {}
+        for s in &log {
+            if let Err(e) = self.health.check(s) {
+                return Ok(Err(e));
+            }
+            match self.rules.observe(s) {
+                Some(e) if self.allow_unphysical => self.waived.push(e),
+                Some(e) => return Ok(Err(e)),
+                None => {}
+            }
         }
         Ok(Ok(()))
     }
@@ -167,7 +173,7 @@ fn ready<S: Solver + ?Sized>(
     if initial.velocities.iter().any(|v| *v != [0.0; 3]) {
         solver.set_velocities(&initial.velocities)?;
     }
-    let health = Health::new(scene, &params, initial.points.len());
+    let health = Health::new(&params, initial.points.len());
     let notes = if engine == Engine::CpuF64 {
         Vec::new()
     } else {

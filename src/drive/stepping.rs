@@ -9,6 +9,7 @@ use crate::io::run_file::{Ending, RunEnd, RunWriter};
 use crate::number::short;
 use crate::scene::MAX_STEPS;
 use crate::sim::health::HealthError;
+use crate::sim::health::log::CHECK_EVERY;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
@@ -131,6 +132,9 @@ pub fn drive<S: Solver + ?Sized>(
             for e in run.waived.drain(..) {
                 watch.note(&format!("warning: going on as the scene allows: {e}"));
             }
+            if let Some(w) = run.rules.warning() {
+                watch.note(&w);
+            }
             let state = if output.is_some() && keep { Some(run.solver.state()?) } else { None };
             if let (Some(file), Some(s)) = (out.file.as_deref_mut(), &state) {
                 file.append(s)?;
@@ -152,8 +156,12 @@ pub fn drive<S: Solver + ?Sized>(
             break;
         }
         let at = run.params.output_time(next);
-        let output = at <= end + TOLERANCE;
-        run.solver.advance_to(if output { at } else { end })?;
+        let target = if at <= end + TOLERANCE { at } else { end };
+        // Checked at least every CHECK_EVERY steps, so the health log never fills.
+        let step = run.params.dfsph.as_ref().and_then(|d| d.dt_min).unwrap_or(run.params.dt);
+        let short_of = run.solver.time() + CHECK_EVERY as f64 * step;
+        let output = at <= end + TOLERANCE && short_of >= target;
+        run.solver.advance_to(target.min(short_of))?;
         stop = visit(run, output.then_some(next), watch)?;
         next += u64::from(output);
         let now = run.solver.time();

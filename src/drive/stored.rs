@@ -102,7 +102,7 @@ pub fn stream(
         return Err(DriveError::Invalid(format!("{} changed while it was being read", path.display())));
     }
     let params = Params::new(scene);
-    let health = Health::new(scene, &params, header.particles as usize);
+    let health = Health::new(&params, header.particles as usize);
     let mut i = 0;
     loop {
         let mark = reader.mark();

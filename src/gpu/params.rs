@@ -49,6 +49,7 @@ pub struct Step {
     pub friction_keep: f32,
     pub central_on: u32,
     pub friction_on: u32,
+    pub slot: u32,
 }
 
 /// `struct ScanLevel` in prefix_sum.wgsl.
@@ -107,11 +108,13 @@ impl Sim {
 }
 
 impl Step {
-    /// The timeline at one step; `first` gives the half kick of the leapfrog's start.
-    pub fn new(p: &Params, env: &Environment, first: bool) -> Self {
+    /// The timeline at one step; `first` gives the half kick of the leapfrog's start;
+    /// `slot` is the step's place in the health log.
+    pub fn new(p: &Params, env: &Environment, first: bool, slot: u32) -> Self {
         let g = env.gravity;
         let kick = if first { p.dt * 0.5 } else { p.dt };
-        let mut s = Step { gravity: Vec4([g[0] as f32, g[1] as f32, g[2] as f32, kick as f32]), ..Default::default() };
+        let mut s =
+            Step { gravity: Vec4([g[0] as f32, g[1] as f32, g[2] as f32, kick as f32]), slot, ..Default::default() };
         if let Some(c) = env.central {
             s.central = Vec4([c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.radius as f32]);
             s.central_accel = c.accel as f32;

@@ -9,7 +9,7 @@ use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::forces::ForcesPass;
 use super::grid::GridPass;
-use super::health::HealthPass;
+use super::health::{self, HealthPass, Reading};
 use super::integrate::IntegratePass;
 use super::params::Step;
 use super::particles::{ParticleBinding, ParticleLayout};
@@ -17,7 +17,8 @@ use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::shader::Specialisation;
 use crate::sim::diagnostics::Diagnostics;
-use crate::sim::health;
+use crate::sim::health::Summary;
+use crate::sim::health::log::HealthLog;
 use crate::sim::params::Params;
 use crate::sim::plan::{GpuPass, Plan};
 use crate::sim::real::Vec3;
@@ -79,6 +80,11 @@ pub struct GpuSolver {
     passes: Vec<GpuPass>,
     time: f64,
     step: u64,
+    /// Health log slots written since the last read, for the steps after `log_from`;
+    /// and the summaries read back and not yet taken.
+    log_used: u32,
+    log_from: u64,
+    pending: HealthLog,
 }
 
 impl GpuSolver {
@@ -155,6 +161,9 @@ impl GpuSolver {
             passes,
             time: 0.0,
             step: 0,
+            log_used: 0,
+            log_from: 0,
+            pending: HealthLog::default(),
         })
     }
 
@@ -192,18 +201,20 @@ impl GpuSolver {
         &self.passes
     }
 
-    /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH)
-    /// and records their passes into `enc`, with timestamps when `timed` (then k must
-    /// be 1).
+    /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH,
+    /// with room for them in the health log) and records their passes, each step's
+    /// `health` into its slot, into `enc`, with timestamps when `timed` (then k must
+    /// be 1; the health pass is not timed).
     fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool) {
         let b = &self.buffers;
         let mut entries = encase::DynamicUniformBuffer::new_with_alignment(Vec::new(), b.step_align);
         let offsets: Vec<u32> = (self.step..self.step + u64::from(k))
-            .map(|step| {
+            .zip(self.log_used..)
+            .map(|(step, slot)| {
                 let env = self.overrides.apply(self.params.timeline.at(step as f64 * self.params.dt));
                 // Writing into a Vec fails only when it cannot grow.
                 let offset =
-                    entries.write(&Step::new(&self.params, &env, step == 0)).expect("growing the step entries");
+                    entries.write(&Step::new(&self.params, &env, step == 0, slot)).expect("growing the step entries");
                 offset as u32
             })
             .collect();
@@ -229,6 +240,9 @@ impl GpuSolver {
                     GpuPass::Integrate => self.integrate.encode(&mut pass, offset),
                 }
             }
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("health"), timestamp_writes: None });
+            self.health.encode(&mut pass, offset);
         }
         if let (Some(t), true) = (&self.timer, timed) {
             enc.resolve_query_set(&t.set, 0..2 * self.passes.len() as u32, &t.resolve, 0);
@@ -237,13 +251,32 @@ impl GpuSolver {
 
     /// Encodes up to `k` (≤ BATCH) steps into the caller's encoder without waiting and
     /// returns how many. The per-step entries go through `queue.write_buffer`, so the
-    /// caller submits `enc` before the next call.
-    pub fn encode_steps(&mut self, enc: &mut wgpu::CommandEncoder, k: u32) -> u32 {
+    /// caller submits `enc` before the next call. When the health log is full its slots
+    /// are read back first (the steps submitted before are waited for).
+    pub fn encode_steps(&mut self, enc: &mut wgpu::CommandEncoder, k: u32) -> Result<u32, GpuError> {
         let k = k.min(BATCH);
+        if self.log_used + k > health::SLOTS {
+            self.drain_log()?;
+        }
         self.record(enc, k, false);
         self.step += u64::from(k);
+        self.log_used += k;
         self.time = self.step as f64 * self.params.dt;
-        k
+        Ok(k)
+    }
+
+    fn reading(&self) -> Reading {
+        Reading { particles: self.buffers.n, mass: self.params.mass, dt: self.params.dt }
+    }
+
+    /// Reads the health log's slots back into `pending`.
+    fn drain_log(&mut self) -> Result<(), GpuError> {
+        for s in self.health.read(&self.ctx, self.log_used, self.log_from, self.reading())? {
+            self.pending.push(s);
+        }
+        self.log_used = 0;
+        self.log_from = self.step;
+        Ok(())
     }
 
     /// The particles' read-only bind group (see [`ParticleLayout`]).
@@ -271,7 +304,7 @@ impl GpuSolver {
         while left > 0 {
             let mut enc =
                 self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
-            let k = self.encode_steps(&mut enc, left.min(u64::from(BATCH)) as u32);
+            let k = self.encode_steps(&mut enc, left.min(u64::from(BATCH)) as u32)?;
             self.ctx.queue.submit([enc.finish()]);
             left -= u64::from(k);
             // Bounds the queue so the per-step entries are not rewritten too far ahead.
@@ -291,11 +324,15 @@ impl GpuSolver {
             self.advance_steps(1)?;
             return Ok(None);
         }
+        if self.log_used + 1 > health::SLOTS {
+            self.drain_log()?;
+        }
         let mut enc =
             self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph timed step") });
         self.record(&mut enc, 1, true);
         self.ctx.queue.submit([enc.finish()]);
         self.step += 1;
+        self.log_used += 1;
         self.time = self.step as f64 * self.params.dt;
         let Some(t) = &self.timer else {
             return Ok(None);
@@ -341,9 +378,25 @@ impl Solver for GpuSolver {
         let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
         Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
     }
-    fn health(&mut self) -> Result<health::Summary, SolverError> {
-        let (n, m) = (self.buffers.n, self.params.mass);
-        Ok(self.health.run(&self.ctx, n, m, self.step, self.time)?)
+    fn health(&mut self) -> Result<Summary, SolverError> {
+        // The current state into the slot outside the steps', under the gravity now.
+        let env = self.environment();
+        let b = &self.buffers;
+        let mut entry = encase::DynamicUniformBuffer::new_with_alignment(Vec::new(), b.step_align);
+        entry.write(&Step::new(&self.params, &env, false, HealthPass::NOW)).expect("growing the step entry");
+        self.ctx.queue.write_buffer(&b.steps, 0, &entry.into_inner());
+        let mut enc = self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("health") });
+        {
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("health"), timestamp_writes: None });
+            self.health.encode(&mut pass, 0);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        Ok(self.health.read_now(&self.ctx, self.step, self.time, self.reading())?)
+    }
+    fn health_log(&mut self) -> Result<(Vec<Summary>, bool), SolverError> {
+        self.drain_log()?;
+        Ok(self.pending.take())
     }
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {
         if self.step != 0 || vel.len() != self.buffers.n as usize {

@@ -15,8 +15,9 @@ pub fn smoothing_length(p: &Params) -> f64 {
     }
 }
 
-/// The largest speed and acceleration the scene can expect: v_max when set, else the
-/// speed of a fall across the box; the strongest body force.
+/// The largest speed and acceleration the scene can expect: v_max when set (it clamps
+/// any faster start), else the faster of a fall across the box and the shapes' initial
+/// velocities; the strongest body force.
 fn expected_extremes(p: &Params) -> (f64, f64) {
     let height = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
     let g_max = (0..=100)
@@ -24,7 +25,7 @@ fn expected_extremes(p: &Params) -> (f64, f64) {
         .fold(0.0, f64::max);
     let central = p.timeline.central_forces().iter().map(|c| c.accel.abs()).fold(0.0, f64::max);
     let fall = (2.0 * g_max.max(central) * height).sqrt();
-    (p.v_max.unwrap_or(fall), g_max.max(central))
+    (p.v_max.unwrap_or(fall.max(p.initial_speed)), g_max.max(central))
 }
 
 /// (name, dt bound) for the CFL, force and viscous limits.
@@ -52,14 +53,4 @@ pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
 /// The smallest of the limits: the largest stable dt the scene's own bounds allow.
 pub fn dt_limit(p: &Params) -> f64 {
     dt_limits(p).iter().map(|(_, l)| *l).fold(f64::INFINITY, f64::min)
-}
-
-/// The largest speed at which the scene's dt still meets the CFL bound,
-/// 0.25 h/dt − c (negative when dt breaks it even at rest); unbounded for DFSPH, whose
-/// steps shrink with the speed.
-pub fn cfl_speed(p: &Params) -> f64 {
-    match p.dfsph {
-        Some(_) => f64::INFINITY,
-        None => 0.25 * smoothing_length(p) / p.dt - p.speed_of_sound,
-    }
 }

@@ -43,6 +43,8 @@ pub struct Params {
     pub timeline: Schedule,
     /// Initial lattice spacing.
     pub spacing: f64,
+    /// The fastest initial velocity of the scene's shapes, m/s.
+    pub initial_speed: f64,
 }
 
 impl Params {
@@ -98,6 +100,7 @@ impl Params {
             wall_factor: restitution(s.wall.damping_ratio),
             timeline: Schedule::new(&s.timeline, mass),
             spacing: s.fluid.spacing,
+            initial_speed: initial_speed(s),
         }
     }
 
@@ -158,4 +161,11 @@ impl Params {
     pub fn stored_rate(&self) -> f64 {
         1.0 / self.output_period()
     }
+}
+
+/// The fastest initial velocity of the scene's shapes, m/s.
+fn initial_speed(scene: &Scene) -> f64 {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let balls = scene.fluid.ball.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm));
+    balls.chain(scene.fluid.block.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm))).fold(0.0, f64::max)
 }

@@ -43,6 +43,10 @@ pub trait Solver {
     /// The health check's summary of the current state (on the GPU a reduction: a few
     /// bytes read back, not the state).
     fn health(&mut self) -> Result<health::Summary, SolverError>;
+    /// The summaries of the steps taken since the last call, in step order, and whether
+    /// later ones were left out because the log was full ([`health::log::CAPACITY`]);
+    /// when none were, the last is the current state's.
+    fn health_log(&mut self) -> Result<(Vec<health::Summary>, bool), SolverError>;
     /// Sets the initial velocities, by particle id (the order the solver was built
     /// from); only before the first step.
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError>;
@@ -84,9 +88,10 @@ impl<R: Real> Solver for CpuSolver<R> {
         Ok(Diagnostics::of(&self.params, self.time, &p.pos, &p.vel, if self.step == 0 { &[] } else { &p.density }))
     }
     fn health(&mut self) -> Result<health::Summary, SolverError> {
-        let p = &self.particles;
-        let s = health::Summary::of(&self.params, self.step, self.time, &p.pos, &p.vel, &p.id, 0.0);
-        Ok(health::Summary { capped_run: self.solves.overrun, ..s })
+        Ok(self.summary(self.environment().gravity))
+    }
+    fn health_log(&mut self) -> Result<(Vec<health::Summary>, bool), SolverError> {
+        Ok(self.log.take())
     }
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {
         let p = &mut self.particles;

@@ -78,6 +78,11 @@ impl Schedule {
         Environment { gravity: [-g * th.sin(), -g * th.cos(), 0.0], angle_deg, central }
     }
 
+    /// The gravity and box-angle keyframes, `[time, value]`.
+    pub fn keyframes(&self) -> (&[[f64; 2]], &[[f64; 2]]) {
+        (&self.gravity, &self.angle)
+    }
+
     /// The central force intervals.
     pub fn central_forces(&self) -> &[CentralPull] {
         &self.central

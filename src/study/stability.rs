@@ -16,6 +16,7 @@ use crate::gpu::Context;
 use crate::scene::init;
 use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
+use crate::sim::health::energy::internal_energy;
 use crate::sim::limits;
 use crate::sim::params::Params;
 use std::ops::ControlFlow;
@@ -25,7 +26,8 @@ use std::time::Instant;
 /// The base scene of the matrix.
 pub const BASE: &str = include_str!("scenes/stability-base.toml");
 pub const MAX_DENSITY_RATIO: f64 = 3.0;
-pub const ENERGY_GROWTH: f64 = 0.05;
+/// The health check's `energy` rule's share, which the study flags without stopping.
+pub use crate::sim::health::rules::ENERGY_GROWTH;
 
 /// One case: a scene, optionally with its own initial particles.
 #[derive(Clone, Debug)]
@@ -185,33 +187,6 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
         });
     }
     Ok(out)
-}
-
-/// Σ m e(ρ), e(ρ) = ∫ from ρ0 to ρ of p(ρ')/ρ'² dρ': the work the equation of state
-/// stores in compression (zero for expansion when negative pressure is clamped).
-pub fn internal_energy(p: &Params, density: &[f32]) -> f64 {
-    let rho0 = p.rest_density;
-    let clamp = p.negative_pressure == NegativePressure::Clamp;
-    density
-        .iter()
-        .map(|&r| {
-            let r = f64::from(r);
-            if !r.is_finite() || r <= 0.0 || (clamp && r < rho0) {
-                return 0.0;
-            }
-            p.mass
-                * match p.eos {
-                    Some(Eos::Linear { k }) => k * ((r / rho0).ln() + rho0 / r - 1.0),
-                    // DFSPH holds the density: no energy is stored in compression.
-                    None => 0.0,
-                    Some(Eos::Tait { b, gamma }) => {
-                        b * ((r.powf(gamma - 1.0) - rho0.powf(gamma - 1.0)) / ((gamma - 1.0) * rho0.powf(gamma))
-                            + 1.0 / r
-                            - 1.0 / rho0)
-                    }
-                }
-        })
-        .sum()
 }
 
 /// The first rule of physical sense a state breaks, if any; `energy` is KE + PE + U.

@@ -121,6 +121,17 @@ pub fn gpu_surfels(
     })
 }
 
+/// Refuses a reference cube side whose grid over the whole container (the most any
+/// state can need) is over the limit, before anything is simulated (3D only).
+pub fn check_reference(p: &Params, cell: f64) -> Result<(), StudyError> {
+    if p.dim == 3 {
+        let c = &p.container;
+        let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        reference_grid(bounds, p.support, cell, [bounds.0, bounds.1].into_iter())?;
+    }
+    Ok(())
+}
+
 /// Extracts, times and judges the surface of `pos`; `cell`: the reference's cube side
 /// (3D; `None`: no reference).
 pub fn analyse(

@@ -207,7 +207,7 @@ impl Controller {
                             .ctx
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("single step") });
-                        run.solver.encode_steps(&mut enc, 1);
+                        run.solver.encode_steps(&mut enc, 1)?;
                         self.ctx.queue.submit([enc.finish()]);
                         self.check()?;
                     }
@@ -242,6 +242,10 @@ impl Controller {
         }
         if let Feed::Live(run) = &mut self.feed {
             run.solver.set_overrides(self.overrides);
+            // A turned box or a switched force does work on the fluid.
+            if self.overrides != Overrides::default() {
+                run.rules.unsettle();
+            }
         }
         Ok(())
     }
@@ -296,7 +300,7 @@ impl Controller {
                             .ctx
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame steps") });
-                        left -= run.solver.encode_steps(&mut enc, left.min(BATCH));
+                        left -= run.solver.encode_steps(&mut enc, left.min(BATCH))?;
                         self.ctx.queue.submit([enc.finish()]);
                     }
                 }

@@ -133,6 +133,7 @@ fn stability_reduced() {
 
 #[test]
 fn internal_energy_is_the_integral_of_p_over_rho_squared() {
+    use sphview::sim::health::energy::internal_energy;
     use sphview::sim::params::Params;
     use sphview::study::stability;
     let p = Params::new(&stability::base());
@@ -147,7 +148,7 @@ fn internal_energy_is_the_integral_of_p_over_rho_squared() {
     let dr = (rho - p.rest_density) / n as f64;
     let integral: f64 =
         (0..n).map(|i| 0.5 * dr * (f(p.rest_density + i as f64 * dr) + f(p.rest_density + (i + 1) as f64 * dr))).sum();
-    let u = stability::internal_energy(&p, &[rho as f32]);
+    let u = internal_energy(&p, &[rho as f32]);
     assert!((u - p.mass * integral).abs() <= 1e-4 * u.abs(), "{u} vs {}", p.mass * integral);
-    assert_eq!(stability::internal_energy(&p, &[(0.9 * p.rest_density) as f32]), 0.0, "clamped below ρ0");
+    assert_eq!(internal_energy(&p, &[(0.9 * p.rest_density) as f32]), 0.0, "clamped below ρ0");
 }

@@ -224,7 +224,10 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     );
     check(
         struct_layout(&forces, "Step"),
-        rust_layout!(uniform_bytes, Step { gravity, central, central_accel, friction_keep, central_on, friction_on }),
+        rust_layout!(
+            uniform_bytes,
+            Step { gravity, central, central_accel, friction_keep, central_on, friction_on, slot }
+        ),
         "Step",
     );
     let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");

@@ -40,7 +40,7 @@ fn snapshot_surface_and_the_viewer_stop_a_blow_up() {
     let scene = stiff_scene(tmp.path());
     let png = tmp.path().join("x.png");
     let o = sphview(&["surface", path(&scene), "--at", "0.1", "--devices", "cpu", "--cell", "0"]);
-    assert_clean_failure(&o, "health check: step 42, t = 0.042000 s: particle");
+    assert_clean_failure(&o, "health check: step 4, t = 0.004000 s: kinetic energy");
     if gpu::context().is_none() {
         return;
     }
@@ -49,7 +49,7 @@ fn snapshot_surface_and_the_viewer_stop_a_blow_up() {
     let scene = tmp.path().join("heavy.toml");
     std::fs::write(&scene, TINY_SCENE.replace("particle_mass = 2.0", "particle_mass = 1e39")).unwrap();
     let o = sphview(&["snapshot", path(&scene), "--at", "0.1", "--out", path(&png)]);
-    assert_clean_failure(&o, "health check: step 42, t = 0.042000 s: particle 0 is not finite");
+    assert_clean_failure(&o, "health check: step 1, t = 0.001000 s: particle 0 is not finite");
     assert!(!png.exists(), "no picture of a broken state");
     // The viewer's headless fallback (no display): it pauses at the broken rule and
     // the command fails when it ends.

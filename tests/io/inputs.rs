@@ -194,8 +194,9 @@ fn the_nearest_item_search_is_bounded_far_from_every_item() {
 fn the_surface_reference_grid_is_refused_over_its_limit() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene(tmp.path());
-    // A cube side of support/10⁴: (0.6 m / 10 µm)³ = 2e14 grid points.
-    let o = sphview_within(60, &["surface", path(&scene), "--devices", "cpu", "--cell", "1e-4"]);
+    // A cube side of support/10⁴: (0.6 m / 10 µm)³ = 2e14 grid points; refused before
+    // the 10⁶ steps to t = 1000 s are simulated.
+    let o = sphview_within(60, &["surface", path(&scene), "--devices", "cpu", "--cell", "1e-4", "--at", "1000"]);
     assert_clean_failure(&o, "over the limit of 33554432");
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
 }

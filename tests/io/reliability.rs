@@ -147,14 +147,76 @@ fn an_interrupted_run_ends_its_file_and_leaves_no_temporaries() {
     assert_clean_failure(&o, "interrupted");
 }
 
-// 3. Blow-ups are caught the output interval they happen, on both backends.
+/// Starts `args`, waits until `ready` exists (60 s at most), then sends `signal`.
+#[cfg(unix)]
+fn signal_when(args: &[&str], ready: &Path, signal: &str) -> std::process::Output {
+    let child = command().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    while !ready.exists() {
+        assert!(start.elapsed().as_secs() < 60, "{} never appeared", ready.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("sh").args(["-c", &format!("kill -{signal} {}", child.id())]).status().unwrap();
+    assert!(kill.success());
+    child.wait_with_output().unwrap()
+}
+
+#[cfg(unix)]
+#[test]
+fn a_killed_run_keeps_its_states_and_a_new_run_replaces_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = variant(tmp.path(), "long.toml", "duration = 0.15", "duration = 1000.0");
+    let dir = tmp.path().join("run");
+    let args = ["run", path(&scene), "--out", path(&dir), "--backend", "cpu", "--quiet", "--format", "csv"];
+    let o = signal_when(&args, &dir.join("state_000002.csv"), "KILL");
+    assert!(!o.status.success());
+    // SIGKILL leaves no end record: the states written are read back, and said so.
+    let run = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap();
+    assert!(run.end.is_none() && run.states.len() >= 3, "{:?}", run.end);
+    let o = sphview(&["replay", path(&dir)]);
+    assert_clean_failure(&o, "or is still being written");
+    let png = tmp.path().join("last.png");
+    let o = sphview(&["snapshot", path(&dir), "--out", path(&png)]);
+    assert!(o.status.success() && png.exists(), "{}", stderr(&o));
+    // A new, short run into the folder replaces the killed one and its exports.
+    let short = tiny_scene(tmp.path());
+    let o = sphview(&["run", path(&short), "--out", path(&dir), "--backend", "cpu", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!dir.join("state_000002.csv").exists(), "the killed run's exports are gone");
+    assert_eq!(run_file::read(&dir.join(run_file::FILE_NAME)).unwrap().states.len(), TINY_STATES);
+    assert_eq!(temporaries(tmp.path()), Vec::<String>::new());
+}
+
+#[cfg(unix)]
+#[test]
+fn interrupted_frames_are_listed_and_a_later_run_removes_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = variant(tmp.path(), "long.toml", "duration = 0.15", "duration = 1000.0");
+    let frames = tmp.path().join("frames");
+    let args = ["pov", path(&scene), "--out", path(&frames), "--quiet"];
+    let o = signal_when(&args, &frames.join("frame_000003.pov"), "INT");
+    assert!(!o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = std::fs::read_to_string(frames.join("sphview.manifest")).expect("a manifest");
+    for k in 0..=3 {
+        assert!(manifest.contains(&format!("frame_{k:06}.pov")), "{manifest}");
+    }
+    assert_eq!(temporaries(tmp.path()), Vec::<String>::new());
+    // A shorter set into the folder removes the interrupted set's extra frames, and
+    // keeps a file of the user's.
+    std::fs::write(frames.join("notes.txt"), "mine").unwrap();
+    let o = sphview(&["pov", path(&tiny_scene(tmp.path())), "--out", path(&frames), "--quiet", "--every", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!frames.join("frame_000003.pov").exists() && frames.join("notes.txt").exists());
+}
+
+// 3. Blow-ups are caught at the step they happen, on both backends.
 #[test]
 fn a_blow_up_stops_the_run_and_keeps_the_states_before_it() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = stiff_scene(tmp.path());
     let dir = tmp.path().join("run");
     let o = sphview(&["run", path(&scene), "--out", path(&dir), "--backend", "cpu", "--quiet", "--format", "csv"]);
-    assert_clean_failure(&o, "stopped by its health check: step 42, t = 0.042000 s: particle");
+    assert_clean_failure(&o, "stopped by its health check: step 4, t = 0.004000 s: kinetic energy");
     assert!(stderr(&o).contains("over the limit"), "{}", stderr(&o));
     let run = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap();
     assert_eq!((run.states.len(), run.damage.as_deref()), (1, None));
@@ -491,7 +553,8 @@ fn an_f64_run_replays_with_no_particle_outside() {
         .text();
     let dam = write_scene(tmp.path(), "dam.toml", &text);
     let dir = tmp.path().join("dam");
-    store_run(&dam, &dir, &["--backend", "cpu", "--precision", "f64"]);
+    // Coarse (h = 2 spacings), it gains energy at the wall: the energy rule would stop it.
+    store_run(&dam, &dir, &["--backend", "cpu", "--precision", "f64", "--allow-unphysical"]);
     let out = sphview_ok(&["replay", path(&dir)]);
     assert!(out.contains("states     48, up to t = 1.9740 s"), "{out}");
     assert!(out.contains("outside container 0, non-finite 0"), "{out}");
@@ -503,7 +566,7 @@ fn an_f64_run_replays_with_no_particle_outside() {
     let tiny = Scene::parse(TINY_SCENE, "tiny").unwrap();
     let params = Params::new(&tiny);
     let mut s = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap().states[0].clone();
-    let health = Health::new(&tiny, &params, s.len());
+    let health = Health::new(&params, s.len());
     s.pos[0] = [0.5, 1.0 + 0.5 * f32_rounding(&params) as f32, 0.5];
     assert_eq!(health.check(&Summary::of_state(&params, &s)), Ok(()));
     s.pos[0][1] = 1.001;

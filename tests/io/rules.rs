@@ -6,7 +6,7 @@
 use crate::support::cli::*;
 use crate::support::gpu;
 use crate::support::scenes::{SceneToml, laplacian};
-use sphview::drive::{Choice, DriveError, Engine, Quiet, advance_to, start};
+use sphview::drive::{Choice, DriveError, Engine, Outputs, Quiet, Watch, advance_to, drive, start};
 use sphview::scene::Scene;
 use sphview::sim::health::HealthError;
 use sphview::sim::health::rules::{CAPPED_STEPS, Rule};
@@ -101,7 +101,9 @@ fn a_dfsph_density_solve_at_its_cap_step_after_step_stops_the_run() {
     let mut run = start(&column(true), Choice::Only(Engine::CpuF64), None).unwrap();
     let e = advance_to(&mut run, 0.5, &mut Quiet).unwrap_err();
     let DriveError::Health(HealthError::Unphysical { rule: Rule::DensitySolve, step, .. }) = e else { panic!("{e}") };
-    assert_eq!(step, CAPPED_STEPS + 1, "the first step past the cap's run");
+    // Named where the run of capped steps began: the first step (every step is capped).
+    assert_eq!(step, 1, "{e}");
+    assert!(run.solver.steps() > CAPPED_STEPS, "stopped at the check past the cap's run");
     assert!(e.to_string().contains("rule `density-solve` broken"), "{e}");
     // Allowed, it goes on.
     let mut scene = column(true);
@@ -111,4 +113,78 @@ fn a_dfsph_density_solve_at_its_cap_step_after_step_stops_the_run() {
     // The same column with the default cap and tolerance is not stopped.
     let mut run = start(&column(false), Choice::Only(Engine::CpuF64), None).unwrap();
     advance_to(&mut run, 0.3, &mut Quiet).unwrap();
+}
+
+/// The notes a drive gives its watch.
+#[derive(Default)]
+struct Notes(Vec<String>);
+
+impl Watch for Notes {
+    fn note(&mut self, line: &str) {
+        self.0.push(line.to_string());
+    }
+}
+
+#[test]
+fn the_cfl_warning_names_the_first_step_over_the_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The tiny scene at twice its dt meets the bound at rest and breaks it as the block
+    // falls: the first step whose CFL number is over 1, stepped here one at a time.
+    let text = TINY_SCENE.replace("dt = 0.001", "dt = 0.002");
+    let o = sphview(&["run", path(&write_scene(tmp.path(), "t.toml", &text)), "--backend", "cpu", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scene = Scene::parse(&text, "tiny").unwrap();
+    let mut run = start(&scene, Choice::Only(Engine::CpuF32), None).unwrap();
+    assert!(run.rules.cfl_number(0.0) < 1.0);
+    let first = loop {
+        assert!(run.solver.time() < scene.duration, "the scene breaks the bound");
+        run.solver.advance(1).unwrap();
+        let s = run.solver.health().unwrap();
+        if run.rules.cfl_number(s.max_speed) > 1.0 {
+            break s.step;
+        }
+    };
+    let said = format!("warning: from step {first} (t = {:.6} s) the CFL number", first as f64 * scene.dt);
+    assert!(stderr(&o).contains(&said), "{said}\n{}", stderr(&o));
+    assert_eq!(stderr(&o).matches("the CFL number dt").count(), 1, "once: {}", stderr(&o));
+}
+
+#[test]
+fn a_jet_into_a_corner_breaks_the_energy_rule_where_the_stability_study_flags_it() {
+    use sphview::study::stability;
+    let case = stability::matrix(false, false)
+        .unwrap()
+        .into_iter()
+        .find(|c| c.group == "jet 50 m/s" && c.label == "into a corner")
+        .unwrap();
+    let verdict = stability::run_case(&case, None).unwrap();
+    let (flagged, ..) = verdict.nonphysical.clone().expect("the study flags the jet");
+    // The run, allowed to go on, warns with the energy rule at the step the study
+    // flags (each sums in its own order: a step either way).
+    let mut scene = case.scene.clone();
+    scene.allow_unphysical = true;
+    let mut run = start(&scene, Choice::Only(case.engine), None).unwrap();
+    assert!(run.rules.judges_energy(), "the study's box is closed and still");
+    let mut notes = Notes::default();
+    drive(&mut run, case.until, Outputs::default(), &mut notes, &mut |_, _| Ok(())).unwrap();
+    let energy: Vec<&String> = notes.0.iter().filter(|n| n.contains("rule `energy` broken")).collect();
+    assert_eq!(energy.len(), 1, "{:?}", notes.0);
+    let step: u64 = energy[0].split("step ").nth(1).and_then(|s| s.split(',').next()).unwrap().parse().unwrap();
+    assert!(step.abs_diff(flagged) <= 1, "rule at step {step}, study at {flagged}: {}", energy[0]);
+    // Not allowed, the run stops there.
+    let mut run = start(&case.scene, Choice::Only(case.engine), None).unwrap();
+    let e = advance_to(&mut run, case.until, &mut Quiet).unwrap_err();
+    assert!(e.to_string().contains("rule `"), "{e}");
+}
+
+#[test]
+fn a_settled_column_keeps_its_energy_and_breaks_no_rule() {
+    // The validation tank, a closed still box, over its first 0.5 s (it settles by 0.3 s).
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/validation-tank-2d.toml")).unwrap();
+    let scene = Scene::parse(&text, "tank").unwrap();
+    let mut run = start(&scene, Choice::Only(Engine::CpuF32), None).unwrap();
+    assert!(run.rules.judges_energy());
+    let mut notes = Notes::default();
+    let driven = drive(&mut run, 0.5, Outputs::default(), &mut notes, &mut |_, _| Ok(())).unwrap();
+    assert!(driven.stop.is_none() && notes.0.is_empty(), "{:?} {:?}", driven.stop, notes.0);
 }

@@ -223,3 +223,17 @@ fn numbers_in_messages_are_short() {
         assert!(!ok && err.len() < 200 && err.contains(wants), "{err}");
     }
 }
+
+#[test]
+fn the_cfl_line_of_check_counts_the_shapes_initial_velocities() {
+    // v_max off: the expected speed is the faster of a fall across the box and the jet.
+    let calm = GOOD.replace("dt = 0.001", "dt = 0.0005\nv_max = \"off\"");
+    let jet = calm.replace("max = [0.6, 0.6]", "max = [0.6, 0.6]\nvelocity = [30.0, 40.0]");
+    let (ok, out, err) = check(&calm);
+    assert!(ok, "{err}");
+    let line = |out: &str| out.lines().find(|l| l.contains("0.25 h/(c + |v|max)")).map(str::to_owned).unwrap();
+    assert!(line(&out).contains("|v|max = 4.429") && line(&out).ends_with("ok"), "{}", line(&out));
+    let (ok, out, err) = check(&jet);
+    assert!(ok, "{err}");
+    assert!(line(&out).contains("|v|max = 50.000") && line(&out).ends_with("EXCEEDED"), "{}", line(&out));
+}

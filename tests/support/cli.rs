@@ -91,8 +91,8 @@ pub fn assert_clean_failure(o: &Output, wants: &str) {
     assert!(err.contains(wants), "wanted {wants:?} in: {err}");
 }
 
-/// The tiny scene too stiff for its time step, without terminal velocity: it blows up
-/// at step 42 on the CPU (with the thesis's model: Müller's pressure force and walls
+/// The tiny scene too stiff for its time step, without terminal velocity: its kinetic
+/// energy is over the bound at step 4 on the CPU (with the thesis's model: Müller's pressure force and walls
 /// that do not count, which give way fastest).
 pub fn stiff_scene(dir: &Path) -> PathBuf {
     let text = TINY_SCENE

@@ -14,7 +14,8 @@ pub mod simd;
 
 use crate::scene;
 use crate::sim::container::{RoundedBox, WallResponse};
-use crate::sim::health::rules::CAPPED_STEPS;
+use crate::sim::health::log::HealthLog;
+use crate::sim::health::{Sample, Summary};
 use crate::sim::kernels::{Kernels, lattice_neighbours};
 use crate::sim::params::Params;
 use crate::sim::plan::{Plan, Stage};
@@ -171,20 +172,18 @@ pub struct CpuSolver<R> {
     pub step: u64,
     /// DFSPH: how the last step went, and the capped solves so far.
     pub solves: Solves,
+    /// The health summary of every step since the last check (docs/health.md).
+    pub log: HealthLog,
 }
 
 /// DFSPH's last step: its dt and both solves; with the count of solves so far that
-/// reached the iteration cap above tolerance, the density solve's current run of capped
-/// steps and where such a run first grew past the health rule's
-/// [`CAPPED_STEPS`](crate::sim::health::rules::CAPPED_STEPS) (step, time).
+/// reached the iteration cap above tolerance.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Solves {
     pub dt: f64,
     pub divergence: dfsph::Solve,
     pub density: dfsph::Solve,
     pub capped: u64,
-    pub streak: u64,
-    pub overrun: Option<(u64, f64)>,
 }
 
 impl<R: Real> CpuSolver<R> {
@@ -207,6 +206,7 @@ impl<R: Real> CpuSolver<R> {
             time: 0.0,
             step: 0,
             solves: Solves::default(),
+            log: HealthLog::default(),
         }
     }
 
@@ -321,19 +321,25 @@ impl<R: Real> CpuSolver<R> {
         self.step += 1;
         if self.consts.dfsph.is_some() {
             self.solves.dt = dt;
-            let s = &mut self.solves;
-            s.streak = if s.density.capped { s.streak + 1 } else { 0 };
             // Land exactly: the last step to a target is its remainder.
             self.time = match until {
                 Some(t) if (t - (self.time + dt)).abs() <= 1e-12 * t.abs().max(1.0) => t,
                 _ => self.time + dt,
             };
-            if self.solves.streak > CAPPED_STEPS && self.solves.overrun.is_none() {
-                self.solves.overrun = Some((self.step, self.time));
-            }
         } else {
             self.time = self.step as f64 * self.params.dt;
         }
+        let summary = self.summary(env.gravity);
+        self.log.push(summary);
+    }
+
+    /// The health check's summary of the particles now, under `gravity`; the CPU twin
+    /// of the GPU's per-step `health` pass.
+    pub fn summary(&self, gravity: [f64; 3]) -> Summary {
+        let p = &self.particles;
+        let at = Sample { pos: &p.pos, vel: &p.vel, density: &p.density, id: &p.id };
+        let s = Summary::of(&self.params, self.step, self.time, gravity, at, 0.0);
+        Summary { density_capped: self.consts.dfsph.is_some() && self.solves.density.capped, ..s }
     }
 
     /// The particles in id order, as f32.

@@ -5,9 +5,11 @@
 //! that names the step, the time, the particle and the limit; [`rules`] then judges
 //! whether the run is still physics. See docs/health.md.
 
+pub mod energy;
+pub mod log;
 pub mod rules;
 
-use crate::scene::{Eos, KernelSet, Scene};
+use crate::scene::{Eos, KernelSet};
 use crate::sim::kernels::{bspline_constant, muller_constants};
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
@@ -41,36 +43,46 @@ pub struct Summary {
     pub kinetic_energy: f64,
     /// Finite particles at the v_max cap, |v| ≥ [`rules::AT_CAP`] v_max (0 without v_max).
     pub at_cap: u32,
-    /// DFSPH (CPU): the step and time at which the density solve had first ended at its
-    /// cap above tolerance in more than [`rules::CAPPED_STEPS`] steps in a row.
-    pub capped_run: Option<(u64, f64)>,
+    /// −m Σ g·(x − c) over the finite particles, c the container's centre, J.
+    pub potential_energy: f64,
+    /// Σ m e(ρ) over the finite particles ([`energy::eos_energy`]) with the densities
+    /// of the last density pass (0 before the first), J.
+    pub internal_energy: f64,
+    /// DFSPH: the step's density solve ended at its iteration cap above tolerance.
+    pub density_capped: bool,
+}
+
+/// The particles a [`Summary`] is made of, in the solver's order: `id[i]` is the id of
+/// the particle at `i`; `density` is the last density pass's (empty before the first).
+pub struct Sample<'a, R> {
+    pub pos: &'a [Vec3<R>],
+    pub vel: &'a [Vec3<R>],
+    pub density: &'a [R],
+    pub id: &'a [u32],
 }
 
 impl Summary {
-    /// The CPU twin of the GPU `health` pass: `id[i]` is the id of the particle at `i`;
+    /// The CPU twin of the GPU `health` pass, under `gravity` (m/s², the box's frame):
     /// "outside" is sdf > `tolerance` (m), computed in precision R like the solver.
-    pub fn of<R: Real>(
-        p: &Params,
-        step: u64,
-        time: f64,
-        pos: &[Vec3<R>],
-        vel: &[Vec3<R>],
-        id: &[u32],
-        tolerance: f64,
-    ) -> Self {
+    pub fn of<R: Real>(p: &Params, step: u64, time: f64, gravity: [f64; 3], at: Sample<'_, R>, tolerance: f64) -> Self {
+        let Sample { pos, vel, density, id } = at;
         let container = p.container.cast::<R>();
+        let centre = p.container.centre.to_f64();
         let tol = R::c(tolerance);
         let mut s = Summary { step, time, particles: pos.len() as u32, ..Default::default() };
         let (mut nf_id, mut out_id, mut fast_id) = (u32::MAX, u32::MAX, u32::MAX);
         let mut max2 = R::zero();
-        let mut ke2 = 0.0;
+        let (mut ke2, mut height, mut e) = (0.0, 0.0, 0.0);
         let cap2 = p.v_max.map(|v| R::c(rules::AT_CAP * v)).map(|c| c * c);
-        for ((x, v), &k) in pos.iter().zip(vel).zip(id) {
+        for (i, ((x, v), &k)) in pos.iter().zip(vel).zip(id).enumerate() {
             if !x.is_finite() || !v.is_finite() {
                 s.non_finite += 1;
                 nf_id = nf_id.min(k);
                 continue;
             }
+            let xf = x.to_f64();
+            height -= (0..3).map(|c| gravity[c] * (xf[c] - centre[c])).sum::<f64>();
+            e += density.get(i).map_or(0.0, |r| energy::eos_energy(p, r.f64()));
             if container.sdf(*x) > tol {
                 s.outside += 1;
                 out_id = out_id.min(k);
@@ -91,15 +103,20 @@ impl Summary {
         s.fastest = if fast_id == u32::MAX { 0 } else { fast_id };
         s.max_speed = max2.f64().sqrt();
         s.kinetic_energy = 0.5 * p.mass * ke2;
+        s.potential_energy = p.mass * height;
+        s.internal_energy = p.mass * e;
         s
     }
 
-    /// A stored state (f32, id order). Positions rounded from an f64 run may lie just
-    /// outside the wall, so "outside" allows for the rounding of f32 coordinates.
+    /// A stored state (f32, id order), under the timeline's gravity at its time.
+    /// Positions rounded from an f64 run may lie just outside the wall, so "outside"
+    /// allows for the rounding of f32 coordinates.
     pub fn of_state(p: &Params, s: &State) -> Self {
         let v = |a: &[[f32; 3]]| -> Vec<Vec3<f64>> { a.iter().map(|x| Vec3::from_array(x.map(f64::from))).collect() };
         let ids: Vec<u32> = (0..s.len() as u32).collect();
-        Self::of(p, s.step, s.time, &v(&s.pos), &v(&s.vel), &ids, f32_rounding(p))
+        let density: Vec<f64> = s.density.iter().map(|&r| f64::from(r)).collect();
+        let at = Sample { pos: &v(&s.pos), vel: &v(&s.vel), density: &density, id: &ids };
+        Self::of(p, s.step, s.time, p.timeline.at(s.time).gravity, at, f32_rounding(p))
     }
 }
 
@@ -152,11 +169,11 @@ pub struct Health {
 
 impl Health {
     /// The bounds for `particles` particles of `scene`, resolved as `p`.
-    pub fn new(scene: &Scene, p: &Params, particles: usize) -> Self {
+    pub fn new(p: &Params, particles: usize) -> Self {
         let l = 2.0 * p.container.half.to_f64().iter().fold(0.0f64, |a, &b| a.max(b));
         let a = strongest_force(p);
         let c0 = p.speed_of_sound;
-        let v0 = initial_speed(scene);
+        let v0 = p.initial_speed;
         let expected = c0.max(p.v_max.unwrap_or(0.0)).max((2.0 * a * l).sqrt()).max(v0);
         let total_mass = p.mass * particles as f64;
         Self {
@@ -195,13 +212,6 @@ impl Health {
 /// `x ≤ limit`; false for NaN.
 fn within(x: f64, limit: f64) -> bool {
     x <= limit
-}
-
-/// The fastest initial velocity of the scene's shapes, m/s.
-fn initial_speed(scene: &Scene) -> f64 {
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let balls = scene.fluid.ball.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm));
-    balls.chain(scene.fluid.block.iter().map(|b| b.velocity.as_deref().map_or(0.0, norm))).fold(0.0, f64::max)
 }
 
 /// The strongest gravity or central force per mass over the timeline, m/s².
