@@ -147,7 +147,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
         return Err(e);
     }
     write(&a.out, "error", error::csv(&rows), error::markdown(&rows))?;
-    plot::work_precision(&rows, &a.out.join("error.png"))?;
+    plot::work_precision(&rows, &study.base.title)?.save(&a.out.join("error.png"))?;
     outln!("wrote {}/error.csv, error.md, error.png", a.out.display())?;
     Ok(())
 }
@@ -201,7 +201,7 @@ fn stability_study(a: &StabilityArgs) -> anyhow::Result<()> {
         return Err(e);
     }
     write(&a.out, "stability", stability::csv(&rows), stability::markdown(&rows))?;
-    plot::stability_matrix(&rows, &a.out.join("stability.png"))?;
+    plot::stability_matrix(&rows, &stability::base().title)?.save(&a.out.join("stability.png"))?;
     let stable = rows.iter().filter(|o| o.stable()).count();
     outln!("{stable} of {} stable; wrote {}/stability.csv, stability.md, stability.png", rows.len(), a.out.display())?;
     Ok(())

@@ -2,6 +2,7 @@
 //! break against Martin & Moyce and Koshizuka & Oka, and the hydrostatic tank.
 
 use crate::scene::Scene;
+use crate::study::plot;
 use crate::study::validate::{self, DAM_BREAK_SCENE, TANK_SCENE};
 use clap::Args;
 use std::path::PathBuf;
@@ -41,7 +42,7 @@ pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
     outln!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce)?;
     outln!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka)?;
     outln!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain)?;
-    validate::plot_front(&a.plot, &r)?;
+    plot::dam_break_front(&r, &dam.title)?.save(&a.plot)?;
     outln!(
         "plot       {} (blue: simulation, red circles: Martin & Moyce, black triangles: Koshizuka & Oka)",
         a.plot.display()

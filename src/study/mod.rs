@@ -26,8 +26,8 @@ pub enum StudyError {
     Surface(#[from] crate::surface::SurfaceError),
     #[error("{case}: {message}")]
     Run { case: String, message: String },
-    #[error("cannot draw {path}: {message}")]
-    Plot { path: String, message: String },
+    #[error("cannot draw {what}: {message}")]
+    Plot { what: String, message: String },
     #[error(transparent)]
     Io(#[from] crate::io::IoError),
     #[error("{0}")]

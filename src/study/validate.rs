@@ -12,7 +12,6 @@ use crate::sim::cpu::CpuSolver;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::params::Params;
 use crate::sim::solver::{Solver, SolverError};
-use std::path::Path;
 
 /// The shipped validation scenes (scenes/validation-*.toml).
 pub const DAM_BREAK_SCENE: &str = include_str!("../../scenes/validation-dam-break-2d.toml");
@@ -254,36 +253,5 @@ pub fn tank(scene: &Scene, seconds: f64, window: f64) -> Result<TankReport, Stud
         interior_pressure_rms: (sq / count as f64).sqrt() / (rho0 * g * settled_height),
         mean_compression: compression / m,
         max_compression,
-    })
-}
-
-/// Writes a PNG of the simulated front against both data sets (no text: the plot's
-/// legend is in the command's output).
-pub fn plot_front(path: &Path, report: &DamBreakReport) -> Result<(), StudyError> {
-    use plotters::prelude::*;
-    let err = |e: &dyn std::fmt::Display| StudyError::Plot { path: path.display().to_string(), message: e.to_string() };
-    super::plot::png(path, (800, 600), |root| {
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let t_max = report.samples.last().map_or(T_COMPARED, |s| s.t).max(3.5);
-        let z_max = report.samples.iter().map(|s| s.z).fold(4.5, f64::max);
-        let mut chart =
-            ChartBuilder::on(root).margin(20).build_cartesian_2d(0.0..t_max, 0.0..z_max).map_err(|e| err(&e))?;
-        let grey = RGBColor(220, 220, 220);
-        for k in 0..=(t_max.ceil() as i32) {
-            let t = f64::from(k);
-            chart.draw_series(LineSeries::new([(t, 0.0), (t, z_max)], grey)).map_err(|e| err(&e))?;
-        }
-        for k in 0..=(z_max.ceil() as i32) {
-            let z = f64::from(k);
-            chart.draw_series(LineSeries::new([(0.0, z), (t_max, z)], grey)).map_err(|e| err(&e))?;
-        }
-        chart
-            .draw_series(LineSeries::new(report.samples.iter().map(|s| (s.t, s.z)), BLUE.stroke_width(2)))
-            .map_err(|e| err(&e))?;
-        chart.draw_series(MARTIN_MOYCE.iter().map(|&p| Circle::new(p, 5, RED.filled()))).map_err(|e| err(&e))?;
-        chart
-            .draw_series(KOSHIZUKA_OKA.iter().map(|&p| TriangleMarker::new(p, 6, BLACK.filled())))
-            .map_err(|e| err(&e))?;
-        Ok(())
     })
 }

@@ -15,6 +15,7 @@ mod grid;
 mod imports;
 mod kernels;
 mod physics;
+mod plots;
 mod pressure_wall;
 mod simd;
 mod studies;

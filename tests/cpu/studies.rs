@@ -71,9 +71,9 @@ fn error_study_reduced() {
     assert!(csv.lines().all(|l| l.split(',').count() >= 11));
     assert_eq!(error::markdown(&rows).lines().count(), rows.len() + 2);
     let png = dir.path().join("error.png");
-    plot::work_precision(&rows, &png).unwrap();
+    plot::work_precision(&rows, &study.base.title).unwrap().save(&png).unwrap();
     let img = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap())).read_info().unwrap();
-    assert_eq!((img.info().width, img.info().height), (1400, 560));
+    assert_eq!((img.info().width, img.info().height), (1400, 600));
 }
 
 #[test]
@@ -127,7 +127,7 @@ fn stability_reduced() {
     assert_eq!(stability::csv(&all).lines().count(), all.len() + 1);
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("stability.png");
-    sphview::study::plot::stability_matrix(&all, &png).unwrap();
+    sphview::study::plot::stability_matrix(&all, "stability base").unwrap().save(&png).unwrap();
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
 }
 
