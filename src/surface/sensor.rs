@@ -61,6 +61,17 @@ impl Quantity {
         r.map(|x| x as f32)
     }
 
+    /// The unit of its values in a scene of `dim` dimensions (a 2D density is per m²).
+    pub fn unit(self, dim: u32) -> &'static str {
+        match self {
+            Quantity::Pressure => "Pa",
+            Quantity::Density if dim == 2 => "kg/m²",
+            Quantity::Density => "kg/m³",
+            Quantity::Speed => "m/s",
+            Quantity::Acceleration => "m/s²",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Quantity::Pressure => "pressure",
@@ -87,6 +98,17 @@ pub fn fit_range(samples: &[[f32; 4]]) -> Option<[f32; 2]> {
     }
     let pad = (0.01 * lo.abs()).max(f32::MIN_POSITIVE);
     Some([lo - pad, hi + pad])
+}
+
+/// The largest speed in the slice's plane (the velocity without its component along
+/// `axis`, as the arrows draw it), m/s; 0 when every sample is at rest.
+pub fn max_in_plane_speed(samples: &[[f32; 4]], axis: Axis) -> f32 {
+    let n = axis.index();
+    samples
+        .iter()
+        .map(|s| (0..3).filter(|&c| c != n).map(|c| s[1 + c] * s[1 + c]).sum::<f32>().sqrt())
+        .filter(|v| v.is_finite())
+        .fold(0.0, f32::max)
 }
 
 /// Where the slice is and what it shows. `offset`: the world coordinate along `axis`

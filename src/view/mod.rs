@@ -1,6 +1,7 @@
 //! The viewer: an offscreen renderer shared by the window and `sphview snapshot`, the
 //! camera, the controller that owns the simulation (or a replayed run) and its pacing,
-//! the window with its panel, and the headless fallback (docs/viewer.md).
+//! the sensor's view state and its fits, the window with its panel, and the headless
+//! fallback (docs/viewer.md).
 
 pub mod calibrate;
 pub mod camera;
@@ -9,6 +10,7 @@ pub mod controller;
 pub mod headless;
 pub mod launch;
 pub mod render;
+pub mod sensor;
 pub mod snapshot;
 pub mod surface;
 pub mod ui;

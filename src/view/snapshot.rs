@@ -103,6 +103,8 @@ pub fn of_source(
                     live: Option<&GpuSolver>|
      -> Result<(image::RgbaImage, f64), ViewError> {
         producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), sensor)?;
+        // The slice's range fitted to it, as the window's first frame of it (src/view/sensor.rs).
+        producer.fit_sensor(ctx, &mut ui.sensor)?;
         let surfels = producer.surfels();
         let slice = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
         let frame = Frame {

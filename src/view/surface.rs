@@ -6,6 +6,7 @@
 use super::ViewError;
 use super::render::sensor::{SensorSource, SensorStyle};
 use super::render::splats::SurfelSource;
+use super::sensor::SensorUi;
 use crate::gpu::GpuSolver;
 use crate::gpu::surface::{Options, SurfacePasses};
 use crate::sim::params::Params;
@@ -84,13 +85,26 @@ impl SurfaceView {
         self.passes.as_ref().map(|p| SurfelSource { surfels: p.surfels(), indirect: p.indirect() })
     }
 
-    /// The slice's samples, read back (a one-off: fitting the colour range); `None`
+    /// The slice's samples, read back (a one-off: a fit); `None`
     /// when no slice is produced.
     pub fn read_sensor(&self, ctx: &crate::gpu::Context) -> Result<Option<Vec<[f32; 4]>>, ViewError> {
         match &self.passes {
             Some(p) if p.samples().is_some() => Ok(Some(p.read_samples(ctx)?)),
             _ => Ok(None),
         }
+    }
+
+    /// Fits the sensor's range and arrows to the slice when a fit is due
+    /// ([`SensorUi::wants_fit`]; one readback), before the frame draws it.
+    pub fn fit_sensor(&self, ctx: &crate::gpu::Context, s: &mut SensorUi) -> Result<(), ViewError> {
+        if !s.wants_fit() {
+            return Ok(());
+        }
+        let Some(gap) = self.sensor(s.style).map(|src| src.arrow_gap()) else { return Ok(()) };
+        if let Some(samples) = self.read_sensor(ctx)? {
+            s.fit_to(&samples, gap);
+        }
+        Ok(())
     }
 
     pub fn sensor(&self, style: SensorStyle) -> Option<SensorSource<'_>> {

@@ -7,18 +7,10 @@ use super::colour::{Ramp, to_srgb8};
 use super::controller::{Event, Status};
 use super::render::sensor::{Axis, SensorStyle};
 use super::render::{ColourBy, Show, ViewOptions};
+pub use super::sensor::SensorUi;
 use crate::sim::params::Params;
 use crate::surface::sensor::Quantity;
 use winit::keyboard::{Key, NamedKey};
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SensorUi {
-    pub on: bool,
-    pub quantity: Quantity,
-    pub style: SensorStyle,
-    /// Asked for: fit the range to the slice's current samples (read back once).
-    pub fit: bool,
-}
 
 /// Everything the view keeps apart from the simulation.
 pub struct UiState {
@@ -70,6 +62,8 @@ impl UiState {
                     arrow_scale: 0.05,
                 },
                 fit: false,
+                fitted: None,
+                arrows_fitted: None,
             },
             panel: true,
             screenshot: false,
@@ -265,15 +259,21 @@ impl UiState {
             }
         });
         if s.quantity != before {
+            // Until the next frame fits it to the slice.
             s.style.range = s.quantity.default_range(p);
         }
         ui.horizontal(|ui| {
             range(ui, &mut s.style.range);
-            if ui.button("fit (f)").on_hover_text("the range of the slice's values now").clicked() {
+            if ui.button("fit (f)").on_hover_text("the range (and arrows) to the slice's values now").clicked() {
                 s.fit = true;
             }
         });
+        ui.small(format!("{}, {}", s.quantity.name(), s.quantity.unit(p.dim)));
         legend(ui, s.style.ramp, s.style.range);
+        if s.style.arrows {
+            let fitted = s.arrows_fitted.map_or(String::new(), |v| format!(" (longest: {v:.3} m/s)"));
+            ui.small(format!("arrows: {:.3} m per m/s{fitted}", s.style.arrow_scale));
+        }
     }
 }
 

@@ -1,9 +1,11 @@
 //! The surface and sensor producers joined to the viewer: a live scene's surfels and
-//! sensor slice reach the picture (GPU passes drawn in place, no readback).
+//! sensor slice reach the picture (GPU passes drawn in place, no readback but the
+//! sensor's fit), the slice's colours fitted to it.
 
 use crate::support;
 use sphview::drive::{Quiet, Source};
 use sphview::surface::sensor::Quantity;
+use sphview::view::colour::{BACKGROUND, Ramp, to_srgb8};
 use sphview::view::render::{ColourBy, Show};
 use sphview::view::snapshot;
 
@@ -18,8 +20,9 @@ fn picture(ctx: &std::sync::Arc<sphview::gpu::Context>, show: Show, sensor: bool
         ui.options.container = false;
         ui.sensor.on = sensor;
         ui.sensor.quantity = Quantity::Density;
-        // Density on a ramp up to 2 ρ0: the fluid's slice sits mid-ramp.
+        // Density on a ramp up to 2 ρ0, held (not fitted): the fluid's slice sits mid-ramp.
         ui.sensor.style.range = [0.0, 2.0 * rho0];
+        ui.sensor.fitted = Some(Quantity::Density);
     })
     .unwrap()
     .0
@@ -48,4 +51,42 @@ fn live_surfels_and_the_sensor_slice_are_drawn() {
     let slice = picture(&ctx, Show::Particles, true);
     let changed = differing(&slice, &particles);
     assert!(changed > total / 50, "the slice changes {changed} of {total} pixels");
+}
+
+/// Where each pixel the slice covers (not the background) sits on the cyan ramp, read
+/// from its green channel: the ramp's green rises monotonically, and the slice is drawn
+/// at 90 % opacity, so what lies behind it shifts the reading little.
+fn ramp_positions(img: &image::RgbaImage) -> Vec<f32> {
+    let background = img.get_pixel(0, 0).0;
+    let green: Vec<(f32, u8)> = (0..=100)
+        .map(|i| i as f32 / 100.0)
+        .map(|t| (t, to_srgb8(std::array::from_fn(|c| 0.9 * Ramp::Cyan.at(t)[c] + 0.1 * BACKGROUND[c]))[1]))
+        .collect();
+    img.pixels()
+        .filter(|p| p.0.iter().zip(background).any(|(x, y)| x.abs_diff(y) > 24))
+        .filter_map(|p| green.iter().min_by_key(|(_, g)| g.abs_diff(p.0[1])).map(|(t, _)| *t))
+        .collect()
+}
+
+#[test]
+fn the_sensor_slice_is_fitted_to_its_values_when_first_shown() {
+    let Some(ctx) = support::gpu::context() else { return };
+    // The case: the settled hydrostatic tank's pressure, the scene's default range
+    // (2 % compression) far above ρ0 g H, so that unfitted the slice was all dark blue.
+    let scene = support::scenes::shipped("validation-tank-2d.toml");
+    let (img, _) = snapshot::of_source(&ctx, &Source::of_scene(scene), 0.5, SIZE, &mut Quiet, |ui| {
+        ui.options.show = Show::Surfels;
+        ui.sensor.on = true;
+        ui.sensor.quantity = Quantity::Pressure;
+        assert_eq!(ui.sensor.style.ramp, Ramp::Cyan, "the ramp read back below");
+    })
+    .unwrap();
+    let mut t = ramp_positions(&img);
+    let total = (SIZE[0] * SIZE[1]) as usize;
+    assert!(t.len() > total / 10, "the slice covers {} of {total} pixels", t.len());
+    t.sort_by(f32::total_cmp);
+    let at = |q: f64| t[((t.len() - 1) as f64 * q) as usize];
+    // Hydrostatic pressure rises linearly with depth: a fitted slice spans the ramp.
+    let (lo, hi) = (at(0.05), at(0.95));
+    assert!(hi - lo > 0.5, "the slice uses the ramp's {lo:.2}…{hi:.2} only");
 }

@@ -79,3 +79,45 @@ fn the_default_camera_sees_the_whole_box() {
         assert!(ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0 && (0.0..1.0).contains(&ndc.z), "corner {c} at {ndc}");
     }
 }
+
+#[test]
+fn the_sensor_fits_when_first_shown_and_when_its_quantity_changes_then_holds() {
+    use sphview::surface::sensor::Quantity;
+    let p = Params::new(&Scene::builtin_default());
+    let mut ui = UiState::new(&p);
+    let s = &mut ui.sensor;
+    assert!(!s.wants_fit(), "off: nothing to fit");
+    s.on = true;
+    assert!(s.wants_fit(), "shown the first time");
+    // Outside the fluid every sample is zero: nothing to fit, the fit stays due.
+    s.fit_to(&[[0.0; 4]; 8], 0.05);
+    assert!(s.wants_fit() && s.fitted.is_none());
+    let ramp = |scale: f32| -> Vec<[f32; 4]> { (1..=101).map(|i| [scale * i as f32, 0.0, 0.0, 0.0]).collect() };
+    s.fit_to(&ramp(10.0), 0.05);
+    assert_eq!(s.style.range, [30.0, 990.0], "2nd to 98th percentile");
+    assert!(!s.wants_fit(), "then it holds");
+    s.quantity = Quantity::Density;
+    assert!(s.wants_fit(), "another quantity");
+    s.fit_to(&ramp(1.0), 0.05);
+    assert_eq!((s.style.range, s.fitted), ([3.0, 99.0], Some(Quantity::Density)));
+    // Arrows: fitted the first time they are shown, once the slice moves, so that the
+    // longest in-plane speed spans the gap between arrows; the normal component is left out.
+    s.style.arrows = true;
+    assert!(s.wants_fit());
+    let at_rest = ramp(1.0);
+    s.fit_to(&at_rest, 0.05);
+    assert!(s.wants_fit() && s.arrows_fitted.is_none(), "at rest: still due");
+    let mut moving = ramp(1.0);
+    moving[7] = [1.0, 3.0, 4.0, 100.0];
+    s.fit_to(&moving, 0.05);
+    assert_eq!(s.arrows_fitted, Some(5.0), "|(3, 4)| in the slice ⟂ Z");
+    assert!((s.style.arrow_scale - 0.01).abs() < 1e-7, "{}", s.style.arrow_scale);
+    assert_eq!(s.style.range, [3.0, 99.0], "the range held");
+    assert!(!s.wants_fit());
+    // f refits both.
+    press(&mut ui, &p, &Status::default(), Key::Character("f".into()));
+    assert!(ui.sensor.wants_fit());
+    ui.sensor.fit_to(&ramp(2.0), 0.05);
+    assert_eq!(ui.sensor.style.range, [6.0, 198.0]);
+    assert!(!ui.sensor.wants_fit());
+}

@@ -53,6 +53,24 @@ pub struct SensorUniform {
 /// Arrows on every this-many-th corner per k = 100 (fewer, longer arrows read better).
 const ARROW_CORNERS: u32 = 20;
 
+/// Corners from one arrow to the next along u and v.
+fn arrow_stride(k: u32) -> u32 {
+    (k / ARROW_CORNERS).max(1)
+}
+
+impl SensorSource<'_> {
+    /// The distance between neighbouring arrows, m (the nearer of u's and v's): the
+    /// length the longest arrow is fitted to (src/view/sensor.rs).
+    pub fn arrow_gap(&self) -> f32 {
+        let n = self.style.axis.index();
+        let stride = arrow_stride(self.k) as f32;
+        (0..3)
+            .filter(|&c| c != n)
+            .map(|c| (self.hi[c] - self.lo[c]) * stride / self.k.max(1) as f32)
+            .fold(f32::INFINITY, f32::min)
+    }
+}
+
 pub struct SensorPass {
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
@@ -107,7 +125,7 @@ impl SensorPass {
             return;
         }
         let st = &s.style;
-        let stride = (s.k / ARROW_CORNERS).max(1);
+        let stride = arrow_stride(s.k);
         let u = SensorUniform {
             lo: Vec4([s.lo[0], s.lo[1], s.lo[2], 0.0]),
             hi: Vec4([s.hi[0], s.hi[1], s.hi[2], 0.0]),

@@ -74,6 +74,7 @@ impl App {
         g.controller.advance()?;
         let sensor_params = g.ui.sensor.on.then(|| sensor_params(&g.ui.sensor.style, g.ui.sensor.quantity));
         g.producer.update(g.controller.live(), g.ui.options.show.surfels(), sensor_params)?;
+        g.producer.fit_sensor(&g.ctx, &mut g.ui.sensor)?;
         let status = g.controller.status();
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
         let size = [g.config.width, g.config.height];
@@ -136,11 +137,6 @@ impl App {
             particles: status.particles,
             stopped: status.stopped.clone(),
         };
-        if std::mem::take(&mut g.ui.sensor.fit)
-            && let Some(r) = g.producer.read_sensor(&g.ctx)?.as_deref().and_then(crate::surface::sensor::fit_range)
-        {
-            g.ui.sensor.style.range = r;
-        }
         if g.ui.screenshot {
             g.ui.screenshot = false;
             self.screenshot()?;
