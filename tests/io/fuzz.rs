@@ -1,7 +1,9 @@
 //! Property tests with a bounded number of cases (seconds in CI): the scene parser and
-//! validation, and the run-file reader, on damaged input. Each case must give a clear
-//! error or a valid result: never a panic, never a hang, and for the reader never an
-//! allocation larger than the file (a counting allocator records the largest one).
+//! validation, the program on damaged scenes, and the run-file reader, on damaged
+//! input. Each case must give a clear error or a valid result: never a panic, never a
+//! hang, for the reader never an allocation larger than the file (a counting allocator
+//! records the largest one), and for the program never more address space than a base
+//! and a stated multiple of the scene's particles and grid cells (`ulimit -v`).
 
 use crate::support::scenes::{SceneToml, linear};
 use proptest::prelude::*;
@@ -208,6 +210,103 @@ proptest! {
         }
         prop_assert!(start.elapsed() < Duration::from_secs(5), "slow case:\n{}", text);
     }
+}
+
+/// The every-field scene with up to three of its numbers scaled (most stay valid, with
+/// extreme sizes: a finer lattice, a larger box, a longer support).
+fn scaled_scene() -> impl Strategy<Value = String> {
+    let base: toml::Value = toml::from_str(EVERY_FIELD).expect("the scene is TOML");
+    let mut all = Vec::new();
+    paths(&base, Vec::new(), &mut all);
+    let mut probe = base.clone();
+    all.retain(|p| matches!(at(&mut probe, p), Some(toml::Value::Float(_))));
+    let n = all.len();
+    let factor = prop_oneof![Just(1e-3), Just(0.1), Just(0.3), Just(0.5), Just(2.0), Just(4.0), Just(10.0), Just(1e3)];
+    proptest::collection::vec((0..n, factor), 1..4).prop_map(move |edits| {
+        let mut v = base.clone();
+        for (i, f) in edits {
+            if let Some(toml::Value::Float(x)) = at(&mut v, &all[i]) {
+                *x *= f;
+            }
+        }
+        toml::to_string(&v).unwrap_or_default()
+    })
+}
+
+/// The address space a command may use, KiB: a base (the program, its threads and
+/// their allocator arenas, two at most) and a stated multiple of the scene's declared
+/// sizes, its particles and its grid cells (as `check` reports them).
+const BASE_KIB: u64 = 512 * 1024;
+const KIB_PER_PARTICLE: u64 = 4;
+const BYTES_PER_CELL: u64 = 16;
+/// A run is tried only on scenes this small (the time bound is for a few steps).
+const RUN_PARTICLES: u64 = 20_000;
+const RUN_CELLS: u64 = 1 << 22;
+
+/// `sphview args` under an address-space limit of `kib`, in 60 s at most.
+fn limited(kib: u64, args: &[&str]) -> std::process::Output {
+    let mut c = std::process::Command::new("sh");
+    c.args(["-c", &format!("ulimit -v {kib} && exec \"$0\" \"$@\""), env!("CARGO_BIN_EXE_sphview")])
+        .args(args)
+        .env("MALLOC_ARENA_MAX", "2")
+        .env("NODEVICE_SELECT", "1");
+    crate::support::cli::within_secs(c, 60)
+}
+
+/// A failure is one of the program's own: a clear message and exit status 1 or 2, no
+/// panic, no abort, no signal.
+fn clean(o: &std::process::Output, what: &str) -> Result<(), TestCaseError> {
+    let err = String::from_utf8_lossy(&o.stderr);
+    prop_assert!(!err.contains("panicked") && !err.contains("memory allocation"), "{what}: {err}");
+    prop_assert!(matches!(o.status.code(), Some(0..=2)), "{what}: {:?}\n{err}", o.status);
+    Ok(())
+}
+
+/// A number after `key` on the line of `out` that starts with `line`.
+fn reported(out: &str, line: &str, key: &str) -> Option<u64> {
+    let l = out.lines().find(|l| l.starts_with(line))?;
+    l.split(key).nth(1)?.split_whitespace().next()?.parse().ok()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// A damaged scene through the program: `check` in the base address space, then a
+    /// few steps of `run` within the base and its declared sizes; each ends cleanly,
+    /// in time (60 s), within its address space.
+    #[test]
+    fn a_damaged_scene_runs_or_fails_cleanly_within_its_address_space(
+        text in prop_oneof![1 => mutated_scene(), 3 => scaled_scene()],
+    ) {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = dir.path().join("fuzz.toml");
+        std::fs::write(&scene, &text).unwrap();
+        let scene = scene.to_str().unwrap();
+        let o = limited(BASE_KIB, &["check", scene]);
+        clean(&o, &format!("check of\n{text}"))?;
+        if !o.status.success() {
+            return Ok(());
+        }
+        let out = String::from_utf8_lossy(&o.stdout);
+        let particles = reported(&out, "particles", "particles").unwrap_or(0);
+        let cells = reported(&out, "grid", "= ").expect("check reports the grid");
+        if particles > RUN_PARTICLES || cells > RUN_CELLS {
+            return Ok(());
+        }
+        let kib = BASE_KIB + KIB_PER_PARTICLE * particles + BYTES_PER_CELL * cells / 1024;
+        let o = limited(kib, &["run", scene, "--backend", "cpu", "--steps", "5", "--quiet"]);
+        clean(&o, &format!("run ({particles} particles, {cells} cells, {kib} KiB) of\n{text}"))?;
+    }
+}
+
+#[test]
+fn the_address_space_limit_binds() {
+    // The test's limit binds: the tiny scene runs within it, and not within a tenth.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = crate::support::cli::tiny_scene(dir.path());
+    let args = ["run", scene.to_str().unwrap(), "--backend", "cpu", "--steps", "5", "--quiet"];
+    assert!(limited(BASE_KIB, &args).status.success());
+    assert!(!limited(BASE_KIB / 40, &args).status.success());
 }
 
 // ---- run files ----

@@ -105,18 +105,9 @@ fn blocks_scene(size: f64, spacing: f64, h: f64, blocks: &[(&str, &str)]) -> Str
 
 /// Runs sphview with `args`; kills it and fails the test after `secs` seconds.
 fn sphview_within(secs: u64, args: &[&str]) -> std::process::Output {
-    use std::process::Stdio;
-    let mut child = command().args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-    let start = std::time::Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed().as_secs() >= secs {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("sphview {args:?} still running after {secs} s");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+    let mut c = command();
+    c.args(args);
+    within_secs(c, secs)
 }
 
 /// Runs `f` on a thread; fails the test when it takes longer than `secs`.
