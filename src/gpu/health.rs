@@ -1,13 +1,15 @@
 //! Stage `health` (shaders/health.wgsl + container.wgsl): the health check's summary of
-//! the particles after every step, one reduction in one workgroup into the step's slot
-//! of the health log, read back a block of slots at a time. Its CPU twin is
-//! [`crate::sim::health::Summary::of`].
+//! the particles after every step, reduced per chunk of particles (`partial`) and over
+//! the chunks (`finish`) into the step's slot of the health log, read back a block of
+//! slots at a time. Its CPU twin is [`crate::sim::health::Summary::of`].
 
 use super::buffers::SolverBuffers;
 use super::context::{Context, GpuError};
+use super::params::HealthRecord;
 use super::pipeline::{Bind, bind, pipeline};
 use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
-use crate::sim::health::Summary;
+use super::shareable::read_storage;
+use crate::sim::health::{CHUNK, Summary};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "health.wgsl",
@@ -15,15 +17,18 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/health.wgsl"),
 };
 
-/// Words of one slot (`WORDS` in health.wgsl).
-const WORDS: u64 = 10;
+/// Bytes of one record.
+const RECORD: u64 = 40;
 /// Slots for steps; one more, [`HealthPass::NOW`], for a summary asked for between steps.
 pub const SLOTS: u32 = 1024;
 
 pub struct HealthPass {
-    pipe: wgpu::ComputePipeline,
+    partial: wgpu::ComputePipeline,
+    finish: wgpu::ComputePipeline,
     bg: wgpu::BindGroup,
     log: wgpu::Buffer,
+    /// Workgroups of `partial`: one per chunk.
+    groups: u32,
 }
 
 impl HealthPass {
@@ -34,8 +39,15 @@ impl HealthPass {
         use Bind::*;
         let log = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("health log"),
-            size: 4 * WORDS * u64::from(SLOTS + 1),
+            size: RECORD * u64::from(SLOTS + 1),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let groups = b.n.div_ceil(CHUNK as u32).max(1);
+        let partials = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("health partials"),
+            size: RECORD * u64::from(groups),
+            usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
         let (bgl, bg) = bind(
@@ -48,17 +60,27 @@ impl HealthPass {
                 Read(&b.vel),
                 Read(&b.id),
                 Read(&b.density),
+                ReadWrite(&partials),
                 ReadWrite(&log),
             ],
         );
-        Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, log }
+        Self {
+            partial: pipeline(ctx, &SHADER, "partial", spec, &bgl),
+            finish: pipeline(ctx, &SHADER, "finish", spec, &bgl),
+            bg,
+            log,
+            groups,
+        }
     }
 
     /// Records the reduction for the step whose entry is at `offset` (into the slot the
-    /// entry names): a single workgroup, whatever the particle count.
+    /// entry names): a workgroup per chunk, then one over the chunks.
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>, offset: u32) {
-        pass.set_pipeline(&self.pipe);
         pass.set_bind_group(0, &self.bg, &[offset]);
+        pass.set_pipeline(&self.partial);
+        let (x, y) = (self.groups.min(65_535), self.groups.div_ceil(65_535));
+        pass.dispatch_workgroups(x, y, 1);
+        pass.set_pipeline(&self.finish);
         pass.dispatch_workgroups(1, 1, 1);
     }
 
@@ -68,19 +90,16 @@ impl HealthPass {
         if count == 0 {
             return Ok(Vec::new());
         }
-        let raw = ctx.read(&self.log, 0, 4 * WORDS * u64::from(count))?;
-        let words: &[u32] = bytemuck::cast_slice(&raw);
-        Ok(words
-            .chunks(WORDS as usize)
-            .zip(first + 1..)
-            .map(|(w, step)| at.summary(w, step, step as f64 * at.dt))
-            .collect())
+        let raw = ctx.read(&self.log, 0, RECORD * u64::from(count))?;
+        let records: Vec<HealthRecord> = read_storage(&raw);
+        Ok(records.iter().zip(first + 1..).map(|(r, step)| at.summary(r, step, step as f64 * at.dt)).collect())
     }
 
     /// Reads back the slot [`Self::NOW`], written by a pass the caller submitted.
     pub fn read_now(&self, ctx: &Context, step: u64, time: f64, at: Reading) -> Result<Summary, GpuError> {
-        let raw = ctx.read(&self.log, 4 * WORDS * u64::from(Self::NOW), 4 * WORDS)?;
-        Ok(at.summary(bytemuck::cast_slice(&raw), step, time))
+        let raw = ctx.read(&self.log, RECORD * u64::from(Self::NOW), RECORD)?;
+        let r = read_storage::<HealthRecord>(&raw).first().copied().unwrap_or_default();
+        Ok(at.summary(&r, step, time))
     }
 }
 
@@ -93,22 +112,21 @@ pub struct Reading {
 }
 
 impl Reading {
-    fn summary(&self, w: &[u32], step: u64, time: f64) -> Summary {
-        let f = |k: usize| f64::from(f32::from_bits(w[k]));
+    fn summary(&self, r: &HealthRecord, step: u64, time: f64) -> Summary {
         Summary {
             step,
             time,
             particles: self.particles,
-            non_finite: w[0],
-            first_non_finite: w[1],
-            outside: w[2],
-            first_outside: w[3],
-            fastest: if w[4] == u32::MAX { 0 } else { w[4] },
-            max_speed: f(5).sqrt(),
-            kinetic_energy: 0.5 * self.mass * f(6),
-            at_cap: w[7],
-            potential_energy: self.mass * f(8),
-            internal_energy: self.mass * f(9),
+            non_finite: r.nf,
+            first_non_finite: r.nf_id,
+            outside: r.out,
+            first_outside: r.out_id,
+            fastest: if r.fast == u32::MAX { 0 } else { r.fast },
+            max_speed: f64::from(r.v2).sqrt(),
+            kinetic_energy: 0.5 * self.mass * f64::from(r.ke),
+            at_cap: r.cap,
+            potential_energy: self.mass * f64::from(r.pe),
+            internal_energy: self.mass * f64::from(r.u),
             density_capped: false,
         }
     }

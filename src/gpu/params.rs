@@ -126,6 +126,22 @@ impl Step {
     }
 }
 
+/// `struct HealthRecord` in shaders/health.wgsl: the health summary's sums over some
+/// particles (a chunk's, or a step's in the health log).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct HealthRecord {
+    pub nf: u32,
+    pub nf_id: u32,
+    pub out: u32,
+    pub out_id: u32,
+    pub fast: u32,
+    pub v2: f32,
+    pub ke: f32,
+    pub cap: u32,
+    pub pe: f32,
+    pub u: f32,
+}
+
 /// `struct Surf` in shaders/field.wgsl: the marching-spheres and level-curve constants.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct Surf {

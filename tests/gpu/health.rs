@@ -304,3 +304,26 @@ fn gpu_health_counts_the_particles_at_the_cap_as_its_cpu_twin() {
     assert_twins(&mut gpu, &p);
     assert_eq!(gpu.health().unwrap().at_cap, 151);
 }
+
+#[test]
+fn gpu_health_merges_its_chunks_as_its_cpu_twin() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let (p, _) = block();
+    // 10 000 particles on a lattice in the unit box: three chunks of 4 096.
+    let mut points: Vec<[f64; 3]> = (0..10_000)
+        .map(|i| {
+            [0.05 + 0.04 * f64::from(i % 20), 0.05 + 0.04 * f64::from(i / 20 % 20), 0.04 + 0.037 * f64::from(i / 400)]
+        })
+        .collect();
+    points[9000] = [f64::NAN, 0.5, 0.5];
+    points[5000] = [0.5, 0.5, 1.5];
+    let mut vel = vec![[0.0, -0.5, 0.0]; points.len()];
+    // The fastest twice, in the last chunk and the first: the lower id wins.
+    vel[8500] = [0.0, 0.0, 3.0];
+    vel[100] = [3.0, 0.0, 0.0];
+    let mut gpu = GpuSolver::new(ctx, p.clone(), &points).expect("gpu solver");
+    gpu.set_velocities(&vel).unwrap();
+    assert_twins(&mut gpu, &p);
+    let s = gpu.health().unwrap();
+    assert_eq!((s.non_finite, s.first_non_finite, s.outside, s.first_outside, s.fastest), (1, 9000, 1, 5000, 100));
+}

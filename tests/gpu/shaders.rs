@@ -182,7 +182,7 @@ fn text_of(name: &str) -> String {
 #[test]
 fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     use sphview::gpu::collide::{Collision, Segment};
-    use sphview::gpu::params::{ScanLevel, Sensor, Sim, Step, Surf};
+    use sphview::gpu::params::{HealthRecord, ScanLevel, Sensor, Sim, Step, Surf};
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
     use sphview::view::render::sensor::SensorUniform;
@@ -229,6 +229,12 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
             Step { gravity, central, central_accel, friction_keep, central_on, friction_on, slot }
         ),
         "Step",
+    );
+    let health = module(&text_of("health.wgsl"), "health");
+    check(
+        struct_layout(&health, "HealthRecord"),
+        rust_layout!(storage_bytes, HealthRecord { nf, nf_id, out, out_id, fast, v2, ke, cap, pe, u }),
+        "HealthRecord",
     );
     let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");
     check(struct_layout(&scan, "ScanLevel"), rust_layout!(uniform_bytes, ScanLevel { n }), "ScanLevel");

@@ -12,22 +12,48 @@ use crate::sim::params::Params;
 /// negative pressure is clamped, zero for DFSPH (which holds the density). Written in
 /// x = ρ/ρ0 as the GPU's `health.wgsl` writes it.
 pub fn eos_energy(p: &Params, rho: f64) -> f64 {
-    let rho0 = p.rest_density;
-    let clamp = p.negative_pressure == NegativePressure::Clamp;
-    if !rho.is_finite() || rho <= 0.0 || (clamp && rho < rho0) {
-        return 0.0;
+    EosEnergy::of(p).at(rho)
+}
+
+/// [`eos_energy`] resolved once for a scene (the health check sums it every step).
+#[derive(Clone, Debug)]
+pub struct EosEnergy {
+    rho0: f64,
+    clamp: bool,
+    eos: Option<Eos>,
+    /// γ − 1 as a whole power, when it is one (x^6 for water's γ = 7 without `powf`).
+    whole: Option<i32>,
+}
+
+impl EosEnergy {
+    pub fn of(p: &Params) -> Self {
+        let whole = match p.eos {
+            Some(Eos::Tait { gamma, .. }) if gamma.fract() == 0.0 && gamma.abs() < 64.0 => Some(gamma as i32 - 1),
+            _ => None,
+        };
+        Self { rho0: p.rest_density, clamp: p.negative_pressure == NegativePressure::Clamp, eos: p.eos.clone(), whole }
     }
-    let x = rho / rho0;
-    match p.eos {
-        Some(Eos::Linear { k }) => k * (x.ln() + 1.0 / x - 1.0),
-        Some(Eos::Tait { b, gamma }) => b / rho0 * ((x.powf(gamma - 1.0) - 1.0) / (gamma - 1.0) + 1.0 / x - 1.0),
-        None => 0.0,
+
+    pub fn at(&self, rho: f64) -> f64 {
+        if !rho.is_finite() || rho <= 0.0 || (self.clamp && rho < self.rho0) {
+            return 0.0;
+        }
+        let x = rho / self.rho0;
+        match &self.eos {
+            Some(Eos::Linear { k }) => k * (x.ln() + 1.0 / x - 1.0),
+            &Some(Eos::Tait { b, gamma }) => {
+                let xg = self.whole.map_or_else(|| x.powf(gamma - 1.0), |k| x.powi(k));
+                b / self.rho0 * ((xg - 1.0) / (gamma - 1.0) + 1.0 / x - 1.0)
+            }
+            None => 0.0,
+        }
     }
 }
 
 /// Σ m e(ρ) over `density`, J.
 pub fn internal_energy(p: &Params, density: &[f32]) -> f64 {
-    density.iter().map(|&r| p.mass * eos_energy(p, f64::from(r))).sum()
+    let e = EosEnergy::of(p);
+    density.iter().map(|&r| p.mass * e.at(f64::from(r))).sum()
 }
 
 /// Whether the box is closed and still for the whole run: gravity one constant vector

@@ -64,48 +64,35 @@ pub struct Sample<'a, R> {
 impl Summary {
     /// The CPU twin of the GPU `health` pass, under `gravity` (m/s², the box's frame):
     /// "outside" is sdf > `tolerance` (m), computed in precision R like the solver.
+    /// Summed in fixed chunks of [`CHUNK`] particles on the thread pool and the chunks
+    /// merged in order, so the sums do not depend on the number of threads.
     pub fn of<R: Real>(p: &Params, step: u64, time: f64, gravity: [f64; 3], at: Sample<'_, R>, tolerance: f64) -> Self {
-        let Sample { pos, vel, density, id } = at;
-        let container = p.container.cast::<R>();
-        let centre = p.container.centre.to_f64();
-        let tol = R::c(tolerance);
-        let mut s = Summary { step, time, particles: pos.len() as u32, ..Default::default() };
-        let (mut nf_id, mut out_id, mut fast_id) = (u32::MAX, u32::MAX, u32::MAX);
-        let mut max2 = R::zero();
-        let (mut ke2, mut height, mut e) = (0.0, 0.0, 0.0);
-        let cap2 = p.v_max.map(|v| R::c(rules::AT_CAP * v)).map(|c| c * c);
-        for (i, ((x, v), &k)) in pos.iter().zip(vel).zip(id).enumerate() {
-            if !x.is_finite() || !v.is_finite() {
-                s.non_finite += 1;
-                nf_id = nf_id.min(k);
-                continue;
-            }
-            let xf = x.to_f64();
-            height -= (0..3).map(|c| gravity[c] * (xf[c] - centre[c])).sum::<f64>();
-            e += density.get(i).map_or(0.0, |r| energy::eos_energy(p, r.f64()));
-            if container.sdf(*x) > tol {
-                s.outside += 1;
-                out_id = out_id.min(k);
-            }
-            let v2 = v.dot(*v);
-            s.at_cap += u32::from(cap2.is_some_and(|c| v2 >= c));
-            if v2 > max2 || (v2 == max2 && k < fast_id) {
-                max2 = v2;
-                fast_id = k;
-            }
-            // In f64 from the components, as a stored state's summary adds them, so the
-            // two differ only by the order of the sum (not by R's rounding of v · v).
-            let [vx, vy, vz] = v.to_f64();
-            ke2 += vx * vx + vy * vy + vz * vz;
+        use rayon::prelude::*;
+        let n = at.pos.len();
+        let chunk = |c: usize| {
+            let r = c * CHUNK..((c + 1) * CHUNK).min(n);
+            let d = if at.density.is_empty() { &[][..] } else { &at.density[r.clone()] };
+            let part = Sample { pos: &at.pos[r.clone()], vel: &at.vel[r.clone()], density: d, id: &at.id[r] };
+            Partial::of(p, gravity, part, tolerance)
+        };
+        let parts: Vec<Partial<R>> = (0..n.div_ceil(CHUNK)).into_par_iter().map(chunk).collect();
+        let all = parts.into_iter().fold(Partial::default(), Partial::merge);
+        Summary {
+            step,
+            time,
+            particles: n as u32,
+            non_finite: all.non_finite,
+            first_non_finite: all.nf_id,
+            outside: all.outside,
+            first_outside: all.out_id,
+            max_speed: all.max2.f64().sqrt(),
+            fastest: if all.fast_id == u32::MAX { 0 } else { all.fast_id },
+            kinetic_energy: 0.5 * p.mass * all.ke2,
+            at_cap: all.at_cap,
+            potential_energy: p.mass * all.height,
+            internal_energy: p.mass * all.e,
+            density_capped: false,
         }
-        s.first_non_finite = nf_id;
-        s.first_outside = out_id;
-        s.fastest = if fast_id == u32::MAX { 0 } else { fast_id };
-        s.max_speed = max2.f64().sqrt();
-        s.kinetic_energy = 0.5 * p.mass * ke2;
-        s.potential_energy = p.mass * height;
-        s.internal_energy = p.mass * e;
-        s
     }
 
     /// A stored state (f32, id order), under the timeline's gravity at its time.
@@ -117,6 +104,96 @@ impl Summary {
         let density: Vec<f64> = s.density.iter().map(|&r| f64::from(r)).collect();
         let at = Sample { pos: &v(&s.pos), vel: &v(&s.vel), density: &density, id: &ids };
         Self::of(p, s.step, s.time, p.timeline.at(s.time).gravity, at, f32_rounding(p))
+    }
+}
+
+/// Particles per chunk of [`Summary::of`]'s sums.
+pub const CHUNK: usize = 4096;
+
+/// The sums of one chunk of particles.
+#[derive(Clone, Copy, Debug)]
+struct Partial<R> {
+    non_finite: u32,
+    nf_id: u32,
+    outside: u32,
+    out_id: u32,
+    max2: R,
+    fast_id: u32,
+    at_cap: u32,
+    ke2: f64,
+    height: f64,
+    e: f64,
+}
+
+impl<R: Real> Default for Partial<R> {
+    fn default() -> Self {
+        Self {
+            non_finite: 0,
+            nf_id: u32::MAX,
+            outside: 0,
+            out_id: u32::MAX,
+            max2: R::zero(),
+            fast_id: u32::MAX,
+            at_cap: 0,
+            ke2: 0.0,
+            height: 0.0,
+            e: 0.0,
+        }
+    }
+}
+
+impl<R: Real> Partial<R> {
+    fn of(p: &Params, gravity: [f64; 3], at: Sample<'_, R>, tolerance: f64) -> Self {
+        let Sample { pos, vel, density, id } = at;
+        let container = p.container.cast::<R>();
+        let centre = p.container.centre.to_f64();
+        let tol = R::c(tolerance);
+        let cap2 = p.v_max.map(|v| R::c(rules::AT_CAP * v)).map(|c| c * c);
+        let energy = energy::EosEnergy::of(p);
+        let mut s = Self::default();
+        for (i, ((x, v), &k)) in pos.iter().zip(vel).zip(id).enumerate() {
+            if !x.is_finite() || !v.is_finite() {
+                s.non_finite += 1;
+                s.nf_id = s.nf_id.min(k);
+                continue;
+            }
+            let xf = x.to_f64();
+            s.height -= (0..3).map(|c| gravity[c] * (xf[c] - centre[c])).sum::<f64>();
+            s.e += density.get(i).map_or(0.0, |r| energy.at(r.f64()));
+            if container.sdf(*x) > tol {
+                s.outside += 1;
+                s.out_id = s.out_id.min(k);
+            }
+            let v2 = v.dot(*v);
+            s.at_cap += u32::from(cap2.is_some_and(|c| v2 >= c));
+            if v2 > s.max2 || (v2 == s.max2 && k < s.fast_id) {
+                s.max2 = v2;
+                s.fast_id = k;
+            }
+            // In f64 from the components, as a stored state's summary adds them, so the
+            // two differ only by the order of the sum (not by R's rounding of v · v).
+            let [vx, vy, vz] = v.to_f64();
+            s.ke2 += vx * vx + vy * vy + vz * vz;
+        }
+        s
+    }
+
+    /// `self` then `b`: the lower id wins a tie.
+    fn merge(self, b: Self) -> Self {
+        let faster = b.max2 > self.max2 || (b.max2 == self.max2 && b.fast_id < self.fast_id);
+        let (max2, fast_id) = if faster { (b.max2, b.fast_id) } else { (self.max2, self.fast_id) };
+        Self {
+            non_finite: self.non_finite + b.non_finite,
+            nf_id: self.nf_id.min(b.nf_id),
+            outside: self.outside + b.outside,
+            out_id: self.out_id.min(b.out_id),
+            max2,
+            fast_id,
+            at_cap: self.at_cap + b.at_cap,
+            ke2: self.ke2 + b.ke2,
+            height: self.height + b.height,
+            e: self.e + b.e,
+        }
     }
 }
 
