@@ -245,7 +245,13 @@ const RUN_CELLS: u64 = 1 << 22;
 
 /// `sphview args` under an address-space limit of `kib`, in 60 s at most.
 fn limited(kib: u64, args: &[&str]) -> std::process::Output {
+    limited_in(&std::env::temp_dir(), kib, args)
+}
+
+/// [`limited`] in the folder `cwd`.
+fn limited_in(cwd: &std::path::Path, kib: u64, args: &[&str]) -> std::process::Output {
     let mut c = std::process::Command::new("sh");
+    c.current_dir(cwd);
     c.args(["-c", &format!("ulimit -v {kib} && exec \"$0\" \"$@\""), env!("CARGO_BIN_EXE_sphview")])
         .args(args)
         .env("MALLOC_ARENA_MAX", "2")
@@ -527,5 +533,48 @@ proptest! {
             prop_assert!(!e.render().to_string().is_empty(), "{argv:?}");
         }
         prop_assert!(started.elapsed() < Duration::from_secs(2), "{argv:?} took {:?}", started.elapsed());
+    }
+}
+
+/// The subcommands a random command line is run with, to a tiny scene or run: those
+/// whose work the tiny input keeps to seconds (the viewer, studies, benchmarks and
+/// validations run for minutes by design; `render` needs POV-Ray).
+const RUNNABLE: &[&str] = &["check", "run", "snapshot", "surface", "pov", "export", "replay", "verify"];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Random command lines of the real options and hostile values, run on the tiny
+    /// scene (or its stored run) in a scratch folder: each ends cleanly (exit 0, 1 or
+    /// 2, no panic) in 60 s within the base address space and the tiny scene's sizes.
+    #[test]
+    fn random_command_lines_run_cleanly_within_their_address_space(
+        pick in any::<prop::sample::Index>(),
+        stored in any::<bool>(),
+        opts in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 0..4),
+    ) {
+        let words: Vec<_> = vocabulary().into_iter().filter(|(n, _)| RUNNABLE.contains(&n.as_str())).collect();
+        let (name, longs) = &words[pick.index(words.len())];
+        let dir = tempfile::tempdir().unwrap();
+        let scene = crate::support::cli::tiny_scene(dir.path());
+        let input = if stored && name != "check" {
+            let run = dir.path().join("run");
+            let o = limited(BASE_KIB, &["run", scene.to_str().unwrap(), "--out", run.to_str().unwrap(), "--backend", "cpu", "--quiet"]);
+            prop_assert!(o.status.success());
+            run
+        } else {
+            scene
+        };
+        let mut argv = vec![name.clone(), input.to_str().unwrap().to_string()];
+        for (o, v) in &opts {
+            if !longs.is_empty() {
+                argv.push(longs[o.index(longs.len())].clone());
+            }
+            argv.push(NASTY[v.index(NASTY.len())].to_string());
+        }
+        // Outputs a value names (a relative path, "-") land in the scratch folder.
+        let args: Vec<&str> = argv.iter().map(String::as_str).collect();
+        let o = limited_in(dir.path(), BASE_KIB + 384 * KIB_PER_PARTICLE, &args);
+        clean(&o, &format!("{argv:?}"))?;
     }
 }
