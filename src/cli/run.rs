@@ -147,6 +147,9 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
         let report = report?;
         let d = run.solver.diagnostics()?;
         print_summary(&d, run.solver.steps(), report.wall, run.solver.time())?;
+        for line in run.solver.report() {
+            outln!("{line}")?;
+        }
         if let Some(w) = &stored {
             outln!("states     {} stored in {}", report.states, w.path().display())?;
             if let Some(format) = a.format {

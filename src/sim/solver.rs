@@ -52,6 +52,10 @@ pub trait Solver {
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError>;
     /// One line naming the backend, precision and device.
     fn describe(&self) -> String;
+    /// Lines on how the run's steps went, for a summary (DFSPH: its steps and solves).
+    fn report(&self) -> Vec<String> {
+        Vec::new()
+    }
     fn params(&self) -> &Params;
 }
 
@@ -109,6 +113,9 @@ impl<R: Real> Solver for CpuSolver<R> {
     }
     fn describe(&self) -> String {
         format!("cpu ({}, {} threads)", R::NAME, rayon::current_num_threads())
+    }
+    fn report(&self) -> Vec<String> {
+        self.solves.totals.describe(self.solves.capped)
     }
     fn params(&self) -> &Params {
         &self.params

@@ -188,3 +188,27 @@ fn a_settled_column_keeps_its_energy_and_breaks_no_rule() {
     let driven = drive(&mut run, 0.5, Outputs::default(), &mut notes, &mut |_, _| Ok(())).unwrap();
     assert!(driven.stop.is_none() && notes.0.is_empty(), "{:?} {:?}", driven.stop, notes.0);
 }
+
+#[test]
+fn a_dfsph_run_reports_its_steps_and_solves() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/experimental/validation-dam-break-2d-dfsph.toml");
+    let o = sphview(&["run", scene, "--backend", "cpu", "--quiet", "--until", "0.05"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let dt = out.lines().find(|l| l.starts_with("dfsph      dt from")).expect("the dt line");
+    let [lo, hi]: [f64; 2] = [3, 5].map(|k| dt.split_whitespace().nth(k).unwrap().parse().unwrap());
+    let p = Params::new(&Scene::parse(&std::fs::read_to_string(scene).unwrap(), "dfsph").unwrap());
+    let d = p.dfsph.as_ref().unwrap();
+    assert!(d.dt_min.unwrap() <= lo && lo <= hi && hi <= p.dt, "{dt}");
+    let solves = out.lines().find(|l| l.contains("iterations per step: density mean")).expect("the solves line");
+    let number = |after: &str| -> f64 {
+        solves.split(after).nth(1).unwrap().split([',', ';', ' ']).find(|w| !w.is_empty()).unwrap().parse().unwrap()
+    };
+    let (mean, most) = (number("density mean "), number("most "));
+    assert!(mean >= 1.0 && mean <= most && most <= f64::from(d.max_iterations), "{solves}");
+    assert!(solves.ends_with("0 solves at the cap"), "{solves}");
+    // WCSPH runs print no such lines.
+    let tmp = tempfile::tempdir().unwrap();
+    let o = sphview(&["run", path(&tiny_scene(tmp.path())), "--backend", "cpu", "--quiet"]);
+    assert!(!stdout(&o).contains("dfsph"), "{}", stdout(&o));
+}

@@ -177,13 +177,56 @@ pub struct CpuSolver<R> {
 }
 
 /// DFSPH's last step: its dt and both solves; with the count of solves so far that
-/// reached the iteration cap above tolerance.
+/// reached the iteration cap above tolerance, and the run's totals.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Solves {
     pub dt: f64,
     pub divergence: dfsph::Solve,
     pub density: dfsph::Solve,
     pub capped: u64,
+    pub totals: Totals,
+}
+
+/// A DFSPH run so far: steps, their dt and both solves' iterations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Totals {
+    pub steps: u64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    /// Σ iterations and the most in one step: [divergence, density].
+    pub iterations: [u64; 2],
+    pub most: [u32; 2],
+}
+
+impl Totals {
+    fn add(&mut self, dt: f64, divergence: &dfsph::Solve, density: &dfsph::Solve) {
+        self.dt_min = if self.steps == 0 { dt } else { self.dt_min.min(dt) };
+        self.dt_max = self.dt_max.max(dt);
+        self.steps += 1;
+        for (k, s) in [divergence, density].into_iter().enumerate() {
+            self.iterations[k] += u64::from(s.iterations);
+            self.most[k] = self.most[k].max(s.iterations);
+        }
+    }
+
+    /// The run in words, for `run`'s summary (nothing before the first step).
+    pub fn describe(&self, capped: u64) -> Vec<String> {
+        if self.steps == 0 {
+            return Vec::new();
+        }
+        let mean = |k: usize| self.iterations[k] as f64 / self.steps as f64;
+        vec![
+            format!("dfsph      dt from {:.3e} to {:.3e} s", self.dt_min, self.dt_max),
+            format!(
+                "           iterations per step: density mean {:.2}, most {}; divergence mean {:.2}, most {}; \
+                 {capped} solves at the cap",
+                mean(1),
+                self.most[1],
+                mean(0),
+                self.most[0]
+            ),
+        ]
+    }
 }
 
 impl<R: Real> CpuSolver<R> {
@@ -321,6 +364,8 @@ impl<R: Real> CpuSolver<R> {
         self.step += 1;
         if self.consts.dfsph.is_some() {
             self.solves.dt = dt;
+            let s = &mut self.solves;
+            s.totals.add(dt, &s.divergence, &s.density);
             // Land exactly: the last step to a target is its remainder.
             self.time = match until {
                 Some(t) if (t - (self.time + dt)).abs() <= 1e-12 * t.abs().max(1.0) => t,
