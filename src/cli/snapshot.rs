@@ -18,6 +18,8 @@ pub enum ViewKind {
     Particles,
     Surfels,
     Both,
+    /// The screen-space water look (docs/viewer.md, "Water").
+    Water,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -99,6 +101,7 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         ViewKind::Particles => Show::Particles,
         ViewKind::Surfels => Show::Surfels,
         ViewKind::Both => Show::Both,
+        ViewKind::Water => Show::Water,
     };
     let colour = match a.colour {
         Colour::None => ColourBy::None,
@@ -106,7 +109,7 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Density => ColourBy::Density,
         Colour::Pressure => ColourBy::Pressure,
     };
-    if (show != Show::Particles || a.sensor.is_some()) && matches!(source, Source::Stored { .. }) {
+    if (show.surfels() || a.sensor.is_some()) && matches!(source, Source::Stored { .. }) {
         note!("note: a stored run has no solver to extract surfels or a sensor slice from: they are not drawn");
     }
     let params = source.params();

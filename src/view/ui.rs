@@ -97,9 +97,11 @@ impl UiState {
                     self.options.show = match self.options.show {
                         Show::Particles => Show::Surfels,
                         Show::Surfels => Show::Both,
-                        Show::Both => Show::Particles,
+                        Show::Both => Show::Water,
+                        Show::Water => Show::Particles,
                     }
                 }
+                "l" => self.options.show = if self.options.show == Show::Water { Show::Particles } else { Show::Water },
                 "b" => self.options.container = !self.options.container,
                 "d" => self.options.diffuse = !self.options.diffuse,
                 "q" => {
@@ -208,6 +210,7 @@ impl UiState {
             ui.selectable_value(&mut o.show, Show::Particles, "particles");
             ui.selectable_value(&mut o.show, Show::Surfels, "surfels");
             ui.selectable_value(&mut o.show, Show::Both, "both");
+            ui.selectable_value(&mut o.show, Show::Water, "water (l)");
         });
         if o.show.surfels() && !hud.surfels {
             ui.small("a stored run has no solver to extract surfels from: they are not drawn");

@@ -186,6 +186,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
     use sphview::view::render::sensor::SensorUniform;
+    use sphview::view::render::water::WaterUniform;
     let forces = module(&text_of("forces.wgsl"), "forces");
     check(
         struct_layout(&forces, "Sim"),
@@ -264,6 +265,12 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
             Globals { view_proj, view, proj, model, light, ramp, fluid, glass, outline, modes }
         ),
         "Globals",
+    );
+    let water = module(&text_of("view/water.wgsl"), "view water");
+    check(
+        struct_layout(&water, "Water"),
+        rust_layout!(uniform_bytes, WaterUniform { inv_proj, inv_view, screen, blur, absorb, deep }),
+        "Water",
     );
     let view_sensor = module(&text_of("view/sensor.wgsl"), "view sensor");
     check(

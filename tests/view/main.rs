@@ -9,4 +9,5 @@ mod support;
 mod producer;
 mod snapshot;
 mod ui;
+mod water;
 mod window;

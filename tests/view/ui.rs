@@ -121,3 +121,20 @@ fn the_sensor_fits_when_first_shown_and_when_its_quantity_changes_then_holds() {
     assert_eq!(ui.sensor.style.range, [6.0, 198.0]);
     assert!(!ui.sensor.wants_fit());
 }
+
+#[test]
+fn the_water_view_is_one_key_away_and_in_the_view_cycle() {
+    let p = Params::new(&Scene::builtin_default());
+    let mut ui = UiState::new(&p);
+    let st = Status::default();
+    assert!(press(&mut ui, &p, &st, Key::Character("l".into())).is_empty());
+    assert_eq!(ui.options.show, Show::Water);
+    assert!(!ui.options.show.particles() && !ui.options.show.surfels(), "the water draws neither itself");
+    press(&mut ui, &p, &st, Key::Character("l".into()));
+    assert_eq!(ui.options.show, Show::Particles);
+    ui.options.show = Show::Both;
+    press(&mut ui, &p, &st, Key::Character("v".into()));
+    assert_eq!(ui.options.show, Show::Water);
+    press(&mut ui, &p, &st, Key::Character("v".into()));
+    assert_eq!(ui.options.show, Show::Particles);
+}

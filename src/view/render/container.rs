@@ -186,6 +186,11 @@ impl ContainerPass {
         pass.set_pipeline(&self.glass);
         pass.set_vertex_buffer(0, self.triangles.0.slice(..));
         pass.draw(0..self.triangles.1, 0..1);
+        self.draw_outline(pass);
+    }
+
+    /// The outline alone (over the water, which hides the glass behind it).
+    pub fn draw_outline(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_pipeline(&self.outline);
         pass.set_vertex_buffer(0, self.lines.0.slice(..));
         pass.draw(0..self.lines.1, 0..1);

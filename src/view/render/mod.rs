@@ -7,6 +7,7 @@ pub mod container;
 pub mod impostors;
 pub mod sensor;
 pub mod splats;
+pub mod water;
 
 use super::camera::{Camera, box_turn};
 use super::colour::{BACKGROUND, Ramp, WATER};
@@ -25,7 +26,8 @@ pub const VIEW_COMMON: Include =
 
 /// Every viewer shader, assembled as the compute shaders are (src/gpu/shader.rs), for
 /// the validation tests.
-pub const SHADERS: [ShaderSource; 4] = [impostors::SHADER, container::SHADER, splats::SHADER, sensor::SHADER];
+pub const SHADERS: [ShaderSource; 6] =
+    [impostors::SHADER, container::SHADER, splats::SHADER, sensor::SHADER, water::SPLATS, water::SCREEN];
 
 /// `struct Globals` in shaders/view/common.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -84,14 +86,16 @@ pub enum Show {
     Particles,
     Surfels,
     Both,
+    /// The screen-space water look (src/view/render/water).
+    Water,
 }
 
 impl Show {
     pub fn particles(self) -> bool {
-        self != Show::Surfels
+        matches!(self, Show::Particles | Show::Both)
     }
     pub fn surfels(self) -> bool {
-        self != Show::Particles
+        matches!(self, Show::Surfels | Show::Both)
     }
 }
 
@@ -107,6 +111,7 @@ pub struct ViewOptions {
     pub radius: f32,
     /// Soft-edged, blended surfels instead of opaque ones.
     pub diffuse: bool,
+    pub water: water::WaterStyle,
 }
 
 impl ViewOptions {
@@ -121,6 +126,7 @@ impl ViewOptions {
             container: true,
             radius: 0.5 * p.spacing as f32,
             diffuse: false,
+            water: water::WaterStyle::default(),
         }
     }
 }
@@ -149,6 +155,7 @@ pub struct Renderer {
     container: container::ContainerPass,
     splats: splats::SplatPass,
     sensor: sensor::SensorPass,
+    water: water::WaterPass,
     depth: Option<Depth>,
     centre: Vec3,
     flat: bool,
@@ -190,6 +197,7 @@ impl Renderer {
             container: container::ContainerPass::new(&ctx, &params.container),
             splats: splats::SplatPass::new(&ctx),
             sensor: sensor::SensorPass::new(&ctx),
+            water: water::WaterPass::new(&ctx, &particles, params),
             globals,
             globals_group,
             depth: None,
@@ -248,11 +256,14 @@ impl Renderer {
         let size = [size[0].max(1), size[1].max(1)];
         queue.write_buffer(&self.globals, 0, &uniform_bytes(&self.globals(f, size)));
         let depth = self.depth_view(device, size).clone();
+        // The water draws the scene behind it into its own texture first.
+        let water = f.options.show == Show::Water;
+        let scene = if water { self.water.scene_view(device, size).clone() } else { target.clone() };
         let bg = BACKGROUND;
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
+                view: &scene,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
@@ -286,6 +297,25 @@ impl Renderer {
         }
         if f.options.container {
             self.container.draw(&mut pass);
+        }
+        drop(pass);
+        if water {
+            let (view, proj) = f.camera.matrices(size[0] as f32 / size[1] as f32);
+            let shade = water::Shade {
+                target,
+                depth: &depth,
+                size,
+                view,
+                proj,
+                radius: f.options.radius,
+                style: &f.options.water,
+            };
+            let outline = f.options.container.then_some(&self.container);
+            self.water.draw(queue, enc, &self.globals_group, f.particles, &shade, |pass| {
+                if let Some(c) = outline {
+                    c.draw_outline(pass);
+                }
+            });
         }
     }
 }
