@@ -212,6 +212,11 @@ impl UiState {
             ui.selectable_value(&mut o.show, Show::Both, "both");
             ui.selectable_value(&mut o.show, Show::Water, "water (l)");
         });
+        if o.show == Show::Water {
+            let w = &mut o.water;
+            ui.add(egui::Slider::new(&mut w.sigma, 0.0..=8.0).text("water blur σ, radii"));
+            ui.add(egui::Slider::new(&mut w.rounds, 1..=4).text("blur rounds (x and y)"));
+        }
         if o.show.surfels() && !hud.surfels {
             ui.small("a stored run has no solver to extract surfels from: they are not drawn");
         }
