@@ -5,6 +5,7 @@
 //! container) shows unchanged where there is no fluid.
 
 use crate::support;
+use sphview::drive::{Quiet, Source};
 use sphview::gpu::Context;
 use sphview::gpu::particles::{ParticleLayout, UploadedState};
 use sphview::scene::{Scene, init};
@@ -162,13 +163,41 @@ fn a_ball_of_water_is_smooth_where_its_particles_are_bumpy() {
     assert!(gw < SMOOTH, "the water is smooth: {gw}");
 }
 
+fn tank() -> Scene {
+    support::scenes::shipped("validation-tank-2d.toml").with_particles(400).expect("a valid scaled scene")
+}
+
+fn lattice(scene: &Scene) -> State {
+    state(2, init::lattice_points(scene).iter().map(|p| p.map(|v| v as f32)).collect())
+}
+
 #[test]
 fn the_tank_in_2d_is_smooth_water() {
     let Some(ctx) = support::gpu::context() else { return };
-    let scene = support::scenes::shipped("validation-tank-2d.toml").with_particles(400).expect("a valid scaled scene");
+    let scene = tank();
     let params = Params::new(&scene);
-    let pos = init::lattice_points(&scene).iter().map(|p| p.map(|v| v as f32)).collect();
-    let (gw, gp) = check(&ctx, &params, &state(2, pos), 1.0, "tank");
+    let (gw, gp) = check(&ctx, &params, &lattice(&scene), 1.0, "tank");
     assert!(gp > 2.0 * SMOOTH, "the discs show bumps: {gp}");
     assert!(gw < SMOOTH, "the water is smooth: {gw}");
+}
+
+/// `sphview snapshot --view water`'s path (the scene started on the GPU at t = 0) draws
+/// the picture the renderer draws of the same particles.
+#[test]
+fn the_snapshot_path_draws_the_water() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene = tank();
+    let params = Params::new(&scene);
+    let (shot, _) = snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), 0.0, SIZE, &mut Quiet, |ui| {
+        ui.options.show = Show::Water;
+        ui.options.colour_by = ColourBy::None;
+    })
+    .expect("a snapshot");
+    let direct = draw(&ctx, &params, &lattice(&scene), Show::Water, true, 1.0);
+    let bare = draw(&ctx, &params, &state(2, vec![]), Show::Water, true, 1.0);
+    let count = |m: Vec<bool>| m.iter().filter(|&&b| b).count();
+    let (water, differ) = (count(differs(&shot, &bare)), count(differs(&shot, &direct)));
+    println!("snapshot: {water} water pixels, {differ} differ from the renderer's");
+    assert!(water > 2000, "the snapshot shows water: {water} pixels");
+    assert!(differ < water / 50, "the snapshot is the renderer's picture: {differ} pixels differ");
 }
