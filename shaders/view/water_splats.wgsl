@@ -47,11 +47,11 @@ fn depth_fs(in: SplatOut) -> DepthOut {
     return DepthOut(-p.z, clip.z / clip.w);
 }
 
-// Thickness discs reach four radii with a Gaussian of one radius (σ = 1/4 of the quad),
-// wide enough that a lattice's sum is even to about 1 %.
+// Thickness discs reach three radii with a Gaussian of one radius (σ = 1/3 of the quad,
+// cut at 3σ), wide enough that a lattice's sum is even to about 1 %.
 @vertex
 fn thickness_vs(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> SplatOut {
-    return splat(v, i, 4.0 * g.ramp.w, 0.0);
+    return splat(v, i, 3.0 * g.ramp.w, 0.0);
 }
 
 @fragment
@@ -60,5 +60,5 @@ fn thickness_fs(in: SplatOut) -> @location(0) vec4<f32> {
     if d2 > 1.0 {
         discard;
     }
-    return vec4<f32>(exp(-8.0 * d2), 0.0, 0.0, 0.0);
+    return vec4<f32>(exp(-4.5 * d2), 0.0, 0.0, 0.0);
 }
