@@ -13,6 +13,7 @@ use super::bounds;
 use super::progress::Progress;
 use crate::drive::{Choice, DriveError, Engine, Outputs, Source, Stop, Tick, check_steps, drive, start};
 use crate::io::manifest::Manifest;
+use crate::io::output::remove_stale_temporaries;
 use crate::io::run_file::{RunFolder, RunWriter};
 use crate::io::state_file::{self, Format};
 use crate::sim::diagnostics::Diagnostics;
@@ -119,6 +120,10 @@ pub fn run(a: &RunArgs) -> anyhow::Result<()> {
                 let old = f.remove_old_states()?;
                 if old > 0 {
                     note!("note: removed {old} state files of an earlier run from {}", f.dir().display());
+                }
+                let stale = remove_stale_temporaries(f.dir())?;
+                if stale > 0 {
+                    note!("note: removed {stale} temporaries a killed writer left in {}", f.dir().display());
                 }
                 // The earlier run's exports and frames are not this run's.
                 let mut manifest = Manifest::load(f.dir())?;

@@ -84,13 +84,35 @@ pub fn create_folder(dir: &Path) -> Result<(), IoError> {
     }
 }
 
+/// Removes the temporaries an earlier writer left in `dir` when it was killed (a
+/// SIGKILL leaves no chance to remove them): regular files named as [`temp_file`] names
+/// them, directly in `dir`. Returns how many. For a writer that owns the folder (a new
+/// `run --out`), never for one that shares it.
+pub fn remove_stale_temporaries(dir: &Path) -> Result<usize, IoError> {
+    let mut removed = 0;
+    for e in std::fs::read_dir(dir).map_err(os("read the folder", dir.display()))? {
+        let e = e.map_err(os("read the folder", dir.display()))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let regular = e.file_type().is_ok_and(|t| t.is_file());
+        if regular && name.starts_with(TEMP_PREFIX) && name.ends_with(TEMP_SUFFIX) {
+            std::fs::remove_file(e.path()).map_err(os("remove", e.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
+/// The name of a temporary: `.sphview-*.partial`.
+const TEMP_PREFIX: &str = ".sphview-";
+const TEMP_SUFFIX: &str = ".partial";
+
 /// A temporary file in `dir`, removed unless persisted. Created with the mode a plain
 /// `File::create` would have (0666 less the umask, usually 0644), not tempfile's 0600, so
 /// the file renamed into place has the user's usual permissions; named `.sphview-*` so
 /// a leftover of a killed process is recognisable.
 fn temp_file(dir: &Path) -> Result<tempfile::NamedTempFile, IoError> {
     let mut b = tempfile::Builder::new();
-    b.prefix(".sphview-").suffix(".partial");
+    b.prefix(TEMP_PREFIX).suffix(TEMP_SUFFIX);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;

@@ -178,12 +178,19 @@ fn a_killed_run_keeps_its_states_and_a_new_run_replaces_it() {
     let png = tmp.path().join("last.png");
     let o = sphview(&["snapshot", path(&dir), "--out", path(&png)]);
     assert!(o.status.success() && png.exists(), "{}", stderr(&o));
-    // A new, short run into the folder replaces the killed one and its exports.
+    // A new, short run into the folder replaces the killed one, its exports and the
+    // temporary a write cut short leaves (one is planted, as the kill may land between
+    // writes); a file of the user's stays.
+    std::fs::write(dir.join(".sphview-cut.partial"), b"half a state").unwrap();
+    std::fs::write(dir.join(".sphview-notes.txt"), b"mine").unwrap();
     let short = tiny_scene(tmp.path());
     let o = sphview(&["run", path(&short), "--out", path(&dir), "--backend", "cpu", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!dir.join("state_000002.csv").exists(), "the killed run's exports are gone");
     assert_eq!(run_file::read(&dir.join(run_file::FILE_NAME)).unwrap().states.len(), TINY_STATES);
+    assert!(stderr(&o).contains("temporaries a killed writer left"), "{}", stderr(&o));
+    assert!(dir.join(".sphview-notes.txt").exists());
+    std::fs::remove_file(dir.join(".sphview-notes.txt")).unwrap();
     assert_eq!(temporaries(tmp.path()), Vec::<String>::new());
 }
 
