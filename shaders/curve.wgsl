@@ -1,6 +1,7 @@
 // Stage `curve` (src/surface/curve.rs): one thread per corner of the N_res × N_res
 // grid; a corner inside the container whose value is in the window becomes a segment
-// (a surfel with z = 0) two cells long, perpendicular to the gradient.
+// (a surfel with z = 0) two cells long, perpendicular to the gradient; Zhu–Bridson's
+// corners are first refined onto φ = 0.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -27,9 +28,17 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if !accepts(s) {
         return;
     }
-    let n = outward(s);
+    // Zhu–Bridson's corners are refined onto φ = 0; the thesis's curve is the band.
+    var r = Refined(q, s);
+    if surf.field == 1u {
+        r = refine(q, s);
+    }
+    if sdf(sim, r.q) > 0.0 {
+        return;
+    }
+    let n = outward(r.s);
     if all(n == vec3<f32>(0.0)) {
         return;
     }
-    append(Surfel(q, surf.radius, n, s.value));
+    append(Surfel(r.q, surf.radius, n, r.s.value));
 }

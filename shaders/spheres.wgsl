@@ -32,6 +32,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let r = refine(q, s);
+    // Refinement may carry a point through a wall, where the fluid meets the container.
+    if sdf(sim, r.q) > 0.0 {
+        return;
+    }
     let n = outward(r.s);
     if all(n == vec3<f32>(0.0)) {
         return;

@@ -6,6 +6,7 @@ use super::progress::Progress;
 use crate::drive::Source;
 use crate::gpu::Context;
 use crate::scene::MAX_PARTICLES;
+use crate::surface::Preset;
 use crate::surface::sensor::{Axis, Quantity};
 use crate::view::render::{ColourBy, Show};
 use crate::view::snapshot;
@@ -18,6 +19,15 @@ pub enum ViewKind {
     Particles,
     Surfels,
     Both,
+}
+
+/// Which surface the surfels show (docs/surface.md, "Which surface").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SurfaceArg {
+    /// Where the fluid ends (Zhu–Bridson).
+    Fluid,
+    /// The thesis's colour level c ≈ 0, about one support outside.
+    Thesis,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -61,6 +71,9 @@ pub struct SnapshotArgs {
     /// scene only, a stored run has no solver to extract them from).
     #[arg(long, value_enum, default_value_t = ViewKind::Particles)]
     pub view: ViewKind,
+    /// The surface the surfels show.
+    #[arg(long, value_enum, default_value_t = SurfaceArg::Fluid)]
+    pub surface: SurfaceArg,
     /// The quantity particles are coloured by.
     #[arg(long, value_enum, default_value_t = Colour::Speed)]
     pub colour: Colour,
@@ -112,6 +125,10 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
     let params = source.params();
     let (img, time) = snapshot::of_source(&ctx, &source, a.at, size, &mut Progress::new(false), |ui| {
         ui.options.show = show;
+        ui.options.surface = match a.surface {
+            SurfaceArg::Fluid => Preset::Fluid,
+            SurfaceArg::Thesis => Preset::Thesis,
+        };
         ui.options.colour_by = colour;
         ui.options.range = colour.default_range(&params);
         ui.options.container = !a.no_container;

@@ -18,7 +18,9 @@ use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Field {
+    /// The thesis's colour field (with --refine descent: its surface, c ≈ 0).
     Colour,
+    /// Zhu–Bridson's φ = 0, where the fluid ends (the default).
     ZhuBridson,
 }
 
@@ -61,7 +63,7 @@ pub struct SurfaceArgs {
     /// Where to extract (default: both when an adapter exists).
     #[arg(long, value_enum)]
     pub devices: Option<Devices>,
-    #[arg(long, value_enum, default_value_t = Field::Colour)]
+    #[arg(long, value_enum, default_value_t = Field::ZhuBridson)]
     pub field: Field,
     #[arg(long, value_enum, default_value_t = Refinement::Descent)]
     pub refine: Refinement,

@@ -66,11 +66,8 @@ pub struct SurfacePasses {
 
 /// The `Surf` uniform of a scene.
 pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
-    let (lo, hi) = match sp.field {
-        FieldKind::Colour => (sp.min_colour, sp.max_colour),
-        FieldKind::ZhuBridson => (sp.zb_window[0] * p.support, sp.zb_window[1] * p.support),
-    };
     let g = Corners::new(&p.container, sp.resolution);
+    let (lo, hi) = sp.window(p.support, (p.dim == 2).then_some(g.cell));
     Surf {
         window: Vec4([lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32]),
         grid: Vec4([g.min[0], g.min[1], g.cell[0], g.cell[1]]),
@@ -79,7 +76,7 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
         field: u32::from(sp.field == FieldKind::ZhuBridson),
         refine: u32::from(sp.refine == Refine::Newton),
         radius: if p.dim == 2 { g.half_length() } else { sp.splat_radius(p.support) as f32 },
-        zb_radius: (sp.zb_radius * p.spacing) as f32,
+        zb_radius: (sp.zb_radius * p.support) as f32,
         res: sp.resolution,
         halvings: HALVINGS,
     }

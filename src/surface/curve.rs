@@ -1,10 +1,11 @@
 //! The 2D level curve (docs/surface.md): the field on the (N_res + 1)² corners of an
 //! N_res × N_res grid over the container's bounding box; each corner inside the
 //! container whose value is in the window gets a segment two cells long, perpendicular
-//! to the gradient, as a `Surfel` (z = 0). The GPU pass is src/gpu/curve.rs.
+//! to the gradient, as a `Surfel` (z = 0); Zhu–Bridson's corners are first refined onto
+//! φ = 0. The GPU pass is src/gpu/curve.rs.
 
 use super::field::{Cloud, Rule};
-use super::{SurfaceError, SurfaceParams, Surfel};
+use super::{FieldKind, SurfaceError, SurfaceParams, Surfel};
 use crate::sim::container::RoundedBox;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
@@ -42,8 +43,8 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
     if cloud.dim != 2 {
         return Err(SurfaceError::Dimension(cloud.dim));
     }
-    let rule = Rule::<R>::new(sp, cloud.consts.kernels.support.f64());
     let g = Corners::new(&cloud.container.cast(), sp.resolution);
+    let rule = Rule::<R>::new(sp, sp.window(cloud.consts.kernels.support.f64(), Some(g.cell)));
     let side = g.res + 1;
     Ok((0..side * side)
         .into_par_iter()
@@ -54,6 +55,11 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
             }
             let s = cloud.field(rule.kind, q);
             if !rule.accepts(&s) {
+                return None;
+            }
+            // Zhu–Bridson's corners are refined onto φ = 0; the thesis's curve is the band.
+            let (q, s) = if rule.kind == FieldKind::ZhuBridson { rule.refine(cloud, q, s) } else { (q, s) };
+            if !cloud.container.contains(q) {
                 return None;
             }
             let n = rule.normal(&s)?;

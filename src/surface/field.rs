@@ -57,7 +57,7 @@ impl<R: Real> Cloud<R> {
             pressure: p,
             id: particles.id,
             volume,
-            zb_radius: R::c(sp.zb_radius * params.spacing),
+            zb_radius: R::c(sp.zb_radius * params.support),
             neighbours,
         }
     }
@@ -163,11 +163,8 @@ pub struct Rule<R> {
 pub const HALVINGS: u32 = 4;
 
 impl<R: Real> Rule<R> {
-    pub fn new(sp: &SurfaceParams, support: f64) -> Self {
-        let (lo, hi) = match sp.field {
-            FieldKind::Colour => (sp.min_colour, sp.max_colour),
-            FieldKind::ZhuBridson => (sp.zb_window[0] * support, sp.zb_window[1] * support),
-        };
+    /// `window`: [`SurfaceParams::window`].
+    pub fn new(sp: &SurfaceParams, (lo, hi): (f64, f64)) -> Self {
         Self {
             kind: sp.field,
             refine: sp.refine,

@@ -41,10 +41,36 @@ pub struct Surfel {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FieldKind {
     /// c(q) = Σ m_j/ρ_j W_poly6(q − q_j); surface where c is small but positive.
-    #[default]
     Colour,
     /// φ(q) = |q − q̄| − r̄ (Zhu & Bridson 2005); surface at φ = 0.
+    #[default]
     ZhuBridson,
+}
+
+/// Which surface is drawn and extracted (docs/surface.md, "Which surface").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Preset {
+    /// Where the fluid ends: Zhu–Bridson's φ = 0, Newton-refined (the default).
+    #[default]
+    Fluid,
+    /// The thesis's colour level c ≈ 0 by descent, about one support outside the fluid.
+    Thesis,
+}
+
+impl Preset {
+    pub fn params(self) -> SurfaceParams {
+        match self {
+            Preset::Fluid => SurfaceParams::default(),
+            Preset::Thesis => SurfaceParams::thesis(),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Fluid => "fluid surface",
+            Preset::Thesis => "thesis surface",
+        }
+    }
 }
 
 /// The refinement of a colour-field surface point (docs/surface.md).
@@ -80,7 +106,7 @@ pub struct SurfaceParams {
     /// Zhu–Bridson: the window φ/support ∈ [min, max]; its refinement is always the
     /// Newton step to φ = 0 (|∇φ| ≈ 1, so α is not needed).
     pub zb_window: [f64; 2],
-    /// Zhu–Bridson particle radius r̄, as a fraction of the initial lattice spacing.
+    /// Zhu–Bridson particle radius r̄, as a fraction of the kernel support.
     pub zb_radius: f64,
     /// Splat radius as a multiple of the template's mean point spacing 2R/√k.
     pub splat_scale: f64,
@@ -88,8 +114,16 @@ pub struct SurfaceParams {
     pub resolution: u32,
 }
 
+/// The product's surface: Zhu–Bridson, where the fluid ends (docs/surface.md).
 impl Default for SurfaceParams {
     fn default() -> Self {
+        Self { field: FieldKind::ZhuBridson, ..Self::thesis() }
+    }
+}
+
+impl SurfaceParams {
+    /// The thesis's surface: the colour field walked down to c ≈ 0 by descent.
+    pub fn thesis() -> Self {
         Self {
             field: FieldKind::Colour,
             template_points: 96,
@@ -101,12 +135,17 @@ impl Default for SurfaceParams {
             descent_alpha: 0.01,
             iso: 0.001,
             zb_window: [0.0, 1.0],
-            zb_radius: 0.5,
+            zb_radius: ZB_RADIUS,
             splat_scale: 1.5,
             resolution: 200,
         }
     }
 }
+
+/// r̄ = 0.3 support (Zhu & Bridson take a kernel radius of 2–4 particle radii): the zero
+/// level then lies where splashsurf_lib's mesh does on lattice balls of support 2 and
+/// 2.6 spacings (docs/surface.md, "Which surface").
+pub const ZB_RADIUS: f64 = 0.3;
 
 /// The lowest colour level: the field is summed in f32 (about 7 digits), so a lower
 /// level is the edge of the supports itself, where the reference mesh degenerates.
@@ -166,6 +205,21 @@ impl SurfaceParams {
                 [(r * s * a.cos()) as f32, (r * s * a.sin()) as f32, (r * z) as f32]
             })
             .collect()
+    }
+
+    /// The window [lo, hi] a point's field value must fall in: the colour window, or
+    /// for Zhu–Bridson `zb_window` × support, and on the 2D curve's grid (`cell`: its
+    /// cell sides) ± half a cell's diagonal around φ = 0, so that every cell the curve
+    /// crosses has a corner in it to refine onto the curve.
+    pub fn window(&self, support: f64, cell: Option<[f32; 2]>) -> (f64, f64) {
+        match (self.field, cell) {
+            (FieldKind::Colour, _) => (self.min_colour, self.max_colour),
+            (FieldKind::ZhuBridson, None) => (self.zb_window[0] * support, self.zb_window[1] * support),
+            (FieldKind::ZhuBridson, Some(c)) => {
+                let d = 0.5 * f64::from(c[0]).hypot(f64::from(c[1]));
+                (-d, d)
+            }
+        }
     }
 
     /// The radius of a 3D splat: `splat_scale` × 2R/√k, the spacing of k points spread

@@ -23,6 +23,10 @@ pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usiz
         return None;
     }
     let (q, s) = rule.refine(cloud, q, s);
+    // Refinement may carry a point through a wall, where the fluid meets the container.
+    if !cloud.container.contains(q) {
+        return None;
+    }
     let n = rule.normal(&s)?;
     let f = |v: Vec3<R>| v.to_f64().map(|x| x as f32);
     Some(Surfel { pos: f(q), radius, normal: f(n), value: s.value.f64() as f32 })
@@ -36,7 +40,7 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
         return Err(SurfaceError::Dimension(cloud.dim));
     }
     let support = cloud.consts.kernels.support.f64();
-    let rule = Rule::<R>::new(sp, support);
+    let rule = Rule::<R>::new(sp, sp.window(support, None));
     let radius = sp.splat_radius(support) as f32;
     let template: Vec<Vec3<R>> = sp.template(support).iter().map(|e| Vec3::from_f64(e.map(f64::from))).collect();
     Ok((0..cloud.pos.len())

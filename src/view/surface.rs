@@ -10,7 +10,7 @@ use super::sensor::SensorUi;
 use crate::gpu::GpuSolver;
 use crate::gpu::surface::{Options, SurfacePasses};
 use crate::sim::params::Params;
-use crate::surface::SurfaceParams;
+use crate::surface::Preset;
 use crate::surface::sensor::{Quantity, SensorParams};
 
 /// Sensor corners per side − 1.
@@ -18,8 +18,8 @@ pub const SENSOR_K: u32 = 100;
 
 pub struct SurfaceView {
     passes: Option<SurfacePasses>,
-    /// The solver generation and whether a sensor the passes were built for.
-    built: Option<(u64, bool)>,
+    /// The solver generation, whether a sensor, and the surface the passes were built for.
+    built: Option<(u64, bool, Preset)>,
     sensor: Option<SensorParams>,
     lo: [f32; 3],
     hi: [f32; 3],
@@ -44,12 +44,13 @@ impl SurfaceView {
     }
 
     /// Encodes and submits this frame's passes after the steps: surfels only when
-    /// `surfels` (marching spheres are the expensive part), the slice when `sensor` is
-    /// given. `live` is the controller's solver and generation.
+    /// `surfels` (marching spheres are the expensive part), of the surface `preset`; the
+    /// slice when `sensor` is given. `live` is the controller's solver and generation.
     pub fn update(
         &mut self,
         live: Option<(&GpuSolver, u64)>,
         surfels: bool,
+        preset: Preset,
         sensor: Option<SensorParams>,
     ) -> Result<(), ViewError> {
         let Some((solver, generation)) = live else {
@@ -59,10 +60,10 @@ impl SurfaceView {
         if !surfels && sensor.is_none() {
             return Ok(());
         }
-        let key = (generation, sensor.is_some());
+        let key = (generation, sensor.is_some(), preset);
         if self.built != Some(key) {
             let opts = Options { capacity: None, guard: 0, sensor };
-            self.passes = Some(SurfacePasses::new(solver, &SurfaceParams::default(), &opts)?);
+            self.passes = Some(SurfacePasses::new(solver, &preset.params(), &opts)?);
             self.built = Some(key);
             self.sensor = sensor;
         }

@@ -9,6 +9,7 @@ use super::render::sensor::{Axis, SensorStyle};
 use super::render::{ColourBy, Show, ViewOptions};
 pub use super::sensor::SensorUi;
 use crate::sim::params::Params;
+use crate::surface::Preset;
 use crate::surface::sensor::Quantity;
 use winit::keyboard::{Key, NamedKey};
 
@@ -102,6 +103,12 @@ impl UiState {
                 }
                 "b" => self.options.container = !self.options.container,
                 "d" => self.options.diffuse = !self.options.diffuse,
+                "t" => {
+                    self.options.surface = match self.options.surface {
+                        Preset::Fluid => Preset::Thesis,
+                        Preset::Thesis => Preset::Fluid,
+                    }
+                }
                 "q" => {
                     let i = ColourBy::ALL.iter().position(|&c| c == self.options.colour_by).unwrap_or(0);
                     self.options.colour_by = ColourBy::ALL[(i + 1) % ColourBy::ALL.len()];
@@ -216,6 +223,14 @@ impl UiState {
             ui.checkbox(&mut o.container, "container (b)");
             ui.checkbox(&mut o.diffuse, "diffuse splats (d)");
         });
+        let mut thesis = o.surface == Preset::Thesis;
+        if ui
+            .checkbox(&mut thesis, "thesis surface (t)")
+            .on_hover_text("the thesis's colour level c ≈ 0, about one support outside the fluid")
+            .changed()
+        {
+            o.surface = if thesis { Preset::Thesis } else { Preset::Fluid };
+        }
         let before = o.colour_by;
         egui::ComboBox::from_label("colour (q)").selected_text(o.colour_by.name()).show_ui(ui, |ui| {
             for c in ColourBy::ALL {

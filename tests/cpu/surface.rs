@@ -42,9 +42,9 @@ fn outward_share(surf: &[Surfel]) -> f64 {
 }
 
 #[test]
-fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
+fn thesis_ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
     let (p, pts) = shell_ball(0.3, 0.05);
-    let sp = SurfaceParams::default();
+    let sp = SurfaceParams::thesis();
     let cloud = Cloud::<f64>::new(&p, &sp, &pts);
     let surf = spheres::extract(&cloud, &sp).unwrap();
     assert!(surf.len() > 1000, "{} surfels", surf.len());
@@ -68,11 +68,11 @@ fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
 #[test]
 fn refinement_brings_surfels_closer_to_the_reference_surface() {
     let (p, pts) = points(&ball(0.2));
-    let cloud = Cloud::<f64>::new(&p, &SurfaceParams::default(), &pts);
+    let cloud = Cloud::<f64>::new(&p, &SurfaceParams::thesis(), &pts);
     for (refine, iso) in [(Refine::Descent, 0.001), (Refine::Newton, 0.05)] {
         let mesh = marching_cubes(&cloud, FieldKind::Colour, iso, p.support / 8.0).unwrap();
         let distance = |steps| {
-            let sp = SurfaceParams { refine, iso, descent_steps: steps, ..Default::default() };
+            let sp = SurfaceParams { refine, iso, descent_steps: steps, ..SurfaceParams::thesis() };
             Quality::measure(&mesh, &spheres::extract(&cloud, &sp).unwrap(), p.h).mean_distance
         };
         let (before, after) = (distance(0), distance(3));
@@ -84,7 +84,8 @@ fn refinement_brings_surfels_closer_to_the_reference_surface() {
 #[test]
 fn zhu_bridson_surfels_sit_on_its_zero_level_and_face_out() {
     let (p, pts) = shell_ball(0.2, 0.05);
-    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let sp = SurfaceParams::default();
+    assert_eq!(sp.field, FieldKind::ZhuBridson, "the default surface is where the fluid ends");
     let cloud = Cloud::<f64>::new(&p, &sp, &pts);
     let surf = spheres::extract(&cloud, &sp).unwrap();
     let mesh = marching_cubes(&cloud, FieldKind::ZhuBridson, 0.0, p.support / 8.0).unwrap();
@@ -253,10 +254,38 @@ fn zhu_bridson_surfels_agree_with_splashsurf_on_a_ball() {
     // An independent implementation (splashsurf_lib: its own SPH density, level 0.6 ρ0)
     // must find the same ball where the Zhu–Bridson zero level is.
     let (p, pts) = points(&ball(0.2));
-    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let sp = SurfaceParams::default();
     let surf = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
     let s = sphview::study::surface::splashsurf(&p, &pts, p.support / 4.0, &surf).unwrap();
     let q = s.agreement;
     println!("splashsurf: {} triangles in {:.3} s; {q:?}", s.mesh.triangles.len(), s.seconds);
     assert!(q.mean_distance < 0.1 && q.coverage > 0.95, "{q:?}");
+}
+
+#[test]
+fn the_default_surface_is_where_the_water_ball_ends() {
+    // Issue 19's acceptance figures on its ball (33 552 particles, support 2.6 spacings):
+    // the default surfels agree with splashsurf_lib's mesh to a mean ≤ 0.1 h and a max
+    // ≤ 0.3 h with ≥ 95 % coverage, and the level they follow (its marching-cubes
+    // reference) has the area of the particles' ball (radius 0.5 + half a spacing) within 3 %.
+    let (p, pts) = points(&water_ball());
+    assert_eq!(pts.len(), 33_552);
+    let sp = SurfaceParams::default();
+    let cloud = Cloud::<f32>::new(&p, &sp, &pts);
+    let surf = spheres::extract(&cloud, &sp).unwrap();
+    let cell = p.support / 8.0;
+    let s = sphview::study::surface::splashsurf(&p, &pts, cell, &surf).unwrap();
+    let q = s.agreement;
+    let mesh = marching_cubes(&Cloud::<f64>::new(&p, &sp, &pts), sp.field, 0.0, cell).unwrap();
+    let area = Quality::measure(&mesh, &surf, p.h).mesh_area;
+    let ball = 4.0 * std::f64::consts::PI * (0.5 + 0.5 * p.spacing).powi(2);
+    println!("{} surfels; against splashsurf_lib {q:?}; area {area:.4} m² (particles' ball {ball:.4} m²)", surf.len());
+    assert!(q.mean_distance <= 0.1 && q.max_distance <= 0.3 && q.coverage >= 0.95, "{q:?}");
+    assert!((area / ball - 1.0).abs() <= 0.03, "area {area} m², the particles' ball {ball} m²");
+    // The thesis's surface is the inflated one, 1.6 h out: it fails the same figures.
+    let thesis = SurfaceParams::thesis();
+    let far = spheres::extract(&Cloud::<f32>::new(&p, &thesis, &pts), &thesis).unwrap();
+    let t = Quality::measure(&s.mesh, &far, p.h);
+    println!("thesis surface against splashsurf_lib: {t:?}");
+    assert!(t.mean_distance > 1.0, "{t:?}");
 }

@@ -10,7 +10,7 @@ use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{SurfaceParams, Surfel, curve, spheres};
+use sphview::surface::{Preset, SurfaceParams, Surfel, curve, spheres};
 
 fn solver(ctx: &std::sync::Arc<sphview::gpu::Context>, p: &Params, pts: &[[f32; 3]]) -> GpuSolver {
     let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
@@ -39,29 +39,35 @@ fn agree(gpu: &[Surfel], cpu: &[Surfel], h: f64) {
 fn marching_spheres_match_the_cpu_twin() {
     let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = shell_ball(0.3, 0.05);
-    let sp = SurfaceParams::default();
     let gs = solver(&ctx, &p, &pts);
-    let passes = SurfacePasses::new(&gs, &sp, &Options::default()).unwrap();
-    passes.run(&gs).unwrap();
-    let gpu = passes.read_surfels(&ctx).unwrap();
-    assert_eq!(passes.overflow(&ctx).unwrap(), 0);
-    assert_eq!(passes.read_indirect(&ctx).unwrap(), [4, gpu.len() as u32, 0, 0]);
-    let cpu = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
-    agree(&gpu, &cpu, p.h);
+    for preset in [Preset::Fluid, Preset::Thesis] {
+        let sp = preset.params();
+        let passes = SurfacePasses::new(&gs, &sp, &Options::default()).unwrap();
+        passes.run(&gs).unwrap();
+        let gpu = passes.read_surfels(&ctx).unwrap();
+        assert_eq!(passes.overflow(&ctx).unwrap(), 0);
+        assert_eq!(passes.read_indirect(&ctx).unwrap(), [4, gpu.len() as u32, 0, 0]);
+        let cpu = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
+        println!("{preset:?}");
+        agree(&gpu, &cpu, p.h);
+    }
 }
 
 #[test]
 fn level_curve_matches_the_cpu_twin() {
     let Some(ctx) = support::gpu::context() else { return };
     let (p, pts) = points(&layer(2, 0.3));
-    let sp = SurfaceParams { resolution: 300, ..Default::default() };
     let gs = solver(&ctx, &p, &pts);
-    let passes = SurfacePasses::new(&gs, &sp, &Options::default()).unwrap();
-    passes.run(&gs).unwrap();
-    let gpu = passes.read_surfels(&ctx).unwrap();
-    let cpu = curve::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
-    agree(&gpu, &cpu, p.h);
-    assert!(gpu.iter().all(|s| s.pos[2] == 0.0 && s.normal[2] == 0.0));
+    for preset in [Preset::Fluid, Preset::Thesis] {
+        let sp = SurfaceParams { resolution: 300, ..preset.params() };
+        let passes = SurfacePasses::new(&gs, &sp, &Options::default()).unwrap();
+        passes.run(&gs).unwrap();
+        let gpu = passes.read_surfels(&ctx).unwrap();
+        let cpu = curve::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
+        println!("{preset:?}");
+        agree(&gpu, &cpu, p.h);
+        assert!(gpu.iter().all(|s| s.pos[2] == 0.0 && s.normal[2] == 0.0));
+    }
 }
 
 #[test]

@@ -22,6 +22,23 @@ pub fn ball(r: f64) -> Scene {
     scene(3).ball(&[0.5, 0.5, 0.5], r).scene("surface test")
 }
 
+/// Issue 19's ball (docs/surface.md, "Which surface"): radius 0.5 m at spacing 0.025,
+/// h = 0.0325 (1.3 spacings, cubic B-spline, as the dam break), 33 552 particles.
+pub fn water_ball() -> Scene {
+    resting(3)
+        .set("title", "water ball")
+        .set("dt", 0.0001)
+        .set("container.max", [1.2, 1.2, 1.2])
+        .set("container.corner_radius", 0.05)
+        .set("fluid.spacing", 0.025)
+        .set("sph.h", 0.0325)
+        .set("sph.kernel", "bspline")
+        .set("sph.eos", linear(100.0))
+        .set("sph.viscosity", laplacian(0.5))
+        .ball(&[0.6, 0.6, 0.6], 0.5)
+        .scene("water ball")
+}
+
 /// A flat layer on the floor, `top` high.
 pub fn layer(dim: u32, top: f64) -> Scene {
     let s = if dim == 3 {

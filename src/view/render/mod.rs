@@ -14,6 +14,7 @@ use crate::gpu::particles::{ParticleBinding, ParticleLayout};
 use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
+use crate::surface::Preset;
 use encase::ShaderType;
 use glam::Vec3;
 
@@ -107,6 +108,8 @@ pub struct ViewOptions {
     pub radius: f32,
     /// Soft-edged, blended surfels instead of opaque ones.
     pub diffuse: bool,
+    /// Which surface the surfels show (docs/surface.md, "Which surface").
+    pub surface: Preset,
 }
 
 impl ViewOptions {
@@ -121,6 +124,7 @@ impl ViewOptions {
             container: true,
             radius: 0.5 * p.spacing as f32,
             diffuse: false,
+            surface: Preset::Fluid,
         }
     }
 }

@@ -73,7 +73,7 @@ impl App {
         };
         g.controller.advance()?;
         let sensor_params = g.ui.sensor.on.then(|| sensor_params(&g.ui.sensor.style, g.ui.sensor.quantity));
-        g.producer.update(g.controller.live(), g.ui.options.show.surfels(), sensor_params)?;
+        g.producer.update(g.controller.live(), g.ui.options.show.surfels(), g.ui.options.surface, sensor_params)?;
         g.producer.fit_sensor(&g.ctx, &mut g.ui.sensor)?;
         let status = g.controller.status();
         let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
