@@ -1,7 +1,8 @@
 // The surface fields (src/surface/field.rs): the colour field c with ∇c and
 // Zhu–Bridson's φ with ∇φ, summed over the 3 × 3 (× 3) cells in the CPU's order, and
 // the window, refinement and normal rule. The including stage declares `sim`, `surf`,
-// `start`, `pos_s` and `rho_s` (densities at the current positions).
+// `start`, `pos_s`, `rho_s` (densities at the current positions) and `spray_s` (1 for
+// a spray particle, which every field leaves out: src/surface/spray.rs).
 
 struct Surf {
     // x, y: the window [min, max]; z: descent α; w: the iso level.
@@ -20,6 +21,9 @@ struct Surf {
     // Level curve: cells per side.
     res: u32,
     halvings: u32,
+    // Spray: the fewest neighbours a particle needs to carry the surface; a droplet's radius.
+    spray: u32,
+    droplet_radius: f32,
 }
 
 struct FieldSample {
@@ -35,6 +39,9 @@ fn colour(q: vec3<f32>) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
+                if spray_s[j] != 0u {
+                    continue;
+                }
                 let d = q - pos_s[j].xyz;
                 let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
                 if r2 < sim.support2 {
@@ -55,6 +62,9 @@ fn colour_own_cell(q: vec3<f32>) -> f32 {
     let c = cell_linear(sim, cell_coords(sim, q));
     var value = 0.0;
     for (var j = start[c]; j < start[c + 1u]; j++) {
+        if spray_s[j] != 0u {
+            continue;
+        }
         let d = q - pos_s[j].xyz;
         let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
         if r2 < sim.support2 {
@@ -79,6 +89,9 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
+                if spray_s[j] != 0u {
+                    continue;
+                }
                 let d = pos_s[j].xyz - q;
                 let t = 1.0 - (d.x * d.x + d.y * d.y + d.z * d.z) * inv2;
                 if t > 0.0 {

@@ -1,6 +1,6 @@
 // Stage `spheres` (src/surface/spheres.rs): one thread per (particle, template point);
 // a point inside the container whose field value is in the window is refined and
-// appended as a surfel.
+// appended as a surfel; spray particles have none.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -8,15 +8,17 @@
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> surfels: array<Surfel>;
-@group(0) @binding(7) var<storage, read_write> counter: array<atomic<u32>>;
-@group(0) @binding(8) var<storage, read_write> indirect: array<u32>;
+@group(0) @binding(6) var<storage, read> spray_s: array<u32>;
+@group(0) @binding(7) var<storage, read_write> surfels: array<Surfel>;
+@group(0) @binding(8) var<storage, read_write> counter: array<atomic<u32>>;
+@group(0) @binding(9) var<storage, read_write> indirect: array<u32>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
         @builtin(local_invocation_index) l: u32) {
     let t = flat_group(wid, nwg) * WG + l;
-    if t >= sim.n * surf.k {
+    // A spray particle is a droplet (spray.wgsl), with no surfels of its own.
+    if t >= sim.n * surf.k || spray_s[t / surf.k] != 0u {
         return;
     }
     let q = pos_s[t / surf.k].xyz + points[t % surf.k].xyz;

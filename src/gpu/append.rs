@@ -15,21 +15,21 @@ pub struct AppendPass {
 }
 
 impl AppendPass {
-    /// Binds the surface inputs, then `extra` (read-only), then the surfel outputs, in
-    /// the order the stage's shader declares them.
+    /// Binds the surface inputs, then `extra`, then the surfel outputs, in the order the
+    /// stage's shader declares them.
     pub fn new(
         ctx: &Context,
         src: &ShaderSource,
         spec: Specialisation,
         i: &SurfaceInputs,
-        extra: &[&wgpu::Buffer],
+        extra: &[Bind<'_>],
         out: &SurfelBuffers,
         threads: u32,
     ) -> Self {
         use Bind::*;
         let label = src.name.trim_end_matches(".wgsl");
         let mut bindings = vec![Uniform(i.sim), Uniform(i.surf), Read(i.start), Read(i.pos_s), Read(i.rho_s)];
-        bindings.extend(extra.iter().map(|&b| Read(b)));
+        bindings.extend_from_slice(extra);
         bindings.extend([
             ReadWriteFirst(&out.surfels, out.bound_bytes()),
             ReadWrite(&out.counter),

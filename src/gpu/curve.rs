@@ -4,6 +4,7 @@
 use super::append::AppendPass;
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
+use super::pipeline::Bind;
 use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
@@ -12,7 +13,15 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/curve.wgsl"),
 };
 
-/// The pass over the (res + 1)² corners of a res × res grid.
-pub fn pass(ctx: &Context, spec: Specialisation, i: &SurfaceInputs, out: &SurfelBuffers, res: u32) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[], out, (res + 1) * (res + 1))
+/// The pass over the (res + 1)² corners of a res × res grid; `spray`: the spray
+/// pass's flags.
+pub fn pass(
+    ctx: &Context,
+    spec: Specialisation,
+    i: &SurfaceInputs,
+    spray: &wgpu::Buffer,
+    out: &SurfelBuffers,
+    res: u32,
+) -> AppendPass {
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(spray)], out, (res + 1) * (res + 1))
 }

@@ -25,6 +25,7 @@ pub mod shader;
 pub mod shareable;
 pub mod solver;
 pub mod spheres;
+pub mod spray;
 pub mod surface;
 
 pub use context::Context;
@@ -33,7 +34,7 @@ pub use solver::GpuSolver;
 
 /// Every compute shader (the stages' and the collision test hook's), for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 13] = [
+pub const SHADERS: [ShaderSource; 14] = [
     grid::SHADER,
     prefix_sum::SHADER,
     prefix_sum::SHADER_SUBGROUPS,
@@ -46,5 +47,6 @@ pub const SHADERS: [ShaderSource; 13] = [
     health::SHADER,
     spheres::SHADER,
     curve::SHADER,
+    spray::SHADER,
     sensor::SHADER,
 ];

@@ -139,6 +139,8 @@ pub struct Surf {
     pub zb_radius: f32,
     pub res: u32,
     pub halvings: u32,
+    pub spray: u32,
+    pub droplet_radius: f32,
 }
 
 /// `struct Sensor` in shaders/sensor.wgsl: the slice's frame and quantity.

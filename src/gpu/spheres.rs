@@ -4,6 +4,7 @@
 use super::append::AppendPass;
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
+use super::pipeline::Bind;
 use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
@@ -12,14 +13,15 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/spheres.wgsl"),
 };
 
-/// The pass over `threads` = particles × template points; `points` is the template.
+/// The pass over `threads` = particles × template points; `points` is the template,
+/// `spray` the spray pass's flags.
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
     i: &SurfaceInputs,
-    points: &wgpu::Buffer,
+    [points, spray]: [&wgpu::Buffer; 2],
     out: &SurfelBuffers,
     threads: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[points], out, threads)
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(points), Bind::Read(spray)], out, threads)
 }

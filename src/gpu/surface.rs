@@ -13,7 +13,7 @@ use super::params::{Sensor, Surf};
 use super::sensor::SamplePass;
 use super::shareable::{Vec4, read_storage, uniform_bytes};
 use super::solver::GpuSolver;
-use super::{curve, spheres};
+use super::{curve, spheres, spray};
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::surface::curve::Corners;
@@ -57,11 +57,13 @@ struct SensorState {
 
 pub struct SurfacePasses {
     density: DensityPass,
-    /// Marching spheres in 3D, the level curve in 2D.
+    /// Spray (flags and droplets), then marching spheres in 3D or the level curve in 2D.
+    spray: AppendPass,
     extract: AppendPass,
     out: SurfelBuffers,
+    droplets: SurfelBuffers,
     sensor: Option<SensorState>,
-    _buffers: [wgpu::Buffer; 4],
+    _buffers: [wgpu::Buffer; 5],
 }
 
 /// The `Surf` uniform of a scene.
@@ -79,6 +81,8 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
         zb_radius: (sp.zb_radius * p.support) as f32,
         res: sp.resolution,
         halvings: HALVINGS,
+        spray: sp.spray_neighbours(p.dim, p.support, p.spacing),
+        droplet_radius: (0.5 * p.spacing) as f32,
     }
 }
 
@@ -122,10 +126,14 @@ impl SurfacePasses {
         });
         let capacity = opts.capacity.unwrap_or_else(|| default_capacity(p.dim, b.n, sp));
         let out = SurfelBuffers::new(ctx, capacity, opts.guard)?;
+        // At most one droplet per particle: never full.
+        let droplets = SurfelBuffers::new(ctx, b.n.max(1), 0)?;
+        let flags = storage("spray flags", word);
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
         let density = DensityPass::with_outputs(ctx, spec, b, &rho_s, &p_s);
         let inputs =
             SurfaceInputs { sim: &b.sim, surf: &surf, start: &b.count, pos_s: &b.pos_s, rho_s: &rho_s, p_s: &p_s };
+        let spray = spray::pass(ctx, spec, &inputs, &flags, &droplets, b.n);
         let extract = if p.dim == 3 {
             let threads = b.n.checked_mul(sp.template_points).ok_or(GpuError::Limit {
                 what: "marching spheres".into(),
@@ -133,9 +141,9 @@ impl SurfacePasses {
                 limit: "u32 thread index (particles × template points)",
                 max: u64::from(u32::MAX),
             })?;
-            spheres::pass(ctx, spec, &inputs, &points, &out, threads)
+            spheres::pass(ctx, spec, &inputs, [&points, &flags], &out, threads)
         } else {
-            curve::pass(ctx, spec, &inputs, &out, sp.resolution)
+            curve::pass(ctx, spec, &inputs, &flags, &out, sp.resolution)
         };
         let sensor = match opts.sensor {
             None => None,
@@ -158,7 +166,7 @@ impl SurfacePasses {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()));
         }
-        Ok(Self { density, extract, out, sensor, _buffers: [rho_s, p_s, surf, points] })
+        Ok(Self { density, spray, extract, out, droplets, sensor, _buffers: [rho_s, p_s, surf, points, flags] })
     }
 
     /// Encodes the re-sort, the density, the extraction (when `surfels`) and the sensor
@@ -167,11 +175,13 @@ impl SurfacePasses {
         solver.encode_sort(enc);
         if surfels {
             enc.clear_buffer(&self.out.counter, 0, None);
+            enc.clear_buffer(&self.droplets.counter, 0, None);
         }
         let mut pass =
             enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("surface"), timestamp_writes: None });
         self.density.encode(&mut pass);
         if surfels {
+            self.spray.encode(&mut pass);
             self.extract.encode(&mut pass);
         }
         if let Some(s) = &self.sensor {
@@ -196,6 +206,25 @@ impl SurfacePasses {
     /// `wgpu::util::DrawIndirectArgs` for `draw_indirect`: 4 vertices, one instance per surfel.
     pub fn indirect(&self) -> &wgpu::Buffer {
         &self.out.indirect
+    }
+
+    /// The droplets (spray particles, as surfels of their radius) and their
+    /// `DrawIndirectArgs`, as [`Self::surfels`] and [`Self::indirect`].
+    pub fn droplets(&self) -> &wgpu::Buffer {
+        &self.droplets.surfels
+    }
+
+    pub fn droplet_indirect(&self) -> &wgpu::Buffer {
+        &self.droplets.indirect
+    }
+
+    /// The droplets of the last run (in the GPU's append order).
+    pub fn read_droplets(&self, ctx: &Context) -> Result<Vec<Surfel>, GpuError> {
+        let n: u32 = bytemuck::pod_read_unaligned(&ctx.read(&self.droplets.counter, 0, 4)?);
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        Ok(read_storage(&ctx.read(&self.droplets.surfels, 0, SURFEL * u64::from(n))?))
     }
 
     pub fn capacity(&self) -> u32 {

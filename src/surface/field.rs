@@ -27,6 +27,11 @@ pub struct Cloud<R> {
     pub zb_radius: R,
     /// Each sorted particle's neighbours within the support (itself excluded).
     pub neighbours: density::Neighbours,
+    /// Spray: sorted particles with too few neighbours to carry the surface
+    /// ([`SurfaceParams::spray_neighbours`]); the fields leave them out.
+    pub spray: Vec<bool>,
+    /// A droplet's radius: the particle's, half the spacing.
+    pub droplet_radius: f32,
 }
 
 /// A field value and its gradient.
@@ -47,6 +52,8 @@ impl<R: Real> Cloud<R> {
         let (mut rho, mut p) = (vec![R::zero(); pos.len()], vec![R::zero(); pos.len()]);
         let neighbours = density::compute(&grid, &particles.pos, &consts, &mut rho, &mut p);
         let volume = rho.iter().map(|&r| consts.mass / r).collect();
+        let fewest = sp.spray_neighbours(params.dim, params.support, params.spacing) as usize;
+        let spray = (0..pos.len()).map(|i| neighbours.of(i).len() < fewest).collect();
         Self {
             grid,
             consts,
@@ -59,6 +66,8 @@ impl<R: Real> Cloud<R> {
             volume,
             zb_radius: R::c(sp.zb_radius * params.support),
             neighbours,
+            spray,
+            droplet_radius: (0.5 * params.spacing) as f32,
         }
     }
 
@@ -67,13 +76,16 @@ impl<R: Real> Cloud<R> {
         self.id.iter().map(|&i| by_input[i as usize]).collect()
     }
 
-    /// c(q) and ∇c(q).
+    /// c(q) and ∇c(q) (as every field here, over the particles that are not spray).
     pub fn colour(&self, q: Vec3<R>) -> Sample<R> {
         let k = &self.consts.kernels;
         let mut value = R::zero();
         let mut grad = Vec3::zero();
         self.grid.for_each_neighbour_run(q, |run| {
             for j in run {
+                if self.spray[j] {
+                    continue;
+                }
                 let d = q - self.pos[j];
                 let r2 = d.norm2();
                 if r2 < self.consts.support2 {
@@ -89,7 +101,8 @@ impl<R: Real> Cloud<R> {
     /// (every term is ≥ 0), from about 34 terms instead of the cells' 200 or so.
     pub fn colour_from(&self, i: usize, q: Vec3<R>) -> R {
         let k = &self.consts.kernels;
-        let term = |j: usize| self.volume[j] * k.poly6((q - self.pos[j]).norm2());
+        let term =
+            |j: usize| if self.spray[j] { R::zero() } else { self.volume[j] * k.poly6((q - self.pos[j]).norm2()) };
         self.neighbours.of(i).iter().fold(term(i), |c, &j| c + term(j as usize))
     }
 
@@ -105,6 +118,9 @@ impl<R: Real> Cloud<R> {
         let mut m = [Vec3::zero(); 3];
         self.grid.for_each_neighbour_run(q, |run| {
             for j in run {
+                if self.spray[j] {
+                    continue;
+                }
                 let d = self.pos[j] - q;
                 let t = R::one() - d.norm2() * inv2;
                 if t > R::zero() {

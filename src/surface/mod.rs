@@ -9,6 +9,7 @@ pub mod field;
 pub mod reference;
 pub mod sensor;
 pub mod spheres;
+pub mod spray;
 
 use encase::ShaderType;
 use thiserror::Error;
@@ -112,6 +113,9 @@ pub struct SurfaceParams {
     pub splat_scale: f64,
     /// 2D level curve: cells per side (N_res).
     pub resolution: u32,
+    /// Spray: a particle with fewer neighbours than this fraction of a particle's inside
+    /// a fluid at rest is a droplet, not part of the surface (0: none; docs/surface.md).
+    pub spray: f64,
 }
 
 /// The product's surface: Zhu–Bridson, where the fluid ends (docs/surface.md).
@@ -138,6 +142,7 @@ impl SurfaceParams {
             zb_radius: ZB_RADIUS,
             splat_scale: 1.5,
             resolution: 200,
+            spray: 0.1,
         }
     }
 }
@@ -185,6 +190,9 @@ impl SurfaceParams {
         if !(self.splat_scale > 0.0 && self.splat_scale.is_finite()) {
             return bad("the splat scale", "> 0", self.splat_scale.to_string());
         }
+        if !(0.0..=1.0).contains(&self.spray) {
+            return bad("the spray fraction", "in [0, 1]", self.spray.to_string());
+        }
         if !(50..=500).contains(&self.resolution) {
             return bad("the level-curve resolution N_res", "in 50..=500", self.resolution.to_string());
         }
@@ -220,6 +228,15 @@ impl SurfaceParams {
                 (-d, d)
             }
         }
+    }
+
+    /// The fewest neighbours (within the support, itself excluded) a particle needs to
+    /// carry the surface: `spray` × those of a particle inside a fluid at rest on the
+    /// lattice, (4/3)π(s/Δx)³ − 1 in 3D, π(s/Δx)² − 1 in 2D, rounded up.
+    pub fn spray_neighbours(&self, dim: u32, support: f64, spacing: f64) -> u32 {
+        let r = support / spacing;
+        let full = if dim == 3 { 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) } else { std::f64::consts::PI * r * r };
+        (self.spray * (full - 1.0).max(0.0)).ceil() as u32
     }
 
     /// The radius of a 3D splat: `splat_scale` × 2R/√k, the spacing of k points spread

@@ -33,7 +33,7 @@ pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usiz
 }
 
 /// Every surfel of the cloud, particle by particle in cell order, template point by
-/// template point.
+/// template point; spray particles have none (they are droplets, `spray`).
 pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surfel>, SurfaceError> {
     sp.validate()?;
     if cloud.dim != 3 {
@@ -45,6 +45,7 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
     let template: Vec<Vec3<R>> = sp.template(support).iter().map(|e| Vec3::from_f64(e.map(f64::from))).collect();
     Ok((0..cloud.pos.len())
         .into_par_iter()
+        .filter(|&i| !cloud.spray[i])
         .flat_map_iter(|i| template.iter().filter_map(move |&e| surfel_at(cloud, &rule, radius, i, e)))
         .collect())
 }

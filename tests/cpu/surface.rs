@@ -9,7 +9,7 @@ use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::reference::{Quality, marching_cubes};
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres};
+use sphview::surface::{FieldKind, Preset, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
 
 const CENTRE: [f64; 3] = [0.5; 3];
 
@@ -288,4 +288,43 @@ fn the_default_surface_is_where_the_water_ball_ends() {
     let t = Quality::measure(&s.mesh, &far, p.h);
     println!("thesis surface against splashsurf_lib: {t:?}");
     assert!(t.mean_distance > 1.0, "{t:?}");
+}
+
+#[test]
+fn an_isolated_particle_is_one_droplet_with_no_surfels_around_it() {
+    // docs/surface.md, "Spray": below the threshold a particle is a droplet of its own
+    // radius; the fields leave it out, so neither its template nor its neighbours'
+    // wrap it in a sphere of surfels (one support and more across without the rule).
+    for (dim, (p, pts, lone)) in [(3, ball_and_drop()), (2, layer_and_drop())] {
+        for preset in [Preset::Fluid, Preset::Thesis] {
+            let sp = SurfaceParams { resolution: 100, ..preset.params() };
+            let extract = |sp: &SurfaceParams| {
+                let cloud = Cloud::<f32>::new(&p, sp, &pts);
+                let surf = if dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) };
+                (surf.unwrap(), spray::extract(&cloud))
+            };
+            let (surf, drops) = extract(&sp);
+            assert_eq!(drops.len(), 1, "{dim}D {preset:?}: {drops:?}");
+            let d = drops[0];
+            assert_eq!((d.pos, d.value), (pts[lone], 0.0), "{dim}D {preset:?}");
+            assert!((f64::from(d.radius) - 0.5 * p.spacing).abs() < 1e-7, "{d:?}");
+            assert!(surf.len() > 20, "{dim}D {preset:?}: the fluid keeps its surface ({})", surf.len());
+            assert_eq!(within(&surf, pts[lone], 1.5 * p.support), 0, "{dim}D {preset:?}: surfels around the drop");
+            // Without the rule the drop is wrapped in surfels.
+            let (bare, none) = extract(&SurfaceParams { spray: 0.0, ..sp });
+            assert!(none.is_empty() && within(&bare, pts[lone], 1.5 * p.support) > 0, "{dim}D {preset:?}");
+        }
+    }
+}
+
+#[test]
+fn the_spray_threshold_is_a_tenth_of_a_resting_neighbourhood() {
+    let sp = SurfaceParams::default();
+    // Cubic B-spline at h = 1.3 spacings (support 2.6): 72.6 neighbours at rest → 8.
+    assert_eq!(sp.spray_neighbours(3, 2.6, 1.0), 8);
+    // Müller at h = 2 spacings (support 2): 32.5 → 4; in 2D 11.6 → 2.
+    assert_eq!(sp.spray_neighbours(3, 2.0, 1.0), 4);
+    assert_eq!(sp.spray_neighbours(2, 2.0, 1.0), 2);
+    assert_eq!(SurfaceParams { spray: 0.0, ..sp }.spray_neighbours(3, 2.6, 1.0), 0);
+    assert!(SurfaceParams { spray: 1.5, ..sp }.validate().is_err());
 }

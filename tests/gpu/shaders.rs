@@ -235,7 +235,10 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     let spheres = module(&text_of("spheres.wgsl"), "spheres");
     check(
         struct_layout(&spheres, "Surf"),
-        rust_layout!(uniform_bytes, Surf { window, grid, k, steps, field, refine, radius, zb_radius, res, halvings }),
+        rust_layout!(
+            uniform_bytes,
+            Surf { window, grid, k, steps, field, refine, radius, zb_radius, res, halvings, spray, droplet_radius }
+        ),
         "Surf",
     );
     check(

@@ -10,7 +10,7 @@ use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{Preset, SurfaceParams, Surfel, curve, spheres};
+use sphview::surface::{Preset, SurfaceParams, Surfel, curve, spheres, spray};
 
 fn solver(ctx: &std::sync::Arc<sphview::gpu::Context>, p: &Params, pts: &[[f32; 3]]) -> GpuSolver {
     let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
@@ -166,6 +166,28 @@ fn sensor_in_a_column_matches_the_cpu_and_pressure_grows_with_depth() {
             let (slope, r2) = fit(&ys, &ps);
             println!("dp/dy = {slope:.0} (hydrostatic −ρ0 g = {:.0}), R² = {r2:.3}", -p.rest_density * 9.81);
             assert!(slope < 0.0 && r2 >= 0.6, "pressure does not grow with depth: slope {slope}, R² {r2}");
+        }
+    }
+}
+
+#[test]
+fn spray_matches_the_cpu_twin() {
+    let Some(ctx) = support::gpu::context() else { return };
+    for (dim, (p, pts, lone)) in [(3, ball_and_drop()), (2, layer_and_drop())] {
+        let gs = solver(&ctx, &p, &pts);
+        for preset in [Preset::Fluid, Preset::Thesis] {
+            let sp = SurfaceParams { resolution: 300, ..preset.params() };
+            let passes = SurfacePasses::new(&gs, &sp, &Options::default()).unwrap();
+            passes.run(&gs).unwrap();
+            let cloud = Cloud::<f32>::new(&p, &sp, &pts);
+            let drops = passes.read_droplets(&ctx).unwrap();
+            assert_eq!(drops, spray::extract(&cloud), "{dim}D {preset:?}");
+            assert_eq!(drops.len(), 1);
+            let gpu = passes.read_surfels(&ctx).unwrap();
+            assert_eq!(within(&gpu, pts[lone], 1.5 * p.support), 0, "{dim}D {preset:?}: surfels around the drop");
+            let cpu = if dim == 3 { spheres::extract(&cloud, &sp) } else { curve::extract(&cloud, &sp) };
+            println!("{dim}D {preset:?}");
+            agree(&gpu, &cpu.unwrap(), p.h);
         }
     }
 }

@@ -76,6 +76,30 @@ pub fn shell_ball(r: f64, dr: f64) -> (Params, Vec<[f32; 3]>) {
     (p, pts)
 }
 
+/// `shell_ball(0.2, 0.05)` and, three supports off its surface (beyond the thesis's
+/// surface, one support out), one particle on its own: the positions and its index.
+pub fn ball_and_drop() -> (Params, Vec<[f32; 3]>, usize) {
+    let (p, mut pts) = shell_ball(0.2, 0.05);
+    let off = (0.2 + 3.0 * p.support) / 2f64.sqrt();
+    pts.push([(0.5 + off) as f32, (0.5 + off) as f32, 0.5]);
+    let lone = pts.len() - 1;
+    (p, pts, lone)
+}
+
+/// `layer(2, 0.3)` and one particle three supports above it.
+pub fn layer_and_drop() -> (Params, Vec<[f32; 3]>, usize) {
+    let (p, mut pts) = points(&layer(2, 0.3));
+    let top = pts.iter().map(|q| q[1]).fold(0.0f32, f32::max);
+    pts.push([0.5, top + (3.0 * p.support) as f32, 0.0]);
+    let lone = pts.len() - 1;
+    (p, pts, lone)
+}
+
+/// How many of `surf` lie within `r` of `q`.
+pub fn within(surf: &[sphview::surface::Surfel], q: [f32; 3], r: f64) -> usize {
+    surf.iter().filter(|s| (0..3).map(|a| f64::from(s.pos[a] - q[a]).powi(2)).sum::<f64>() < r * r).count()
+}
+
 /// A 2D column of water 0.4 wide and 0.4 deep in a 0.4 × 0.6 box (1 600 particles).
 pub fn column() -> Scene {
     resting(2)

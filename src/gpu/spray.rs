@@ -1,0 +1,27 @@
+//! Stage `spray` (shaders/spray.wgsl): one thread per sorted particle, flagging the
+//! particles with too few neighbours to carry the surface and appending them as
+//! droplets (the CPU twin: src/surface/spray.rs).
+
+use super::append::AppendPass;
+use super::buffers::{SurfaceInputs, SurfelBuffers};
+use super::context::Context;
+use super::pipeline::Bind;
+use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
+
+pub const SHADER: ShaderSource = ShaderSource {
+    name: "spray.wgsl",
+    includes: &[&COMMON, &CONTAINER, &FIELD, &SURFELS],
+    body: include_str!("../../shaders/spray.wgsl"),
+};
+
+/// The pass over `n` particles; `flags`: one u32 per sorted particle, written here.
+pub fn pass(
+    ctx: &Context,
+    spec: Specialisation,
+    i: &SurfaceInputs,
+    flags: &wgpu::Buffer,
+    out: &SurfelBuffers,
+    n: u32,
+) -> AppendPass {
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::ReadWrite(flags)], out, n)
+}
