@@ -6,11 +6,11 @@ use super::append::AppendPass;
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::pipeline::Bind;
-use super::shader::{COMMON, CONTAINER, FIELD, SURFELS, ShaderSource, Specialisation};
+use super::shader::{COMMON, FIELD, SURFELS, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "spray.wgsl",
-    includes: &[&COMMON, &CONTAINER, &FIELD, &SURFELS],
+    includes: &[&COMMON, &FIELD, &SURFELS],
     body: include_str!("../../shaders/spray.wgsl"),
 };
 

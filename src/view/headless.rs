@@ -55,6 +55,7 @@ pub fn run(
         angle_deg: controller.angle_deg(),
         options: &ui.options,
         surfels: None,
+        droplets: None,
         sensor: None,
     };
     let img = snapshot::capture(&ctx, &mut renderer, &frame, size)?;

@@ -105,7 +105,7 @@ pub fn of_source(
         producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), ui.options.surface, sensor)?;
         // The slice's range fitted to it, as the window's first frame of it (src/view/sensor.rs).
         producer.fit_sensor(ctx, &mut ui.sensor)?;
-        let surfels = producer.surfels();
+        let (surfels, droplets) = (producer.surfels(), producer.droplets());
         let slice = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
         let frame = Frame {
             particles,
@@ -113,6 +113,7 @@ pub fn of_source(
             angle_deg: params.timeline.at(time).angle_deg,
             options: &ui.options,
             surfels: surfels.as_ref(),
+            droplets: droplets.as_ref(),
             sensor: slice.as_ref(),
         };
         Ok((capture(ctx, renderer, &frame, size)?, time))

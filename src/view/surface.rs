@@ -86,6 +86,11 @@ impl SurfaceView {
         self.passes.as_ref().map(|p| SurfelSource { surfels: p.surfels(), indirect: p.indirect() })
     }
 
+    /// The spray's droplets, drawn as the surfels are.
+    pub fn droplets(&self) -> Option<SurfelSource<'_>> {
+        self.passes.as_ref().map(|p| SurfelSource { surfels: p.droplets(), indirect: p.droplet_indirect() })
+    }
+
     /// The slice's samples, read back (a one-off: a fit); `None`
     /// when no slice is produced.
     pub fn read_sensor(&self, ctx: &crate::gpu::Context) -> Result<Option<Vec<[f32; 4]>>, ViewError> {

@@ -90,3 +90,54 @@ fn the_sensor_slice_is_fitted_to_its_values_when_first_shown() {
     let (lo, hi) = (at(0.05), at(0.95));
     assert!(hi - lo > 0.5, "the slice uses the ramp's {lo:.2}…{hi:.2} only");
 }
+
+#[test]
+fn spray_is_drawn_as_droplets_of_the_particles_size() {
+    use sphview::gpu::GpuSolver;
+    use sphview::surface::Preset;
+    use sphview::view::render::{Frame, Renderer};
+    use sphview::view::surface::SurfaceView;
+    use sphview::view::ui::UiState;
+    let Some(ctx) = support::gpu::context() else { return };
+    // Five particles, each alone (docs/surface.md, "Spray"): the surfels view draws each as
+    // a droplet of its own size, the picture of the particles themselves (fluid colour),
+    // not as a ball of surfels one support and more across.
+    let p = sphview::sim::params::Params::new(&support::surface::ball(0.2));
+    let pts = [[0.3, 0.5, 0.5], [0.5, 0.5, 0.5], [0.7, 0.5, 0.5], [0.4, 0.7, 0.5], [0.6, 0.3, 0.5]];
+    let solver = GpuSolver::new(ctx.clone(), p.clone(), &pts).unwrap();
+    let size = [640, 360];
+    let draw = |show: Show, preset: Preset| {
+        let mut ui = UiState::new(&p);
+        ui.options.show = show;
+        ui.options.colour_by = ColourBy::None;
+        ui.options.container = false;
+        ui.options.surface = preset;
+        let mut producer = SurfaceView::new(&p);
+        producer.update(Some((&solver, 0)), show.surfels(), preset, None).unwrap();
+        let (surfels, droplets) = (producer.surfels(), producer.droplets());
+        let frame = Frame {
+            particles: solver.particles(),
+            camera: &ui.camera,
+            angle_deg: 0.0,
+            options: &ui.options,
+            surfels: surfels.as_ref(),
+            droplets: droplets.as_ref(),
+            sensor: None,
+        };
+        let mut r = Renderer::new(&ctx.device, snapshot::FORMAT, &p);
+        snapshot::capture(&ctx, &mut r, &frame, size).unwrap()
+    };
+    let particles = draw(Show::Particles, Preset::Fluid);
+    let background = particles.get_pixel(0, 0).0;
+    let covered = |img: &image::RgbaImage| {
+        img.pixels().filter(|p| p.0.iter().zip(background).any(|(x, y)| x.abs_diff(y) > 24)).count()
+    };
+    let cp = covered(&particles);
+    assert!(cp > 5 * 20, "the particles cover {cp} pixels");
+    for preset in [Preset::Fluid, Preset::Thesis] {
+        let drops = draw(Show::Surfels, preset);
+        let (cd, diff) = (covered(&drops), differing(&drops, &particles));
+        println!("{preset:?}: droplets cover {cd} pixels, the particles {cp}; {diff} differ");
+        assert!(cd.abs_diff(cp) * 20 <= cp && diff * 20 <= cp, "{preset:?}: {cd} vs {cp} pixels, {diff} differ");
+    }
+}

@@ -56,6 +56,7 @@ fn draw(ctx: &Context, params: &Params, solver: &GpuSolver, container: bool) -> 
         angle_deg: params.timeline.at(solver.time()).angle_deg,
         options: &ui.options,
         surfels: None,
+        droplets: None,
         sensor: None,
     };
     snapshot::capture(ctx, &mut r, &f, SIZE).expect("a snapshot")
@@ -203,6 +204,7 @@ fn splats_and_sensor_from_cpu_buffers() {
         angle_deg: 0.0,
         options: &ui.options,
         surfels: Some(&source),
+        droplets: None,
         sensor: None,
     };
     let ring = snapshot::capture(&ctx, &mut r, &frame, SIZE).expect("snapshot");

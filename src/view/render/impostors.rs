@@ -1,13 +1,13 @@
 //! Particles as instanced sphere impostors (shaders/view/impostors.wgsl): four vertices
 //! per particle, no vertex buffers, the particle buffers bound at group 1.
 
-use super::{PipelineContext, PipelineDesc, VIEW_COMMON};
+use super::{PipelineContext, PipelineDesc, VIEW_SPHERE};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
 use crate::gpu::shader::ShaderSource;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "view/impostors.wgsl",
-    includes: &[&VIEW_COMMON],
+    includes: &[&VIEW_SPHERE],
     body: include_str!("../../../shaders/view/impostors.wgsl"),
 };
 

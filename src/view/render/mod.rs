@@ -24,9 +24,17 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const VIEW_COMMON: Include =
     Include { name: "view/common.wgsl", text: include_str!("../../../shaders/view/common.wgsl"), needs: &[] };
 
+/// A lit sphere impostor, which the particles and the spray's droplets share.
+pub const VIEW_SPHERE: Include = Include {
+    name: "view/sphere.wgsl",
+    text: include_str!("../../../shaders/view/sphere.wgsl"),
+    needs: &[&VIEW_COMMON],
+};
+
 /// Every viewer shader, assembled as the compute shaders are (src/gpu/shader.rs), for
 /// the validation tests.
-pub const SHADERS: [ShaderSource; 4] = [impostors::SHADER, container::SHADER, splats::SHADER, sensor::SHADER];
+pub const SHADERS: [ShaderSource; 5] =
+    [impostors::SHADER, container::SHADER, splats::SHADER, splats::DROPLETS, sensor::SHADER];
 
 /// `struct Globals` in shaders/view/common.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -137,6 +145,8 @@ pub struct Frame<'a> {
     pub angle_deg: f64,
     pub options: &'a ViewOptions,
     pub surfels: Option<&'a splats::SurfelSource<'a>>,
+    /// The spray's droplets (drawn with the surfels when the particles are not).
+    pub droplets: Option<&'a splats::SurfelSource<'a>>,
     pub sensor: Option<&'a sensor::SensorSource<'a>>,
 }
 
@@ -284,6 +294,9 @@ impl Renderer {
         }
         if let (true, Some(s)) = (f.options.show.surfels(), f.surfels) {
             self.splats.draw(device, &mut pass, s, f.options.diffuse);
+        }
+        if let (Show::Surfels, Some(d)) = (f.options.show, f.droplets) {
+            self.splats.draw_droplets(device, &mut pass, d);
         }
         if let Some(s) = f.sensor {
             self.sensor.draw(device, queue, &mut pass, s);

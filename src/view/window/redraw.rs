@@ -14,9 +14,12 @@ use std::io::Write as _;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-fn sources<'a>(producer: &'a SurfaceView, ui: &UiState) -> (Option<SurfelSource<'a>>, Option<SensorSource<'a>>) {
+/// The surfels, the droplets and the sensor slice.
+type Sources<'a> = (Option<SurfelSource<'a>>, Option<SurfelSource<'a>>, Option<SensorSource<'a>>);
+
+fn sources<'a>(producer: &'a SurfaceView, ui: &UiState) -> Sources<'a> {
     let sensor = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
-    (producer.surfels(), sensor)
+    (producer.surfels(), producer.droplets(), sensor)
 }
 
 /// What the renderer draws this frame.
@@ -24,6 +27,7 @@ fn frame_of<'a>(
     controller: &'a Controller,
     ui: &'a UiState,
     surfels: Option<&'a SurfelSource<'a>>,
+    droplets: Option<&'a SurfelSource<'a>>,
     sensor: Option<&'a SensorSource<'a>>,
 ) -> Frame<'a> {
     Frame {
@@ -32,6 +36,7 @@ fn frame_of<'a>(
         angle_deg: controller.angle_deg(),
         options: &ui.options,
         surfels,
+        droplets,
         sensor,
     }
 }
@@ -80,8 +85,8 @@ impl App {
         let size = [g.config.width, g.config.height];
         let (device, queue) = (&g.ctx.device, &g.ctx.queue);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        let (surfels, sensor) = sources(&g.producer, &g.ui);
-        let scene = frame_of(&g.controller, &g.ui, surfels.as_ref(), sensor.as_ref());
+        let (surfels, droplets, sensor) = sources(&g.producer, &g.ui);
+        let scene = frame_of(&g.controller, &g.ui, surfels.as_ref(), droplets.as_ref(), sensor.as_ref());
         g.renderer.draw(device, queue, &mut enc, &view, size, &scene);
 
         let mut events = Vec::new();
@@ -152,8 +157,8 @@ impl App {
         };
         let params = g.controller.params().clone();
         let shot = g.shot.get_or_insert_with(|| Renderer::new(&g.ctx.device, snapshot::FORMAT, &params));
-        let (surfels, sensor) = sources(&g.producer, &g.ui);
-        let picture = frame_of(&g.controller, &g.ui, surfels.as_ref(), sensor.as_ref());
+        let (surfels, droplets, sensor) = sources(&g.producer, &g.ui);
+        let picture = frame_of(&g.controller, &g.ui, surfels.as_ref(), droplets.as_ref(), sensor.as_ref());
         let img = snapshot::capture(&g.ctx, shot, &picture, [g.config.width, g.config.height])?;
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
         let path = self.opts.screenshot_dir.join(format!("sphview-{stamp}.png"));
