@@ -80,6 +80,10 @@ pub struct SurfaceArgs {
     /// Template points per particle (1 to 4096).
     #[arg(long, allow_negative_numbers = true, default_value_t = 96, value_parser = bounds::count::<u32>(1..=4096))]
     pub points: u32,
+    /// Spray: a particle with fewer neighbours than this fraction of a resting
+    /// particle's is a droplet, not surface (in [0, 1); 0: none).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.1, value_parser = bounds::half_open(0.0, 1.0))]
+    pub spray: f64,
     /// 2D level curve: cells per side (50 to 500).
     #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = bounds::count::<u32>(50..=500))]
     pub resolution: u32,
@@ -100,6 +104,7 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         iso: a.iso,
         template_points: a.points,
         resolution: a.resolution,
+        spray: a.spray,
         ..Default::default()
     };
     sp.validate()?;
@@ -141,6 +146,11 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         params.h
     )?;
     outln!(
+        "spray      {} particles with fewer than {} neighbours: droplets, not surface",
+        r.droplets,
+        sp.spray_neighbours(params.dim, params.support, params.spacing)
+    )?;
+    outln!(
         "cpu        {what}: {} surfels in {:.2} ms ({} threads)",
         r.surfels.len(),
         r.cpu_seconds * 1e3,
@@ -148,8 +158,9 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     )?;
     if let Some(g) = &r.gpu {
         outln!(
-            "gpu        {what}: {} surfels in {:.2} ms (re-sort + density + extraction; {}), overflow {}",
+            "gpu        {what}: {} surfels and {} droplets in {:.2} ms (re-sort + density + spray + extraction; {}), overflow {}",
             g.surfels.len(),
+            g.droplets,
             g.seconds * 1e3,
             g.device,
             g.overflow

@@ -9,7 +9,7 @@ use crate::gpu::{Context, GpuSolver};
 use crate::sim::params::Params;
 use crate::surface::field::Cloud;
 use crate::surface::reference::{Mesh, Quality, marching_cubes, reference_grid};
-use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres};
+use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -17,6 +17,8 @@ use std::time::Instant;
 #[derive(Clone, Debug)]
 pub struct GpuRun {
     pub surfels: Vec<Surfel>,
+    /// The spray's droplets.
+    pub droplets: usize,
     /// Seconds for the passes (re-sort, density, extraction), best of `repeats`.
     pub seconds: f64,
     pub overflow: u32,
@@ -26,6 +28,8 @@ pub struct GpuRun {
 #[derive(Clone, Debug)]
 pub struct Report {
     pub surfels: Vec<Surfel>,
+    /// Spray particles drawn as droplets, not surfels (CPU).
+    pub droplets: usize,
     /// Seconds for the CPU extraction (density included), best of `repeats`.
     pub cpu_seconds: f64,
     pub gpu: Option<GpuRun>,
@@ -94,10 +98,12 @@ fn best_of<T>(repeats: u32, mut f: impl FnMut() -> Result<T, StudyError>) -> Res
     Ok((out.expect("at least one repeat"), best))
 }
 
-/// The CPU surfels of `pos` (3D: marching spheres, 2D: the level curve).
-pub fn cpu_surfels(p: &Params, sp: &SurfaceParams, pos: &[[f32; 3]]) -> Result<Vec<Surfel>, SurfaceError> {
+/// The CPU surfels of `pos` (3D: marching spheres, 2D: the level curve) and the number
+/// of droplets.
+pub fn cpu_surfels(p: &Params, sp: &SurfaceParams, pos: &[[f32; 3]]) -> Result<(Vec<Surfel>, usize), SurfaceError> {
     let cloud = Cloud::<f32>::new(p, sp, pos);
-    if p.dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) }
+    let surfels = if p.dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) }?;
+    Ok((surfels, spray::extract(&cloud).len()))
 }
 
 /// The GPU surfels of `pos`: one run to warm up, then the best of `repeats`.
@@ -115,6 +121,7 @@ pub fn gpu_surfels(
     let ((), seconds) = best_of(repeats, || Ok(passes.run(&solver)?))?;
     Ok(GpuRun {
         surfels: passes.read_surfels(&ctx)?,
+        droplets: passes.read_droplets(&ctx)?.len(),
         seconds,
         overflow: passes.overflow(&ctx)?,
         device: ctx.describe(),
@@ -150,7 +157,7 @@ pub fn analyse(
         let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
         reference_grid(bounds, p.support, cell, pos.iter().map(|q| q.map(f64::from)))?;
     }
-    let (surfels, cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
+    let ((surfels, droplets), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;
     let iso = reference_level(sp);
     let (mesh, quality) = match cell {
@@ -167,5 +174,5 @@ pub fn analyse(
         Some(cell) if with_splashsurf && p.dim == 3 => Some(splashsurf(p, pos, cell, &surfels)?),
         _ => None,
     };
-    Ok(Report { surfels, cpu_seconds, gpu, mesh, quality, iso, cell: cell.unwrap_or(0.0), splashsurf })
+    Ok(Report { surfels, droplets, cpu_seconds, gpu, mesh, quality, iso, cell: cell.unwrap_or(0.0), splashsurf })
 }
