@@ -37,6 +37,12 @@ fn keys_change_the_view_or_send_events() {
     assert_eq!(ui.options.show, Show::Surfels);
     assert!(press(&mut ui, &p, &st, ch("b")).is_empty());
     assert!(!ui.options.container);
+    // The fluid surface by default; t swaps to the thesis's and back.
+    assert_eq!(ui.options.surface, sphview::surface::Preset::Fluid);
+    assert!(press(&mut ui, &p, &st, ch("t")).is_empty());
+    assert_eq!(ui.options.surface, sphview::surface::Preset::Thesis);
+    press(&mut ui, &p, &st, ch("t"));
+    assert_eq!(ui.options.surface, sphview::surface::Preset::Fluid);
     let before = ui.options.colour_by;
     press(&mut ui, &p, &st, ch("q"));
     assert_ne!(ui.options.colour_by, before);
