@@ -9,7 +9,7 @@ use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::reference::{Quality, marching_cubes};
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{FieldKind, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres};
+use sphview::surface::{FieldKind, Preset, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
 
 const CENTRE: [f64; 3] = [0.5; 3];
 
@@ -42,9 +42,9 @@ fn outward_share(surf: &[Surfel]) -> f64 {
 }
 
 #[test]
-fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
+fn thesis_ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
     let (p, pts) = shell_ball(0.3, 0.05);
-    let sp = SurfaceParams::default();
+    let sp = SurfaceParams::thesis();
     let cloud = Cloud::<f64>::new(&p, &sp, &pts);
     let surf = spheres::extract(&cloud, &sp).unwrap();
     assert!(surf.len() > 1000, "{} surfels", surf.len());
@@ -68,11 +68,11 @@ fn ball_surfels_sit_on_the_level_set_face_out_and_cover_the_reference() {
 #[test]
 fn refinement_brings_surfels_closer_to_the_reference_surface() {
     let (p, pts) = points(&ball(0.2));
-    let cloud = Cloud::<f64>::new(&p, &SurfaceParams::default(), &pts);
+    let cloud = Cloud::<f64>::new(&p, &SurfaceParams::thesis(), &pts);
     for (refine, iso) in [(Refine::Descent, 0.001), (Refine::Newton, 0.05)] {
         let mesh = marching_cubes(&cloud, FieldKind::Colour, iso, p.support / 8.0).unwrap();
         let distance = |steps| {
-            let sp = SurfaceParams { refine, iso, descent_steps: steps, ..Default::default() };
+            let sp = SurfaceParams { refine, iso, descent_steps: steps, ..SurfaceParams::thesis() };
             Quality::measure(&mesh, &spheres::extract(&cloud, &sp).unwrap(), p.h).mean_distance
         };
         let (before, after) = (distance(0), distance(3));
@@ -84,7 +84,8 @@ fn refinement_brings_surfels_closer_to_the_reference_surface() {
 #[test]
 fn zhu_bridson_surfels_sit_on_its_zero_level_and_face_out() {
     let (p, pts) = shell_ball(0.2, 0.05);
-    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let sp = SurfaceParams::default();
+    assert_eq!(sp.field, FieldKind::ZhuBridson, "the default surface is where the fluid ends");
     let cloud = Cloud::<f64>::new(&p, &sp, &pts);
     let surf = spheres::extract(&cloud, &sp).unwrap();
     let mesh = marching_cubes(&cloud, FieldKind::ZhuBridson, 0.0, p.support / 8.0).unwrap();
@@ -253,10 +254,77 @@ fn zhu_bridson_surfels_agree_with_splashsurf_on_a_ball() {
     // An independent implementation (splashsurf_lib: its own SPH density, level 0.6 ρ0)
     // must find the same ball where the Zhu–Bridson zero level is.
     let (p, pts) = points(&ball(0.2));
-    let sp = SurfaceParams { field: FieldKind::ZhuBridson, ..Default::default() };
+    let sp = SurfaceParams::default();
     let surf = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
     let s = sphview::study::surface::splashsurf(&p, &pts, p.support / 4.0, &surf).unwrap();
     let q = s.agreement;
     println!("splashsurf: {} triangles in {:.3} s; {q:?}", s.mesh.triangles.len(), s.seconds);
     assert!(q.mean_distance < 0.1 && q.coverage > 0.95, "{q:?}");
+}
+
+#[test]
+fn the_default_surface_is_where_the_water_ball_ends() {
+    // Issue 19's acceptance figures on its ball (33 552 particles, support 2.6 spacings):
+    // the default surfels agree with splashsurf_lib's mesh to a mean ≤ 0.1 h and a max
+    // ≤ 0.3 h with ≥ 95 % coverage, and the level they follow (its marching-cubes
+    // reference) has the area of the particles' ball (radius 0.5 + half a spacing) within 3 %.
+    let (p, pts) = points(&water_ball());
+    assert_eq!(pts.len(), 33_552);
+    let sp = SurfaceParams::default();
+    let cloud = Cloud::<f32>::new(&p, &sp, &pts);
+    let surf = spheres::extract(&cloud, &sp).unwrap();
+    let cell = p.support / 8.0;
+    let s = sphview::study::surface::splashsurf(&p, &pts, cell, &surf).unwrap();
+    let q = s.agreement;
+    let mesh = marching_cubes(&Cloud::<f64>::new(&p, &sp, &pts), sp.field, 0.0, cell).unwrap();
+    let area = Quality::measure(&mesh, &surf, p.h).mesh_area;
+    let ball = 4.0 * std::f64::consts::PI * (0.5 + 0.5 * p.spacing).powi(2);
+    println!("{} surfels; against splashsurf_lib {q:?}; area {area:.4} m² (particles' ball {ball:.4} m²)", surf.len());
+    assert!(q.mean_distance <= 0.1 && q.max_distance <= 0.3 && q.coverage >= 0.95, "{q:?}");
+    assert!((area / ball - 1.0).abs() <= 0.03, "area {area} m², the particles' ball {ball} m²");
+    // The thesis's surface is the inflated one, 1.6 h out: it fails the same figures.
+    let thesis = SurfaceParams::thesis();
+    let far = spheres::extract(&Cloud::<f32>::new(&p, &thesis, &pts), &thesis).unwrap();
+    let t = Quality::measure(&s.mesh, &far, p.h);
+    println!("thesis surface against splashsurf_lib: {t:?}");
+    assert!(t.mean_distance > 1.0, "{t:?}");
+}
+
+#[test]
+fn an_isolated_particle_is_one_droplet_with_no_surfels_around_it() {
+    // docs/surface.md, "Spray": below the threshold a particle is a droplet of its own
+    // radius; the fields leave it out, so neither its template nor its neighbours'
+    // wrap it in a sphere of surfels (one support and more across without the rule).
+    for (dim, (p, pts, lone)) in [(3, ball_and_drop()), (2, layer_and_drop())] {
+        for preset in [Preset::Fluid, Preset::Thesis] {
+            let sp = SurfaceParams { resolution: 100, ..preset.params() };
+            let extract = |sp: &SurfaceParams| {
+                let cloud = Cloud::<f32>::new(&p, sp, &pts);
+                let surf = if dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) };
+                (surf.unwrap(), spray::extract(&cloud))
+            };
+            let (surf, drops) = extract(&sp);
+            assert_eq!(drops.len(), 1, "{dim}D {preset:?}: {drops:?}");
+            let d = drops[0];
+            assert_eq!((d.pos, d.value), (pts[lone], 0.0), "{dim}D {preset:?}");
+            assert!((f64::from(d.radius) - 0.5 * p.spacing).abs() < 1e-7, "{d:?}");
+            assert!(surf.len() > 20, "{dim}D {preset:?}: the fluid keeps its surface ({})", surf.len());
+            assert_eq!(within(&surf, pts[lone], 1.5 * p.support), 0, "{dim}D {preset:?}: surfels around the drop");
+            // Without the rule the drop is wrapped in surfels.
+            let (bare, none) = extract(&SurfaceParams { spray: 0.0, ..sp });
+            assert!(none.is_empty() && within(&bare, pts[lone], 1.5 * p.support) > 0, "{dim}D {preset:?}");
+        }
+    }
+}
+
+#[test]
+fn the_spray_threshold_is_a_tenth_of_a_resting_neighbourhood() {
+    let sp = SurfaceParams::default();
+    // Cubic B-spline at h = 1.3 spacings (support 2.6): 72.6 neighbours at rest → 8.
+    assert_eq!(sp.spray_neighbours(3, 2.6, 1.0), 8);
+    // Müller at h = 2 spacings (support 2): 32.5 → 4; in 2D 11.6 → 2.
+    assert_eq!(sp.spray_neighbours(3, 2.0, 1.0), 4);
+    assert_eq!(sp.spray_neighbours(2, 2.0, 1.0), 2);
+    assert_eq!(SurfaceParams { spray: 0.0, ..sp }.spray_neighbours(3, 2.6, 1.0), 0);
+    assert!(SurfaceParams { spray: 1.5, ..sp }.validate().is_err());
 }

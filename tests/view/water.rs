@@ -56,6 +56,7 @@ fn draw(ctx: &Context, params: &Params, s: &State, show: Show, container: bool, 
         angle_deg: 0.0,
         options: &ui.options,
         surfels: None,
+        droplets: None,
         sensor: None,
     };
     snapshot::capture(ctx, &mut r, &f, SIZE).expect("a snapshot")

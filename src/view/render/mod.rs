@@ -15,6 +15,7 @@ use crate::gpu::particles::{ParticleBinding, ParticleLayout};
 use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
+use crate::surface::Preset;
 use encase::ShaderType;
 use glam::Vec3;
 
@@ -24,10 +25,24 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const VIEW_COMMON: Include =
     Include { name: "view/common.wgsl", text: include_str!("../../../shaders/view/common.wgsl"), needs: &[] };
 
+/// A lit sphere impostor, which the particles and the spray's droplets share.
+pub const VIEW_SPHERE: Include = Include {
+    name: "view/sphere.wgsl",
+    text: include_str!("../../../shaders/view/sphere.wgsl"),
+    needs: &[&VIEW_COMMON],
+};
+
 /// Every viewer shader, assembled as the compute shaders are (src/gpu/shader.rs), for
 /// the validation tests.
-pub const SHADERS: [ShaderSource; 6] =
-    [impostors::SHADER, container::SHADER, splats::SHADER, sensor::SHADER, water::SPLATS, water::SCREEN];
+pub const SHADERS: [ShaderSource; 7] = [
+    impostors::SHADER,
+    container::SHADER,
+    splats::SHADER,
+    splats::DROPLETS,
+    sensor::SHADER,
+    water::SPLATS,
+    water::SCREEN,
+];
 
 /// `struct Globals` in shaders/view/common.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
@@ -112,6 +127,8 @@ pub struct ViewOptions {
     /// Soft-edged, blended surfels instead of opaque ones.
     pub diffuse: bool,
     pub water: water::WaterStyle,
+    /// Which surface the surfels show (docs/surface.md, "Which surface").
+    pub surface: Preset,
 }
 
 impl ViewOptions {
@@ -127,6 +144,7 @@ impl ViewOptions {
             radius: 0.5 * p.spacing as f32,
             diffuse: false,
             water: water::WaterStyle::default(),
+            surface: Preset::Fluid,
         }
     }
 }
@@ -139,6 +157,8 @@ pub struct Frame<'a> {
     pub angle_deg: f64,
     pub options: &'a ViewOptions,
     pub surfels: Option<&'a splats::SurfelSource<'a>>,
+    /// The spray's droplets (drawn with the surfels when the particles are not).
+    pub droplets: Option<&'a splats::SurfelSource<'a>>,
     pub sensor: Option<&'a sensor::SensorSource<'a>>,
 }
 
@@ -291,6 +311,9 @@ impl Renderer {
         }
         if let (true, Some(s)) = (f.options.show.surfels(), f.surfels) {
             self.splats.draw(device, &mut pass, s, f.options.diffuse);
+        }
+        if let (Show::Surfels, Some(d)) = (f.options.show, f.droplets) {
+            self.splats.draw_droplets(device, &mut pass, d);
         }
         if let Some(s) = f.sensor {
             self.sensor.draw(device, queue, &mut pass, s);
