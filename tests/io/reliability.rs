@@ -121,21 +121,9 @@ fn an_interrupted_run_ends_its_file_and_leaves_no_temporaries() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = variant(tmp.path(), "long.toml", "duration = 0.15", "duration = 1000.0");
     let dir = tmp.path().join("run");
-    let child = command()
-        .args(["run", path(&scene), "--out", path(&dir), "--backend", "cpu", "--quiet", "--format", "vtk"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // Wait for a few states, then Ctrl-C.
-    let start = std::time::Instant::now();
-    while !dir.join("state_000002.vtk").exists() {
-        assert!(start.elapsed().as_secs() < 60, "the run stores no states");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let kill = Command::new("sh").args(["-c", &format!("kill -INT {}", child.id())]).status().unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
+    let args = ["run", path(&scene), "--out", path(&dir), "--backend", "cpu", "--quiet", "--format", "vtk"];
+    let out = signal_when(&args, &dir.join("state_000002.vtk"), "INT");
     assert_clean_failure(&out, "interrupted at t =");
     let run = run_file::read(&dir.join(run_file::FILE_NAME)).unwrap();
     assert_eq!(run.damage, None);
