@@ -7,7 +7,7 @@ use sphview::gpu::GpuSolver;
 use sphview::scene::Scene;
 use sphview::scene::init;
 use sphview::sim::cpu::CpuSolver;
-use sphview::sim::health::energy::{eos_energy, lowest_potential};
+use sphview::sim::health::energy::{EosEnergy, lowest_potential};
 use sphview::sim::health::rules::{
     CAPPED_STEPS, CFL_FACTOR, CFL_TIME, CLAMP_SHARE, CLAMP_TIME, ENERGY_GROWTH, Rule, Rules,
 };
@@ -76,7 +76,8 @@ fn the_cpu_summary_finds_the_first_offender_by_id() {
     let heights = [0.0, 0.0, 1.0, -0.1f64];
     let pe = p.mass * 9.81 * heights.iter().sum::<f64>();
     assert!((s.potential_energy - pe).abs() < 1e-6 * pe.abs(), "{} vs {pe}", s.potential_energy);
-    let u: f64 = [1.0, 0.0, 1.01, 0.9].iter().map(|&x| p.mass * eos_energy(&p, x * p.rest_density)).sum();
+    let e = EosEnergy::of(&p);
+    let u: f64 = [1.0, 0.0, 1.01, 0.9].iter().map(|&x| p.mass * e.at(x * p.rest_density)).sum();
     assert!(u > 0.0 && (s.internal_energy - u).abs() < 1e-4 * u, "{} vs {u}", s.internal_energy);
 }
 

@@ -9,13 +9,9 @@ use crate::sim::params::Params;
 
 /// e(ρ) = ∫ from ρ0 to ρ of p(ρ')/ρ'² dρ', J/kg: the work the equation of state stores
 /// in one kilogram compressed (or stretched) to ρ; ≥ 0, zero at ρ0, zero below ρ0 when
-/// negative pressure is clamped, zero for DFSPH (which holds the density). Written in
-/// x = ρ/ρ0 as the GPU's `health.wgsl` writes it.
-pub fn eos_energy(p: &Params, rho: f64) -> f64 {
-    EosEnergy::of(p).at(rho)
-}
-
-/// [`eos_energy`] resolved once for a scene (the health check sums it every step).
+/// negative pressure is clamped, zero for DFSPH (which holds the density). Resolved once
+/// for a scene (the health check sums it every step) and written in x = ρ/ρ0 as the
+/// GPU's `health.wgsl` writes it.
 #[derive(Clone, Debug)]
 pub struct EosEnergy {
     rho0: f64,

@@ -45,7 +45,7 @@ pub struct Summary {
     pub at_cap: u32,
     /// −m Σ g·(x − c) over the finite particles, c the container's centre, J.
     pub potential_energy: f64,
-    /// Σ m e(ρ) over the finite particles ([`energy::eos_energy`]) with the densities
+    /// Σ m e(ρ) over the finite particles ([`energy::EosEnergy`]) with the densities
     /// of the last density pass (0 before the first), J.
     pub internal_energy: f64,
     /// DFSPH: the step's density solve ended at its iteration cap above tolerance.
