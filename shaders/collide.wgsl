@@ -39,7 +39,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     sim.wall_factor = g.a.w;
     sim.dt = g.v.w;
     let c = intersect(sim, g.a.xyz, g.a.xyz + g.v.xyz * sim.dt);
-    let m = advance(sim, g.a.xyz, g.v.xyz);
+    let m = advance(sim, g.a.xyz, g.v.xyz, sim.dt);
     outcomes[i] = Collision(vec4<f32>(c.point, select(0.0, 1.0, c.hit)), vec4<f32>(c.normal, 0.0),
                           vec4<f32>(m.pos, 0.0), vec4<f32>(m.vel, 0.0));
 }

@@ -25,6 +25,9 @@ const CORNER_N: u32 = 16u;
 // (integrate); 0 leaves that code out of the pipeline.
 override CENTRAL_FORCE: u32 = 1u;
 override FRICTION: u32 = 1u;
+// 1: the incompressible solver (dfsph.wgsl, advect.wgsl); its walls, when they count,
+// are the fluid's mirror images (ghosts.wgsl), not the wall tables.
+override DFSPH: u32 = 0u;
 
 const WG: u32 = 256u;
 // Stands in for ±∞ in the interval arithmetic (WGSL has no infinity literal).
@@ -62,6 +65,14 @@ struct Sim {
     v_max: f32,
     wall_factor: f32,
     central_eps: f32,
+    // DFSPH (zeros otherwise): x, y: the density and divergence tolerances (relative),
+    // z: the relaxation ω, w: the floor of α's denominator.
+    dfsph_error: vec4<f32>,
+    // x: cfl · spacing, y: dt_min, z: dt_max, w: the closest a particle comes to a face.
+    dfsph_step: vec4<f32>,
+    max_iterations: u32,
+    // Fewer neighbours (images included): no divergence source.
+    min_neighbours: u32,
 }
 
 // The timeline's values for one step, evaluated on the CPU (one entry per step of a
@@ -77,6 +88,32 @@ struct Step {
     friction_on: u32,
     // The step's slot in the health log (health.wgsl).
     slot: u32,
+    // DFSPH: the time the step lands on when it is near, hi + lo; hi < 0: none.
+    until_hi: f32,
+    until_lo: f32,
+}
+
+// DFSPH: the clock and the running solve's state, on the GPU so that no step waits
+// for a readback (written by dfsph.wgsl and advect.wgsl, read by health.wgsl).
+struct Control {
+    // The rounds' indirect dispatch arguments while a solve runs (dfsph.wgsl `args`).
+    full: vec4<u32>,
+    dt: f32,
+    // The last step's dt (the divergence solve's: it corrects the velocities that step left).
+    dt_last: f32,
+    // The simulated time, hi + lo.
+    time_hi: f32,
+    time_lo: f32,
+    // 1: this step lands on the Step's `until`.
+    land: u32,
+    iterations: u32,
+    done: u32,
+    div_iterations: u32,
+    div_error: f32,
+    dens_iterations: u32,
+    dens_error: f32,
+    // Bit 0: the divergence solve reached its cap; bit 1: the density solve.
+    capped: u32,
 }
 
 // Dispatches beyond 65 535 workgroups are split over y; this is the flat index.

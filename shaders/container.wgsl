@@ -181,8 +181,8 @@ struct Moved {
     vel: vec3<f32>,
 }
 
-fn advance(sim: Sim, a: vec3<f32>, v: vec3<f32>) -> Moved {
-    let b = a + v * sim.dt;
+fn advance(sim: Sim, a: vec3<f32>, v: vec3<f32>, dt: f32) -> Moved {
+    let b = a + v * dt;
     let c = intersect(sim, a, b);
     if c.hit {
         return Moved(c.point - c.normal * sim.box_inner.w, respond(sim, v, c.normal));

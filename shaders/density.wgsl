@@ -28,8 +28,9 @@
 @group(0) @binding(13) var<storage, read_write> wall_s: array<vec4<f32>>;
 
 // ρ0 Φ at xi, Γ⃗ stored for forces.
+// The incompressible solver's walls are images (dfsph.wgsl `factor`), not tables.
 fn wall_density(i: u32, xi: vec3<f32>) -> f32 {
-    if WALL_DENSITY == 0u {
+    if WALL_DENSITY == 0u || DFSPH != 0u {
         return 0.0;
     }
     let share = wall_share(xi);

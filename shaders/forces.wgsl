@@ -68,8 +68,9 @@ fn pair(o: Own, c: Consts, j: u32, d: vec3<f32>, r2: f32, f: ptr<function, vec3<
 
 // −c (p/ρ²) ρ0 Γ⃗: the mirror-particle pressure force of the walls (wall.wgsl; q: the
 // pressure term).
+// (The incompressible solver's walls push through its solves.)
 fn wall_accel(i: u32, q: f32, rho: f32) -> vec3<f32> {
-    if WALL_DENSITY == 0u {
+    if WALL_DENSITY == 0u || DFSPH != 0u {
         return vec3<f32>(0.0);
     }
     let p_rho2 = select(q / (rho * rho), q, SYMMETRIC_PRESSURE == 1u);

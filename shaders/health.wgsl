@@ -1,6 +1,6 @@
 // Stage `health` (twin: Summary::of in src/sim/health/mod.rs): after every step the
 // particles are reduced to the few numbers the health check needs, into the step's slot
-// of the health log, so a check reads back 40 bytes a step, not the state. Two
+// of the health log, so a check reads back 68 bytes a step, not the state. Two
 // dispatches: `partial`, one workgroup per CHUNK particles (as the CPU twin's chunks),
 // each into its record of `partials`; then `finish`, one workgroup, over the records.
 // Finiteness is tested on the bits: WGSL may assume floats are finite.
@@ -16,6 +16,8 @@
 // max |v|², Σ |v|², particles at the v_max cap (|v| ≥ 0.999 v_max: AT_CAP in
 // src/sim/health/rules.rs), −Σ g·(x − c), Σ e(ρ).
 @group(0) @binding(7) var<storage, read_write> health_log: array<HealthRecord>;
+// DFSPH: the clock and the step's solves, copied into the step's record.
+@group(0) @binding(8) var<storage, read> control: Control;
 
 // Particles per `partial` workgroup (CHUNK in src/sim/health/mod.rs).
 const CHUNK: u32 = 4096u;
@@ -36,12 +38,21 @@ struct HealthRecord {
     cap: u32,
     pe: f32,
     u: f32,
+    // DFSPH (zeros otherwise; `finish` only): the clock after the step and its solves.
+    time_hi: f32,
+    time_lo: f32,
+    dt: f32,
+    div_iterations: u32,
+    dens_iterations: u32,
+    dens_error: f32,
+    capped: u32,
 }
 
 var<workgroup> w: array<HealthRecord, WG>;
 
 fn empty() -> HealthRecord {
-    return HealthRecord(0u, 0xffffffffu, 0u, 0xffffffffu, 0xffffffffu, 0.0, 0.0, 0u, 0.0, 0.0);
+    return HealthRecord(0u, 0xffffffffu, 0u, 0xffffffffu, 0xffffffffu, 0.0, 0.0, 0u, 0.0, 0.0, 0.0, 0.0, 0.0, 0u, 0u,
+                        0.0, 0u);
 }
 
 // a then b: sums add, ids take the lowest, the fastest the lower id on a tie.
@@ -145,6 +156,16 @@ fn finish(@builtin(local_invocation_index) l: u32) {
     }
     reduce(l, r);
     if l == 0u {
-        health_log[step.slot] = w[0];
+        var r = w[0];
+        if DFSPH != 0u {
+            r.time_hi = control.time_hi;
+            r.time_lo = control.time_lo;
+            r.dt = control.dt_last;
+            r.div_iterations = control.div_iterations;
+            r.dens_iterations = control.dens_iterations;
+            r.dens_error = control.dens_error;
+            r.capped = control.capped;
+        }
+        health_log[step.slot] = r;
     }
 }

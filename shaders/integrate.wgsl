@@ -33,7 +33,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             nv = nv * step.friction_keep;
         }
     }
-    let m = advance(sim, x, nv);
+    let m = advance(sim, x, nv, sim.dt);
     pos[i] = vec4<f32>(m.pos, 0.0);
     vel[i] = vec4<f32>(m.vel, 0.0);
     id[i] = id_s[i];

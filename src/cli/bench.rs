@@ -1,6 +1,7 @@
 //! `sphview bench`: steps/s and particle-steps/s of each backend at each size (a 3D
-//! block of water, Müller kernels, h = 2 × spacing), in the same run, the GPU/CPU
-//! ratio, and per-pass GPU times from timestamp queries where the adapter has them.
+//! block of water, Müller kernels, h = 2 × spacing; or a scene file scaled to each
+//! size), in the same run, the GPU/CPU ratio, and per-pass GPU times from timestamp
+//! queries where the adapter has them.
 
 use crate::drive::{start_cpu, start_gpu};
 use crate::gpu::{Context, GpuSolver};
@@ -26,6 +27,10 @@ pub struct BenchArgs {
     /// Seconds of timing per backend and size (at least 2 steps are timed).
     #[arg(long, allow_negative_numbers = true, default_value_t = 2.0, value_parser = super::bounds::closed(1e-3, 3600.0))]
     pub seconds: f64,
+    /// Time this scene, scaled to each size, instead of the block (a DFSPH scene's
+    /// steps vary in dt: steps/s then say less than its run's simulated s per wall s).
+    #[arg(long)]
+    pub scene: Option<std::path::PathBuf>,
 }
 
 /// Steps per second, timing whole submissions of steps for about `seconds`.
@@ -79,10 +84,10 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         "particle-st/s",
         "gpu/cpu",
         limit_head,
-        Plan::of(&Params::new(&block(1000)?)).gpu_passes().join(" ")
+        Plan::of(&Params::new(&sized(a, 1000)?)).gpu_passes().join(" ")
     )?;
     for &size in &a.sizes {
-        let scene = block(size)?;
+        let scene = sized(a, size)?;
         let n = init::particle_count(&scene);
         let mut cpu_rate = None;
         for b in &a.backend {
@@ -113,6 +118,14 @@ pub fn bench(a: &BenchArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The scene timed at about `n` particles: the block, or the scene file scaled.
+fn sized(a: &BenchArgs, n: u64) -> anyhow::Result<crate::scene::Scene> {
+    Ok(match &a.scene {
+        None => block(n)?,
+        Some(path) => crate::scene::Scene::load(path)?.with_particles(n as usize)?,
+    })
 }
 
 /// The measured and, where the card is known, the nominal memory bandwidth, bytes/s.

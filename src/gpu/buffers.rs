@@ -4,8 +4,8 @@
 
 use super::context::{Context, GpuError};
 use super::neighbours;
-use super::params::{Sim, Step};
-use super::shareable::uniform_bytes;
+use super::params::{Control, Sim, Step};
+use super::shareable::{storage_bytes, uniform_bytes};
 use crate::sim::params::Params;
 use crate::sim::wall::WallTable;
 use crate::surface::Surfel;
@@ -57,6 +57,20 @@ pub struct SolverBuffers {
     /// Neighbours (bits 0–15) and list words (16–31) per particle (more words than
     /// `slots / 2`: the list overflowed, and `forces` scans the cells for that particle).
     pub nbr_count: wgpu::Buffer,
+    /// DFSPH (one element each otherwise, bound but unused): α, this round's source
+    /// and stiffness step, the stiffness applied in all (per sorted particle), the
+    /// warm start as the last step left it and re-ordered by scatter, the workgroups'
+    /// partial sums, and the clock with the running solve's state.
+    pub alpha: wgpu::Buffer,
+    pub source: wgpu::Buffer,
+    pub kappa: wgpu::Buffer,
+    pub total: wgpu::Buffer,
+    pub warm: wgpu::Buffer,
+    pub warm_s: wgpu::Buffer,
+    pub partial: wgpu::Buffer,
+    pub control: wgpu::Buffer,
+    /// The indirect dispatch arguments of the solves' rounds.
+    pub rounds: wgpu::Buffer,
 }
 
 const STORAGE: wgpu::BufferUsages =
@@ -98,6 +112,8 @@ impl SolverBuffers {
             pos4.push([0.0; 4]);
         }
         let ids: Vec<u32> = (0..n.max(1)).collect();
+        let solver_word = if p.dfsph.is_some() { word } else { 4 };
+        let groups = 4 * u64::from(n.div_ceil(super::pipeline::WORKGROUP).max(1));
         // encase's dynamic uniform buffer takes no alignment under WebGPU's least, 32.
         let step_align = u64::from(d.limits().min_uniform_buffer_offset_alignment).max(32);
         let step_size = Step::min_size().get();
@@ -138,6 +154,24 @@ impl SolverBuffers {
             nbr: storage("neighbour lists, first half", list),
             nbr_hi: storage("neighbour lists, second half", list),
             nbr_count: storage("neighbour counts", word),
+            alpha: storage("dfsph alpha", solver_word),
+            source: storage("dfsph source", solver_word),
+            kappa: storage("dfsph stiffness step", solver_word),
+            total: storage("dfsph stiffness applied", solver_word),
+            warm: storage("dfsph warm start", 2 * solver_word),
+            warm_s: storage("dfsph warm start sorted", 2 * solver_word),
+            partial: storage("dfsph partial sums", groups),
+            control: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("dfsph control"),
+                contents: &storage_bytes(&Control::start(p, n)),
+                usage: STORAGE,
+            }),
+            rounds: d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("dfsph rounds' dispatch arguments"),
+                size: 16,
+                usage: STORAGE | wgpu::BufferUsages::INDIRECT,
+                mapped_at_creation: false,
+            }),
         })
     }
 }

@@ -19,10 +19,6 @@ pub enum GpuError {
     Limit { what: String, needed: u64, limit: &'static str, max: u64 },
     #[error("GPU error: {0}")]
     Wgpu(String),
-    #[error(
-        "the GPU solver does not run DFSPH yet (sph.solver = \"dfsph\"): simulate it on the CPU (run --backend cpu --out DIR) and view the stored run"
-    )]
-    Unsupported,
     #[error(transparent)]
     Surface(#[from] crate::surface::SurfaceError),
 }

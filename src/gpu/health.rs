@@ -10,6 +10,7 @@ use super::pipeline::{Bind, bind, pipeline};
 use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
 use super::shareable::read_storage;
 use crate::sim::health::{CHUNK, Summary};
+use encase::ShaderSize;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "health.wgsl",
@@ -18,7 +19,7 @@ pub const SHADER: ShaderSource = ShaderSource {
 };
 
 /// Bytes of one record.
-const RECORD: u64 = 40;
+const RECORD: u64 = HealthRecord::SHADER_SIZE.get();
 /// Slots for steps; one more, [`HealthPass::NOW`], for a summary asked for between steps.
 pub const SLOTS: u32 = 1024;
 
@@ -62,6 +63,7 @@ impl HealthPass {
                 Read(&b.density),
                 ReadWrite(&partials),
                 ReadWrite(&log),
+                Read(&b.control),
             ],
         );
         Self {
@@ -84,15 +86,12 @@ impl HealthPass {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
-    /// Reads back slots `0..count`, the summaries of steps `first + 1 ..= first + count`
-    /// (times from `dt`).
-    pub fn read(&self, ctx: &Context, count: u32, first: u64, at: Reading) -> Result<Vec<Summary>, GpuError> {
+    /// Reads back slots `0..count`, the records of the steps since the last read.
+    pub fn read(&self, ctx: &Context, count: u32) -> Result<Vec<HealthRecord>, GpuError> {
         if count == 0 {
             return Ok(Vec::new());
         }
-        let raw = ctx.read(&self.log, 0, RECORD * u64::from(count))?;
-        let records: Vec<HealthRecord> = read_storage(&raw);
-        Ok(records.iter().zip(first + 1..).map(|(r, step)| at.summary(r, step, step as f64 * at.dt)).collect())
+        Ok(read_storage(&ctx.read(&self.log, 0, RECORD * u64::from(count))?))
     }
 
     /// Reads back the slot [`Self::NOW`], written by a pass the caller submitted.
@@ -109,10 +108,17 @@ pub struct Reading {
     pub particles: u32,
     pub mass: f64,
     pub dt: f64,
+    /// The time is the GPU clock's (DFSPH), not step × dt.
+    pub clock: bool,
 }
 
 impl Reading {
-    fn summary(&self, r: &HealthRecord, step: u64, time: f64) -> Summary {
+    /// The time after `step`, whose record is `r`.
+    pub fn time(&self, r: &HealthRecord, step: u64) -> f64 {
+        if self.clock { f64::from(r.time_hi) + f64::from(r.time_lo) } else { step as f64 * self.dt }
+    }
+
+    pub fn summary(&self, r: &HealthRecord, step: u64, time: f64) -> Summary {
         Summary {
             step,
             time,
@@ -127,7 +133,7 @@ impl Reading {
             at_cap: r.cap,
             potential_energy: self.mass * f64::from(r.pe),
             internal_energy: self.mass * f64::from(r.u),
-            density_capped: false,
+            density_capped: r.capped & 2 != 0,
         }
     }
 }

@@ -1,15 +1,19 @@
 //! The GPU compute path (wgpu/WGSL): the same stages as the CPU reference — `grid`
-//! (cell index + count, `prefix_sum`, `scatter`), `density`, `forces`, `integrate` —
+//! (cell index + count, `prefix_sum`, `scatter`), `density`, `forces`, `integrate`, and
+//! the incompressible solver's `factor`, `divergence`, `time_step`, `predict`,
+//! `pressure`, `advect` —
 //! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
 //! constants, many steps per submission. The stages import the buffers (`buffers`),
 //! the shader assembly (`shader`) and the pass plumbing (`pipeline`), never this file.
 
+pub mod advect;
 pub mod append;
 pub mod buffers;
 pub mod collide;
 pub mod context;
 pub mod curve;
 pub mod density;
+pub mod dfsph;
 pub mod forces;
 pub mod grid;
 pub mod health;
@@ -34,7 +38,7 @@ pub use solver::GpuSolver;
 
 /// Every compute shader (the stages' and the collision test hook's), for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 14] = [
+pub const SHADERS: [ShaderSource; 16] = [
     grid::SHADER,
     prefix_sum::SHADER,
     prefix_sum::SHADER_SUBGROUPS,
@@ -43,6 +47,8 @@ pub const SHADERS: [ShaderSource; 14] = [
     density::SHADER_SUBGROUPS,
     forces::SHADER,
     integrate::SHADER,
+    dfsph::SHADER,
+    advect::SHADER,
     collide::SHADER,
     health::SHADER,
     spheres::SHADER,

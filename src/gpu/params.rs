@@ -38,6 +38,12 @@ pub struct Sim {
     pub v_max: f32,
     pub wall_factor: f32,
     pub central_eps: f32,
+    /// DFSPH (zeros otherwise): the density and divergence tolerances, ω, α's floor.
+    pub dfsph_error: Vec4<f32>,
+    /// DFSPH: cfl · spacing, dt_min, dt_max, the closest a particle comes to a face.
+    pub dfsph_step: Vec4<f32>,
+    pub max_iterations: u32,
+    pub min_neighbours: u32,
 }
 
 /// `struct Step` in common.wgsl: the timeline's values for one step.
@@ -50,6 +56,31 @@ pub struct Step {
     pub central_on: u32,
     pub friction_on: u32,
     pub slot: u32,
+    /// DFSPH: the time a step lands on when it is near (hi + lo, f32 each); hi < 0: none.
+    pub until_hi: f32,
+    pub until_lo: f32,
+}
+
+/// `struct Control` in common.wgsl: the incompressible solver's clock and the state of
+/// its running solve, kept on the GPU (written by dfsph.wgsl and advect.wgsl).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct Control {
+    /// The rounds' indirect dispatch arguments while a solve runs.
+    pub full: Vec4<u32>,
+    pub dt: f32,
+    pub dt_last: f32,
+    pub time_hi: f32,
+    pub time_lo: f32,
+    /// The step lands on `until`.
+    pub land: u32,
+    pub iterations: u32,
+    pub done: u32,
+    pub div_iterations: u32,
+    pub div_error: f32,
+    pub dens_iterations: u32,
+    pub dens_error: f32,
+    /// Bit 0: the divergence solve reached its cap; bit 1: the density solve.
+    pub capped: u32,
 }
 
 /// `struct ScanLevel` in prefix_sum.wgsl.
@@ -103,7 +134,36 @@ impl Sim {
             v_max: p.v_max.map_or(-1.0, |v| v as f32),
             wall_factor: p.wall_factor as f32,
             central_eps: (p.h as f32) * 1e-3,
+            ..Self::dfsph(p)
         }
+    }
+}
+
+impl Sim {
+    /// The DFSPH members, as `Consts<f32>` has them.
+    fn dfsph(p: &Params) -> Self {
+        let Some(d) = crate::sim::cpu::Consts::<f32>::new(p).dfsph else { return Self::default() };
+        Self {
+            dfsph_error: Vec4([d.density_error, d.divergence_error, d.relaxation, d.eps]),
+            dfsph_step: Vec4([
+                (d.cfl * d.spacing) as f32,
+                d.dt_min as f32,
+                d.dt_max as f32,
+                (d.spacing * crate::sim::cpu::advect::GAP) as f32,
+            ]),
+            max_iterations: d.max_iterations,
+            min_neighbours: d.min_neighbours as u32,
+            ..Self::default()
+        }
+    }
+}
+
+impl Control {
+    /// Before the first step: no time, the scene's dt for the first divergence solve,
+    /// and the particles' workgroups for the iteration passes.
+    pub fn start(p: &Params, n: u32) -> Self {
+        let (x, y) = super::pipeline::groups(n);
+        Self { full: Vec4([x, y, 1, 0]), dt_last: p.dt as f32, ..Self::default() }
     }
 }
 
@@ -113,8 +173,12 @@ impl Step {
     pub fn new(p: &Params, env: &Environment, first: bool, slot: u32) -> Self {
         let g = env.gravity;
         let kick = if first { p.dt * 0.5 } else { p.dt };
-        let mut s =
-            Step { gravity: Vec4([g[0] as f32, g[1] as f32, g[2] as f32, kick as f32]), slot, ..Default::default() };
+        let mut s = Step {
+            gravity: Vec4([g[0] as f32, g[1] as f32, g[2] as f32, kick as f32]),
+            slot,
+            until_hi: -1.0,
+            ..Default::default()
+        };
         if let Some(c) = env.central {
             s.central = Vec4([c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.radius as f32]);
             s.central_accel = c.accel as f32;
@@ -123,6 +187,12 @@ impl Step {
             s.friction_keep = 1.0 - c.friction as f32;
         }
         s
+    }
+
+    /// The same step landing on `until` (s) when it is near (DFSPH).
+    pub fn until(self, until: f64) -> Self {
+        let hi = until as f32;
+        Self { until_hi: hi, until_lo: (until - f64::from(hi)) as f32, ..self }
     }
 }
 
@@ -140,6 +210,14 @@ pub struct HealthRecord {
     pub cap: u32,
     pub pe: f32,
     pub u: f32,
+    /// DFSPH (zeros otherwise): the clock after the step and its solves (as `Control`).
+    pub time_hi: f32,
+    pub time_lo: f32,
+    pub dt: f32,
+    pub div_iterations: u32,
+    pub dens_iterations: u32,
+    pub dens_error: f32,
+    pub capped: u32,
 }
 
 /// `struct Surf` in shaders/field.wgsl: the marching-spheres and level-curve constants.

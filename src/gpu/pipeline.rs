@@ -84,10 +84,22 @@ pub fn pipeline(
     spec: Specialisation,
     bgl: &wgpu::BindGroupLayout,
 ) -> wgpu::ComputePipeline {
+    pipeline_groups(ctx, src, entry, spec, &[bgl])
+}
+
+/// The same with bind groups 0, 1, … laid out by `bgls`.
+pub fn pipeline_groups(
+    ctx: &Context,
+    src: &ShaderSource,
+    entry: &str,
+    spec: Specialisation,
+    bgls: &[&wgpu::BindGroupLayout],
+) -> wgpu::ComputePipeline {
     let label = format!("{}:{entry}", src.name);
+    let groups: Vec<Option<&wgpu::BindGroupLayout>> = bgls.iter().map(|&b| Some(b)).collect();
     let layout = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(&label),
-        bind_group_layouts: &[Some(bgl)],
+        bind_group_layouts: &groups,
         immediate_size: 0,
     });
     let text = src.text();

@@ -1,5 +1,5 @@
 //! Stage `grid`, part 2 (shaders/scatter.wgsl): reorder positions, velocities, ids
-//! and cells into cell order.
+//! and cells (and DFSPH's warm start) into cell order.
 
 use super::buffers::SolverBuffers;
 use super::context::Context;
@@ -33,6 +33,8 @@ impl ScatterPass {
                 ReadWrite(&b.vel_s),
                 ReadWrite(&b.id_s),
                 ReadWrite(&b.cell_s),
+                Read(&b.warm),
+                ReadWrite(&b.warm_s),
             ],
         );
         Self { pipe: pipeline(ctx, &SHADER, "main", spec, &bgl), bg, n: b.n }

@@ -26,6 +26,9 @@ pub const CONTAINER: Include =
     Include { name: "container.wgsl", text: include_str!("../../shaders/container.wgsl"), needs: &[&COMMON] };
 pub const NEIGHBOURS: Include =
     Include { name: "neighbours.wgsl", text: include_str!("../../shaders/neighbours.wgsl"), needs: &[&COMMON] };
+/// The incompressible solver's walls as mirror images.
+pub const GHOSTS: Include =
+    Include { name: "ghosts.wgsl", text: include_str!("../../shaders/ghosts.wgsl"), needs: &[&COMMON] };
 pub const WALL: Include =
     Include { name: "wall.wgsl", text: include_str!("../../shaders/wall.wgsl"), needs: &[&COMMON, &CONTAINER] };
 pub const FIELD: Include =
@@ -112,6 +115,7 @@ impl Specialisation {
             v_max: false,
             symmetric_pressure: false,
             wall_density: false,
+            dfsph: false,
         };
         Self { features, neighbour_slots: 0 }
     }
@@ -130,6 +134,7 @@ impl Specialisation {
             ("FRICTION", flag(f.friction)),
             ("SYMMETRIC_PRESSURE", flag(f.symmetric_pressure)),
             ("WALL_DENSITY", flag(f.wall_density)),
+            ("DFSPH", flag(f.dfsph)),
             ("NEIGHBOUR_SLOTS", f64::from(self.neighbour_slots)),
         ];
         all.into_iter().filter(|(name, _)| src.contains(&format!("override {name}:"))).collect()

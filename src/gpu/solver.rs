@@ -4,9 +4,11 @@
 //! uniform buffer, one entry per step at a dynamic offset, so nothing is read back
 //! between steps.
 
+use super::advect::AdvectPass;
 use super::buffers::SolverBuffers;
 use super::context::{Context, GpuError};
 use super::density::DensityPass;
+use super::dfsph::{DfsphPass, Kind};
 use super::forces::ForcesPass;
 use super::grid::GridPass;
 use super::health::{self, HealthPass, Reading};
@@ -16,6 +18,9 @@ use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::shader::Specialisation;
+use crate::scene::Viscosity;
+use crate::sim::cpu::Totals;
+use crate::sim::cpu::dfsph::Solve;
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::Summary;
 use crate::sim::health::log::HealthLog;
@@ -72,6 +77,8 @@ pub struct GpuSolver {
     density: DensityPass,
     forces: ForcesPass,
     integrate: IntegratePass,
+    /// The incompressible solver's passes (DFSPH scenes).
+    dfsph: Option<(DfsphPass, AdvectPass)>,
     health: HealthPass,
     timer: Option<Timer>,
     binding: ParticleBinding,
@@ -85,6 +92,11 @@ pub struct GpuSolver {
     log_used: u32,
     log_from: u64,
     pending: HealthLog,
+    /// DFSPH: the last step's dt as read back (the timeline's times of the steps
+    /// encoded next are estimated from it), the run's solves and those at the cap.
+    dt_last: f64,
+    totals: Totals,
+    capped: u64,
 }
 
 impl GpuSolver {
@@ -104,9 +116,6 @@ impl GpuSolver {
     }
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
-        if params.dfsph.is_some() {
-            return Err(GpuError::Unsupported);
-        }
         let buffers = SolverBuffers::new(&ctx, &params, points, slots)?;
         let spec = Specialisation { neighbour_slots: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -117,10 +126,19 @@ impl GpuSolver {
         let forces = ForcesPass::new(&ctx, spec, &buffers);
         let integrate = IntegratePass::new(&ctx, spec, &buffers);
         let health = HealthPass::new(&ctx, spec, &buffers);
+        let dfsph = params.dfsph.as_ref().map(|d| {
+            let viscous_walls =
+                params.wall_density && matches!(params.viscosity, Viscosity::Laplacian { mu } if mu != 0.0);
+            (
+                DfsphPass::new(&ctx, spec, &buffers, d.max_iterations, viscous_walls),
+                AdvectPass::new(&ctx, spec, &buffers),
+            )
+        });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Wgpu(e.to_string()));
         }
         let passes = Plan::of(&params).gpu_pass_sequence();
+        let params_dt = params.dt;
         let timer = ctx.timestamps.then(|| {
             let count = 2 * passes.len() as u32;
             Timer {
@@ -154,6 +172,7 @@ impl GpuSolver {
             density,
             forces,
             integrate,
+            dfsph,
             health,
             timer,
             binding,
@@ -164,6 +183,9 @@ impl GpuSolver {
             log_used: 0,
             log_from: 0,
             pending: HealthLog::default(),
+            dt_last: params_dt,
+            totals: Totals::default(),
+            capped: 0,
         })
     }
 
@@ -192,6 +214,12 @@ impl GpuSolver {
         self.scatter.encode(&mut pass);
     }
 
+    /// DFSPH: the steps read back so far, their dt and both solves' iterations, and the
+    /// solves that reached the cap (the CPU twin's `Solves::totals` and `capped`).
+    pub fn solves(&self) -> (Totals, u64) {
+        (self.totals, self.capped)
+    }
+
     pub fn cell_count(&self) -> u32 {
         self.buffers.cells
     }
@@ -201,21 +229,31 @@ impl GpuSolver {
         &self.passes
     }
 
+    /// The time step `step` starts at: step × dt, or for DFSPH (whose clock is on the
+    /// GPU) estimated from the time and dt read back last.
+    fn start_of(&self, step: u64) -> f64 {
+        if self.dfsph.is_some() {
+            self.time + (step - self.step) as f64 * self.dt_last
+        } else {
+            step as f64 * self.params.dt
+        }
+    }
+
     /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH,
     /// with room for them in the health log) and records their passes, each step's
     /// `health` into its slot, into `enc`, with timestamps when `timed` (then k must
-    /// be 1; the health pass is not timed).
-    fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool) {
+    /// be 1; the health pass is not timed). A DFSPH step lands on `until` when near.
+    fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool, until: Option<f64>) {
         let b = &self.buffers;
         let mut entries = encase::DynamicUniformBuffer::new_with_alignment(Vec::new(), b.step_align);
         let offsets: Vec<u32> = (self.step..self.step + u64::from(k))
             .zip(self.log_used..)
             .map(|(step, slot)| {
-                let env = self.overrides.apply(self.params.timeline.at(step as f64 * self.params.dt));
+                let env = self.overrides.apply(self.params.timeline.at(self.start_of(step)));
+                let entry = Step::new(&self.params, &env, step == 0, slot);
+                let entry = until.map_or(entry, |t| entry.until(t));
                 // Writing into a Vec fails only when it cannot grow.
-                let offset =
-                    entries.write(&Step::new(&self.params, &env, step == 0, slot)).expect("growing the step entries");
-                offset as u32
+                entries.write(&entry).expect("growing the step entries") as u32
             })
             .collect();
         self.ctx.queue.write_buffer(&b.steps, 0, &entries.into_inner());
@@ -236,8 +274,14 @@ impl GpuSolver {
                     GpuPass::PrefixSum => self.scan.encode(&mut pass),
                     GpuPass::Scatter => self.scatter.encode(&mut pass),
                     GpuPass::Density => self.density.encode(&mut pass),
-                    GpuPass::Forces => self.forces.encode(&mut pass, offset),
+                    GpuPass::Forces => {
+                        self.forces.encode(&mut pass, offset);
+                        if let Some((d, _)) = &self.dfsph {
+                            d.encode_wall_viscosity(&mut pass);
+                        }
+                    }
                     GpuPass::Integrate => self.integrate.encode(&mut pass, offset),
+                    _ => self.record_dfsph(&mut pass, gpu_pass, offset),
                 }
             }
             let mut pass =
@@ -249,33 +293,83 @@ impl GpuSolver {
         }
     }
 
+    /// The incompressible solver's passes (the plan has them only for its scenes).
+    fn record_dfsph(&self, pass: &mut wgpu::ComputePass<'_>, gpu_pass: GpuPass, offset: u32) {
+        let Some((d, a)) = &self.dfsph else { return };
+        match gpu_pass {
+            GpuPass::Factor => d.encode_factor(pass),
+            GpuPass::Divergence => d.encode_solve(pass, Kind::Divergence),
+            GpuPass::TimeStep => a.encode_time_step(pass, offset),
+            GpuPass::Predict => a.encode_predict(pass, offset),
+            GpuPass::Pressure => d.encode_solve(pass, Kind::Density),
+            GpuPass::Advect => a.encode_advect(pass, offset),
+            _ => {}
+        }
+    }
+
     /// Encodes up to `k` (≤ BATCH) steps into the caller's encoder without waiting and
     /// returns how many. The per-step entries go through `queue.write_buffer`, so the
     /// caller submits `enc` before the next call. When the health log is full its slots
     /// are read back first (the steps submitted before are waited for).
     pub fn encode_steps(&mut self, enc: &mut wgpu::CommandEncoder, k: u32) -> Result<u32, GpuError> {
+        self.encode_until(enc, k, None)
+    }
+
+    /// As [`Self::encode_steps`], a DFSPH step landing on `until` when near. A DFSPH
+    /// solver's time is the GPU clock's, known once the log is read.
+    fn encode_until(&mut self, enc: &mut wgpu::CommandEncoder, k: u32, until: Option<f64>) -> Result<u32, GpuError> {
         let k = k.min(BATCH);
         if self.log_used + k > health::SLOTS {
             self.drain_log()?;
         }
-        self.record(enc, k, false);
+        self.record(enc, k, false, until);
         self.step += u64::from(k);
         self.log_used += k;
-        self.time = self.step as f64 * self.params.dt;
+        if self.dfsph.is_none() {
+            self.time = self.step as f64 * self.params.dt;
+        }
         Ok(k)
     }
 
     fn reading(&self) -> Reading {
-        Reading { particles: self.buffers.n, mass: self.params.mass, dt: self.params.dt }
+        Reading { particles: self.buffers.n, mass: self.params.mass, dt: self.params.dt, clock: self.dfsph.is_some() }
     }
 
-    /// Reads the health log's slots back into `pending`.
+    /// Reads the health log's slots back into `pending` (and, for DFSPH, the clock and
+    /// the solves into the time and the run's totals).
     fn drain_log(&mut self) -> Result<(), GpuError> {
-        for s in self.health.read(&self.ctx, self.log_used, self.log_from, self.reading())? {
-            self.pending.push(s);
+        let at = self.reading();
+        for (r, step) in self.health.read(&self.ctx, self.log_used)?.iter().zip(self.log_from + 1..) {
+            let time = at.time(r, step);
+            self.pending.push(at.summary(r, step, time));
+            if self.dfsph.is_some() {
+                self.time = time;
+                self.dt_last = f64::from(r.dt);
+                let solve = |iterations| Solve { iterations, ..Solve::default() };
+                self.totals.add(self.dt_last, &solve(r.div_iterations), &solve(r.dens_iterations));
+                self.capped += u64::from(r.capped & 1) + u64::from(r.capped >> 1 & 1);
+            }
         }
         self.log_used = 0;
         self.log_from = self.step;
+        Ok(())
+    }
+
+    /// DFSPH: steps until the GPU clock reads `t`. A step is at most the scene's dt, so
+    /// ⌊(t − now)/dt⌋ steps never pass t; each batch's clock is read back before the next.
+    fn advance_clock_to(&mut self, t: f64) -> Result<(), GpuError> {
+        while self.time < t - 1e-9 {
+            let before = self.time;
+            let k = ((t - self.time) / self.params.dt).floor().clamp(1.0, f64::from(BATCH)) as u32;
+            let mut enc =
+                self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
+            self.encode_until(&mut enc, k, Some(t))?;
+            self.ctx.queue.submit([enc.finish()]);
+            self.drain_log()?;
+            if self.time.partial_cmp(&before) != Some(std::cmp::Ordering::Greater) {
+                return Err(GpuError::Wgpu(format!("the GPU clock stopped at t = {before} s")));
+            }
+        }
         Ok(())
     }
 
@@ -310,6 +404,9 @@ impl GpuSolver {
             // Bounds the queue so the per-step entries are not rewritten too far ahead.
             self.wait()?;
         }
+        if self.dfsph.is_some() {
+            self.drain_log()?;
+        }
         Ok(())
     }
 
@@ -329,11 +426,13 @@ impl GpuSolver {
         }
         let mut enc =
             self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph timed step") });
-        self.record(&mut enc, 1, true);
+        self.record(&mut enc, 1, true, None);
         self.ctx.queue.submit([enc.finish()]);
         self.step += 1;
         self.log_used += 1;
-        self.time = self.step as f64 * self.params.dt;
+        if self.dfsph.is_none() {
+            self.time = self.step as f64 * self.params.dt;
+        }
         let Some(t) = &self.timer else {
             return Ok(None);
         };
@@ -353,6 +452,13 @@ impl From<GpuError> for SolverError {
 impl Solver for GpuSolver {
     fn advance(&mut self, n: u64) -> Result<(), SolverError> {
         Ok(self.advance_steps(n)?)
+    }
+    fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
+        if self.dfsph.is_none() {
+            let n = self.params.steps_at(t).saturating_sub(self.step);
+            return self.advance(n);
+        }
+        Ok(self.advance_clock_to(t)?)
     }
     fn time(&self) -> f64 {
         self.time
@@ -414,6 +520,9 @@ impl Solver for GpuSolver {
     }
     fn describe(&self) -> String {
         format!("gpu (f32, {})", self.ctx.describe())
+    }
+    fn report(&self) -> Vec<String> {
+        self.totals.describe(self.capped)
     }
     fn params(&self) -> &Params {
         &self.params

@@ -41,15 +41,18 @@ impl Stage {
             Stage::Density => &[GpuPass::Density],
             Stage::Forces => &[GpuPass::Forces],
             Stage::Integrate => &[GpuPass::Integrate],
-            // The GPU does not run DFSPH yet (GpuSolver refuses its scenes).
-            Stage::Factor | Stage::Divergence | Stage::TimeStep | Stage::Predict | Stage::Pressure | Stage::Advect => {
-                &[]
-            }
+            Stage::Factor => &[GpuPass::Factor],
+            Stage::Divergence => &[GpuPass::Divergence],
+            Stage::TimeStep => &[GpuPass::TimeStep],
+            Stage::Predict => &[GpuPass::Predict],
+            Stage::Pressure => &[GpuPass::Pressure],
+            Stage::Advect => &[GpuPass::Advect],
         }
     }
 }
 
-/// A GPU pass of the step: one `.rs`/`.wgsl` pair in src/gpu and shaders/.
+/// A GPU pass of the step: one `.rs`/`.wgsl` pair in src/gpu and shaders/ (DFSPH's
+/// share two: `factor`, `divergence` and `pressure` dfsph.rs/.wgsl, the others advect).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GpuPass {
     /// Each particle's cell and its rank there, counting (grid.wgsl).
@@ -61,6 +64,17 @@ pub enum GpuPass {
     Density,
     Forces,
     Integrate,
+    /// DFSPH: α and the walls' images (dfsph.wgsl).
+    Factor,
+    /// DFSPH: the divergence solve (dfsph.wgsl).
+    Divergence,
+    /// DFSPH: the CFL time step on the GPU's clock (advect.wgsl).
+    TimeStep,
+    Predict,
+    /// DFSPH: the density solve (dfsph.wgsl).
+    Pressure,
+    /// DFSPH: the move, and the clock's tick (advect.wgsl).
+    Advect,
 }
 
 impl GpuPass {
@@ -74,6 +88,12 @@ impl GpuPass {
             GpuPass::Density => "density",
             GpuPass::Forces => "forces",
             GpuPass::Integrate => "integrate",
+            GpuPass::Factor => "factor",
+            GpuPass::Divergence => "divergence",
+            GpuPass::TimeStep => "time_step",
+            GpuPass::Predict => "predict",
+            GpuPass::Pressure => "pressure",
+            GpuPass::Advect => "advect",
         }
     }
 }
@@ -103,8 +123,11 @@ pub struct Features {
     pub v_max: bool,
     /// Monaghan's symmetric pressure force (else Müller's, the thesis's).
     pub symmetric_pressure: bool,
-    /// The walls count in the density, with their pressure force.
+    /// The walls count in the density, with their pressure force (for DFSPH: as the
+    /// fluid's mirror images).
     pub wall_density: bool,
+    /// The incompressible solver.
+    pub dfsph: bool,
 }
 
 /// One stage with the terms it includes.
@@ -139,8 +162,9 @@ impl Plan {
             v_max: p.v_max.is_some(),
             symmetric_pressure: p.pressure_force == PressureForce::Symmetric,
             wall_density: p.wall_density,
+            dfsph: p.dfsph.is_some(),
         };
-        let dfsph = p.dfsph.is_some();
+        let dfsph = f.dfsph;
         let mut forces = Vec::new();
         if !dfsph {
             forces.push(if f.symmetric_pressure { "symmetric pressure" } else { "müller pressure" });
@@ -170,7 +194,7 @@ impl Plan {
             (false, true) => vec!["tait eos"],
             (false, false) => vec!["linear eos"],
         };
-        if f.wall_density {
+        if f.wall_density && !dfsph {
             density.insert(0, "wall density");
         }
         let grid = Pass { stage: Stage::Grid, terms: vec!["cell index", "count", "prefix sum", "scatter"] };

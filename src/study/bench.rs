@@ -60,6 +60,18 @@ pub fn compulsory_bytes(pass: GpuPass, n: u64, cells: u64, listed: u64) -> u64 {
         GpuPass::Forces => 2 * vec4 + word + starts + vec4,
         // Read pos, vel, id, accel; write pos, vel, id.
         GpuPass::Integrate => 3 * vec4 + word + 2 * vec4 + word,
+        // Read the packed position, the starts and cell, density; write density, the
+        // packed density and α.
+        GpuPass::Factor => vec4 + starts + 2 * word + 2 * word + vec4,
+        // Per round at least: read the velocities, α and the stiffness; write the
+        // source, the stiffness and the velocities (counted once: the rounds vary).
+        GpuPass::Divergence | GpuPass::Pressure => vec4 + starts + word + 4 * word + 2 * vec4 + 2 * word,
+        // Read the packed velocity and accel.
+        GpuPass::TimeStep => 2 * vec4,
+        // Read and write the packed velocity; read accel.
+        GpuPass::Predict => 3 * vec4,
+        // Read the packed position and velocity, id; write pos, vel, id.
+        GpuPass::Advect => 2 * vec4 + word + 2 * vec4 + word,
     }
 }
 

@@ -161,24 +161,25 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
     let (e_v, s_v) = vec_err(&g.vel, &c.vel);
     let (e_x, _) = vec_err(&g.pos, &c.pos);
     let row = |pass, field, abs, cpu32, scale, floor| FieldRow { pass, field, abs, cpu32, scale, floor };
+    // The passes that last wrote each field.
+    let [rho_pass, p_pass, x_pass] =
+        if params.dfsph.is_some() { ["factor", "pressure", "advect"] } else { ["density", "density", "integrate"] };
     // After one step from rest v = a dt/2, so velocity and acceleration share a floor.
     let fields = vec![
-        row(
-            "density",
-            "density / ρ0",
-            e_rho,
-            scalar_err(&narrow1(&f.density), &c.density).0,
-            params.rest_density,
-            1e-5,
-        ),
-        row("density", "pressure / p scale", e_p, scalar_err(&narrow1(&f.pressure), &c.pressure).0, s_p, 1e-3),
+        row(rho_pass, "density / ρ0", e_rho, scalar_err(&narrow1(&f.density), &c.density).0, params.rest_density, 1e-5),
+        row(p_pass, "pressure / p scale", e_p, scalar_err(&narrow1(&f.pressure), &c.pressure).0, s_p, 1e-3),
         row("forces", "accel / max|a|", e_a, vec_err(&narrow(&f.accel), &c.accel).0, s_a, 1e-3),
-        row("integrate", "vel / max|v|", e_v, vec_err(&narrow(&f.vel), &c.vel).0, s_v, 1e-3),
-        row("integrate", "pos / box size", e_x, vec_err(&narrow(&f.pos), &c.pos).0, box_size, 1e-6),
+        row(x_pass, "vel / max|v|", e_v, vec_err(&narrow(&f.vel), &c.vel).0, s_v, 1e-3),
+        row(x_pass, "pos / box size", e_x, vec_err(&narrow(&f.pos), &c.pos).0, box_size, 1e-6),
     ];
     let steps = steps.max(1);
-    gpu.advance(steps - 1).map_err(run("gpu"))?;
     cpu.advance(steps - 1).map_err(run("cpu f64"))?;
+    if params.dfsph.is_some() {
+        // Each takes its own time steps: compared at the same time.
+        gpu.advance_to(cpu.time()).map_err(run("gpu"))?;
+    } else {
+        gpu.advance(steps - 1).map_err(run("gpu"))?;
+    }
     let dg = gpu.diagnostics().map_err(run("gpu"))?;
     let dc = Solver::diagnostics(cpu.as_mut()).map_err(run("cpu f64"))?;
     Ok(Verification {

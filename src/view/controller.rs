@@ -133,6 +133,13 @@ impl Rate {
 }
 
 fn new_solver(ctx: &Arc<Context>, scene: &Scene) -> Result<Box<Started<GpuSolver>>, ViewError> {
+    // Its pacing needs the GPU clock's time every frame, which it reads only in blocks yet.
+    if Params::new(scene).dfsph.is_some() {
+        return Err(ViewError::Input(
+            "the viewer does not simulate DFSPH yet (sph.solver = \"dfsph\"): store a run (sphview run SCENE --out DIR) and view DIR"
+                .into(),
+        ));
+    }
     Ok(Box::new(start_gpu(scene, ctx)?))
 }
 

@@ -9,6 +9,7 @@
 mod support;
 
 mod bench;
+mod dfsph;
 mod health;
 mod initial_velocity;
 mod kernels;

@@ -37,7 +37,7 @@ fn specialisations() -> Vec<Specialisation> {
                             for (symmetric_pressure, wall_density) in
                                 [(false, false), (false, true), (true, false), (true, true)]
                             {
-                                for neighbour_slots in [0, 56] {
+                                for (neighbour_slots, dfsph) in [(0, false), (56, false), (0, true), (56, true)] {
                                     let features = Features {
                                         dim,
                                         kernel,
@@ -48,6 +48,7 @@ fn specialisations() -> Vec<Specialisation> {
                                         v_max: false,
                                         symmetric_pressure,
                                         wall_density,
+                                        dfsph,
                                     };
                                     out.push(Specialisation { features, neighbour_slots });
                                 }
@@ -182,7 +183,7 @@ fn text_of(name: &str) -> String {
 #[test]
 fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     use sphview::gpu::collide::{Collision, Segment};
-    use sphview::gpu::params::{HealthRecord, ScanLevel, Sensor, Sim, Step, Surf};
+    use sphview::gpu::params::{Control, HealthRecord, ScanLevel, Sensor, Sim, Step, Surf};
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
     use sphview::view::render::sensor::SensorUniform;
@@ -219,6 +220,10 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
                 v_max,
                 wall_factor,
                 central_eps,
+                dfsph_error,
+                dfsph_step,
+                max_iterations,
+                min_neighbours,
             }
         ),
         "Sim",
@@ -227,14 +232,58 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
         struct_layout(&forces, "Step"),
         rust_layout!(
             uniform_bytes,
-            Step { gravity, central, central_accel, friction_keep, central_on, friction_on, slot }
+            Step { gravity, central, central_accel, friction_keep, central_on, friction_on, slot, until_hi, until_lo }
         ),
         "Step",
+    );
+    let dfsph = module(&text_of("dfsph.wgsl"), "dfsph");
+    check(
+        struct_layout(&dfsph, "Control"),
+        rust_layout!(
+            storage_bytes,
+            Control {
+                full,
+                dt,
+                dt_last,
+                time_hi,
+                time_lo,
+                land,
+                iterations,
+                done,
+                div_iterations,
+                div_error,
+                dens_iterations,
+                dens_error,
+                capped,
+            }
+        ),
+        "Control",
     );
     let health = module(&text_of("health.wgsl"), "health");
     check(
         struct_layout(&health, "HealthRecord"),
-        rust_layout!(storage_bytes, HealthRecord { nf, nf_id, out, out_id, fast, v2, ke, cap, pe, u }),
+        rust_layout!(
+            storage_bytes,
+            HealthRecord {
+                nf,
+                nf_id,
+                out,
+                out_id,
+                fast,
+                v2,
+                ke,
+                cap,
+                pe,
+                u,
+                time_hi,
+                time_lo,
+                dt,
+                div_iterations,
+                dens_iterations,
+                dens_error,
+                capped,
+            }
+        ),
         "HealthRecord",
     );
     let scan = module(&text_of("prefix_sum.wgsl"), "prefix_sum");

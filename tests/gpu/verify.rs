@@ -1,5 +1,6 @@
-//! `sphview verify` passes on every shipped scene (a few steps each): the GPU within
-//! the bounds f32 arithmetic on the CPU sets, pass by pass (docs/model.md).
+//! `sphview verify` passes on every shipped scene, the experimental ones included (a
+//! few steps each): the GPU within the bounds f32 arithmetic on the CPU sets, pass by
+//! pass (docs/model.md).
 
 use crate::support;
 #[test]
@@ -8,8 +9,9 @@ fn verify_passes_on_every_shipped_scene() {
         return;
     }
     let dir = support::scenes::shipped_dir();
-    let mut scenes: Vec<_> = std::fs::read_dir(&dir)
-        .expect("scenes/")
+    let mut scenes: Vec<_> = [dir.clone(), dir.join("experimental")]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).expect("scenes/"))
         .map(|e| e.expect("a directory entry").path())
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();

@@ -594,7 +594,7 @@ fn view_of_a_stored_run_refuses_particles() {
 
 #[test]
 fn view_of_a_dfsph_scene_says_how_to_see_it() {
-    // The viewer simulates on the GPU, which does not run DFSPH yet.
+    // The viewer does not simulate DFSPH yet; a stored run of it plays.
     let scene = crate::support::scenes::shipped_dir().join("experimental/validation-dam-break-2d-dfsph.toml");
     let tmp = tempfile::tempdir().unwrap();
     let png = tmp.path().join("v.png");
@@ -606,6 +606,6 @@ fn view_of_a_dfsph_scene_says_how_to_see_it() {
         "--headless-out",
         png.to_str().unwrap(),
     ]);
-    assert_clean_failure(&o, "run --backend cpu --out DIR");
+    assert_clean_failure(&o, "sphview run SCENE --out DIR");
     assert!(!png.exists(), "no picture of a run that did not start");
 }

@@ -35,7 +35,7 @@ pub fn predict<R: Real>(accel: &[Vec3<R>], vel: &mut [Vec3<R>], dt: R) {
 }
 
 /// How near a face (in spacings) a particle may come when the walls are images.
-const GAP: f64 = 0.25;
+pub const GAP: f64 = 0.25;
 
 /// What `advect` reads and writes.
 pub struct Io<'a, R> {

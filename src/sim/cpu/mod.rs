@@ -199,7 +199,7 @@ pub struct Totals {
 }
 
 impl Totals {
-    fn add(&mut self, dt: f64, divergence: &dfsph::Solve, density: &dfsph::Solve) {
+    pub fn add(&mut self, dt: f64, divergence: &dfsph::Solve, density: &dfsph::Solve) {
         self.dt_min = if self.steps == 0 { dt } else { self.dt_min.min(dt) };
         self.dt_max = self.dt_max.max(dt);
         self.steps += 1;

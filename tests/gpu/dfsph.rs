@@ -1,0 +1,187 @@
+//! DFSPH on the GPU against its CPU twin (src/sim/cpu/dfsph.rs; docs/model.md,
+//! incompressible solver): the same step from the same state at fixed iteration
+//! counts (tolerances no solve meets, so both run exactly the cap), in 3D with the
+//! walls' images at a corner and in 2D; the iteration counts and the time steps of a
+//! collapsing column at the scene's tolerances; and the momentum of a free blob.
+
+use crate::support;
+use crate::support::scenes::{SceneToml, laplacian};
+use sphview::gpu::GpuSolver;
+use sphview::scene::{Scene, init};
+use sphview::sim::cpu::CpuSolver;
+use sphview::sim::params::Params;
+use sphview::sim::solver::Solver;
+
+/// A jittered column of water at rest in the corner of a sharp box (every face of the
+/// corner within reach of some particle), ≥ 4096 particles in 3D.
+fn column(dim: u32) -> SceneToml {
+    let (max, block, spacing, h): (&[f64], &[f64], f64, f64) = if dim == 3 {
+        (&[0.5, 0.5, 0.5], &[0.2, 0.4, 0.2], 0.0125, 0.01625)
+    } else {
+        (&[0.5, 0.5], &[0.2, 0.4], 0.005, 0.0065)
+    };
+    SceneToml::new(dim)
+        .set("duration", 1.0)
+        .set("dt", 0.004)
+        .set("v_max", "off")
+        .set("container.max", max)
+        .set("container.corner_radius", 0.0)
+        .set("fluid.spacing", spacing)
+        .set("fluid.rest_density", 1000.0)
+        .set("fluid.jitter", 0.1)
+        .set("fluid.seed", 3)
+        .block(&vec![0.0; dim as usize], block)
+        .set("sph.h", h)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 9.81]])
+}
+
+/// The largest distance between two fields by id, and the largest magnitude of the
+/// reference.
+fn max_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> (f64, f64) {
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let d = a.iter().zip(b).map(|(x, y)| norm(std::array::from_fn(|k| f64::from(x[k] - y[k])))).fold(0.0, f64::max);
+    (d, b.iter().map(|y| norm(y.map(f64::from))).fold(0.0, f64::max))
+}
+
+/// `steps` steps on both from the same state, each solve capped at `cap` iterations
+/// by the least tolerances (1e-9), within, per step: positions 1e-6 m, velocities 1e-4
+/// of the largest speed, densities 1e-5 ρ0, pressures 1e-4 of their largest (f32 on
+/// the GPU, f64 on the CPU; measured: 4e-8 m, 1e-5, 4e-6 ρ0 and 3e-5 after 5 steps in 2D).
+fn same_step(dim: u32, steps: u64) {
+    let Some(ctx) = support::gpu::context() else { return };
+    let cap = 3u32;
+    let scene = column(dim)
+        .set("sph.dfsph.max_iterations", cap)
+        .set("sph.dfsph.density_error", 1e-9)
+        .set("sph.dfsph.divergence_error", 1e-9)
+        .scene("dfsph parity");
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    assert!(dim == 2 || points.len() >= 4096, "{} particles", points.len());
+    let mut cpu = CpuSolver::<f64>::new(params.clone(), &points);
+    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).expect("gpu solver");
+    for _ in 0..steps {
+        cpu.step();
+    }
+    gpu.advance(steps).expect("gpu steps");
+    let (c, g) = (cpu.state(), gpu.state().expect("readback"));
+    assert!((g.time - c.time).abs() <= 1e-6 * c.time, "time: gpu {} s, cpu {} s", g.time, c.time);
+    let (e_x, _) = max_diff(&g.pos, &c.pos);
+    let (e_v, s_v) = max_diff(&g.vel, &c.vel);
+    let rho0 = params.rest_density;
+    let e_rho = g.density.iter().zip(&c.density).map(|(a, b)| f64::from((a - b).abs())).fold(0.0, f64::max) / rho0;
+    let s_p = c.pressure.iter().map(|p| f64::from(p.abs())).fold(0.0, f64::max);
+    let e_p = g.pressure.iter().zip(&c.pressure).map(|(a, b)| f64::from((a - b).abs())).fold(0.0, f64::max) / s_p;
+    println!(
+        "{dim}D, {} particles, {steps} steps at {cap} iterations: pos {e_x:.2e} m, vel {:.2e} of {s_v:.3} m/s, \
+         density {e_rho:.2e} ρ0, pressure {e_p:.2e} of {s_p:.0} Pa",
+        points.len(),
+        e_v / s_v
+    );
+    let widen = steps as f64;
+    assert!(e_x <= 1e-6 * widen, "position {e_x:e} m");
+    assert!(e_v <= 1e-4 * widen * s_v, "velocity {:e} of the largest speed", e_v / s_v);
+    assert!(e_rho <= 1e-5 * widen, "density {e_rho:e} ρ0");
+    assert!(e_p <= 1e-4 * widen, "pressure {e_p:e} of the largest");
+    let ((cpu_totals, cpu_capped), (gpu_totals, gpu_capped)) = ((cpu.solves.totals, cpu.solves.capped), gpu.solves());
+    assert_eq!(gpu_totals.iterations, cpu_totals.iterations, "iterations [divergence, density]");
+    assert_eq!(gpu_capped, cpu_capped, "capped solves");
+}
+
+#[test]
+fn one_step_matches_the_cpu_twin_in_3d() {
+    same_step(3, 1);
+}
+
+#[test]
+fn five_steps_match_the_cpu_twin_in_2d() {
+    same_step(2, 5);
+}
+
+/// A 2D column collapsing for 0.2 s at the scene's tolerances: the GPU's steps, their
+/// dt and its iteration counts follow the CPU twin's (f32 both; the runs part by
+/// rounding, so the counts are compared as totals).
+#[test]
+fn a_collapse_takes_the_cpu_twins_steps_and_iterations() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene: Scene = column(2).set("container.max", [1.0, 0.5]).scene("dfsph collapse");
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    let mut cpu = CpuSolver::<f32>::new(params.clone(), &points);
+    let mut gpu = GpuSolver::new(ctx, params, &points).expect("gpu solver");
+    let until = 0.2;
+    cpu.advance_to(until).unwrap();
+    gpu.advance_to(until).unwrap();
+    assert!((gpu.time() - until).abs() < 1e-6 && (cpu.time - until).abs() < 1e-9, "landed on {until} s");
+    let (c, (g, capped)) = (cpu.solves.totals, gpu.solves());
+    let mean = |t: &sphview::sim::cpu::Totals, k: usize| t.iterations[k] as f64 / t.steps as f64;
+    println!(
+        "steps cpu {} gpu {}; dt cpu [{:.3e}, {:.3e}] gpu [{:.3e}, {:.3e}]; mean iterations (divergence, density) \
+         cpu ({:.2}, {:.2}) gpu ({:.2}, {:.2}); most cpu {:?} gpu {:?}",
+        c.steps,
+        g.steps,
+        c.dt_min,
+        c.dt_max,
+        g.dt_min,
+        g.dt_max,
+        mean(&c, 0),
+        mean(&c, 1),
+        mean(&g, 0),
+        mean(&g, 1),
+        c.most,
+        g.most
+    );
+    assert_eq!(g.steps, gpu.steps(), "every step read back");
+    assert!(g.steps.abs_diff(c.steps) <= 1 + c.steps / 20, "steps: gpu {} cpu {}", g.steps, c.steps);
+    assert!((g.dt_min / c.dt_min - 1.0).abs() < 0.05 && (g.dt_max / c.dt_max - 1.0).abs() < 0.05, "dt range");
+    for k in 0..2 {
+        let (a, b) = (mean(&g, k), mean(&c, k));
+        assert!((a / b - 1.0).abs() <= 0.1, "solve {k}: mean iterations gpu {a:.2}, cpu {b:.2}");
+        assert!(g.most[k].abs_diff(c.most[k]) <= 2, "solve {k}: most iterations gpu {}, cpu {}", g.most[k], c.most[k]);
+    }
+    assert_eq!(capped, 0, "a capped solve");
+}
+
+/// A blob clear of the walls, no gravity, zero-mean pseudo-random velocities: the pair
+/// terms are antisymmetric, so the momentum stays at f32 round-off over 1 000 steps.
+#[test]
+fn a_free_blob_keeps_its_momentum() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene = SceneToml::new(2)
+        .set("duration", 4.0)
+        .set("dt", 0.001)
+        .set("v_max", "off")
+        .set("container.max", [1.0, 1.0])
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.4, 0.4], &[0.6, 0.6])
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        // Few rounds encoded per solve: a software adapter pays for each empty one.
+        .set("sph.dfsph.max_iterations", 8u32)
+        .set("timeline.gravity", [[0.0, 0.0]])
+        .scene("dfsph blob");
+    let points = init::lattice_points(&scene);
+    let n = points.len();
+    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
+    let mut v: Vec<[f64; 3]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233), 0.0]).collect();
+    for a in 0..2 {
+        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
+        v.iter_mut().for_each(|u| u[a] -= mean);
+    }
+    let mut gpu = GpuSolver::new(ctx, Params::new(&scene), &points).expect("gpu solver");
+    gpu.set_velocities(&v).unwrap();
+    gpu.advance(1000).unwrap();
+    let s = gpu.state().unwrap();
+    let total: [f64; 2] = std::array::from_fn(|a| s.vel.iter().map(|u| f64::from(u[a])).sum());
+    let speed: f64 = s.vel.iter().map(|u| f64::from(u[0]).hypot(f64::from(u[1]))).sum();
+    let drift = total[0].hypot(total[1]) / speed;
+    println!("|Σ m v| / Σ m |v| = {drift:.1e} after 1000 steps");
+    assert!(drift <= 1e-4, "|Σ m v| / Σ m |v| = {drift:.1e}");
+    assert!(speed > 0.0 && s.vel.iter().flatten().all(|x| x.is_finite()));
+}
