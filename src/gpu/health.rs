@@ -86,6 +86,21 @@ impl HealthPass {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
+    /// The log buffer, for copies of its slots.
+    pub fn log(&self) -> &wgpu::Buffer {
+        &self.log
+    }
+
+    /// Bytes of `slots` slots.
+    pub fn bytes_of(&self, slots: u32) -> u64 {
+        RECORD * u64::from(slots)
+    }
+
+    /// Bytes of the steps' slots.
+    pub fn log_bytes(&self) -> u64 {
+        self.bytes_of(SLOTS)
+    }
+
     /// Reads back slots `0..count`, the records of the steps since the last read.
     pub fn read(&self, ctx: &Context, count: u32) -> Result<Vec<HealthRecord>, GpuError> {
         if count == 0 {

@@ -13,7 +13,7 @@ use super::forces::ForcesPass;
 use super::grid::GridPass;
 use super::health::{self, HealthPass, Reading};
 use super::integrate::IntegratePass;
-use super::params::Step;
+use super::params::{HealthRecord, Step};
 use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
@@ -32,6 +32,7 @@ use crate::sim::state::State;
 use crate::sim::timeline::{Environment, Overrides};
 use std::sync::Arc;
 
+mod late;
 mod readback;
 
 /// Steps encoded in one submission at most (the step uniform's entries).
@@ -97,6 +98,10 @@ pub struct GpuSolver {
     dt_last: f64,
     totals: Totals,
     capped: u64,
+    /// The log read a frame late (the viewer), when asked for.
+    late: Option<late::LateLog>,
+    /// The last record taken (the viewer's panel shows its solves).
+    last: Option<HealthRecord>,
 }
 
 impl GpuSolver {
@@ -186,6 +191,8 @@ impl GpuSolver {
             dt_last: params_dt,
             totals: Totals::default(),
             capped: 0,
+            late: None,
+            last: None,
         })
     }
 
@@ -335,11 +342,22 @@ impl GpuSolver {
         Reading { particles: self.buffers.n, mass: self.params.mass, dt: self.params.dt, clock: self.dfsph.is_some() }
     }
 
-    /// Reads the health log's slots back into `pending` (and, for DFSPH, the clock and
-    /// the solves into the time and the run's totals).
+    /// Reads the health log's slots back into `pending`, after the copy a frame late
+    /// in flight if there is one.
     fn drain_log(&mut self) -> Result<(), GpuError> {
+        self.poll(true)?;
+        let records = self.health.read(&self.ctx, self.log_used)?;
+        self.take_records(&records, self.log_from);
+        self.log_used = 0;
+        self.log_from = self.step;
+        Ok(())
+    }
+
+    /// The records of the steps after `from` into `pending` (and, for DFSPH, the clock
+    /// and the solves into the time and the run's totals).
+    fn take_records(&mut self, records: &[HealthRecord], from: u64) {
         let at = self.reading();
-        for (r, step) in self.health.read(&self.ctx, self.log_used)?.iter().zip(self.log_from + 1..) {
+        for (r, step) in records.iter().zip(from + 1..) {
             let time = at.time(r, step);
             self.pending.push(at.summary(r, step, time));
             if self.dfsph.is_some() {
@@ -349,10 +367,26 @@ impl GpuSolver {
                 self.totals.add(self.dt_last, &solve(r.div_iterations), &solve(r.dens_iterations));
                 self.capped += u64::from(r.capped & 1) + u64::from(r.capped >> 1 & 1);
             }
+            self.last = Some(*r);
         }
-        self.log_used = 0;
-        self.log_from = self.step;
-        Ok(())
+    }
+
+    /// DFSPH: the last step taken back: (divergence, density) iterations and the mean
+    /// density error (ρ* − ρ0)/ρ0 it stopped at.
+    pub fn last_solves(&self) -> Option<(u32, u32, f64)> {
+        let r = self.last.filter(|_| self.dfsph.is_some())?;
+        Some((r.div_iterations, r.dens_iterations, f64::from(r.dens_error)))
+    }
+
+    /// The time step the next steps are expected to take: the scene's, or for DFSPH
+    /// the last one read back.
+    pub fn step_dt(&self) -> f64 {
+        if self.dfsph.is_some() { self.dt_last } else { self.params.dt }
+    }
+
+    /// Whether summaries have arrived that the health log has not yet given out.
+    pub fn has_arrived(&self) -> bool {
+        !self.pending.is_empty()
     }
 
     /// DFSPH: steps until the GPU clock reads `t`. A step is at most the scene's dt, so
@@ -501,7 +535,11 @@ impl Solver for GpuSolver {
         Ok(self.health.read_now(&self.ctx, self.step, self.time, self.reading())?)
     }
     fn health_log(&mut self) -> Result<(Vec<Summary>, bool), SolverError> {
-        self.drain_log()?;
+        if self.late.is_some() {
+            self.poll(false)?;
+        } else {
+            self.drain_log()?;
+        }
         Ok(self.pending.take())
     }
     fn set_velocities(&mut self, vel: &[[f64; 3]]) -> Result<(), SolverError> {

@@ -60,6 +60,9 @@ pub struct Status {
     pub stopped: Option<String>,
     /// The last physics rule broken and let pass (the scene's `allow_unphysical`).
     pub waived: Option<String>,
+    /// A live DFSPH run's last step read back: (divergence, density) iterations, the
+    /// mean density error, and the time step.
+    pub solves: Option<(u32, u32, f64, f64)>,
 }
 
 /// What the frames show: a live simulation or stored states.
@@ -132,15 +135,18 @@ impl Rate {
     }
 }
 
+/// A live run whose health log (and, for DFSPH, the GPU clock) is read a frame late.
 fn new_solver(ctx: &Arc<Context>, scene: &Scene) -> Result<Box<Started<GpuSolver>>, ViewError> {
-    // Its pacing needs the GPU clock's time every frame, which it reads only in blocks yet.
-    if Params::new(scene).dfsph.is_some() {
-        return Err(ViewError::Input(
-            "the viewer does not simulate DFSPH yet (sph.solver = \"dfsph\"): store a run (sphview run SCENE --out DIR) and view DIR"
-                .into(),
-        ));
-    }
-    Ok(Box::new(start_gpu(scene, ctx)?))
+    let mut run = Box::new(start_gpu(scene, ctx)?);
+    run.solver.read_frame_late();
+    Ok(run)
+}
+
+/// Submits `enc` (steps of `run`) with the copy of the health log at its end.
+fn submit_steps(ctx: &Context, run: &mut Started<GpuSolver>, mut enc: wgpu::CommandEncoder) {
+    run.solver.encode_late_read(&mut enc);
+    ctx.queue.submit([enc.finish()]);
+    run.solver.submitted();
 }
 
 impl Controller {
@@ -215,7 +221,7 @@ impl Controller {
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("single step") });
                         run.solver.encode_steps(&mut enc, 1)?;
-                        self.ctx.queue.submit([enc.finish()]);
+                        submit_steps(&self.ctx, run, enc);
                         self.check()?;
                     }
                     Feed::Replay(r) => {
@@ -258,12 +264,14 @@ impl Controller {
     }
 
     /// The health check of a live simulation once it has passed an output time since
-    /// the last (a reduction on the GPU that reads back a few bytes): the first rule
-    /// broken pauses it for good and is kept for the panel and the exit status.
+    /// the last, on the steps' summaries that have arrived (read a frame late): the
+    /// first rule broken pauses it for good and is kept for the panel and the exit
+    /// status.
     fn check(&mut self) -> Result<(), ViewError> {
         let Feed::Live(run) = &mut self.feed else { return Ok(()) };
+        run.solver.poll(false)?;
         let outputs = run.params.outputs_until(run.solver.time());
-        if self.stopped.is_some() || self.checked == Some(outputs) {
+        if self.stopped.is_some() || self.checked == Some(outputs) || !run.solver.has_arrived() {
             return Ok(());
         }
         self.checked = Some(outputs);
@@ -291,7 +299,7 @@ impl Controller {
                     if frame_dt > 0.0 {
                         // More steps while the last frame simulated less than the target
                         // and stayed short; fewer when it overshot or took too long.
-                        let ratio = self.auto * self.params.dt / frame_dt;
+                        let ratio = self.auto * run.solver.step_dt() / frame_dt;
                         let grow = if frame_dt > MAX_FRAME || ratio > 1.1 * self.target_ratio {
                             0.9
                         } else if ratio < self.target_ratio {
@@ -308,7 +316,7 @@ impl Controller {
                             .device
                             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame steps") });
                         left -= run.solver.encode_steps(&mut enc, left.min(BATCH))?;
-                        self.ctx.queue.submit([enc.finish()]);
+                        submit_steps(&self.ctx, run, enc);
                     }
                 }
                 self.rate.update(run.solver.steps(), run.solver.time());
@@ -390,6 +398,10 @@ impl Controller {
             angle_deg: self.angle_deg(),
             stopped: self.stopped.clone(),
             waived: self.waived.clone(),
+            solves: match &self.feed {
+                Feed::Live(run) => run.solver.last_solves().map(|(d, p, e)| (d, p, e, run.solver.step_dt())),
+                Feed::Replay(_) => None,
+            },
         }
     }
 }

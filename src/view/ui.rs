@@ -145,6 +145,13 @@ impl UiState {
             ui.label(format!("{:.1} frames/s   {:.0} steps/s", hud.fps, st.steps_per_s));
             ui.label(format!("t = {:.2} s   {:.3}× real time (aim {:.3}×)", st.time, st.ratio, st.target_ratio));
             ui.label(format!("{} particles   box {:.0}°", st.particles, st.angle_deg));
+            if let Some((div, dens, err, dt)) = st.solves {
+                ui.label(format!(
+                    "dfsph: {dens} density + {div} divergence iterations, error {:.3} %, dt {:.2} ms",
+                    100.0 * err,
+                    1e3 * dt
+                ));
+            }
             ui.label(hud.adapter);
             if !hud.note.is_empty() {
                 ui.small(hud.note);

@@ -592,9 +592,10 @@ fn view_of_a_stored_run_refuses_particles() {
     assert_clean_failure(&o, "--particles");
 }
 
+/// The viewer simulates a DFSPH scene on the GPU: its time is the GPU clock's, read a
+/// frame late with the health log, so it moves on though no step reads anything back.
 #[test]
-fn view_of_a_dfsph_scene_says_how_to_see_it() {
-    // The viewer does not simulate DFSPH yet; a stored run of it plays.
+fn the_viewer_simulates_a_dfsph_scene() {
     let scene = crate::support::scenes::shipped_dir().join("experimental/validation-dam-break-2d-dfsph.toml");
     let tmp = tempfile::tempdir().unwrap();
     let png = tmp.path().join("v.png");
@@ -602,10 +603,13 @@ fn view_of_a_dfsph_scene_says_how_to_see_it() {
         "view",
         scene.to_str().unwrap(),
         "--exit-after-frames",
-        "1",
+        "30",
         "--headless-out",
         png.to_str().unwrap(),
     ]);
-    assert_clean_failure(&o, "sphview run SCENE --out DIR");
-    assert!(!png.exists(), "no picture of a run that did not start");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let t: f64 = out.split("(t = ").nth(1).and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).expect(&out);
+    assert!(t > 0.0, "the clock stood still: {out}");
+    assert!(png.exists());
 }

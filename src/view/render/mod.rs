@@ -85,10 +85,16 @@ impl ColourBy {
     pub fn default_range(self, p: &Params) -> [f32; 2] {
         let rho = p.rest_density as f32;
         let c = p.speed_of_sound as f32;
+        // An incompressible fluid has no sound speed: the speed of a fall through the
+        // box's height, and the hydrostatic pressure at its floor.
+        let g = (p.timeline.keyframes().0.iter().map(|k| k[1].abs()).fold(0.0, f64::max) as f32).max(1e-3);
+        let height = 2.0 * p.container.half.to_f64()[1] as f32;
         match self {
             ColourBy::None => [0.0, 1.0],
+            ColourBy::Speed if c == 0.0 => [0.0, (2.0 * g * height).sqrt().max(1e-6)],
             ColourBy::Speed => [0.0, (0.3 * c).max(1e-6)],
             ColourBy::Density => [0.8 * rho, 1.2 * rho],
+            ColourBy::Pressure if c == 0.0 => [0.0, (rho * g * height).max(1e-6)],
             ColourBy::Pressure => [0.0, 0.1 * rho * c * c],
         }
     }
