@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 12's real-GPU figures on a lent device machine (one NVIDIA H100/H200; no Rust
+# Issues 12's and 17's real-GPU figures on a lent device machine (one NVIDIA H100/H200; no Rust
 # and no network there), in two halves:
 #   here:  scripts/device-bench.sh prepare   (release build, stripped binary in .device/,
 #          the Vulkan loader's packages in .gl/, both ignored by git)
@@ -27,6 +27,11 @@ run)
   export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv | tee "$OUT/bench.txt"
   .device/sphview bench --backend gpu --sizes 100000,1000000,4000000 --seconds 3 2>&1 | tee -a "$OUT/bench.txt"
+  # Issue 17's figures: the incompressible solver's step at 100k and 1M (the peer dam
+  # break scaled), per pass, and the peer dam break itself run to 1 s.
+  .device/sphview bench --backend gpu --scene scenes/experimental/peer-dam-break-dfsph.toml \
+    --sizes 100000,1000000 --seconds 3 2>&1 | tee -a "$OUT/bench.txt"
+  .device/sphview run scenes/experimental/peer-dam-break-dfsph.toml --backend gpu --quiet 2>&1 | tee -a "$OUT/bench.txt"
   ;;
 *)
   echo "usage: scripts/device-bench.sh prepare|run" >&2
