@@ -112,7 +112,8 @@ struct Control {
     div_error: f32,
     dens_iterations: u32,
     dens_error: f32,
-    // Bit 0: the divergence solve reached its cap; bit 1: the density solve.
+    // Bit 0: the divergence solve reached its cap; bit 1: the density solve; bit 2: a
+    // solve ran out of the rounds encoded (the host takes the batch again).
     capped: u32,
 }
 

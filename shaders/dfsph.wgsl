@@ -129,6 +129,10 @@ fn sums(i: u32, what: u32) -> Sums {
         w = walls_of(sim, xi);
         images(o, k, what, w, i, xi, &s);
     }
+    // Only the images have a share of this viscosity.
+    if what == VISC && w.near == 0u {
+        return s;
+    }
     let counts = select(0u, nbr_count[i], NEIGHBOUR_SLOTS != 0u);
     if NEIGHBOUR_SLOTS != 0u && list_fits(counts) {
         // As forces.wgsl: one loop over the neighbours, a word loaded when its bits run out.
@@ -274,6 +278,15 @@ fn begin() {
     control.iterations = 0u;
     control.done = 0u;
     args = control.full;
+}
+
+// After fewer rounds than the cap's: a solve not done marks its step (capped bit 2),
+// which the host then takes again with every round.
+@compute @workgroup_size(1)
+fn unfinished() {
+    if control.done == 0u {
+        control.capped |= 4u;
+    }
 }
 
 // The warm start: half of what the last step applied, only where the source is

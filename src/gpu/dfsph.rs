@@ -27,6 +27,7 @@ pub struct DfsphPass {
     factor: wgpu::ComputePipeline,
     wall_viscosity: Option<wgpu::ComputePipeline>,
     begin: wgpu::ComputePipeline,
+    unfinished: wgpu::ComputePipeline,
     divergence: SolvePipes,
     density: SolvePipes,
     bg: wgpu::BindGroup,
@@ -94,6 +95,7 @@ impl DfsphPass {
             factor: pipe("factor"),
             wall_viscosity: wall_viscosity.then(|| pipe("wall_viscosity")),
             begin: control("begin"),
+            unfinished: pipe("unfinished"),
             divergence: solve("divergence"),
             density: solve("density"),
             bg,
@@ -115,9 +117,10 @@ impl DfsphPass {
         }
     }
 
-    /// One solve: the warm start, then its rounds (empty once it has converged), then
-    /// the stiffness kept for the next step.
-    pub fn encode_solve(&self, pass: &mut wgpu::ComputePass<'_>, kind: Kind) {
+    /// One solve: the warm start, then `rounds` rounds (empty once it has converged;
+    /// at most the cap's), then the stiffness kept for the next step; a solve that is
+    /// not done after them marks its step unfinished (solver/speculate.rs).
+    pub fn encode_solve(&self, pass: &mut wgpu::ComputePass<'_>, kind: Kind, rounds: u32) {
         let s = match kind {
             Kind::Divergence => &self.divergence,
             Kind::Density => &self.density,
@@ -128,13 +131,17 @@ impl DfsphPass {
         pass.set_bind_group(1, &self.rounds_bg, &[]);
         pass.set_pipeline(&self.begin);
         pass.dispatch_workgroups(1, 1, 1);
-        for _ in 0..self.max_rounds {
+        for _ in 0..rounds.min(self.max_rounds) {
             pass.set_pipeline(&s.source);
             pass.dispatch_workgroups_indirect(&self.rounds, 0);
             pass.set_pipeline(&s.decide);
             pass.dispatch_workgroups(1, 1, 1);
             pass.set_pipeline(&s.kick);
             pass.dispatch_workgroups_indirect(&self.rounds, 0);
+        }
+        if rounds < self.max_rounds {
+            pass.set_pipeline(&self.unfinished);
+            pass.dispatch_workgroups(1, 1, 1);
         }
         dispatch(pass, &s.finish, &self.bg, &[], self.n);
     }

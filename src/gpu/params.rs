@@ -79,7 +79,8 @@ pub struct Control {
     pub div_error: f32,
     pub dens_iterations: u32,
     pub dens_error: f32,
-    /// Bit 0: the divergence solve reached its cap; bit 1: the density solve.
+    /// Bit 0: the divergence solve reached its cap; bit 1: the density solve; bit 2:
+    /// a solve ran out of the rounds encoded (the batch is taken again).
     pub capped: u32,
 }
 

@@ -34,6 +34,7 @@ use std::sync::Arc;
 
 mod late;
 mod readback;
+mod speculate;
 
 /// Steps encoded in one submission at most (the step uniform's entries).
 pub use super::buffers::BATCH;
@@ -102,6 +103,12 @@ pub struct GpuSolver {
     late: Option<late::LateLog>,
     /// The last record taken (the viewer's panel shows its solves).
     last: Option<HealthRecord>,
+    /// DFSPH: the rounds each solve encodes in the next batch, and the copy of a
+    /// batch's start that lets a batch with too few be taken again (solver/speculate.rs).
+    rounds: u32,
+    snapshot: Option<speculate::Snapshot>,
+    /// Batches taken again with every round.
+    retaken: u64,
 }
 
 impl GpuSolver {
@@ -144,6 +151,8 @@ impl GpuSolver {
         }
         let passes = Plan::of(&params).gpu_pass_sequence();
         let params_dt = params.dt;
+        let params_rounds = params.dfsph.as_ref().map_or(1, |d| speculate::first_rounds(d.max_iterations + 1));
+        let snapshot = params.dfsph.is_some().then(|| speculate::Snapshot::new(&ctx.device, &buffers));
         let timer = ctx.timestamps.then(|| {
             let count = 2 * passes.len() as u32;
             Timer {
@@ -193,6 +202,9 @@ impl GpuSolver {
             capped: 0,
             late: None,
             last: None,
+            rounds: params_rounds,
+            snapshot,
+            retaken: 0,
         })
     }
 
@@ -249,8 +261,9 @@ impl GpuSolver {
     /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH,
     /// with room for them in the health log) and records their passes, each step's
     /// `health` into its slot, into `enc`, with timestamps when `timed` (then k must
-    /// be 1; the health pass is not timed). A DFSPH step lands on `until` when near.
-    fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool, until: Option<f64>) {
+    /// be 1; the health pass is not timed). A DFSPH step lands on `until` when near and
+    /// encodes `rounds` rounds of each solve.
+    fn record(&self, enc: &mut wgpu::CommandEncoder, k: u32, timed: bool, until: Option<f64>, rounds: u32) {
         let b = &self.buffers;
         let mut entries = encase::DynamicUniformBuffer::new_with_alignment(Vec::new(), b.step_align);
         let offsets: Vec<u32> = (self.step..self.step + u64::from(k))
@@ -288,7 +301,7 @@ impl GpuSolver {
                         }
                     }
                     GpuPass::Integrate => self.integrate.encode(&mut pass, offset),
-                    _ => self.record_dfsph(&mut pass, gpu_pass, offset),
+                    _ => self.record_dfsph(&mut pass, gpu_pass, offset, rounds),
                 }
             }
             let mut pass =
@@ -301,14 +314,14 @@ impl GpuSolver {
     }
 
     /// The incompressible solver's passes (the plan has them only for its scenes).
-    fn record_dfsph(&self, pass: &mut wgpu::ComputePass<'_>, gpu_pass: GpuPass, offset: u32) {
+    fn record_dfsph(&self, pass: &mut wgpu::ComputePass<'_>, gpu_pass: GpuPass, offset: u32, rounds: u32) {
         let Some((d, a)) = &self.dfsph else { return };
         match gpu_pass {
             GpuPass::Factor => d.encode_factor(pass),
-            GpuPass::Divergence => d.encode_solve(pass, Kind::Divergence),
+            GpuPass::Divergence => d.encode_solve(pass, Kind::Divergence, rounds),
             GpuPass::TimeStep => a.encode_time_step(pass, offset),
             GpuPass::Predict => a.encode_predict(pass, offset),
-            GpuPass::Pressure => d.encode_solve(pass, Kind::Density),
+            GpuPass::Pressure => d.encode_solve(pass, Kind::Density, rounds),
             GpuPass::Advect => a.encode_advect(pass, offset),
             _ => {}
         }
@@ -329,7 +342,7 @@ impl GpuSolver {
         if self.log_used + k > health::SLOTS {
             self.drain_log()?;
         }
-        self.record(enc, k, false, until);
+        self.record(enc, k, false, until, self.full_rounds());
         self.step += u64::from(k);
         self.log_used += k;
         if self.dfsph.is_none() {
@@ -395,11 +408,7 @@ impl GpuSolver {
         while self.time < t - 1e-9 {
             let before = self.time;
             let k = ((t - self.time) / self.params.dt).floor().clamp(1.0, f64::from(BATCH)) as u32;
-            let mut enc =
-                self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
-            self.encode_until(&mut enc, k, Some(t))?;
-            self.ctx.queue.submit([enc.finish()]);
-            self.drain_log()?;
+            self.dfsph_batch(k, Some(t))?;
             if self.time.partial_cmp(&before) != Some(std::cmp::Ordering::Greater) {
                 return Err(GpuError::Wgpu(format!("the GPU clock stopped at t = {before} s")));
             }
@@ -428,6 +437,15 @@ impl GpuSolver {
     }
 
     fn advance_steps(&mut self, n: u64) -> Result<(), GpuError> {
+        if self.dfsph.is_some() {
+            let mut left = n;
+            while left > 0 {
+                let k = left.min(u64::from(BATCH)) as u32;
+                self.dfsph_batch(k, None)?;
+                left -= u64::from(k);
+            }
+            return Ok(());
+        }
         let mut left = n;
         while left > 0 {
             let mut enc =
@@ -437,9 +455,6 @@ impl GpuSolver {
             left -= u64::from(k);
             // Bounds the queue so the per-step entries are not rewritten too far ahead.
             self.wait()?;
-        }
-        if self.dfsph.is_some() {
-            self.drain_log()?;
         }
         Ok(())
     }
@@ -460,7 +475,7 @@ impl GpuSolver {
         }
         let mut enc =
             self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph timed step") });
-        self.record(&mut enc, 1, true, None);
+        self.record(&mut enc, 1, true, None, self.full_rounds());
         self.ctx.queue.submit([enc.finish()]);
         self.step += 1;
         self.log_used += 1;

@@ -103,7 +103,8 @@ fn five_steps_match_the_cpu_twin_in_2d() {
 
 /// A 2D column collapsing for 0.2 s at the scene's tolerances: the GPU's steps, their
 /// dt and its iteration counts follow the CPU twin's (f32 both; the runs part by
-/// rounding, so the counts are compared as totals).
+/// rounding, so the counts are compared as totals), also where a batch encoded too
+/// few rounds for a solve and was taken again (src/gpu/solver/speculate.rs).
 #[test]
 fn a_collapse_takes_the_cpu_twins_steps_and_iterations() {
     let Some(ctx) = support::gpu::context() else { return };
@@ -136,13 +137,17 @@ fn a_collapse_takes_the_cpu_twins_steps_and_iterations() {
     );
     assert_eq!(g.steps, gpu.steps(), "every step read back");
     assert!(g.steps.abs_diff(c.steps) <= 1 + c.steps / 20, "steps: gpu {} cpu {}", g.steps, c.steps);
-    assert!((g.dt_min / c.dt_min - 1.0).abs() < 0.05 && (g.dt_max / c.dt_max - 1.0).abs() < 0.05, "dt range");
+    // The smallest dt is one step's, at the surge's fastest particle: the GPU's sums run
+    // in an order its atomics choose, so it varies run to run (6.7e-4 to 7.0e-4 s).
+    assert!((g.dt_min / c.dt_min - 1.0).abs() < 0.1 && (g.dt_max / c.dt_max - 1.0).abs() < 1e-6, "dt range");
     for k in 0..2 {
         let (a, b) = (mean(&g, k), mean(&c, k));
         assert!((a / b - 1.0).abs() <= 0.1, "solve {k}: mean iterations gpu {a:.2}, cpu {b:.2}");
         assert!(g.most[k].abs_diff(c.most[k]) <= 2, "solve {k}: most iterations gpu {}, cpu {}", g.most[k], c.most[k]);
     }
     assert_eq!(capped, 0, "a capped solve");
+    // The surge needs more rounds than the calm before it: batches were taken again.
+    assert!(gpu.batches_retaken() > 0, "no batch ran out of rounds");
 }
 
 /// A blob clear of the walls, no gravity, zero-mean pseudo-random velocities: the pair
@@ -162,8 +167,6 @@ fn a_free_blob_keeps_its_momentum() {
         .set("sph.kernel", "bspline")
         .set("sph.solver", "dfsph")
         .set("sph.viscosity", laplacian(0.001))
-        // Few rounds encoded per solve: a software adapter pays for each empty one.
-        .set("sph.dfsph.max_iterations", 8u32)
         .set("timeline.gravity", [[0.0, 0.0]])
         .scene("dfsph blob");
     let points = init::lattice_points(&scene);
