@@ -60,9 +60,9 @@ fn print(v: &Verification) -> anyhow::Result<()> {
         )?;
     }
     outln!("\nafter {} steps", v.steps)?;
-    outln!("{:<18} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound")?;
+    outln!("{:<28} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound")?;
     for r in &v.drift {
-        outln!("{:<18} {:>14.6e} {:>14.6e} {:>12.3e} {:>10.2e}", r.name, r.gpu, r.cpu, r.diff(), r.bound)?;
+        outln!("{:<28} {:>14.6e} {:>14.6e} {:>12.3e} {:>10.2e}", r.name, r.gpu, r.cpu, r.diff(), r.bound)?;
     }
     outln!("outside container  gpu {}  cpu {}", v.outside.0, v.outside.1)?;
     Ok(())

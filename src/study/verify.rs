@@ -7,7 +7,7 @@ use super::StudyError;
 use crate::drive::{DriveError, start_cpu, start_gpu};
 use crate::gpu::Context;
 use crate::scene::Scene;
-use crate::sim::cpu::CpuSolver;
+use crate::sim::cpu::{CpuSolver, Totals};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::real::Real;
 use crate::sim::solver::{Solver, SolverError};
@@ -182,14 +182,28 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
     }
     let dg = gpu.diagnostics().map_err(run("gpu"))?;
     let dc = Solver::diagnostics(cpu.as_mut()).map_err(run("cpu f64"))?;
+    let mut drift = drift(&dg, &dc, box_size, params.mass);
+    if params.dfsph.is_some() {
+        drift.extend(solves(&gpu.solves().0, &cpu.solves.totals));
+    }
     Ok(Verification {
         particles: points,
         fields,
         steps,
-        drift: drift(&dg, &dc, box_size, params.mass),
+        drift,
         outside: (dg.outside, dc.outside),
         gpu_non_finite: dg.non_finite,
     })
+}
+
+/// DFSPH: each solve's mean iterations per step over the same simulated time, within
+/// 10 % of the CPU's (and a quarter of an iteration).
+fn solves(g: &Totals, c: &Totals) -> Vec<DriftRow> {
+    let mean = |t: &Totals, k: usize| t.iterations[k] as f64 / t.steps.max(1) as f64;
+    [("divergence iterations a step", 0), ("density iterations a step", 1)]
+        .into_iter()
+        .map(|(name, k)| DriftRow { name, gpu: mean(g, k), cpu: mean(c, k), bound: (0.1 * mean(c, k)).max(0.25) })
+        .collect()
 }
 
 /// The integrals after N steps and their bounds: mass identical; centre of mass within
