@@ -177,3 +177,31 @@ fn default_relaxation_converges_on_the_product_lattice() {
     assert!(omega * max < 1.8, "ω = {omega}: ω · max = {:.2}", omega * max);
     assert!(jacobi_max(1.0) > 2.0, "even h = 1.0 spacing needs ω < 1: {:.3}", jacobi_max(1.0));
 }
+
+/// The standing wave (scenes/experimental/validation-wave-2d-dfsph.toml, tests/cpu/wave.rs)
+/// over its first five periods. Issue 17 asks for the period within 1 % of linear theory
+/// and at most 6 % amplitude loss a period; not met yet. Measured (f32): −1.8 % and 20 %
+/// a period at 25 particles over the depth (f64: −2.4 %, 19 %), −1.7 % and 11 % at 50;
+/// the product WCSPH (Monaghan α = 0.1) damps 22 %. The loss depends neither on dt, the tolerances
+/// nor the viscosity, and falls with the amplitude (docs/model.md, incompressible
+/// solver). The bounds hold today's behaviour so that a regression fails: the start
+/// rings the first mode as theory says, the period is within 3 %, the amplitude never
+/// grows and loses at most 25 % a period.
+#[test]
+fn standing_wave_rings_near_the_linear_period() {
+    use crate::wave::{Theory, measure};
+    let s = crate::support::scenes::shipped(crate::wave::SCENE);
+    let theory = Theory::of(&s);
+    let m = measure::<f32>(&s);
+    let error = m.period_error(&theory);
+    println!("DFSPH wave: {m:?}; theory T = {:.4} s, swing {:.2} mm", theory.period, 1e3 * theory.swing);
+    assert!(
+        (m.first / theory.swing - 1.0).abs() <= 0.1,
+        "first swing {:.2e} m, theory {:.2e} m",
+        m.first,
+        theory.swing
+    );
+    assert!(error.abs() <= 0.03, "period {:.4} s against {:.4} s ({:+.2} %)", m.period, theory.period, 100.0 * error);
+    assert!((0.0..=0.25).contains(&m.loss), "amplitude loss {:.1} % a period", 100.0 * m.loss);
+    assert_eq!(m.capped, 0, "a capped solve");
+}

@@ -21,3 +21,4 @@ mod simd;
 mod studies;
 mod surface;
 mod validation;
+mod wave;
