@@ -98,20 +98,7 @@ fn advect(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
         return;
     }
     let x = xq_s[i].xyz;
-    var nv = vr_s[i].xyz;
-    if sim.v_max >= 0.0 {
-        let s2 = dot(nv, nv);
-        if s2 > sim.v_max * sim.v_max {
-            nv = nv * (sim.v_max / sqrt(s2));
-        }
-    }
-    if FRICTION != 0u && step.friction_on != 0u {
-        let to = x - step.central.xyz;
-        if dot(to, to) <= step.central.w * step.central.w {
-            nv = nv * step.friction_keep;
-        }
-    }
-    let m = advance(sim, x, nv, control.dt);
+    let m = advance(sim, x, limit(sim, step, x, vr_s[i].xyz), control.dt);
     var p = m.pos;
     var u = m.vel;
     if WALL_DENSITY != 0u {

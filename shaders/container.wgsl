@@ -181,6 +181,25 @@ struct Moved {
     vel: vec3<f32>,
 }
 
+// A new velocity at x after the terminal-velocity cap and the central force's friction
+// (src/sim/cpu/integrate.rs `limit`).
+fn limit(sim: Sim, step: Step, x: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+    var nv = v;
+    if sim.v_max >= 0.0 {
+        let s2 = dot(nv, nv);
+        if s2 > sim.v_max * sim.v_max {
+            nv = nv * (sim.v_max / sqrt(s2));
+        }
+    }
+    if FRICTION != 0u && step.friction_on != 0u {
+        let to = x - step.central.xyz;
+        if dot(to, to) <= step.central.w * step.central.w {
+            nv = nv * step.friction_keep;
+        }
+    }
+    return nv;
+}
+
 fn advance(sim: Sim, a: vec3<f32>, v: vec3<f32>, dt: f32) -> Moved {
     let b = a + v * dt;
     let c = intersect(sim, a, b);

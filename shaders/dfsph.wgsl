@@ -135,27 +135,9 @@ fn sums(i: u32, what: u32) -> Sums {
     }
     let counts = select(0u, nbr_count[i], NEIGHBOUR_SLOTS != 0u);
     if NEIGHBOUR_SLOTS != 0u && list_fits(counts) {
-        // As forces.wgsl: one loop over the neighbours, a word loaded when its bits run out.
-        let half = list_half();
-        let base = i * half;
-        var wd = 0u;
-        var first = 0u;
-        var bits = 0u;
+        var walk = walk_of(i);
         for (var n = 0u; n < (counts & 0xffffu); n++) {
-            if bits == 0u {
-                var e: vec2<u32>;
-                if wd < half {
-                    e = nbr[base + wd];
-                } else {
-                    e = nbr_hi[base + wd - half];
-                }
-                first = e.x;
-                bits = e.y;
-                wd++;
-            }
-            let j = first + firstTrailingBit(bits);
-            bits &= bits - 1u;
-            neighbour(o, k, what, w, j, &s);
+            neighbour(o, k, what, w, walk_next(&walk), &s);
         }
         return s;
     }

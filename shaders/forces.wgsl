@@ -94,27 +94,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     var a = vec3<f32>(0.0);
     let counts = select(0u, nbr_count[i], NEIGHBOUR_SLOTS != 0u);
     if NEIGHBOUR_SLOTS != 0u && list_fits(counts) {
-        // One loop over the neighbours, the next word loaded when a word's bits run
-        // out: the lanes stay in step (a loop per word diverged; docs/gpu.md).
-        let half = list_half();
-        let base = i * half;
-        var w = 0u;
-        var s = 0u;
-        var bits = 0u;
+        var walk = walk_of(i);
         for (var k = 0u; k < (counts & 0xffffu); k++) {
-            if bits == 0u {
-                var e: vec2<u32>;
-                if w < half {
-                    e = nbr[base + w];
-                } else {
-                    e = nbr_hi[base + w - half];
-                }
-                s = e.x;
-                bits = e.y;
-                w++;
-            }
-            let j = s + firstTrailingBit(bits);
-            bits &= bits - 1u;
+            let j = walk_next(&walk);
             let d = xi - xq_s[j].xyz;
             pair(o, c, j, d, dot(d, d), &f, &a);
         }

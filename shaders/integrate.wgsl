@@ -20,19 +20,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     let x = pos_s[i].xyz;
-    var nv = vel_s[i].xyz + accel[i].xyz * step.gravity.w;
-    if sim.v_max >= 0.0 {
-        let s2 = dot(nv, nv);
-        if s2 > sim.v_max * sim.v_max {
-            nv = nv * (sim.v_max / sqrt(s2));
-        }
-    }
-    if FRICTION != 0u && step.friction_on != 0u {
-        let to = x - step.central.xyz;
-        if dot(to, to) <= step.central.w * step.central.w {
-            nv = nv * step.friction_keep;
-        }
-    }
+    let nv = limit(sim, step, x, vel_s[i].xyz + accel[i].xyz * step.gravity.w);
     let m = advance(sim, x, nv, sim.dt);
     pos[i] = vec4<f32>(m.pos, 0.0);
     vel[i] = vec4<f32>(m.vel, 0.0);

@@ -6,11 +6,11 @@
 use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline, pipeline_groups};
-use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
+use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, ShaderSource, Specialisation, WALK};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "dfsph.wgsl",
-    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &GHOSTS],
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALK, &GHOSTS],
     body: include_str!("../../shaders/dfsph.wgsl"),
 };
 

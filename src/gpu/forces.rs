@@ -4,11 +4,11 @@
 use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
-use super::shader::{COMMON, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
+use super::shader::{COMMON, KERNELS, NEIGHBOURS, ShaderSource, Specialisation, WALK};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "forces.wgsl",
-    includes: &[&COMMON, &KERNELS, &NEIGHBOURS],
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALK],
     body: include_str!("../../shaders/forces.wgsl"),
 };
 

@@ -26,6 +26,9 @@ pub const CONTAINER: Include =
     Include { name: "container.wgsl", text: include_str!("../../shaders/container.wgsl"), needs: &[&COMMON] };
 pub const NEIGHBOURS: Include =
     Include { name: "neighbours.wgsl", text: include_str!("../../shaders/neighbours.wgsl"), needs: &[&COMMON] };
+/// The walk over a neighbour list (its stage declares the lists).
+pub const WALK: Include =
+    Include { name: "walk.wgsl", text: include_str!("../../shaders/walk.wgsl"), needs: &[&COMMON, &NEIGHBOURS] };
 /// The incompressible solver's walls as mirror images.
 pub const GHOSTS: Include =
     Include { name: "ghosts.wgsl", text: include_str!("../../shaders/ghosts.wgsl"), needs: &[&COMMON] };

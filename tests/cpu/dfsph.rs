@@ -63,28 +63,8 @@ fn resting_column_is_held_by_its_walls() {
 /// pair terms (κ_i + κ_j) m∇W_ij and the viscosity are antisymmetric, so the momentum
 /// stays at round-off over 1 000 steps.
 fn blob_momentum<R: Real>() -> f64 {
-    let s = SceneToml::new(2)
-        .set("duration", 4.0)
-        .set("dt", 0.001)
-        .set("v_max", "off")
-        .set("container.max", [1.0, 1.0])
-        .set("fluid.spacing", 0.01)
-        .set("fluid.rest_density", 1000.0)
-        .block(&[0.4, 0.4], &[0.6, 0.6])
-        .set("sph.h", 0.013)
-        .set("sph.kernel", "bspline")
-        .set("sph.solver", "dfsph")
-        .set("sph.viscosity", laplacian(0.001))
-        .set("timeline.gravity", [[0.0, 0.0]])
-        .scene("dfsph blob");
-    let mut sv = solver::<R>(&s);
-    let n = sv.particles.vel.len();
-    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
-    let mut v: Vec<[f64; 2]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233)]).collect();
-    for a in 0..2 {
-        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
-        v.iter_mut().for_each(|u| u[a] -= mean);
-    }
+    let mut sv = solver::<R>(&crate::support::scenes::dfsph_blob());
+    let v = crate::support::scenes::zero_mean_kicks(sv.particles.vel.len());
     for (dst, u) in sv.particles.vel.iter_mut().zip(&v) {
         *dst = Vec3::new(R::c(u[0]), R::c(u[1]), R::zero());
     }

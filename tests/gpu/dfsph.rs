@@ -155,28 +155,10 @@ fn a_collapse_takes_the_cpu_twins_steps_and_iterations() {
 #[test]
 fn a_free_blob_keeps_its_momentum() {
     let Some(ctx) = support::gpu::context() else { return };
-    let scene = SceneToml::new(2)
-        .set("duration", 4.0)
-        .set("dt", 0.001)
-        .set("v_max", "off")
-        .set("container.max", [1.0, 1.0])
-        .set("fluid.spacing", 0.01)
-        .set("fluid.rest_density", 1000.0)
-        .block(&[0.4, 0.4], &[0.6, 0.6])
-        .set("sph.h", 0.013)
-        .set("sph.kernel", "bspline")
-        .set("sph.solver", "dfsph")
-        .set("sph.viscosity", laplacian(0.001))
-        .set("timeline.gravity", [[0.0, 0.0]])
-        .scene("dfsph blob");
+    let scene = crate::support::scenes::dfsph_blob();
     let points = init::lattice_points(&scene);
-    let n = points.len();
-    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
-    let mut v: Vec<[f64; 3]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233), 0.0]).collect();
-    for a in 0..2 {
-        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
-        v.iter_mut().for_each(|u| u[a] -= mean);
-    }
+    let v: Vec<[f64; 3]> =
+        crate::support::scenes::zero_mean_kicks(points.len()).iter().map(|u| [u[0], u[1], 0.0]).collect();
     let mut gpu = GpuSolver::new(ctx, Params::new(&scene), &points).expect("gpu solver");
     gpu.set_velocities(&v).unwrap();
     gpu.advance(1000).unwrap();

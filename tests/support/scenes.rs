@@ -207,3 +207,32 @@ pub fn shipped(name: &str) -> Scene {
         Err(e) => panic!("shipped scene {name}: {e}"),
     }
 }
+
+/// A 2D DFSPH blob clear of the walls, no gravity (the momentum tests, CPU and GPU).
+pub fn dfsph_blob() -> Scene {
+    SceneToml::new(2)
+        .set("duration", 4.0)
+        .set("dt", 0.001)
+        .set("v_max", "off")
+        .set("container.max", [1.0, 1.0])
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.4, 0.4], &[0.6, 0.6])
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 0.0]])
+        .scene("dfsph blob")
+}
+
+/// `n` pseudo-random 2D velocities of about 1 cm/s with zero mean.
+pub fn zero_mean_kicks(n: usize) -> Vec<[f64; 2]> {
+    let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();
+    let mut v: Vec<[f64; 2]> = (0..n).map(|i| [kick(i, 12.9898), kick(i, 78.233)]).collect();
+    for a in 0..2 {
+        let mean = v.iter().map(|u| u[a]).sum::<f64>() / n as f64;
+        v.iter_mut().for_each(|u| u[a] -= mean);
+    }
+    v
+}
