@@ -57,7 +57,7 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
     let story = |wall_per_s: f64| wall_per_s * scene.duration;
     if story(w_full) <= budget || n_full <= MIN_PARTICLES {
         let note = format!(
-            "{n_full} particles: {:.3} simulated s per wall s measured, the {:.0} s scene plays in about {:.0} s",
+            "{n_full} particles: {:.3} simulated s per wall s measured, the {} s scene plays in about {:.0} s",
             1.0 / w_full,
             scene.duration,
             story(w_full)
@@ -85,7 +85,7 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
     let predicted = story((a + b * particles as f64) / scale(particles as f64));
     let note = format!(
         "slow adapter ({:.3} simulated s per wall s at {n_full} particles): {particles} particles (about \
-         {predicted:.0} s of simulation for the {:.0} s scene); --particles N overrides",
+         {predicted:.0} s of simulation for the {} s scene); --particles N overrides",
         1.0 / w_full,
         scene.duration
     );
