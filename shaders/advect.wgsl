@@ -17,20 +17,6 @@
 @group(0) @binding(9) var<storage, read_write> vel: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read_write> id: array<u32>;
 
-var<workgroup> red: array<f32, WG>;
-
-// The maximum of the workgroup's values into red[0].
-fn reduce_max(l: u32, v: f32) {
-    red[l] = v;
-    for (var half = WG / 2u; half > 0u; half /= 2u) {
-        workgroupBarrier();
-        if l < half {
-            red[l] = max(red[l], red[l + half]);
-        }
-    }
-    workgroupBarrier();
-}
-
 // max |v_i + dt_max a_i|² per workgroup.
 @compute @workgroup_size(WG)
 fn time_step(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -41,7 +27,7 @@ fn time_step(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg
         let v = vr_s[i].xyz + accel[i].xyz * sim.dfsph_step.z;
         v2 = dot(v, v);
     }
-    reduce_max(l, v2);
+    reduce(l, v2, true);
     if l == 0u {
         partial[flat_group(wid, nwg)] = red[0];
     }
@@ -56,7 +42,7 @@ fn clock(@builtin(local_invocation_index) l: u32) {
     for (var j = l; j < groups; j += WG) {
         m = max(m, partial[j]);
     }
-    reduce_max(l, m);
+    reduce(l, m, true);
     if l != 0u {
         return;
     }

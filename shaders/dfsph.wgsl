@@ -64,7 +64,6 @@ struct Own {
     kappa: f32,
 }
 
-var<workgroup> red: array<f32, WG>;
 var<workgroup> finished: u32;
 
 // What neighbour j (mask 0), or its image across the faces in `mask`, adds at
@@ -207,18 +206,6 @@ fn solve_of(density_solve: bool) -> Solve {
     return Solve(dt, 1.0 / dt, sim.dfsph_error.y * sim.rest_density / dt, 1u, dt, 1u);
 }
 
-// Reduces the workgroup's values into red[0] (a fixed tree: the same bits every run).
-fn reduce_sum(l: u32, v: f32) {
-    red[l] = v;
-    for (var half = WG / 2u; half > 0u; half /= 2u) {
-        workgroupBarrier();
-        if l < half {
-            red[l] += red[l + half];
-        }
-    }
-    workgroupBarrier();
-}
-
 // The source term of particle i: its compression after the step (density solve), or
 // its dρ/dt (divergence solve; none with too few neighbours), never negative; and the
 // stiffness step κ_i = ω α_i s_i (scaled to the solve's dt) the round's kick applies
@@ -236,7 +223,7 @@ fn source_terms(wid: vec3<u32>, nwg: vec3<u32>, l: u32, density_solve: bool) {
         source[i] = e;
         kappa[i] = e * alpha[i] * sim.dfsph_error.z * solve_of(density_solve).scale;
     }
-    reduce_sum(l, e);
+    reduce(l, e, false);
     if l == 0u {
         partial[flat_group(wid, nwg)] = red[0];
     }
@@ -311,7 +298,7 @@ fn decide_round(l: u32, density_solve: bool) {
     for (var j = l; j < groups; j += WG) {
         acc += partial[j];
     }
-    reduce_sum(l, acc);
+    reduce(l, acc, false);
     if l != 0u {
         return;
     }

@@ -6,11 +6,11 @@
 use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
-use super::shader::{COMMON, CONTAINER, ShaderSource, Specialisation};
+use super::shader::{COMMON, CONTAINER, REDUCE, ShaderSource, Specialisation};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "advect.wgsl",
-    includes: &[&COMMON, &CONTAINER],
+    includes: &[&COMMON, &CONTAINER, &REDUCE],
     body: include_str!("../../shaders/advect.wgsl"),
 };
 

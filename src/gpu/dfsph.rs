@@ -6,11 +6,11 @@
 use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline, pipeline_groups};
-use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, ShaderSource, Specialisation, WALK};
+use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, REDUCE, ShaderSource, Specialisation, WALK};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "dfsph.wgsl",
-    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALK, &GHOSTS],
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALK, &GHOSTS, &REDUCE],
     body: include_str!("../../shaders/dfsph.wgsl"),
 };
 

@@ -26,6 +26,9 @@ pub const CONTAINER: Include =
     Include { name: "container.wgsl", text: include_str!("../../shaders/container.wgsl"), needs: &[&COMMON] };
 pub const NEIGHBOURS: Include =
     Include { name: "neighbours.wgsl", text: include_str!("../../shaders/neighbours.wgsl"), needs: &[&COMMON] };
+/// A workgroup's tree reduction of f32 values.
+pub const REDUCE: Include =
+    Include { name: "reduce.wgsl", text: include_str!("../../shaders/reduce.wgsl"), needs: &[&COMMON] };
 /// The walk over a neighbour list (its stage declares the lists).
 pub const WALK: Include =
     Include { name: "walk.wgsl", text: include_str!("../../shaders/walk.wgsl"), needs: &[&COMMON, &NEIGHBOURS] };
