@@ -138,3 +138,9 @@ fn cell_unlinear(sim: Sim, l: u32) -> vec3<u32> {
     let yz = l / sim.dims.x;
     return vec3<u32>(x, yz % sim.dims.y, yz / sim.dims.y);
 }
+
+// What forces reads of a particle's position and pressure, packed in one vec4: the
+// pressure term is p/ρ² for the symmetric force, p for Müller's.
+fn pack_xq(x: vec3<f32>, p: f32, rho: f32) -> vec4<f32> {
+    return vec4<f32>(x, select(p, p / (rho * rho), SYMMETRIC_PRESSURE == 1u));
+}

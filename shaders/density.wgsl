@@ -17,15 +17,9 @@
 @group(0) @binding(7) var<storage, read_write> nbr: array<vec2<u32>>;
 @group(0) @binding(8) var<storage, read_write> nbr_hi: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read_write> nbr_count: array<u32>;
-@group(0) @binding(10) var<storage, read> vel_s: array<vec4<f32>>;
-// What forces reads of each neighbour, in two vec4s (two loads instead of four; a
-// load at a per-lane index is a loop over the lanes on llvmpipe, docs/gpu.md):
-// (position, pressure term) and (velocity, density); see `packed`.
-@group(0) @binding(11) var<storage, read_write> xq_s: array<vec4<f32>>;
-@group(0) @binding(12) var<storage, read_write> vr_s: array<vec4<f32>>;
-// The walls' Γ⃗ (wall.wgsl) per sorted particle, for forces: the tables are read here
-// only (llvmpipe runs the table code for every lane, walls near or not, docs/gpu.md).
-@group(0) @binding(13) var<storage, read_write> wall_s: array<vec4<f32>>;
+// Bindings 10 on, and `store_packed`, come from density_out.wgsl (the step's packed
+// copies for forces written here) or density_out_split.wgsl (written by `pack`, on
+// adapters that grant fewer than 13 storage buffers a stage: browsers, docs/web.md).
 
 // ρ0 Φ at xi, Γ⃗ stored for forces.
 // The incompressible solver's walls are images (dfsph.wgsl `factor`), not tables.
@@ -111,11 +105,5 @@ fn finish(i: u32, xi: vec3<f32>, sum: f32, count: vec2<u32>) {
     let p = eos(rho);
     density[i] = rho;
     pressure[i] = p;
-    xq_s[i] = vec4<f32>(xi, pressure_term(p, rho));
-    vr_s[i] = vec4<f32>(vel_s[i].xyz, rho);
-}
-
-// The pressure term forces sums: p/ρ² for the symmetric force, p for Müller's.
-fn pressure_term(p: f32, rho: f32) -> f32 {
-    return select(p, p / (rho * rho), SYMMETRIC_PRESSURE == 1u);
+    store_packed(i, xi, p, rho);
 }

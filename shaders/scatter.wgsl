@@ -1,4 +1,5 @@
-// Stage `grid`, part 2: reorder the particles into cell order.
+// Stage `grid`, part 2: reorder the particles into cell order (DFSPH's warm start:
+// scatter_warm.wgsl, so that neither binds more than a browser's 10 storage buffers).
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<storage, read> cell: array<u32>;
@@ -11,9 +12,6 @@
 @group(0) @binding(8) var<storage, read_write> vel_s: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read_write> id_s: array<u32>;
 @group(0) @binding(10) var<storage, read_write> cell_s: array<u32>;
-// DFSPH: the solves' warm start, re-ordered with the particles.
-@group(0) @binding(11) var<storage, read> warm: array<vec2<f32>>;
-@group(0) @binding(12) var<storage, read_write> warm_s: array<vec2<f32>>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -28,7 +26,4 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     vel_s[dst] = vel[i];
     id_s[dst] = id[i];
     cell_s[dst] = c;
-    if DFSPH != 0u {
-        warm_s[dst] = warm[i];
-    }
 }

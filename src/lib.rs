@@ -2,6 +2,7 @@
 //! surface extraction and offline rendering. See README.md and docs/ (model.md: the
 //! simulation; surface.md, viewer.md, health.md).
 
+#[cfg(feature = "desktop")]
 pub mod cli;
 pub mod drive;
 pub mod gpu;
@@ -9,6 +10,7 @@ pub mod io;
 pub mod number;
 pub mod scene;
 pub mod sim;
+#[cfg(feature = "desktop")]
 pub mod study;
 pub mod surface;
 pub mod view;

@@ -13,7 +13,7 @@ use crate::study::bench::{self, block};
 use anyhow::bail;
 use clap::Args;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {

@@ -13,7 +13,7 @@ use crate::sim::health::log::CHECK_EVERY;
 use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::state::State;
-use std::time::Instant;
+use web_time::Instant;
 
 /// Tolerance of "reached a time", s (that of "the state at T").
 const TOLERANCE: f64 = 1e-9;

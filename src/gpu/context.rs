@@ -17,6 +17,11 @@ pub enum GpuError {
     Device { adapter: String, source: wgpu::RequestDeviceError },
     #[error("the scene needs {needed} bytes for {what}, beyond the device limit {limit} = {max}")]
     Limit { what: String, needed: u64, limit: &'static str, max: u64 },
+    #[error(
+        "{what} binds {needed} storage buffers in one shader stage, and this device allows \
+         {max} (max_storage_buffers_per_shader_stage)"
+    )]
+    Bindings { what: &'static str, needed: u32, max: u32 },
     #[error("GPU error: {0}")]
     Wgpu(String),
     #[error(transparent)]
@@ -40,6 +45,7 @@ pub struct Context {
 /// The instance for `backends`, unless `WGPU_BACKEND` names others. The default tries
 /// the primary backends (Vulkan, Metal, DX12) before GL: GL's EGL probes a display
 /// server, which headless prints errors about, and is the last resort anyway.
+#[cfg(not(target_arch = "wasm32"))]
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     if std::env::var_os("WGPU_BACKEND").is_none() {
@@ -47,6 +53,11 @@ fn instance(backends: wgpu::Backends) -> wgpu::Instance {
     }
     wgpu::Instance::new(desc)
 }
+
+/// Whether this build may wait for the GPU: a browser's main thread may not (its
+/// readbacks arrive a frame late, src/gpu/solver/late.rs), so what needs a blocking
+/// readback (the sensor's range fit, the screenshot key) is left out there.
+pub const CAN_BLOCK: bool = cfg!(not(target_arch = "wasm32"));
 
 /// The primary backends, then GL.
 pub const BACKEND_ORDER: [wgpu::Backends; 2] = [wgpu::Backends::PRIMARY, wgpu::Backends::GL];
@@ -63,39 +74,85 @@ fn env_note() -> String {
 /// when given): the first whose name contains `WGPU_ADAPTER_NAME` (case-insensitive),
 /// else the default for `WGPU_POWER_PREF`. wgpu's own `initialize_adapter_from_env`
 /// panics when the name matches nothing; this gives `None` instead.
-fn pick(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Option<wgpu::Adapter> {
+async fn pick(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Option<wgpu::Adapter> {
     match std::env::var("WGPU_ADAPTER_NAME") {
         Ok(name) => {
             let name = name.to_lowercase();
-            pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all())).into_iter().find(|a| {
+            instance.enumerate_adapters(wgpu::Backends::all()).await.into_iter().find(|a| {
                 a.get_info().name.to_lowercase().contains(&name) && surface.is_none_or(|s| a.is_surface_supported(s))
             })
         }
-        Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
-            compatible_surface: surface,
-            ..Default::default()
-        }))
-        .ok(),
+        Err(_) => instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                compatible_surface: surface,
+                ..Default::default()
+            })
+            .await
+            .ok(),
+    }
+}
+
+/// Waits for `f` on a native thread; the browser has no thread to block (its path
+/// awaits instead, docs/web.md).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn block_on<F: std::future::Future>(f: F) -> F::Output {
+    pollster::block_on(f)
+}
+
+/// The error an error scope caught, if any: waited for natively; in the browser the
+/// scope is popped in the background and what it caught goes to the console, since
+/// nothing may block there (an uncaptured error still reaches the device's handler).
+pub fn scope_error(scope: wgpu::ErrorScopeGuard) -> Option<GpuError> {
+    #[cfg(not(target_arch = "wasm32"))]
+    return block_on(scope.pop()).map(|e| GpuError::Wgpu(e.to_string()));
+    #[cfg(target_arch = "wasm32")]
+    {
+        let popped = scope.pop();
+        wasm_bindgen_futures::spawn_local(async move {
+            if let Some(e) = popped.await {
+                web_sys::console::error_1(&format!("GPU error: {e}").into());
+            }
+        });
+        None
     }
 }
 
 impl Context {
     /// The adapter the environment picks, with its own limits and timestamp queries
     /// when it has them.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new() -> Result<Self, GpuError> {
         let adapter =
-            BACKEND_ORDER.iter().find_map(|&b| pick(&instance(b), None)).ok_or_else(|| {
-                match std::env::var("WGPU_ADAPTER_NAME") {
+            BACKEND_ORDER.iter().find_map(|&b| block_on(pick(&instance(b), None))).ok_or_else(
+                || match std::env::var("WGPU_ADAPTER_NAME") {
                     Ok(name) => {
                         let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
                         let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
                         GpuError::NoAdapterNamed { name, available }
                     }
                     Err(_) => GpuError::NoAdapter(env_note()),
-                }
-            })?;
-        Self::open(adapter)
+                },
+            )?;
+        block_on(Self::open(adapter, None))
+    }
+
+    /// [`Context::new`] with at most `storage` storage buffers a shader stage, as a
+    /// browser grants (10 in Chromium on SwiftShader): the web path's passes, checked
+    /// natively (docs/web.md).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn with_storage_limit(storage: u32) -> Result<Self, GpuError> {
+        let adapter = BACKEND_ORDER
+            .iter()
+            .find_map(|&b| block_on(pick(&instance(b), None)))
+            .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
+        block_on(Self::open(adapter, Some(storage)))
+    }
+
+    /// A browser opens its device only asynchronously, for the page's canvas.
+    #[cfg(target_arch = "wasm32")]
+    pub fn new() -> Result<Self, GpuError> {
+        Err(GpuError::Wgpu("in a browser the device is opened for the page's canvas (Context::for_surface)".into()))
     }
 
     /// The instance for a window on `display` with `backends` (one of
@@ -113,13 +170,14 @@ impl Context {
 
     /// An adapter of `instance` that can present to `surface`, picked and opened like
     /// [`Context::new`]'s.
-    pub fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self, GpuError> {
+    pub async fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self, GpuError> {
         let adapter = pick(instance, Some(surface))
+            .await
             .ok_or_else(|| GpuError::NoAdapter(format!(" for the window{}", env_note())))?;
-        Self::open(adapter)
+        Self::open(adapter, None).await
     }
 
-    fn open(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
+    async fn open(adapter: wgpu::Adapter, storage: Option<u32>) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         // density_sg.wgsl broadcasts from lanes 0..7.
@@ -129,13 +187,20 @@ impl Context {
         let mut required_features = wgpu::Features::empty();
         required_features.set(wgpu::Features::TIMESTAMP_QUERY, timestamps);
         required_features.set(wgpu::Features::SUBGROUP, subgroups);
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("sphview device"),
-            required_features,
-            required_limits: adapter.limits(),
-            ..Default::default()
-        }))
-        .map_err(|source| GpuError::Device { adapter: info.name.clone(), source })?;
+        let mut required_limits = adapter.limits();
+        if let Some(n) = storage {
+            required_limits.max_storage_buffers_per_shader_stage =
+                required_limits.max_storage_buffers_per_shader_stage.min(n);
+        }
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("sphview device"),
+                required_features,
+                required_limits,
+                ..Default::default()
+            })
+            .await
+            .map_err(|source| GpuError::Device { adapter: info.name.clone(), source })?;
         Ok(Self { adapter, device, queue, info, timestamps, subgroups })
     }
 
@@ -173,6 +238,12 @@ impl Context {
         Ok(())
     }
 
+    /// Storage buffers one shader stage may bind on this device (10 in the browsers
+    /// seen; passes that would bind more are split where they can, docs/web.md).
+    pub fn storage_per_stage(&self) -> u32 {
+        self.device.limits().max_storage_buffers_per_shader_stage
+    }
+
     /// Fails, naming the limit, when a storage buffer of `bytes` does not fit.
     pub fn check_storage(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
         let l = self.device.limits();
@@ -189,12 +260,11 @@ impl Context {
 }
 
 /// Every adapter the environment's backends offer (GL's only when no primary one).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn adapters() -> Vec<wgpu::AdapterInfo> {
     for b in BACKEND_ORDER {
-        let found: Vec<wgpu::AdapterInfo> = pollster::block_on(instance(b).enumerate_adapters(wgpu::Backends::all()))
-            .iter()
-            .map(|a| a.get_info())
-            .collect();
+        let found: Vec<wgpu::AdapterInfo> =
+            block_on(instance(b).enumerate_adapters(wgpu::Backends::all())).iter().map(|a| a.get_info()).collect();
         if !found.is_empty() {
             return found;
         }

@@ -1,22 +1,50 @@
-//! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle.
+//! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle,
+//! and the packed copies forces reads. An adapter that binds fewer than 13 storage
+//! buffers in a stage (a browser's: docs/web.md) gets them from a second dispatch,
+//! `pack` (shaders/pack.wgsl), instead.
 
 use super::buffers::SolverBuffers;
 use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline};
-use super::shader::{COMMON, DENSITY, KERNELS, NEIGHBOURS, ShaderSource, Specialisation};
+use super::shader::{
+    COMMON, DENSITY, DENSITY_OUT, DENSITY_OUT_SPLIT, KERNELS, NEIGHBOURS, ShaderSource, Specialisation, WALL,
+};
 
-pub const SHADER: ShaderSource = ShaderSource { name: DENSITY.name, includes: DENSITY.needs, body: DENSITY.text };
+pub const SHADER: ShaderSource = ShaderSource {
+    name: DENSITY.name,
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALL, &DENSITY_OUT],
+    body: DENSITY.text,
+};
+/// Without the packed outputs (`pack` writes them).
+pub const SHADER_SPLIT: ShaderSource = ShaderSource {
+    name: DENSITY.name,
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALL, &DENSITY_OUT_SPLIT],
+    body: DENSITY.text,
+};
 
+const SUBGROUPS_BODY: &str = include_str!("../../shaders/density_sg.wgsl");
 /// The same stage on adapters with subgroups: entry `main_sg` (docs/gpu.md, subgroups).
 pub const SHADER_SUBGROUPS: ShaderSource = ShaderSource {
     name: "density_sg.wgsl",
-    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &DENSITY],
-    body: include_str!("../../shaders/density_sg.wgsl"),
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &DENSITY_OUT, &DENSITY],
+    body: SUBGROUPS_BODY,
 };
+pub const SHADER_SUBGROUPS_SPLIT: ShaderSource = ShaderSource {
+    name: "density_sg.wgsl",
+    includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &DENSITY_OUT_SPLIT, &DENSITY],
+    body: SUBGROUPS_BODY,
+};
+pub const PACK_SHADER: ShaderSource =
+    ShaderSource { name: "pack.wgsl", includes: &[&COMMON], body: include_str!("../../shaders/pack.wgsl") };
+
+/// Storage buffers the one-dispatch density binds.
+pub const FUSED_STORAGE: u32 = 13;
 
 pub struct DensityPass {
     pipe: wgpu::ComputePipeline,
     bg: wgpu::BindGroup,
+    /// `pack`, where density cannot bind its packed outputs.
+    pack: Option<(wgpu::ComputePipeline, wgpu::BindGroup)>,
     n: u32,
 }
 
@@ -48,35 +76,55 @@ impl DensityPass {
         pressure: &wgpu::Buffer,
     ) -> Self {
         use Bind::*;
-        let (bgl, bg) = bind(
-            ctx,
-            "density",
-            &[
-                Uniform(&b.sim),
-                Read(&b.count),
-                Read(&b.cell_s),
-                Read(&b.pos_s),
-                ReadWrite(density),
-                ReadWrite(pressure),
-                Read(&b.wall_table),
-                ReadWrite(&b.nbr),
-                ReadWrite(&b.nbr_hi),
-                ReadWrite(&b.nbr_count),
-                Read(&b.vel_s),
-                ReadWrite(&b.xq_s),
-                ReadWrite(&b.vr_s),
-                ReadWrite(&b.wall_s),
-            ],
-        );
-        let pipe = if ctx.subgroups {
-            pipeline(ctx, &SHADER_SUBGROUPS, "main_sg", spec, &bgl)
+        let common = [
+            Uniform(&b.sim),
+            Read(&b.count),
+            Read(&b.cell_s),
+            Read(&b.pos_s),
+            ReadWrite(density),
+            ReadWrite(pressure),
+            Read(&b.wall_table),
+            ReadWrite(&b.nbr),
+            ReadWrite(&b.nbr_hi),
+            ReadWrite(&b.nbr_count),
+        ];
+        let split = ctx.storage_per_stage() < FUSED_STORAGE;
+        let (shader, shader_sg) =
+            if split { (SHADER_SPLIT, SHADER_SUBGROUPS_SPLIT) } else { (SHADER, SHADER_SUBGROUPS) };
+        let outputs: &[Bind] = if split {
+            &[ReadWrite(&b.wall_s)]
         } else {
-            pipeline(ctx, &SHADER, "main", spec, &bgl)
+            &[Read(&b.vel_s), ReadWrite(&b.xq_s), ReadWrite(&b.vr_s), ReadWrite(&b.wall_s)]
         };
-        Self { pipe, bg, n: b.n }
+        let (bgl, bg) = bind(ctx, "density", &[&common[..], outputs].concat());
+        let pipe = if ctx.subgroups {
+            pipeline(ctx, &shader_sg, "main_sg", spec, &bgl)
+        } else {
+            pipeline(ctx, &shader, "main", spec, &bgl)
+        };
+        let pack = split.then(|| {
+            let (bgl, bg) = bind(
+                ctx,
+                "pack",
+                &[
+                    Uniform(&b.sim),
+                    Read(&b.pos_s),
+                    Read(&b.vel_s),
+                    Read(density),
+                    Read(pressure),
+                    ReadWrite(&b.xq_s),
+                    ReadWrite(&b.vr_s),
+                ],
+            );
+            (pipeline(ctx, &PACK_SHADER, "main", spec, &bgl), bg)
+        });
+        Self { pipe, bg, pack, n: b.n }
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
         dispatch(pass, &self.pipe, &self.bg, &[], self.n);
+        if let Some((pipe, bg)) = &self.pack {
+            dispatch(pass, pipe, bg, &[], self.n);
+        }
     }
 }

@@ -8,6 +8,10 @@ use super::context::Context;
 use super::pipeline::{Bind, bind, dispatch, pipeline, pipeline_groups};
 use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, REDUCE, ShaderSource, Specialisation, WALK};
 
+/// Storage buffers the most a DFSPH pass binds: the shared layout and the rounds' arguments
+/// (checked in tests/gpu/web_limits.rs).
+pub const STORAGE: u32 = 19;
+
 pub const SHADER: ShaderSource = ShaderSource {
     name: "dfsph.wgsl",
     includes: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALK, &GHOSTS, &REDUCE],

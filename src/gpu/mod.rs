@@ -38,13 +38,17 @@ pub use solver::GpuSolver;
 
 /// Every compute shader (the stages' and the collision test hook's), for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 16] = [
+pub const SHADERS: [ShaderSource; 20] = [
     grid::SHADER,
     prefix_sum::SHADER,
     prefix_sum::SHADER_SUBGROUPS,
     scatter::SHADER,
+    scatter::WARM_SHADER,
     density::SHADER,
+    density::SHADER_SPLIT,
     density::SHADER_SUBGROUPS,
+    density::SHADER_SUBGROUPS_SPLIT,
+    density::PACK_SHADER,
     forces::SHADER,
     integrate::SHADER,
     dfsph::SHADER,

@@ -50,6 +50,12 @@ pub const DENSITY: Include = Include {
     text: include_str!("../../shaders/density.wgsl"),
     needs: &[&COMMON, &KERNELS, &NEIGHBOURS, &WALL],
 };
+/// Density's packed outputs for forces, bound by density itself (bindings 10–13).
+pub const DENSITY_OUT: Include =
+    Include { name: "density_out.wgsl", text: include_str!("../../shaders/density_out.wgsl"), needs: &[] };
+/// Density's outputs where a stage binds fewer storage buffers: `pack` writes the rest.
+pub const DENSITY_OUT_SPLIT: Include =
+    Include { name: "density_out_split.wgsl", text: include_str!("../../shaders/density_out_split.wgsl"), needs: &[] };
 /// The prefix sum's file, whose bindings its subgroup variant shares.
 pub const PREFIX_SUM: Include =
     Include { name: "prefix_sum.wgsl", text: include_str!("../../shaders/prefix_sum.wgsl"), needs: &[&COMMON] };

@@ -128,6 +128,16 @@ impl GpuSolver {
     }
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
+        // DFSPH's passes share one layout of 19 storage buffers: more than a browser
+        // grants (docs/web.md), refused by name before any pass is made.
+        let max = ctx.storage_per_stage();
+        if params.dfsph.is_some() && max < super::dfsph::STORAGE {
+            return Err(GpuError::Bindings {
+                what: "the incompressible solver (DFSPH)",
+                needed: super::dfsph::STORAGE,
+                max,
+            });
+        }
         let buffers = SolverBuffers::new(&ctx, &params, points, slots)?;
         let spec = Specialisation { neighbour_slots: buffers.slots, ..Specialisation::of(&params) };
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -146,8 +156,8 @@ impl GpuSolver {
                 AdvectPass::new(&ctx, spec, &buffers),
             )
         });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Wgpu(e.to_string()));
+        if let Some(e) = super::context::scope_error(scope) {
+            return Err(e);
         }
         let passes = Plan::of(&params).gpu_pass_sequence();
         let params_dt = params.dt;

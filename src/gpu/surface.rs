@@ -163,8 +163,8 @@ impl SurfacePasses {
                 Some(SensorState { pass, uniform, samples, k: ssp.k, dim: p.dim, bounds, _accel_s: accel_s })
             }
         };
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Wgpu(e.to_string()));
+        if let Some(e) = super::context::scope_error(scope) {
+            return Err(e);
         }
         Ok(Self { density, spray, extract, out, droplets, sensor, _buffers: [rho_s, p_s, surf, points, flags] })
     }

@@ -1,10 +1,13 @@
 //! Files: particle states (binary, VTK, CSV), stored runs, exports, POV-Ray scenes and
 //! their rendering, all written by one rule (`output`).
 
+#[cfg(feature = "desktop")]
 pub mod export;
 pub mod manifest;
 pub mod output;
+#[cfg(feature = "desktop")]
 pub mod pov;
+#[cfg(feature = "desktop")]
 pub mod render;
 pub mod run_file;
 pub mod state_file;

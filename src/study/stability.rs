@@ -21,7 +21,7 @@ use crate::sim::limits;
 use crate::sim::params::Params;
 use std::ops::ControlFlow;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// The base scene of the matrix.
 pub const BASE: &str = include_str!("scenes/stability-base.toml");

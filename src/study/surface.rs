@@ -11,7 +11,7 @@ use crate::surface::field::Cloud;
 use crate::surface::reference::{Mesh, Quality, marching_cubes, reference_grid};
 use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// What the GPU extraction gave.
 #[derive(Clone, Debug)]

@@ -6,6 +6,7 @@
 
 pub mod curve;
 pub mod field;
+#[cfg(feature = "desktop")]
 pub mod reference;
 pub mod sensor;
 pub mod spheres;

@@ -11,7 +11,7 @@ use crate::scene::Scene;
 use crate::scene::init;
 use crate::sim::solver::Solver;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// Wall seconds of simulation the whole scene may take: ten minutes, less a share for
 /// drawing the frames.

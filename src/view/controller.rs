@@ -13,7 +13,7 @@ use crate::sim::params::Params;
 use crate::sim::solver::Solver;
 use crate::sim::timeline::Overrides;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// Requests from the UI.
 #[derive(Clone, Copy, Debug, PartialEq)]

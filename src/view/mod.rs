@@ -14,6 +14,8 @@ pub mod sensor;
 pub mod snapshot;
 pub mod surface;
 pub mod ui;
+#[cfg(feature = "web")]
+pub mod web;
 pub mod window;
 
 use thiserror::Error;

@@ -103,7 +103,8 @@ impl SurfaceView {
     /// Fits the sensor's range and arrows to the slice when a fit is due
     /// ([`SensorUi::wants_fit`]; one readback), before the frame draws it.
     pub fn fit_sensor(&self, ctx: &crate::gpu::Context, s: &mut SensorUi) -> Result<(), ViewError> {
-        if !s.wants_fit() {
+        // In a browser the range stays as set (no blocking readback there).
+        if !s.wants_fit() || !crate::gpu::context::CAN_BLOCK {
             return Ok(());
         }
         let Some(gap) = self.sensor(s.style).map(|src| src.arrow_gap()) else { return Ok(()) };

@@ -20,3 +20,4 @@ mod run;
 mod shaders;
 mod surface;
 mod verify;
+mod web_limits;

@@ -17,6 +17,7 @@ pub struct Isa {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Level {
     Portable,
+    #[cfg_attr(not(target_arch = "x86_64"), expect(dead_code, reason = "only x86_64 has a wider build"))]
     Avx2,
 }
 
@@ -28,6 +29,7 @@ impl Isa {
 
     /// Every build this CPU can run, from the portable one to the best.
     pub fn available() -> Vec<Self> {
+        #[cfg_attr(not(target_arch = "x86_64"), expect(unused_mut, reason = "only x86_64 has a wider build"))]
         let mut all = vec![Self::portable()];
         #[cfg(target_arch = "x86_64")]
         {

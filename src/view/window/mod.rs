@@ -3,6 +3,7 @@
 //! minimising, a lost or outdated surface and a lost device end or skip frames, never
 //! panic (docs/viewer.md).
 
+mod platform;
 mod redraw;
 
 use super::ViewError;
@@ -15,10 +16,10 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use web_time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
 /// Builds the controller once the window's device exists; returns it and a note for
@@ -106,9 +107,17 @@ impl Fps {
     }
 }
 
+/// The window's surface and device, or why there are none. They are made
+/// asynchronously (a browser cannot block on its adapter) and arrive as the event
+/// loop's user event, natively too: one way to open.
+pub struct Ready(Result<(wgpu::Surface<'static>, Arc<Context>), ViewError>);
+
 struct App {
     opts: WindowOptions,
     make: Option<MakeController>,
+    proxy: EventLoopProxy<Ready>,
+    /// The window while its surface and device are being made.
+    opening: Option<Arc<Window>>,
     gfx: Option<Gfx>,
     frames: u64,
     /// The first frame's time, steps and simulated time.
@@ -121,6 +130,7 @@ struct App {
 /// winit's OS errors begin with their place in winit's source ("os error at
 /// /root/.cargo/registry/…/linux/mod.rs:788: Failed to open connection to X server"):
 /// a build path, not the user's. The message after it.
+#[cfg(not(target_arch = "wasm32"))]
 fn unplaced(e: &impl std::fmt::Display) -> String {
     let s = e.to_string();
     let after = s.strip_prefix("os error at ").and_then(|r| r.find(".rs:").map(|i| &r[i + 4..]));
@@ -131,25 +141,17 @@ fn unplaced(e: &impl std::fmt::Display) -> String {
 }
 
 /// Opens the window and runs until it closes.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewError> {
     let no_display = ["DISPLAY", "WAYLAND_DISPLAY"].iter().all(|v| std::env::var_os(v).is_none());
     if no_display {
         return Ok(WindowEnd::NoWindow("no display (neither DISPLAY nor WAYLAND_DISPLAY is set)".into(), make));
     }
-    let event_loop = match EventLoop::new() {
+    let event_loop = match EventLoop::with_user_event().build() {
         Ok(el) => el,
         Err(e) => return Ok(WindowEnd::NoWindow(format!("cannot connect to the display: {}", unplaced(&e)), make)),
     };
-    let mut app = App {
-        opts,
-        make: Some(make),
-        gfx: None,
-        frames: 0,
-        first: None,
-        summary: Played::default(),
-        failure: None,
-        no_window: None,
-    };
+    let mut app = App::new(opts, make, event_loop.create_proxy());
     event_loop.run_app(&mut app).map_err(|e| ViewError::Window(e.to_string()))?;
     if let Some(e) = app.failure {
         return Err(e);
@@ -160,19 +162,59 @@ pub fn run(opts: WindowOptions, make: MakeController) -> Result<WindowEnd, ViewE
     }
 }
 
+/// Starts the window in the page (its canvas `#sphview`, else one appended) and returns
+/// at once: the browser runs the event loop; how it ends is shown in the page.
+#[cfg(target_arch = "wasm32")]
+pub fn spawn(opts: WindowOptions, make: MakeController) -> Result<(), ViewError> {
+    use winit::platform::web::EventLoopExtWebSys as _;
+    let event_loop = EventLoop::with_user_event().build().map_err(|e| ViewError::Window(e.to_string()))?;
+    let app = App::new(opts, make, event_loop.create_proxy());
+    event_loop.spawn_app(app);
+    Ok(())
+}
+
 impl App {
-    fn open(&mut self, el: &ActiveEventLoop) -> Result<(), ViewError> {
-        let attrs = Window::default_attributes()
-            .with_title(self.opts.title.clone())
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
-        let window = match el.create_window(attrs) {
-            Ok(w) => Arc::new(w),
-            Err(e) => {
-                self.no_window = Some(format!("cannot create a window: {e}"));
-                return Ok(());
+    fn new(opts: WindowOptions, make: MakeController, proxy: EventLoopProxy<Ready>) -> Self {
+        App {
+            opts,
+            make: Some(make),
+            proxy,
+            opening: None,
+            gfx: None,
+            frames: 0,
+            first: None,
+            summary: Played::default(),
+            failure: None,
+            no_window: None,
+        }
+    }
+
+    /// Creates the window and starts making its surface and device ([`Ready`]).
+    fn open(&mut self, el: &ActiveEventLoop) {
+        let attrs = platform::attributes(
+            Window::default_attributes()
+                .with_title(self.opts.title.clone())
+                .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0)),
+        );
+        match el.create_window(attrs) {
+            Ok(w) => {
+                let window = Arc::new(w);
+                self.opening = Some(window.clone());
+                let proxy = self.proxy.clone();
+                platform::spawn(async move {
+                    // The loop is gone when this fails: nothing is left to tell.
+                    let _ = proxy.send_event(Ready(surface_context(window).await));
+                });
             }
-        };
-        let (surface, ctx) = match surface_context(&window) {
+            Err(e) => self.no_window = Some(format!("cannot create a window: {e}")),
+        }
+    }
+
+    /// The window's surface and device have arrived: the controller, the renderer and
+    /// the panel are made, and frames begin.
+    fn ready(&mut self, ready: Ready) -> Result<(), ViewError> {
+        let window = self.opening.take().ok_or_else(|| ViewError::Window("no window is opening".into()))?;
+        let (surface, ctx) = match ready.0 {
             Ok(sc) => sc,
             Err(e) => {
                 self.no_window = Some(format!("cannot draw to the window: {e}"));
@@ -183,7 +225,10 @@ impl App {
         let (controller, note) = make(ctx.clone())?;
         let size = window.inner_size();
         let caps = surface.get_capabilities(&ctx.adapter);
+        // The scene and the panel are drawn into an sRGB view; a canvas offers only
+        // linear formats (rgba8unorm), which take an sRGB view instead.
         let format = caps.formats.iter().copied().find(|f| f.is_srgb()).unwrap_or(caps.formats[0]);
+        let view_format = format.add_srgb_suffix();
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             format,
@@ -192,7 +237,7 @@ impl App {
             present_mode: wgpu::PresentMode::AutoVsync,
             desired_maximum_frame_latency: 2,
             alpha_mode: caps.alpha_modes[0],
-            view_formats: vec![],
+            view_formats: if view_format == format { vec![] } else { vec![view_format] },
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&ctx.device, &config);
@@ -204,7 +249,7 @@ impl App {
         });
         // Validation errors are reported, not turned into panics (wgpu's default).
         ctx.device.on_uncaptured_error(Arc::new(|e| eprintln!("GPU error: {e}")));
-        let renderer = Renderer::new(&ctx.device, format, controller.params());
+        let renderer = Renderer::new(&ctx.device, view_format, controller.params());
         let egui_ctx = egui::Context::default();
         let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
         let egui = egui_winit::State::new(
@@ -215,7 +260,7 @@ impl App {
             None,
             Some(max_side),
         );
-        let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, view_format, egui_wgpu::RendererOptions::default());
         let ui = UiState::new(controller.params());
         let adapter = ctx.describe();
         // Best effort: a closed stdout does not stop the window.
@@ -244,7 +289,7 @@ impl App {
 
 /// A surface for the window and a device that presents to it: the primary backends
 /// first, then GL.
-fn surface_context(window: &Arc<Window>) -> Result<(wgpu::Surface<'static>, Arc<Context>), ViewError> {
+async fn surface_context(window: Arc<Window>) -> Result<(wgpu::Surface<'static>, Arc<Context>), ViewError> {
     let mut last = None;
     for backends in crate::gpu::context::BACKEND_ORDER {
         let instance = Context::window_instance(Box::new(window.clone()), backends);
@@ -255,7 +300,7 @@ fn surface_context(window: &Arc<Window>) -> Result<(wgpu::Surface<'static>, Arc<
                 continue;
             }
         };
-        match Context::for_surface(&instance, &surface) {
+        match Context::for_surface(&instance, &surface).await {
             Ok(ctx) => return Ok((surface, Arc::new(ctx))),
             Err(e) => last = Some(e.into()),
         }
@@ -263,17 +308,20 @@ fn surface_context(window: &Arc<Window>) -> Result<(wgpu::Surface<'static>, Arc<
     Err(last.unwrap_or_else(|| ViewError::Window("no backend".into())))
 }
 
-impl ApplicationHandler for App {
+impl ApplicationHandler<Ready> for App {
     fn resumed(&mut self, el: &ActiveEventLoop) {
-        if self.gfx.is_some() || self.make.is_none() {
+        if self.gfx.is_some() || self.opening.is_some() || self.make.is_none() {
             return;
         }
-        if let Err(e) = self.open(el) {
+        self.open(el);
+        self.end_on_failure(el);
+    }
+
+    fn user_event(&mut self, el: &ActiveEventLoop, ready: Ready) {
+        if let Err(e) = self.ready(ready) {
             self.failure = Some(e);
         }
-        if self.failure.is_some() || self.no_window.is_some() {
-            el.exit();
-        }
+        self.end_on_failure(el);
     }
 
     fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
@@ -332,7 +380,7 @@ impl ApplicationHandler for App {
             WindowEvent::RedrawRequested => {
                 if let Err(e) = self.redraw() {
                     self.failure = Some(e);
-                    el.exit();
+                    self.end_on_failure(el);
                 }
                 if self.gfx.as_ref().is_some_and(|g| g.ui.quit)
                     || self.opts.exit_after_frames.is_some_and(|n| self.frames >= n)
@@ -341,6 +389,17 @@ impl ApplicationHandler for App {
                 }
             }
             _ => {}
+        }
+    }
+}
+
+impl App {
+    /// Ends the loop when opening or a frame failed, telling the page why in a browser.
+    fn end_on_failure(&mut self, el: &ActiveEventLoop) {
+        let why = self.failure.as_ref().map(|e| e.to_string()).or_else(|| self.no_window.clone());
+        if let Some(why) = why {
+            platform::tell_failure(&why);
+            el.exit();
         }
     }
 }

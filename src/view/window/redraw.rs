@@ -1,7 +1,7 @@
 //! A frame of the window: the controller's steps, the scene, the panel on top, the
 //! frame's events sent back; the screenshot key.
 
-use super::{App, Played};
+use super::{App, Played, platform};
 use crate::view::ViewError;
 use crate::view::controller::{Controller, Event};
 use crate::view::render::sensor::SensorSource;
@@ -12,7 +12,7 @@ use crate::view::surface::{SurfaceView, sensor_params};
 use crate::view::ui::{Hud, UiState};
 use std::io::Write as _;
 use std::sync::atomic::Ordering;
-use std::time::Instant;
+use web_time::Instant;
 
 /// The surfels, the droplets and the sensor slice.
 type Sources<'a> = (Option<SurfelSource<'a>>, Option<SurfelSource<'a>>, Option<SensorSource<'a>>);
@@ -81,7 +81,9 @@ impl App {
         g.producer.update(g.controller.live(), g.ui.options.show.surfels(), g.ui.options.surface, sensor_params)?;
         g.producer.fit_sensor(&g.ctx, &mut g.ui.sensor)?;
         let status = g.controller.status();
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let format = g.config.view_formats.first().copied().unwrap_or(g.config.format);
+        let view =
+            frame.texture.create_view(&wgpu::TextureViewDescriptor { format: Some(format), ..Default::default() });
         let size = [g.config.width, g.config.height];
         let (device, queue) = (&g.ctx.device, &g.ctx.queue);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -144,8 +146,12 @@ impl App {
         };
         if g.ui.screenshot {
             g.ui.screenshot = false;
-            self.screenshot()?;
+            // A browser takes its own screenshots; this one reads the GPU back, blocking.
+            if crate::gpu::context::CAN_BLOCK {
+                self.screenshot()?;
+            }
         }
+        platform::frame_drawn(&self.summary);
         self.send(events);
         Ok(())
     }

@@ -1,0 +1,295 @@
+//! The page (docs/web.md) in headless Chromium on SwiftShader's WebGPU: served here on
+//! 127.0.0.1, driven over the DevTools protocol, it must start, draw frames of a live
+//! simulation with its panel, and say what is wrong in one line. Skipped where
+//! Chromium or the built page (scripts/web.sh build) is missing, except under CI.
+
+use std::io::{BufRead as _, BufReader, Read as _, Write as _};
+use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+fn page_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("target/web")
+}
+
+/// Chromium and the built page, or why the test cannot run (a failure under CI).
+fn ready() -> bool {
+    let missing = if !Path::new(CHROMIUM).exists() {
+        Some(format!("no {CHROMIUM} (apt install chromium)"))
+    } else if !page_dir().join("pkg/sphview_web_bg.wasm").exists() {
+        Some(format!("no page in {} (scripts/web.sh build)", page_dir().display()))
+    } else {
+        None
+    };
+    match missing {
+        None => true,
+        Some(why) if std::env::var_os("CI").is_some() => panic!("CI is set and the browser test cannot run: {why}"),
+        Some(why) => {
+            eprintln!("skipping the browser test: {why}");
+            false
+        }
+    }
+}
+
+/// Serves `dir` on 127.0.0.1 (GET only) from a thread; the port.
+fn serve(dir: PathBuf) -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("a loopback port");
+    let port = listener.local_addr().expect("its address").port();
+    std::thread::spawn(move || {
+        for stream in listener.incoming().flatten() {
+            let dir = dir.clone();
+            std::thread::spawn(move || answer(stream, &dir));
+        }
+    });
+    port
+}
+
+fn answer(mut stream: TcpStream, dir: &Path) {
+    let mut line = String::new();
+    if BufReader::new(&stream).read_line(&mut line).is_err() {
+        return;
+    }
+    let path = line.split_whitespace().nth(1).unwrap_or("/").split('?').next().unwrap_or("/");
+    let rel = if path == "/" { "index.html" } else { path.trim_start_matches('/') };
+    let file = dir.join(rel);
+    let inside = !rel.split('/').any(|c| c == "..");
+    let (status, body) = match std::fs::read(&file) {
+        Ok(b) if inside => ("200 OK", b),
+        _ => ("404 Not Found", Vec::new()),
+    };
+    let kind = match file.extension().and_then(|e| e.to_str()) {
+        Some("html") => "text/html",
+        Some("js") => "text/javascript",
+        Some("wasm") => "application/wasm",
+        _ => "application/octet-stream",
+    };
+    let head = format!(
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
+    let _ = stream.write_all(head.as_bytes()).and_then(|_| stream.write_all(&body));
+}
+
+/// Headless Chromium with WebGPU on SwiftShader, its DevTools on a loopback port.
+struct Browser {
+    child: Child,
+    _profile: tempfile::TempDir,
+    devtools: u16,
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Browser {
+    fn open(url: &str) -> Browser {
+        let profile = tempfile::tempdir().expect("a profile folder");
+        let mut child = Command::new(CHROMIUM)
+            .args([
+                "--headless=new",
+                "--no-sandbox",
+                "--enable-unsafe-webgpu",
+                "--use-angle=vulkan",
+                "--enable-features=Vulkan",
+                // Chromium's own SwiftShader: on lavapipe its canvas cannot present.
+                "--use-vulkan=swiftshader",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+                "--window-size=1300,850",
+                "--remote-debugging-address=127.0.0.1",
+                "--remote-debugging-port=0",
+            ])
+            .arg(format!("--user-data-dir={}", profile.path().display()))
+            .arg(url)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("chromium starts");
+        let stderr = child.stderr.take().expect("its stderr");
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if let Some(rest) = line.strip_prefix("DevTools listening on ws://127.0.0.1:") {
+                    let _ = tx.send(rest.split('/').next().and_then(|p| p.parse::<u16>().ok()));
+                }
+            }
+        });
+        let devtools = rx.recv_timeout(Duration::from_secs(30)).ok().flatten().expect("chromium's DevTools port");
+        Browser { child, _profile: profile, devtools }
+    }
+
+    /// The page's DevTools connection.
+    fn page(&self) -> Page {
+        let t0 = Instant::now();
+        let ws = loop {
+            let targets: serde_json::Value = serde_json::from_slice(&self.get("/json/list")).expect("DevTools' JSON");
+            let page = targets.as_array().and_then(|t| t.iter().find(|t| t["type"] == "page").cloned());
+            if let Some(url) = page.as_ref().and_then(|t| t["webSocketDebuggerUrl"].as_str()) {
+                break url.to_string();
+            }
+            assert!(t0.elapsed() < Duration::from_secs(30), "no page target: {targets}");
+            std::thread::sleep(Duration::from_millis(200));
+        };
+        let (socket, _) = tungstenite::connect(ws).expect("the page's DevTools socket");
+        if let tungstenite::stream::MaybeTlsStream::Plain(s) = socket.get_ref() {
+            // A page whose thread is stuck fails the test instead of hanging it.
+            s.set_read_timeout(Some(Duration::from_secs(60))).expect("a read timeout");
+        }
+        Page { socket, next: 0 }
+    }
+
+    /// The body of DevTools' HTTP answer to GET `path` (read to its length: the
+    /// connection stays open).
+    fn get(&self, path: &str) -> Vec<u8> {
+        let mut s = TcpStream::connect(("127.0.0.1", self.devtools)).expect("the DevTools port");
+        s.set_read_timeout(Some(Duration::from_secs(30))).expect("a read timeout");
+        write!(s, "GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\n\r\n", self.devtools).expect("a request");
+        let mut r = BufReader::new(s);
+        let mut length = 0;
+        loop {
+            let mut line = String::new();
+            r.read_line(&mut line).expect("a header line");
+            if line.trim().is_empty() {
+                break;
+            }
+            if let Some((k, v)) = line.split_once(':')
+                && k.eq_ignore_ascii_case("content-length")
+            {
+                length = v.trim().parse().expect("a length");
+            }
+        }
+        let mut body = vec![0; length];
+        r.read_exact(&mut body).expect("the body");
+        body
+    }
+}
+
+struct Page {
+    socket: tungstenite::WebSocket<tungstenite::stream::MaybeTlsStream<TcpStream>>,
+    next: u64,
+}
+
+impl Page {
+    fn call(&mut self, method: &str, params: serde_json::Value) -> serde_json::Value {
+        self.next += 1;
+        let id = self.next;
+        let msg = serde_json::json!({ "id": id, "method": method, "params": params });
+        self.socket.send(tungstenite::Message::text(msg.to_string())).expect("a DevTools call");
+        loop {
+            let reply = self.socket.read().expect("a DevTools reply");
+            let Ok(text) = reply.to_text() else { continue };
+            let v: serde_json::Value = serde_json::from_str(text).expect("DevTools' JSON");
+            if v["id"] == id {
+                return v["result"].clone();
+            }
+        }
+    }
+
+    /// `expr` evaluated in the page, as JSON.
+    fn eval(&mut self, expr: &str) -> serde_json::Value {
+        let r = self.call("Runtime.evaluate", serde_json::json!({ "expression": expr, "returnByValue": true }));
+        r["result"]["value"].clone()
+    }
+
+    fn screenshot(&mut self) -> image::RgbaImage {
+        let r = self.call("Page.captureScreenshot", serde_json::json!({ "format": "png" }));
+        use base64::Engine as _;
+        let png =
+            base64::engine::general_purpose::STANDARD.decode(r["data"].as_str().expect("PNG data")).expect("base64");
+        image::load_from_memory(&png).expect("a PNG").to_rgba8()
+    }
+}
+
+const STATE: &str = "JSON.stringify({ frames: window.sphviewFrames || null, \
+    status: document.getElementById('status').textContent, \
+    error: document.getElementById('status').hasAttribute('data-error') })";
+
+/// Waits until `done` holds for the page's state (or an error shows), at most `secs`.
+fn wait(page: &mut Page, secs: u64, done: impl Fn(&serde_json::Value) -> bool) -> serde_json::Value {
+    let t0 = Instant::now();
+    loop {
+        let text = page.eval(STATE);
+        let state: serde_json::Value = serde_json::from_str(text.as_str().unwrap_or("{}")).unwrap_or_default();
+        if done(&state) || state["error"] == true || t0.elapsed() > Duration::from_secs(secs) {
+            return state;
+        }
+        std::thread::sleep(Duration::from_millis(250));
+    }
+}
+
+#[test]
+fn the_page_simulates_and_draws_the_fluid_with_its_panel() {
+    if !ready() {
+        return;
+    }
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=thesis-3d"));
+    let mut page = browser.page();
+    let t0 = Instant::now();
+    let first = wait(&mut page, 60, |s| s["frames"]["frames"].as_f64().is_some_and(|f| f >= 1.0));
+    println!("first frame after {:.1} s: {first}", t0.elapsed().as_secs_f64());
+    assert!(first["error"] == false && !first["frames"].is_null(), "the page drew no frame: {first}");
+    let later = wait(&mut page, 60, |s| s["frames"]["simulated"].as_f64().is_some_and(|t| t >= 1.0));
+    println!("then: {later}");
+    assert!(later["error"] == false, "the page stopped: {}", later["status"]);
+    let f = &later["frames"];
+    let simulated = f["simulated"].as_f64().unwrap_or(0.0);
+    assert!(simulated >= 1.0, "1 simulated s not reached in 60 s of wall time: {f}");
+    let fps = f["frames"].as_f64().unwrap_or(0.0) / f["wall"].as_f64().unwrap_or(1.0).max(1e-9);
+    println!("{fps:.1} frames/s, {:.3} simulated s per wall s", simulated / f["wall"].as_f64().unwrap_or(1.0));
+    let shot = page.screenshot();
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser.png");
+    shot.save(&out).expect("the screenshot saved");
+    println!("screenshot: {}", out.display());
+    check_picture(&shot, canvas_rect(&mut page));
+}
+
+/// The canvas's place in the screenshot (CSS pixels: the screenshot's).
+fn canvas_rect(page: &mut Page) -> [u32; 4] {
+    let r = page.eval(
+        "(() => { const r = document.getElementById('sphview').getBoundingClientRect(); \
+        return [r.left, r.top, r.width, r.height].map(Math.round); })()",
+    );
+    let v: Vec<u32> =
+        r.as_array().expect("the canvas's rectangle").iter().map(|x| x.as_f64().unwrap_or(0.0) as u32).collect();
+    [v[0], v[1], v[2], v[3]]
+}
+
+/// Within the canvas `rect`: the fluid (water-blue pixels, the speed ramp's low end,
+/// away from the panel) and the panel (egui's dark grey with light text, top left).
+fn check_picture(img: &image::RgbaImage, rect: [u32; 4]) {
+    let [x0, y0, w, h] = rect;
+    let count = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>, f: &dyn Fn([u8; 4]) -> bool| {
+        ys.flat_map(|y| xs.clone().map(move |x| (x, y)))
+            .filter(|&(x, y)| x < img.width() && y < img.height() && f(img.get_pixel(x, y).0))
+            .count()
+    };
+    let blue = count(x0 + 340..x0 + w, y0..y0 + h, &|p| p[2] as i32 > p[0] as i32 + 60 && p[2] > 150);
+    let (px, py) = (x0 + 10..x0 + 320, y0 + 10..y0 + 470);
+    let panel = count(px.clone(), py.clone(), &|p| (20..=40).contains(&p[0]) && p[0] == p[1] && p[1] == p[2]);
+    let text = count(px, py, &|p| p.iter().take(3).all(|&c| c > 170));
+    println!("canvas {rect:?}: water-blue pixels {blue}, panel grey {panel}, panel text {text}");
+    assert!(blue > 2000, "no fluid drawn: {blue} water-blue pixels");
+    assert!(panel > 50_000 && text > 300, "no panel: {panel} panel-grey pixels, {text} text pixels");
+}
+
+#[test]
+fn the_page_names_a_scene_it_does_not_have() {
+    if !ready() {
+        return;
+    }
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=nonesuch"));
+    let mut page = browser.page();
+    let state = wait(&mut page, 60, |s| s["error"] == true);
+    let status = state["status"].as_str().unwrap_or("");
+    assert!(status.contains("?scene=nonesuch names no built-in scene") && !status.contains('\n'), "{state}");
+}
