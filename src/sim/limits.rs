@@ -41,13 +41,26 @@ pub fn dt_limits(p: &Params) -> Vec<(String, f64)> {
             vec![(format!("0.25 h/(c + |v|max), h = {h}, |v|max = {v:.3}"), 0.25 * h / (p.speed_of_sound + v)), force]
         }
     };
-    let nu = match p.viscosity {
-        Viscosity::Laplacian { mu } => mu / p.rest_density,
-        Viscosity::Monaghan { alpha, .. } => alpha * h * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0)),
-    };
+    let nu = kinematic_viscosity(p);
     let visc = if nu > 0.0 { 0.125 * h * h / nu } else { f64::INFINITY };
     out.push((format!("0.125 h²/ν, ν = {nu:.3e}"), visc));
     out
+}
+
+/// The kinematic viscosity ν of the scene's viscosity, m²/s: μ/ρ0, or Monaghan's
+/// α h c0 / (2 (d + 2)) (its continuum limit).
+pub fn kinematic_viscosity(p: &Params) -> f64 {
+    match p.viscosity {
+        Viscosity::Laplacian { mu } => mu / p.rest_density,
+        Viscosity::Monaghan { alpha, .. } => {
+            alpha * smoothing_length(p) * p.speed_of_sound / (2.0 * (p.dim as f64 + 2.0))
+        }
+    }
+}
+
+/// The largest speed the scene can expect, m/s (as the CFL bound assumes it).
+pub fn speed_bound(p: &Params) -> f64 {
+    expected_extremes(p).0
 }
 
 /// The smallest of the limits: the largest stable dt the scene's own bounds allow.
