@@ -2,7 +2,7 @@
 
 use crate::gpu::Context;
 use crate::scene::Scene;
-use crate::study::error::{self, ErrorStudy, Knob, Row};
+use crate::study::error::{self, ErrorStudy, Knob, Row, order, report};
 use crate::study::{plot, stability};
 use clap::{Args, Subcommand, ValueEnum};
 use std::ops::ControlFlow;
@@ -20,7 +20,7 @@ pub struct StudyArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Study {
-    /// Error against wall time for dt, resolution, kernel, precision and backend.
+    /// Error against wall time for dt, resolution, kernel, precision, backend and solver.
     Error(ErrorArgs),
     /// A matrix of stiff and extreme cases: what holds and what breaks, and where.
     Stability(StabilityArgs),
@@ -43,6 +43,7 @@ pub enum KnobArg {
     Kernel,
     Precision,
     Backend,
+    Solver,
 }
 
 #[derive(Args, Debug)]
@@ -64,9 +65,12 @@ pub struct ErrorArgs {
     /// Time-step factors of the dt series.
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "1,0.5,0.25", value_parser = super::bounds::closed(1e-3, 10.0))]
     pub dt_factors: Vec<f64>,
-    /// Spacing factors of the resolution series (≥ 1).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "2,1.5,1", value_parser = super::bounds::closed(1.0, 16.0))]
+    /// Spacing factors of the resolution series (≥ 1; each spacing must divide the fluid's blocks).
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "2,1.25,1", value_parser = super::bounds::closed(1.0, 16.0))]
     pub spacing_factors: Vec<f64>,
+    /// EOS stiffness factors of the solver series' WCSPH cases (DFSPH runs at each one's density error).
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_value = "1,4", value_parser = super::bounds::closed(1.0, 100.0))]
+    pub stiffness_factors: Vec<f64>,
 }
 
 pub fn study(a: &StudyArgs) -> anyhow::Result<()> {
@@ -85,6 +89,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     study.samples = a.samples;
     study.dt_factors = a.dt_factors.clone();
     study.spacing_factors = a.spacing_factors.clone();
+    study.stiffness_factors = a.stiffness_factors.clone();
     if !a.knobs.is_empty() {
         study.knobs = a
             .knobs
@@ -95,6 +100,7 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
                 KnobArg::Kernel => Knob::Kernel,
                 KnobArg::Precision => Knob::Precision,
                 KnobArg::Backend => Knob::Backend,
+                KnobArg::Solver => Knob::Solver,
             })
             .collect();
     }
@@ -112,11 +118,16 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     };
     crate::io::output::create_folder(&a.out)?;
     outln!(
-        "{:<11} {:<34} {:>9} {:>9} {:>11} {:>11} {:>11}",
+        "compression: the case's own mean max(ρ/ρ0 − 1, 0); against the reference: com and profile RMS in m, \
+         density the difference in mean compression"
+    )?;
+    outln!(
+        "{:<12} {:<44} {:>9} {:>9} {:>11} {:>11} {:>11} {:>11}",
         "knob",
         "case",
         "particles",
         "wall s",
+        "compression",
         "com m",
         "profile m",
         "density"
@@ -125,11 +136,12 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     let mut failed_write = None;
     let rows = error::run(&study, ctx.as_ref(), &mut |r: &Row| {
         let line = outln!(
-            "{:<11} {:<34} {:>9} {:>9.2} {:>11.3e} {:>11.3e} {:>11.3e}{}",
+            "{:<12} {:<44} {:>9} {:>9.2} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}{}",
             r.knob,
             r.label,
             r.particles,
             r.wall_s,
+            r.compression,
             r.com,
             r.profile,
             r.density,
@@ -145,6 +157,17 @@ fn error_study(a: &ErrorArgs) -> anyhow::Result<()> {
     })?;
     if let Some(e) = failed_write {
         return Err(e);
+    }
+    for (title, lines) in [
+        ("observed order of convergence", report::order_lines(&order::orders(&rows))),
+        ("solvers at equal density error (wcsph / dfsph)", report::solver_lines(&rows)),
+    ] {
+        if !lines.is_empty() {
+            outln!("{title}:")?;
+            for l in lines {
+                outln!("  {l}")?;
+            }
+        }
     }
     write(&a.out, "error", error::csv(&rows), error::markdown(&rows))?;
     plot::work_precision(&rows, &study.base.title)?.save(&a.out.join("error.png"))?;

@@ -4,6 +4,7 @@
 
 use super::StudyError;
 use super::error::Row;
+use super::error::order::{fitted, orders};
 use super::stability::Verdict;
 use super::validate::{DamBreakReport, KOSHIZUKA_OKA, MARTIN_MOYCE, T_COMPARED};
 use plotters::prelude::*;
@@ -123,7 +124,10 @@ pub fn work_precision(rows: &[Row], scene: &str) -> Result<Picture, StudyError> 
 fn draw_work_precision(rows: &[Row], scene: &str, root: &Canvas) -> Drawn {
     let (top, body) = root.split_vertically(44);
     top.draw(&Text::new(
-        format!("error against wall time: {scene} (each error against the CPU f64 reference)"),
+        format!(
+            "error against wall time: {scene}; reference: CPU f64, ½ the base spacing, ½ the smallest dt; \
+             order: error ∝ dt^p, spacing^p"
+        ),
         (16, 12),
         (FONT, 20).into_font().color(&BLACK),
     ))?;
@@ -138,6 +142,7 @@ fn draw_work_precision(rows: &[Row], scene: &str, root: &Canvas) -> Drawn {
             knobs.push(&r.knob);
         }
     }
+    let orders = orders(rows);
     for (area, (title, axis, get)) in body.split_evenly((1, measures.len())).iter().zip(measures) {
         let pts: Vec<(f64, f64)> = rows
             .iter()
@@ -173,9 +178,13 @@ fn draw_work_precision(rows: &[Row], scene: &str, root: &Canvas) -> Drawn {
                 .filter(|r| r.knob == *knob && get(r).is_finite() && get(r) > 0.0 && r.wall_s > 0.0)
                 .map(|r| (r.wall_s, get(r)))
                 .collect();
+            let label = match fitted(&orders, knob, title) {
+                Some(p) => format!("{knob}, order {p:.2}"),
+                None => knob.to_string(),
+            };
             chart
                 .draw_series(LineSeries::new(series.clone(), colour.stroke_width(2)))?
-                .label(*knob)
+                .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             chart.draw_series(series.iter().map(|&p| Circle::new(p, 5, colour.filled())))?;
         }

@@ -8,13 +8,14 @@
 //! equation of state's internal energy — beyond `ENERGY_GROWTH` of the energy available
 //! after the first step (the box is closed and still, so the fluid can only lose energy;
 //! counting the internal energy keeps a compressed start, such as coincident particles,
-//! from reading as a gain).
+//! from reading as a gain). The DFSPH cases run the base's DFSPH twin (its internal
+//! energy is zero: DFSPH has no equation of state).
 
-use super::StudyError;
+use super::{StudyError, vary};
 use crate::drive::{Choice, DriveError, Engine, Initial, Started, start_from};
 use crate::gpu::Context;
 use crate::scene::init;
-use crate::scene::{Ball, Eos, NegativePressure, Scene, VMax, Viscosity};
+use crate::scene::{Ball, Dfsph, Eos, NegativePressure, Scene, VMax, Viscosity};
 use crate::sim::diagnostics::Diagnostics;
 use crate::sim::health::energy::internal_energy;
 use crate::sim::limits;
@@ -135,7 +136,7 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
     );
     let lattice = init::lattice_points(&b);
     let doubled: Vec<[f64; 3]> = lattice.iter().flat_map(|&q| [q, q]).collect();
-    push("start", "coincident pairs".into(), b.clone(), Some(doubled));
+    push("start", "coincident pairs".into(), b.clone(), Some(doubled.clone()));
     let cell = p.support;
     let one_cell: Vec<[f64; 3]> = (0..64)
         .map(|i| {
@@ -143,7 +144,7 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
             [0.5 + cell * (f(0) - 0.5), 0.5 + cell * (f(1) - 0.5), 0.5 + cell * (f(2) - 0.5)]
         })
         .collect();
-    push("start", "64 in one cell".into(), b.clone(), Some(one_cell));
+    push("start", "64 in one cell".into(), b.clone(), Some(one_cell.clone()));
     let jet = |v: [f64; 3]| {
         move |s: &mut Scene| {
             s.v_max = VMax::Off;
@@ -169,6 +170,11 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
         s.fluid.ball = vec![Ball { centre: vec![0.5, 0.5, 0.5], radius: 0.01, velocity: None }];
     })?;
     push("count", "one particle".into(), one, None);
+    dfsph(&b, &mut push)?;
+    let twin = vary::with_dfsph(&b, 1e-3)?;
+    push("DFSPH extreme", "coincident pairs".into(), twin.clone(), Some(doubled));
+    push("DFSPH extreme", "64 in one cell".into(), twin.clone(), Some(one_cell));
+    push("DFSPH extreme", "jet 50 m/s, corner".into(), variant(&twin, "dfsph jet", jet([c, c, c]))?, None);
     if large && gpu {
         let big = variant(&b, "1M particles", |s| {
             s.fluid.spacing = 0.004;
@@ -187,6 +193,53 @@ pub fn matrix(large: bool, gpu: bool) -> Result<Vec<Case>, StudyError> {
         });
     }
     Ok(out)
+}
+
+/// The DFSPH cases: the base's DFSPH twin (`vary::with_dfsph`) with its CFL number λ
+/// free (dt ≤ 20 ms, so the CFL rule alone sets the step), its largest step × 1 … 16,
+/// its tolerance 1e-2 … 1e-4, plain Jacobi (ω = 1), which docs/model.md says diverges on
+/// a lattice's shortest waves; and all without viscosity at dt ≤ 20 ms.
+fn dfsph(
+    b: &Scene,
+    push: &mut impl FnMut(&'static str, String, Scene, Option<Vec<[f64; 3]>>),
+) -> Result<(), StudyError> {
+    let twin = vary::with_dfsph(b, 1e-3)?;
+    let with = |what: &str, change: &dyn Fn(&mut Dfsph, &mut f64)| {
+        variant(&twin, what, |s| {
+            if let Some(d) = s.sph.dfsph.as_mut() {
+                change(d, &mut s.dt);
+            }
+        })
+    };
+    for cfl in [0.4, 0.7, 0.95] {
+        let s = with("dfsph cfl", &|d, dt| (d.cfl, *dt) = (cfl, 0.02))?;
+        push("DFSPH λ, dt ≤ 20 ms", format!("λ = {cfl}"), s, None);
+    }
+    for f in [1.0, 4.0, 16.0] {
+        let s = with("dfsph dt", &|_, dt| *dt *= f)?;
+        push("DFSPH dt max", format!("× {f} ({:.1} ms)", 1e3 * f * twin.dt), s, None);
+    }
+    for tol in [1e-2, 1e-3, 1e-4] {
+        let s = with("dfsph tolerance", &|d, _| (d.density_error, d.divergence_error) = (tol, tol))?;
+        push("DFSPH tolerance", format!("{tol:.0e}"), s, None);
+    }
+    push("DFSPH tolerance", "1e-3, ω = 1 (Jacobi)".into(), with("dfsph jacobi", &|d, _| d.relaxation = 1.0)?, None);
+    let inviscid = |what: &str, change: &dyn Fn(&mut Dfsph)| {
+        variant(&twin, what, |s| {
+            s.sph.viscosity = Viscosity::Laplacian { mu: 0.0 };
+            s.dt = 0.02;
+            if let Some(d) = s.sph.dfsph.as_mut() {
+                change(d);
+            }
+        })
+    };
+    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.4".into(), inviscid("dfsph inviscid", &|_| {})?, None);
+    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95".into(), inviscid("dfsph inviscid", &|d| d.cfl = 0.95)?, None);
+    let jacobi = inviscid("dfsph inviscid jacobi", &|d| (d.cfl, d.relaxation) = (0.95, 1.0))?;
+    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95, ω = 1".into(), jacobi, None);
+    let capped = inviscid("dfsph inviscid capped", &|d| (d.cfl, d.max_iterations) = (0.95, 2))?;
+    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95, ≤ 2 iterations".into(), capped, None);
+    Ok(())
 }
 
 /// The first rule of physical sense a state breaks, if any; `energy` is KE + PE + U.
