@@ -123,10 +123,11 @@ pub fn work_precision(rows: &[Row], scene: &str) -> Result<Picture, StudyError> 
 
 fn draw_work_precision(rows: &[Row], scene: &str, root: &Canvas) -> Drawn {
     let (top, body) = root.split_vertically(44);
+    // "~", not "∝": the bundled font has no ∝.
     top.draw(&Text::new(
         format!(
             "error against wall time: {scene}; reference: CPU f64, ½ the base spacing, ½ the smallest dt; \
-             order: error ∝ dt^p, spacing^p"
+             order p: error ~ dt^p or spacing^p"
         ),
         (16, 12),
         (FONT, 20).into_font().color(&BLACK),
