@@ -213,7 +213,7 @@ fn dfsph(
     };
     for cfl in [0.4, 0.7, 0.95] {
         let s = with("dfsph cfl", &|d, dt| (d.cfl, *dt) = (cfl, 0.02))?;
-        push("DFSPH λ, dt ≤ 20 ms", format!("λ = {cfl}"), s, None);
+        push("DFSPH λ", format!("λ = {cfl}, dt ≤ 20 ms"), s, None);
     }
     for f in [1.0, 4.0, 16.0] {
         let s = with("dfsph dt", &|_, dt| *dt *= f)?;
@@ -233,12 +233,12 @@ fn dfsph(
             }
         })
     };
-    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.4".into(), inviscid("dfsph inviscid", &|_| {})?, None);
-    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95".into(), inviscid("dfsph inviscid", &|d| d.cfl = 0.95)?, None);
+    push("DFSPH inviscid", "λ = 0.4".into(), inviscid("dfsph inviscid", &|_| {})?, None);
+    push("DFSPH inviscid", "λ = 0.95".into(), inviscid("dfsph inviscid", &|d| d.cfl = 0.95)?, None);
     let jacobi = inviscid("dfsph inviscid jacobi", &|d| (d.cfl, d.relaxation) = (0.95, 1.0))?;
-    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95, ω = 1".into(), jacobi, None);
+    push("DFSPH inviscid", "λ = 0.95, ω = 1".into(), jacobi, None);
     let capped = inviscid("dfsph inviscid capped", &|d| (d.cfl, d.max_iterations) = (0.95, 2))?;
-    push("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95, ≤ 2 iterations".into(), capped, None);
+    push("DFSPH inviscid", "λ = 0.95, ≤ 2 iterations".into(), capped, None);
     Ok(())
 }
 

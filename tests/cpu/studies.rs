@@ -130,9 +130,9 @@ fn stability_reduced() {
         pick("EOS stiffness", "× 1"),
         pick("count", "one particle"),
         pick("container", "corner radius 0"),
-        pick("DFSPH λ, dt ≤ 20 ms", "λ = 0.4"),
-        pick("DFSPH λ, dt ≤ 20 ms", "λ = 0.95"),
-        pick("DFSPH inviscid, dt ≤ 20 ms", "λ = 0.95, ω = 1"),
+        pick("DFSPH λ", "λ = 0.4, dt ≤ 20 ms"),
+        pick("DFSPH λ", "λ = 0.95, dt ≤ 20 ms"),
+        pick("DFSPH inviscid", "λ = 0.95, ω = 1"),
         pick("DFSPH extreme", "64 in one cell"),
     ];
     // Deterministic CPU f32 runs (bit-identical for any thread count), so cases near a
