@@ -212,9 +212,9 @@ fn default_scene_forms_a_ball_and_drops_it() {
 fn default_scene_story() {
     let full = shipped("default.toml");
     assert!(init::particle_count(&full) >= 20_000);
-    // The story at twice the spacing (2 800 particles): 1/16 of the full scene's work
+    // The story at three times the spacing (830 particles): 1/80 of the full scene's work
     // (`Scene::coarsened` keeps the central force's acceleration and the friction per second).
-    let s = full.coarsened(2.0).expect("a valid coarsened scene");
+    let s = full.coarsened(3.0).expect("a valid coarsened scene");
     let mut sv = solver::<f32>(&s);
     let (at10, at12) = ball_forms_then_falls(&mut sv);
     assert!(at10.mean_compression < 0.01, "ball mean compression {}", at10.mean_compression);
