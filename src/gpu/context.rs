@@ -149,10 +149,22 @@ impl Context {
         block_on(Self::open(adapter, Some(storage)))
     }
 
-    /// A browser opens its device only asynchronously, for the page's canvas.
+    /// A browser opens its device only asynchronously ([`Context::browser`]).
     #[cfg(target_arch = "wasm32")]
     pub fn new() -> Result<Self, GpuError> {
-        Err(GpuError::Wgpu("in a browser the device is opened for the page's canvas (Context::for_surface)".into()))
+        Err(GpuError::Wgpu("in a browser the device is opened asynchronously (Context::browser)".into()))
+    }
+
+    /// The browser's WebGPU adapter and a device of its own, without a canvas (the
+    /// page's calibration measures on it, docs/web.md).
+    #[cfg(target_arch = "wasm32")]
+    pub async fn browser() -> Result<Self, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = wgpu::Backends::BROWSER_WEBGPU;
+        let adapter = pick(&wgpu::Instance::new(desc), None)
+            .await
+            .ok_or_else(|| GpuError::NoAdapter(" (the browser's WebGPU offers none)".into()))?;
+        Self::open(adapter, None).await
     }
 
     /// The instance for a window on `display` with `backends` (one of
@@ -204,9 +216,10 @@ impl Context {
         Ok(Self { adapter, device, queue, info, timestamps, subgroups })
     }
 
-    /// "name (backend, device type)".
+    /// "name (backend, device type)"; browsers hide the name.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        let name = if self.info.name.is_empty() { "unnamed adapter" } else { &self.info.name };
+        format!("{name} ({:?}, {:?})", self.info.backend, self.info.device_type)
     }
 
     /// Copies `size` bytes of `buf` from `offset` to the host, waiting for the queue.

@@ -52,10 +52,21 @@ pub fn wall_per_second(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<
 /// The scene as given when it fits the budget, else scaled down (never below
 /// [`MIN_PARTICLES`]).
 pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calibration, ViewError> {
-    let n_full = init::particle_count(scene);
     let w_full = wall_per_second(ctx, scene, 8)?;
+    choose(scene, budget, w_full, |small| wall_per_second(ctx, small, 8))
+}
+
+/// The rule of [`calibrate`] on measurements: `w_full` wall seconds per simulated second
+/// of the scene, and `measure` of a smaller copy when the scene does not fit.
+pub fn choose(
+    scene: &Scene,
+    budget: f64,
+    w_full: f64,
+    measure: impl FnOnce(&Scene) -> Result<f64, ViewError>,
+) -> Result<Calibration, ViewError> {
+    let n_full = init::particle_count(scene);
     let story = |wall_per_s: f64| wall_per_s * scene.duration;
-    if story(w_full) <= budget || n_full <= MIN_PARTICLES {
+    if plays_as_is(scene, budget, w_full) {
         let note = format!(
             "{n_full} particles: {:.3} simulated s per wall s measured, the {} s scene plays in about {:.0} s",
             1.0 / w_full,
@@ -65,12 +76,12 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
         let target_ratio = target_ratio(scene.duration, story(w_full));
         return Ok(Calibration { scene: scene.clone(), particles: n_full, note, target_ratio });
     }
-    let small = scene.with_particles((n_full / 16).max(MIN_PARTICLES))?;
+    let small = smaller(scene)?;
     let n_small = init::particle_count(&small);
     // A copy coarsened by s takes steps s times as long (dt × s), so a simulated second
     // costs (a + b·N)/s: the fit is on wall seconds per simulated second times s.
     let s_small = small.fluid.spacing / scene.fluid.spacing;
-    let (c_full, c_small) = (w_full, wall_per_second(ctx, &small, 8)? * s_small);
+    let (c_full, c_small) = (w_full, measure(&small)? * s_small);
     let b = ((c_full - c_small) / (n_full as f64 - n_small as f64)).max(0.0);
     let a = (c_small - b * n_small as f64).max(0.0);
     let dim = f64::from(scene.dimension);
@@ -90,4 +101,14 @@ pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calib
         scene.duration
     );
     Ok(Calibration { scene: chosen, particles, note, target_ratio: target_ratio(scene.duration, predicted) })
+}
+
+/// Whether the scene is kept as it is (it fits the budget, or is as small as allowed).
+pub fn plays_as_is(scene: &Scene, budget: f64, w_full: f64) -> bool {
+    w_full * scene.duration <= budget || init::particle_count(scene) <= MIN_PARTICLES
+}
+
+/// The smaller copy measured when a scene does not fit: 1/16 of its particles.
+pub fn smaller(scene: &Scene) -> Result<Scene, ViewError> {
+    Ok(scene.with_particles((init::particle_count(scene) / 16).max(MIN_PARTICLES))?)
 }

@@ -1,16 +1,19 @@
 //! The viewer in a browser tab (docs/web.md): the page's query picks a built-in scene
 //! (`?scene=NAME`) or the scene file the page was given (`?file`, its text in the
-//! session storage), and `?particles=N` its size; the same window, controller,
-//! renderer and panel as the desktop then run on WebGPU. What goes wrong is one line
-//! in the page's `#status`.
+//! session storage), and `?particles=N` its size (else the desktop's calibration,
+//! measured on a device of its own and awaited); the same window, controller, renderer
+//! and panel as the desktop then run on WebGPU. What goes wrong is one line in the
+//! page's `#status`.
 
 use super::ViewError;
+use super::calibrate::{self, Calibration, STORY_BUDGET};
 use super::controller::Controller;
 use super::window::{self, WindowOptions};
 use crate::gpu::Context;
-use crate::scene::{DEFAULT_SCENE, Scene};
+use crate::scene::{DEFAULT_SCENE, Scene, init};
 use std::sync::Arc;
 use wasm_bindgen::JsCast as _;
+use web_time::Instant;
 
 /// The scenes the page offers, by the name `?scene=` takes.
 pub const BUILT_IN: [(&str, &str); 6] = [
@@ -24,10 +27,6 @@ pub const BUILT_IN: [(&str, &str); 6] = [
 
 /// Where the page keeps a scene file it was given, across the reload that starts it.
 pub const STORED_SCENE: &str = "sphview-scene";
-
-/// The particles the page starts a scene with when the query names none: what a
-/// software adapter (SwiftShader) steps at a watchable pace.
-pub const WEB_PARTICLES: usize = 4000;
 
 /// What the page's query asks for.
 struct Query {
@@ -114,18 +113,83 @@ pub fn start() {
 fn run(q: &Query) -> Result<(), ViewError> {
     let (scene, name) = chosen(q)?;
     let particles = q.particles;
+    wasm_bindgen_futures::spawn_local(async move {
+        if let Err(e) = open(scene, name, particles).await {
+            show_error(&e.to_string());
+        }
+    });
+    Ok(())
+}
+
+/// The scene at `particles`, or as calibrated, in the page's window.
+async fn open(scene: Scene, name: String, particles: Option<usize>) -> Result<(), ViewError> {
     let title = format!("sphview — {}", scene.title);
-    show(&format!("starting {name} on WebGPU…"));
+    let c = match particles {
+        Some(0) => return Err(ViewError::Input("?particles must be ≥ 1".into())),
+        Some(n) => {
+            let s = scene.with_particles(n)?;
+            let got = init::particle_count(&s);
+            Calibration {
+                note: format!("{got} particles (asked for {n})"),
+                scene: s,
+                particles: got,
+                target_ratio: 1.0,
+            }
+        }
+        None => {
+            show(&format!("measuring this adapter on {name}…"));
+            calibrated(&scene).await?
+        }
+    };
+    let note = format!("{name}: {}", c.note.replace("--particles N", "?particles=N"));
     let make: window::MakeController = Box::new(move |ctx: Arc<Context>| {
-        let n = particles.unwrap_or_else(|| crate::scene::init::particle_count(&scene).min(WEB_PARTICLES));
-        let s = scene.with_particles(n)?;
-        let note = format!("{} particles of {name} ({})", crate::scene::init::particle_count(&s), ctx.describe());
-        let controller = Controller::new_live(ctx, s)?;
+        let mut controller = Controller::new_live(ctx, c.scene)?;
+        controller.set_target_ratio(c.target_ratio);
         show(&note);
         Ok((controller, note))
     });
     let opts = WindowOptions { title, exit_after_frames: None, screenshot_dir: Default::default() };
     window::spawn(opts, make)
+}
+
+/// The desktop's calibration (src/view/calibrate.rs) on a device of the page's own,
+/// its measurements awaited instead of blocked on.
+async fn calibrated(scene: &Scene) -> Result<Calibration, ViewError> {
+    let ctx = Arc::new(Context::browser().await?);
+    let w_full = wall_per_second(&ctx, scene).await?;
+    let w_small = if calibrate::plays_as_is(scene, STORY_BUDGET, w_full) {
+        None
+    } else {
+        Some(wall_per_second(&ctx, &calibrate::smaller(scene)?).await?)
+    };
+    calibrate::choose(scene, STORY_BUDGET, w_full, |_| {
+        w_small.ok_or_else(|| ViewError::Sim("the smaller copy was not measured".into()))
+    })
+}
+
+/// Wall seconds per simulated second of `scene` on `ctx`: 8 steps after 2 of warm-up,
+/// each batch timed to the GPU's completion.
+async fn wall_per_second(ctx: &Arc<Context>, scene: &Scene) -> Result<f64, ViewError> {
+    let mut run = crate::drive::start_gpu(scene, ctx)?;
+    let mut batch = |k: u32| -> Result<js_sys::Promise, ViewError> {
+        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("calibration") });
+        run.solver.encode_steps(&mut enc, k)?;
+        ctx.queue.submit([enc.finish()]);
+        Ok(done(&ctx.queue))
+    };
+    let _ = wasm_bindgen_futures::JsFuture::from(batch(2)?).await;
+    let t0 = Instant::now();
+    let _ = wasm_bindgen_futures::JsFuture::from(batch(8)?).await;
+    Ok(t0.elapsed().as_secs_f64() / (8.0 * run.params.dt))
+}
+
+/// A promise kept when the queue's submitted work is done.
+fn done(queue: &wgpu::Queue) -> js_sys::Promise {
+    js_sys::Promise::new(&mut |resolve, _| {
+        queue.on_submitted_work_done(move || {
+            let _ = resolve.call0(&wasm_bindgen::JsValue::NULL);
+        });
+    })
 }
 
 /// Publishes what has been drawn as `window.sphviewFrames` (frames, wall s, steps,
