@@ -237,7 +237,7 @@ fn check_runs_in_little_memory_whatever_the_scene_sizes() {
 fn a_study_stops_when_its_reader_goes_away() {
     // `sphview study stability | head -1`: the header line is read, then the pipe
     // closes; the first case's row fails to write and the study stops there (the whole
-    // matrix is 30 cases of seconds each), exiting as a process killed by SIGPIPE.
+    // matrix is about 50 cases of seconds each, DFSPH's included), exiting as a process killed by SIGPIPE.
     use std::io::BufRead;
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("study");
