@@ -118,23 +118,27 @@ pub fn scope_error(scope: wgpu::ErrorScopeGuard) -> Option<GpuError> {
     }
 }
 
+/// The headless adapter the environment picks, trying [`BACKEND_ORDER`] in turn.
+#[cfg(not(target_arch = "wasm32"))]
+fn env_adapter() -> Result<wgpu::Adapter, GpuError> {
+    BACKEND_ORDER.iter().find_map(|&b| block_on(pick(&instance(b), None))).ok_or_else(|| {
+        match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(name) => {
+                let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
+                let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
+                GpuError::NoAdapterNamed { name, available }
+            }
+            Err(_) => GpuError::NoAdapter(env_note()),
+        }
+    })
+}
+
 impl Context {
     /// The adapter the environment picks, with its own limits and timestamp queries
     /// when it has them.
     #[cfg(not(target_arch = "wasm32"))]
     pub fn new() -> Result<Self, GpuError> {
-        let adapter =
-            BACKEND_ORDER.iter().find_map(|&b| block_on(pick(&instance(b), None))).ok_or_else(
-                || match std::env::var("WGPU_ADAPTER_NAME") {
-                    Ok(name) => {
-                        let names: Vec<String> = adapters().into_iter().map(|a| a.name).collect();
-                        let available = if names.is_empty() { "none".to_string() } else { names.join(", ") };
-                        GpuError::NoAdapterNamed { name, available }
-                    }
-                    Err(_) => GpuError::NoAdapter(env_note()),
-                },
-            )?;
-        block_on(Self::open(adapter, None))
+        block_on(Self::open(env_adapter()?, None))
     }
 
     /// [`Context::new`] with at most `storage` storage buffers a shader stage, as a
@@ -142,11 +146,7 @@ impl Context {
     /// natively (docs/web.md).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn with_storage_limit(storage: u32) -> Result<Self, GpuError> {
-        let adapter = BACKEND_ORDER
-            .iter()
-            .find_map(|&b| block_on(pick(&instance(b), None)))
-            .ok_or_else(|| GpuError::NoAdapter(env_note()))?;
-        block_on(Self::open(adapter, Some(storage)))
+        block_on(Self::open(env_adapter()?, Some(storage)))
     }
 
     /// A browser opens its device only asynchronously ([`Context::browser`]).

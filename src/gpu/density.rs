@@ -1,7 +1,7 @@
 //! Stage `density` (shaders/density.wgsl): density and pressure per sorted particle,
-//! and the packed copies forces reads. An adapter that binds fewer than 13 storage
-//! buffers in a stage (a browser's: docs/web.md) gets them from a second dispatch,
-//! `pack` (shaders/pack.wgsl), instead.
+//! and the packed copies forces reads. An adapter that binds fewer storage buffers in a
+//! stage than that takes (13; a browser's 10: docs/web.md) gets them from a second
+//! dispatch, `pack` (shaders/pack.wgsl), instead.
 
 use super::buffers::SolverBuffers;
 use super::context::Context;
@@ -36,9 +36,6 @@ pub const SHADER_SUBGROUPS_SPLIT: ShaderSource = ShaderSource {
 };
 pub const PACK_SHADER: ShaderSource =
     ShaderSource { name: "pack.wgsl", includes: &[&COMMON], body: include_str!("../../shaders/pack.wgsl") };
-
-/// Storage buffers the one-dispatch density binds.
-pub const FUSED_STORAGE: u32 = 13;
 
 pub struct DensityPass {
     pipe: wgpu::ComputePipeline,
@@ -88,15 +85,13 @@ impl DensityPass {
             ReadWrite(&b.nbr_hi),
             ReadWrite(&b.nbr_count),
         ];
-        let split = ctx.storage_per_stage() < FUSED_STORAGE;
+        let fused =
+            [&common[..], &[Read(&b.vel_s), ReadWrite(&b.xq_s), ReadWrite(&b.vr_s), ReadWrite(&b.wall_s)]].concat();
+        let split = fused.iter().filter(|x| x.is_storage()).count() > ctx.storage_per_stage() as usize;
         let (shader, shader_sg) =
             if split { (SHADER_SPLIT, SHADER_SUBGROUPS_SPLIT) } else { (SHADER, SHADER_SUBGROUPS) };
-        let outputs: &[Bind] = if split {
-            &[ReadWrite(&b.wall_s)]
-        } else {
-            &[Read(&b.vel_s), ReadWrite(&b.xq_s), ReadWrite(&b.vr_s), ReadWrite(&b.wall_s)]
-        };
-        let (bgl, bg) = bind(ctx, "density", &[&common[..], outputs].concat());
+        let bindings = if split { [&common[..], &[ReadWrite(&b.wall_s)]].concat() } else { fused };
+        let (bgl, bg) = bind(ctx, "density", &bindings);
         let pipe = if ctx.subgroups {
             pipeline(ctx, &shader_sg, "main_sg", spec, &bgl)
         } else {

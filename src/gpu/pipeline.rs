@@ -23,6 +23,11 @@ pub enum Bind<'a> {
 }
 
 impl Bind<'_> {
+    /// A storage buffer (counted against `max_storage_buffers_per_shader_stage`).
+    pub fn is_storage(&self) -> bool {
+        matches!(self, Bind::Read(_) | Bind::ReadWrite(_) | Bind::ReadWriteFirst(..))
+    }
+
     fn ty(&self) -> wgpu::BufferBindingType {
         match self {
             Bind::Uniform(_) | Bind::StepUniform(..) => wgpu::BufferBindingType::Uniform,

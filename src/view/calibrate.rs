@@ -38,12 +38,16 @@ pub fn target_ratio(duration: f64, story: f64) -> f64 {
     (0.8 * duration / story.max(1e-9)).max(duration / STORY_WALL).min(1.0)
 }
 
-/// Wall seconds per simulated second of `scene` on `ctx`, over `steps` steps after a
-/// warm-up of 2: measured on the time the solver reports, so a solver whose step varies
+/// Steps run before a measurement, and measured (here and in the page's, docs/web.md).
+pub const WARM_UP: u64 = 2;
+pub const MEASURED: u64 = 8;
+
+/// Wall seconds per simulated second of `scene` on `ctx`, over `steps` steps after
+/// [`WARM_UP`]: measured on the time the solver reports, so a solver whose step varies
 /// is measured right.
 pub fn wall_per_second(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
     let mut s = start_gpu(scene, ctx)?.solver;
-    s.advance(2).map_err(ViewError::sim)?;
+    s.advance(WARM_UP).map_err(ViewError::sim)?;
     let (t0, time0) = (Instant::now(), s.time());
     s.advance(steps.max(1)).map_err(ViewError::sim)?;
     Ok(t0.elapsed().as_secs_f64() / (s.time() - time0))
@@ -52,8 +56,8 @@ pub fn wall_per_second(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<
 /// The scene as given when it fits the budget, else scaled down (never below
 /// [`MIN_PARTICLES`]).
 pub fn calibrate(ctx: &Arc<Context>, scene: &Scene, budget: f64) -> Result<Calibration, ViewError> {
-    let w_full = wall_per_second(ctx, scene, 8)?;
-    choose(scene, budget, w_full, |small| wall_per_second(ctx, small, 8))
+    let w_full = wall_per_second(ctx, scene, MEASURED)?;
+    choose(scene, budget, w_full, |small| wall_per_second(ctx, small, MEASURED))
 }
 
 /// The rule of [`calibrate`] on measurements: `w_full` wall seconds per simulated second

@@ -20,7 +20,7 @@ pub fn choose(ctx: &Arc<Context>, scene: &Scene, particles: Option<usize>) -> Re
             let s = scene.with_particles(n)?;
             let got = init::particle_count(&s);
             // Measured like the calibration, so the pacing aims at what the adapter can.
-            let story = calibrate::wall_per_second(ctx, &s, 8)? * s.duration;
+            let story = calibrate::wall_per_second(ctx, &s, calibrate::MEASURED)? * s.duration;
             let target_ratio = calibrate::target_ratio(s.duration, story);
             Ok(Calibration { note: format!("{got} particles (asked for {n})"), scene: s, particles: got, target_ratio })
         }

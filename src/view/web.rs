@@ -167,8 +167,9 @@ async fn calibrated(scene: &Scene) -> Result<Calibration, ViewError> {
     })
 }
 
-/// Wall seconds per simulated second of `scene` on `ctx`: 8 steps after 2 of warm-up,
-/// each batch timed to the GPU's completion.
+/// Wall seconds per simulated second of `scene` on `ctx`: the desktop's steps
+/// ([`calibrate::MEASURED`] after [`calibrate::WARM_UP`]), each batch timed to the GPU's
+/// completion.
 async fn wall_per_second(ctx: &Arc<Context>, scene: &Scene) -> Result<f64, ViewError> {
     let mut run = crate::drive::start_gpu(scene, ctx)?;
     let mut batch = |k: u32| -> Result<js_sys::Promise, ViewError> {
@@ -177,10 +178,11 @@ async fn wall_per_second(ctx: &Arc<Context>, scene: &Scene) -> Result<f64, ViewE
         ctx.queue.submit([enc.finish()]);
         Ok(done(&ctx.queue))
     };
-    let _ = wasm_bindgen_futures::JsFuture::from(batch(2)?).await;
+    let (warm_up, measured) = (calibrate::WARM_UP as u32, calibrate::MEASURED as u32);
+    let _ = wasm_bindgen_futures::JsFuture::from(batch(warm_up)?).await;
     let t0 = Instant::now();
-    let _ = wasm_bindgen_futures::JsFuture::from(batch(8)?).await;
-    Ok(t0.elapsed().as_secs_f64() / (8.0 * run.params.dt))
+    let _ = wasm_bindgen_futures::JsFuture::from(batch(measured)?).await;
+    Ok(t0.elapsed().as_secs_f64() / (f64::from(measured) * run.params.dt))
 }
 
 /// A promise kept when the queue's submitted work is done.

@@ -210,6 +210,15 @@ impl App {
         }
     }
 
+    /// Ends the loop when opening or a frame failed, telling the page why in a browser.
+    fn end_on_failure(&mut self, el: &ActiveEventLoop) {
+        let why = self.failure.as_ref().map(|e| e.to_string()).or_else(|| self.no_window.clone());
+        if let Some(why) = why {
+            platform::tell_failure(&why);
+            el.exit();
+        }
+    }
+
     /// The window's surface and device have arrived: the controller, the renderer and
     /// the panel are made, and frames begin.
     fn ready(&mut self, ready: Ready) -> Result<(), ViewError> {
@@ -389,17 +398,6 @@ impl ApplicationHandler<Ready> for App {
                 }
             }
             _ => {}
-        }
-    }
-}
-
-impl App {
-    /// Ends the loop when opening or a frame failed, telling the page why in a browser.
-    fn end_on_failure(&mut self, el: &ActiveEventLoop) {
-        let why = self.failure.as_ref().map(|e| e.to_string()).or_else(|| self.no_window.clone());
-        if let Some(why) = why {
-            platform::tell_failure(&why);
-            el.exit();
         }
     }
 }

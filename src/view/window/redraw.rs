@@ -81,9 +81,8 @@ impl App {
         g.producer.update(g.controller.live(), g.ui.options.show.surfels(), g.ui.options.surface, sensor_params)?;
         g.producer.fit_sensor(&g.ctx, &mut g.ui.sensor)?;
         let status = g.controller.status();
-        let format = g.config.view_formats.first().copied().unwrap_or(g.config.format);
-        let view =
-            frame.texture.create_view(&wgpu::TextureViewDescriptor { format: Some(format), ..Default::default() });
+        let format = Some(g.config.format.add_srgb_suffix());
+        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor { format, ..Default::default() });
         let size = [g.config.width, g.config.height];
         let (device, queue) = (&g.ctx.device, &g.ctx.queue);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
