@@ -273,8 +273,11 @@ fn the_viewer_pauses_at_a_broken_rule_until_a_restart() {
     let mut c = Controller::new_live(ctx.clone(), heavy).unwrap();
     c.handle(Event::Substeps(Some(50))).unwrap();
     c.advance().unwrap();
-    c.advance().unwrap();
+    // The first frame's health log arrives a frame late: once the GPU is done with it,
+    // the next frame's check reads it (without the wait, whether it had arrived by
+    // then depended on the machine's load).
     ctx.wait().unwrap();
+    c.advance().unwrap();
     let why = c.stopped().expect("stopped by the health check").to_string();
     assert!(why.contains("is not finite"), "{why}");
     assert!(c.status().paused && c.status().stopped.is_some());
