@@ -10,7 +10,6 @@ pub mod io;
 pub mod number;
 pub mod scene;
 pub mod sim;
-#[cfg(feature = "desktop")]
 pub mod study;
 pub mod surface;
 pub mod view;

@@ -35,34 +35,20 @@ pub fn verify(a: &VerifyArgs) -> anyhow::Result<()> {
 }
 
 fn print(v: &Verification) -> anyhow::Result<()> {
-    outln!("\nafter 1 step: GPU f32 and CPU f32 against CPU f64, relative to the scale;")?;
-    outln!("bound: 8 × the CPU f32's error (f32 summed in another order), at least the floor")?;
-    outln!(
-        "{:<10} {:<18} {:>12} {:>12} {:>12} {:>10} {:>10}",
-        "pass",
-        "field",
-        "max abs",
-        "gpu rel",
-        "cpu f32 rel",
-        "bound",
-        "floor"
-    )?;
+    let [a, b] = verify::FIELDS_NOTE;
+    outln!("\n{a}\n{b}")?;
+    let field = |c: &[String]| {
+        format!("{:<10} {:<18} {:>12} {:>12} {:>12} {:>10} {:>10}", c[0], c[1], c[2], c[3], c[4], c[5], c[6])
+    };
+    outln!("{}", field(&verify::FIELD_COLUMNS.map(String::from)))?;
     for r in &v.fields {
-        outln!(
-            "{:<10} {:<18} {:>12.3e} {:>12.3e} {:>12.3e} {:>10.2e} {:>10.0e}",
-            r.pass,
-            r.field,
-            r.abs,
-            r.rel(r.abs),
-            r.rel(r.cpu32),
-            r.rel(r.bound()),
-            r.floor
-        )?;
+        outln!("{}", field(&r.cells()))?;
     }
     outln!("\nafter {} steps", v.steps)?;
-    outln!("{:<28} {:>14} {:>14} {:>12} {:>10}", "integral", "gpu", "cpu", "|diff|", "bound")?;
+    let drift = |c: &[String]| format!("{:<28} {:>14} {:>14} {:>12} {:>10}", c[0], c[1], c[2], c[3], c[4]);
+    outln!("{}", drift(&verify::DRIFT_COLUMNS.map(String::from)))?;
     for r in &v.drift {
-        outln!("{:<28} {:>14.6e} {:>14.6e} {:>12.3e} {:>10.2e}", r.name, r.gpu, r.cpu, r.diff(), r.bound)?;
+        outln!("{}", drift(&r.cells()))?;
     }
     outln!("outside container  gpu {}  cpu {}", v.outside.0, v.outside.1)?;
     Ok(())

@@ -11,6 +11,11 @@ pub enum GpuError {
          `apt install mesa-vulkan-drivers`, Mesa's lavapipe), or use --backend cpu"
     )]
     NoAdapter(String),
+    #[error(
+        "the browser offers WebGPU but no adapter for it: turn on its hardware acceleration, or \
+         start Chrome or Chromium with --enable-unsafe-webgpu (chrome://gpu says why it has none)"
+    )]
+    NoBrowserAdapter,
     #[error("WGPU_ADAPTER_NAME={name} names no adapter; the adapters are: {available} (unset it, or name one of them)")]
     NoAdapterNamed { name: String, available: String },
     #[error("cannot open the device of adapter {adapter}: {source}")]
@@ -100,6 +105,18 @@ pub fn block_on<F: std::future::Future>(f: F) -> F::Output {
     pollster::block_on(f)
 }
 
+/// A GPU future waited for: natively blocked on; in a browser, where nothing may block,
+/// an error that names the blocking call (its `_async` twin awaits instead).
+pub fn blocking<T>(f: impl std::future::Future<Output = Result<T, GpuError>>) -> Result<T, GpuError> {
+    #[cfg(not(target_arch = "wasm32"))]
+    return block_on(f);
+    #[cfg(target_arch = "wasm32")]
+    {
+        drop(f);
+        Err(GpuError::Wgpu("a blocking GPU readback was asked for in a browser (its _async twin awaits)".into()))
+    }
+}
+
 /// The error an error scope caught, if any: waited for natively; in the browser the
 /// scope is popped in the background and what it caught goes to the console, since
 /// nothing may block there (an uncaptured error still reaches the device's handler).
@@ -161,9 +178,7 @@ impl Context {
     pub async fn browser() -> Result<Self, GpuError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = wgpu::Backends::BROWSER_WEBGPU;
-        let adapter = pick(&wgpu::Instance::new(desc), None)
-            .await
-            .ok_or_else(|| GpuError::NoAdapter(" (the browser's WebGPU offers none)".into()))?;
+        let adapter = pick(&wgpu::Instance::new(desc), None).await.ok_or(GpuError::NoBrowserAdapter)?;
         Self::open(adapter, None).await
     }
 
@@ -183,9 +198,7 @@ impl Context {
     /// An adapter of `instance` that can present to `surface`, picked and opened like
     /// [`Context::new`]'s.
     pub async fn for_surface(instance: &wgpu::Instance, surface: &wgpu::Surface<'_>) -> Result<Self, GpuError> {
-        let adapter = pick(instance, Some(surface))
-            .await
-            .ok_or_else(|| GpuError::NoAdapter(format!(" for the window{}", env_note())))?;
+        let adapter = pick(instance, Some(surface)).await.ok_or_else(no_window_adapter)?;
         Self::open(adapter, None).await
     }
 
@@ -222,8 +235,15 @@ impl Context {
         format!("{name} ({:?}, {:?})", self.info.backend, self.info.device_type)
     }
 
-    /// Copies `size` bytes of `buf` from `offset` to the host, waiting for the queue.
+    /// Copies `size` bytes of `buf` from `offset` to the host, waiting for the queue
+    /// (natively; a browser may only [`Context::read_async`]).
     pub fn read(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
+        blocking(self.read_async(buf, offset, size))
+    }
+
+    /// Copies `size` bytes of `buf` from `offset` to the host once the queue has done
+    /// the work submitted so far: awaited (the browser's way), or, natively, waited for.
+    pub async fn read_async(&self, buf: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
         let d = &self.device;
         let staging = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -234,15 +254,32 @@ impl Context {
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         enc.copy_buffer_to_buffer(buf, offset, &staging, 0, size);
         self.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
+        let (tx, rx) = futures_channel::oneshot::channel();
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
         });
-        self.wait()?;
-        rx.recv().map_err(|e| GpuError::Wgpu(e.to_string()))?.map_err(|e| GpuError::Wgpu(e.to_string()))?;
+        self.arrived(rx).await?.map_err(|e| GpuError::Wgpu(e.to_string()))?;
         let out = staging.get_mapped_range(..).map_err(|e| GpuError::Wgpu(format!("{e:?}")))?.to_vec();
         staging.unmap();
         Ok(out)
+    }
+
+    /// Resolves once the work submitted so far is done (awaited, or natively waited for).
+    pub async fn settled(&self) -> Result<(), GpuError> {
+        let (tx, rx) = futures_channel::oneshot::channel();
+        self.queue.on_submitted_work_done(move || {
+            let _ = tx.send(());
+        });
+        self.arrived(rx).await
+    }
+
+    /// What a GPU callback sends on `rx`: natively the device is polled until it has
+    /// run; in a browser the callback comes by itself.
+    async fn arrived<T>(&self, rx: futures_channel::oneshot::Receiver<T>) -> Result<T, GpuError> {
+        if CAN_BLOCK {
+            self.wait()?;
+        }
+        rx.await.map_err(|_| GpuError::Wgpu("the GPU dropped a callback it was given".into()))
     }
 
     /// Waits until the submitted work is done.
@@ -269,6 +306,15 @@ impl Context {
             return Err(over("max_buffer_size", l.max_buffer_size));
         }
         Ok(())
+    }
+}
+
+/// No adapter can present to the window: the desktop's advice, or the browser's.
+fn no_window_adapter() -> GpuError {
+    if cfg!(target_arch = "wasm32") {
+        GpuError::NoBrowserAdapter
+    } else {
+        GpuError::NoAdapter(format!(" for the window{}", env_note()))
     }
 }
 

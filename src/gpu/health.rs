@@ -102,11 +102,11 @@ impl HealthPass {
     }
 
     /// Reads back slots `0..count`, the records of the steps since the last read.
-    pub fn read(&self, ctx: &Context, count: u32) -> Result<Vec<HealthRecord>, GpuError> {
+    pub async fn read(&self, ctx: &Context, count: u32) -> Result<Vec<HealthRecord>, GpuError> {
         if count == 0 {
             return Ok(Vec::new());
         }
-        Ok(read_storage(&ctx.read(&self.log, 0, RECORD * u64::from(count))?))
+        Ok(read_storage(&ctx.read_async(&self.log, 0, RECORD * u64::from(count)).await?))
     }
 
     /// Reads back the slot [`Self::NOW`], written by a pass the caller submitted.

@@ -6,7 +6,7 @@
 
 use super::advect::AdvectPass;
 use super::buffers::SolverBuffers;
-use super::context::{Context, GpuError};
+use super::context::{CAN_BLOCK, Context, GpuError, blocking};
 use super::density::DensityPass;
 use super::dfsph::{DfsphPass, Kind};
 use super::forces::ForcesPass;
@@ -368,8 +368,14 @@ impl GpuSolver {
     /// Reads the health log's slots back into `pending`, after the copy a frame late
     /// in flight if there is one.
     fn drain_log(&mut self) -> Result<(), GpuError> {
-        self.poll(true)?;
-        let records = self.health.read(&self.ctx, self.log_used)?;
+        blocking(self.drain_log_async())
+    }
+
+    /// [`Self::drain_log`] awaited (in a browser the copy a frame late is taken only if
+    /// it has arrived).
+    async fn drain_log_async(&mut self) -> Result<(), GpuError> {
+        self.poll(CAN_BLOCK)?;
+        let records = self.health.read(&self.ctx, self.log_used).await?;
         self.take_records(&records, self.log_from);
         self.log_used = 0;
         self.log_from = self.step;
@@ -456,21 +462,31 @@ impl GpuSolver {
             }
             return Ok(());
         }
+        blocking(self.advance_async(n))
+    }
+
+    /// `n` steps, each batch awaited (the browser's `?verify`; natively the same,
+    /// waited for). DFSPH reads its clock between batches, so it waits natively and
+    /// refuses in a browser.
+    pub async fn advance_async(&mut self, n: u64) -> Result<(), GpuError> {
+        if self.dfsph.is_some() {
+            return self.advance_steps(n);
+        }
         let mut left = n;
         while left > 0 {
+            let k = left.min(u64::from(BATCH)) as u32;
+            if self.log_used + k > health::SLOTS {
+                self.drain_log_async().await?;
+            }
             let mut enc =
                 self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sph steps") });
-            let k = self.encode_steps(&mut enc, left.min(u64::from(BATCH)) as u32)?;
+            let k = self.encode_steps(&mut enc, k)?;
             self.ctx.queue.submit([enc.finish()]);
             left -= u64::from(k);
             // Bounds the queue so the per-step entries are not rewritten too far ahead.
-            self.wait()?;
+            self.ctx.settled().await?;
         }
         Ok(())
-    }
-
-    fn wait(&self) -> Result<(), GpuError> {
-        self.ctx.wait()
     }
 
     /// One step with a timestamp around each pass: seconds per pass, in `passes()`
@@ -499,6 +515,16 @@ impl GpuSolver {
         let ticks: &[u64] = bytemuck::cast_slice(&raw);
         let period = f64::from(self.ctx.queue.get_timestamp_period()) * 1e-9;
         Ok(Some(ticks.chunks(2).map(|c| c[1].saturating_sub(c[0]) as f64 * period).collect()))
+    }
+}
+
+impl GpuSolver {
+    /// [`Solver::diagnostics`], its readback awaited.
+    pub async fn diagnostics_async(&self) -> Result<Diagnostics, GpuError> {
+        let f = self.fields_async().await?;
+        let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
+        let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
+        Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
     }
 }
 
@@ -538,10 +564,7 @@ impl Solver for GpuSolver {
         })
     }
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
-        let f = self.fields()?;
-        let v = |a: &[[f32; 3]]| -> Vec<Vec3<f32>> { a.iter().map(|&x| Vec3::from_array(x)).collect() };
-        let density: &[f32] = if self.step == 0 { &[] } else { &f.density };
-        Ok(Diagnostics::of(&self.params, self.time, &v(&f.pos), &v(&f.vel), density))
+        Ok(blocking(self.diagnostics_async())?)
     }
     fn health(&mut self) -> Result<Summary, SolverError> {
         // The current state into the slot outside the steps', under the gravity now.

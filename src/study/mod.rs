@@ -4,12 +4,20 @@
 //! GPU checked against the CPU reference (`verify`); one surface extraction measured
 //! (`surface`).
 
+// The browser runs `verify` alone (its `?verify` page, docs/web.md).
+#[cfg(feature = "desktop")]
 pub mod bench;
+#[cfg(feature = "desktop")]
 pub mod error;
+#[cfg(feature = "desktop")]
 pub mod plot;
+#[cfg(feature = "desktop")]
 pub mod stability;
+#[cfg(feature = "desktop")]
 pub mod surface;
+#[cfg(feature = "desktop")]
 pub mod validate;
+#[cfg(feature = "desktop")]
 pub mod vary;
 pub mod verify;
 

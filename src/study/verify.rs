@@ -44,6 +44,33 @@ impl FieldRow {
     }
 }
 
+/// What the rows of the one-step comparison say (the command and the page show it).
+pub const FIELDS_NOTE: [&str; 2] = [
+    "after 1 step: GPU f32 and CPU f32 against CPU f64, relative to the scale;",
+    "bound: 8 × the CPU f32's error (f32 summed in another order), at least the floor",
+];
+
+/// The columns of [`FieldRow::cells`].
+pub const FIELD_COLUMNS: [&str; 7] = ["pass", "field", "max abs", "gpu rel", "cpu f32 rel", "bound", "floor"];
+
+impl FieldRow {
+    /// The row as the command prints it and the page shows it.
+    pub fn cells(&self) -> [String; 7] {
+        [
+            self.pass.to_string(),
+            self.field.to_string(),
+            format!("{:.3e}", self.abs),
+            format!("{:.3e}", self.rel(self.abs)),
+            format!("{:.3e}", self.rel(self.cpu32)),
+            format!("{:.2e}", self.rel(self.bound())),
+            format!("{:.0e}", self.floor),
+        ]
+    }
+}
+
+/// The columns of [`DriftRow::cells`].
+pub const DRIFT_COLUMNS: [&str; 5] = ["integral", "gpu", "cpu", "|diff|", "bound"];
+
 /// One integral after N steps on both solvers, and the bound on their difference.
 #[derive(Clone, Debug)]
 pub struct DriftRow {
@@ -60,6 +87,17 @@ impl DriftRow {
 
     pub fn passed(&self) -> bool {
         self.diff().is_finite() && self.diff() <= self.bound
+    }
+
+    /// The row as the command prints it and the page shows it.
+    pub fn cells(&self) -> [String; 5] {
+        [
+            self.name.to_string(),
+            format!("{:.6e}", self.gpu),
+            format!("{:.6e}", self.cpu),
+            format!("{:.3e}", self.diff()),
+            format!("{:.2e}", self.bound),
+        ]
     }
 }
 
@@ -133,7 +171,14 @@ fn cpu_fields<R: Real>(cpu: &CpuSolver<R>) -> CpuFields {
 /// Runs the scene one step on the GPU, the CPU f64 and the CPU f32 solvers and
 /// compares the fields, then `steps` − 1 more on the GPU and the CPU f64 and compares
 /// the integrals.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verification, StudyError> {
+    crate::gpu::context::block_on(verify_async(ctx, scene, steps))
+}
+
+/// [`verify`] with the GPU's readbacks awaited: the browser's `?verify` (docs/web.md),
+/// and natively the same code blocked on.
+pub async fn verify_async(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verification, StudyError> {
     let run = |case: &str| {
         let case = case.to_string();
         move |e: SolverError| StudyError::Run { case, message: e.to_string() }
@@ -144,10 +189,11 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
     let mut gpu = gpu_run.solver;
     let mut cpu = start_cpu::<f64>(scene).map_err(|e| started("cpu f64", e))?.solver;
     let mut cpu32 = start_cpu::<f32>(scene).map_err(|e| started("cpu f32", e))?.solver;
-    gpu.advance(1).map_err(run("gpu"))?;
+    let gpu_err = |e: crate::gpu::context::GpuError| run("gpu")(e.into());
+    gpu.advance_async(1).await.map_err(gpu_err)?;
     cpu.step();
     cpu32.step();
-    let g = gpu.fields().map_err(|e| run("gpu")(e.into()))?;
+    let g = gpu.fields_async().await.map_err(gpu_err)?;
     let (c, f) = (cpu_fields(&cpu), cpu_fields(&cpu32));
     let narrow = |v: &[[f64; 3]]| v.iter().map(|x| x.map(|c| c as f32)).collect::<Vec<_>>();
     let narrow1 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<_>>();
@@ -178,9 +224,9 @@ pub fn verify(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Result<Verificati
         // Each takes its own time steps: compared at the same time.
         gpu.advance_to(cpu.time()).map_err(run("gpu"))?;
     } else {
-        gpu.advance(steps - 1).map_err(run("gpu"))?;
+        gpu.advance_async(steps - 1).await.map_err(gpu_err)?;
     }
-    let dg = gpu.diagnostics().map_err(run("gpu"))?;
+    let dg = gpu.diagnostics_async().await.map_err(gpu_err)?;
     let dc = Solver::diagnostics(cpu.as_mut()).map_err(run("cpu f64"))?;
     let mut drift = drift(&dg, &dc, box_size, params.mass);
     if params.dfsph.is_some() {

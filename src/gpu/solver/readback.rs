@@ -2,31 +2,38 @@
 //! tests): the fields by particle id, the sorted grid and the neighbour lists' counts.
 
 use super::{Fields, GpuSolver, SortedGrid};
-use crate::gpu::context::GpuError;
+use crate::gpu::context::{GpuError, blocking};
 
 impl GpuSolver {
-    fn read_vec4(&self, buf: &wgpu::Buffer) -> Result<Vec<[f32; 3]>, GpuError> {
+    async fn read_vec4(&self, buf: &wgpu::Buffer) -> Result<Vec<[f32; 3]>, GpuError> {
         let n = u64::from(self.buffers.n);
-        let raw = self.ctx.read(buf, 0, 16 * n)?;
+        let raw = self.ctx.read_async(buf, 0, 16 * n).await?;
         Ok(bytemuck::cast_slice::<u8, [f32; 4]>(&raw).iter().map(|v| [v[0], v[1], v[2]]).collect())
     }
 
-    fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> Result<Vec<T>, GpuError> {
-        let raw = self.ctx.read(buf, 0, 4 * n)?;
+    async fn read_words<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, n: u64) -> Result<Vec<T>, GpuError> {
+        let raw = self.ctx.read_async(buf, 0, 4 * n).await?;
         Ok(bytemuck::cast_slice(&raw).to_vec())
     }
 
     /// Positions, velocities, densities, pressures and accelerations, by id. Density,
     /// pressure and acceleration are those of the last step (computed at its start).
     pub fn fields(&self) -> Result<Fields, GpuError> {
+        blocking(self.fields_async())
+    }
+
+    /// [`Self::fields`], its readbacks awaited.
+    pub async fn fields_async(&self) -> Result<Fields, GpuError> {
         let n = u64::from(self.buffers.n);
         if n == 0 {
             return Ok(Fields::default());
         }
         let b = &self.buffers;
-        let id: Vec<u32> = self.read_words(&b.id, n)?;
-        let (pos, vel, acc) = (self.read_vec4(&b.pos)?, self.read_vec4(&b.vel)?, self.read_vec4(&b.accel)?);
-        let (rho, p): (Vec<f32>, Vec<f32>) = (self.read_words(&b.density, n)?, self.read_words(&b.pressure, n)?);
+        let id: Vec<u32> = self.read_words(&b.id, n).await?;
+        let (pos, vel, acc) =
+            (self.read_vec4(&b.pos).await?, self.read_vec4(&b.vel).await?, self.read_vec4(&b.accel).await?);
+        let (rho, p): (Vec<f32>, Vec<f32>) =
+            (self.read_words(&b.density, n).await?, self.read_words(&b.pressure, n).await?);
         let len = n as usize;
         let mut f = Fields {
             pos: vec![[0.0; 3]; len],
@@ -72,7 +79,7 @@ impl GpuSolver {
         if self.buffers.slots == 0 {
             return Ok(Vec::new());
         }
-        self.read_words(&self.buffers.nbr_count, u64::from(self.buffers.n))
+        blocking(self.read_words(&self.buffers.nbr_count, u64::from(self.buffers.n)))
     }
 
     /// The u32 entries the last step's `density` wrote into the neighbour lists (two
@@ -87,10 +94,10 @@ impl GpuSolver {
         let b = &self.buffers;
         let n = u64::from(b.n);
         Ok(SortedGrid {
-            cell_start: self.read_words(&b.count, u64::from(b.cells) + 1)?,
-            cell_of: self.read_words(&b.cell_s, n)?,
-            id: self.read_words(&b.id_s, n)?,
-            pos: self.read_vec4(&b.pos_s)?,
+            cell_start: blocking(self.read_words(&b.count, u64::from(b.cells) + 1))?,
+            cell_of: blocking(self.read_words(&b.cell_s, n))?,
+            id: blocking(self.read_words(&b.id_s, n))?,
+            pos: blocking(self.read_vec4(&b.pos_s))?,
         })
     }
 }

@@ -7,7 +7,7 @@
 
 use super::GpuSolver;
 use crate::gpu::buffers::SolverBuffers;
-use crate::gpu::context::GpuError;
+use crate::gpu::context::{GpuError, blocking};
 use crate::gpu::health;
 use crate::gpu::params::HealthRecord;
 
@@ -73,7 +73,7 @@ impl GpuSolver {
             self.ctx.queue.submit([enc.finish()]);
             self.step += u64::from(k);
             self.log_used += k;
-            let records = self.health.read(&self.ctx, self.log_used)?;
+            let records = blocking(self.health.read(&self.ctx, self.log_used))?;
             let unfinished = records[used as usize..].iter().any(|r| r.capped & UNFINISHED != 0);
             if unfinished && let Some(s) = &self.snapshot {
                 let mut enc = self
