@@ -5,6 +5,8 @@
 //! and panel as the desktop then run on WebGPU. What goes wrong is one line in the
 //! page's `#status`.
 
+mod verify;
+
 use super::ViewError;
 use super::calibrate::{self, Calibration, STORY_BUDGET};
 use super::controller::Controller;
@@ -33,17 +35,20 @@ struct Query {
     scene: Option<String>,
     file: bool,
     particles: Option<usize>,
+    /// `?verify[=STEPS]`: the GPU against the CPU reference instead of the viewer.
+    verify: Option<u64>,
 }
 
 fn query() -> Query {
     let search = web_sys::window().and_then(|w| w.location().search().ok()).unwrap_or_default();
-    let mut q = Query { scene: None, file: false, particles: None };
+    let mut q = Query { scene: None, file: false, particles: None, verify: None };
     for pair in search.trim_start_matches('?').split('&').filter(|p| !p.is_empty()) {
         let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
         match k {
             "scene" => q.scene = Some(v.to_string()),
             "file" => q.file = true,
             "particles" => q.particles = v.parse().ok(),
+            "verify" => q.verify = Some(v.parse().unwrap_or(verify::VERIFY_STEPS)),
             _ => {}
         }
     }
@@ -112,9 +117,13 @@ pub fn start() {
 
 fn run(q: &Query) -> Result<(), ViewError> {
     let (scene, name) = chosen(q)?;
-    let particles = q.particles;
+    let (particles, steps) = (q.particles, q.verify);
     wasm_bindgen_futures::spawn_local(async move {
-        if let Err(e) = open(scene, name, particles).await {
+        let done = match steps {
+            Some(steps) => verify::page(scene, name, particles, steps).await,
+            None => open(scene, name, particles).await,
+        };
+        if let Err(e) = done {
             show_error(&e.to_string());
         }
     });
