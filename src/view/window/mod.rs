@@ -20,6 +20,7 @@ use web_time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 /// Builds the controller once the window's device exists; returns it and a note for
@@ -343,7 +344,15 @@ impl ApplicationHandler<Ready> for App {
         let Some(g) = self.gfx.as_mut() else {
             return;
         };
-        let response = g.egui.on_window_event(&g.window, &event);
+        // egui takes every Tab for its focus; the viewer's Tab (the panel) wins unless a
+        // text field has the keyboard.
+        let tab = matches!(&event, WindowEvent::KeyboardInput { event: k, .. }
+            if k.logical_key == Key::Named(NamedKey::Tab));
+        let response = if tab && !g.egui.egui_ctx().egui_wants_keyboard_input() {
+            egui_winit::EventResponse { repaint: true, consumed: false }
+        } else {
+            g.egui.on_window_event(&g.window, &event)
+        };
         match event {
             WindowEvent::CloseRequested | WindowEvent::Destroyed => el.exit(),
             // A minimised window reports 0 × 0: nothing to configure until it returns.
