@@ -1,7 +1,10 @@
 //! The page (docs/web.md) in headless Chromium on SwiftShader's WebGPU: served here on
 //! 127.0.0.1, driven over the DevTools protocol, it must start, draw frames of a live
-//! simulation with its panel, and say what is wrong in one line. Skipped where
-//! Chromium or the built page (scripts/web.sh build) is missing, except under CI.
+//! simulation with its panel, open a scene file from its picker or a drop, answer its
+//! keys, verify the GPU against the CPU reference (`?verify`), and say what is wrong in
+//! one line. Skipped where Chromium or the built page (scripts/web.sh build) is
+//! missing, except under CI. One browser at a time: they share two cores, and the ball
+//! test's 30 s are wall time.
 
 use std::io::{BufRead as _, BufReader, Read as _, Write as _};
 use std::net::{TcpListener, TcpStream};
@@ -10,6 +13,13 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// Held by each test while its browser runs.
+static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_browser() -> std::sync::MutexGuard<'static, ()> {
+    ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 fn page_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("target/web")
@@ -199,6 +209,41 @@ impl Page {
         r["result"]["value"].clone()
     }
 
+    /// Presses and releases a key in the focused canvas (`text` for a printable one).
+    fn key(&mut self, key: &str, code: &str, vk: u32, text: Option<&str>) {
+        let down = if text.is_some() { "keyDown" } else { "rawKeyDown" };
+        let mut ev = serde_json::json!({ "type": down, "key": key, "code": code, "windowsVirtualKeyCode": vk });
+        if let Some(t) = text {
+            ev["text"] = t.into();
+        }
+        self.call("Input.dispatchKeyEvent", ev.clone());
+        ev["type"] = "keyUp".into();
+        ev.as_object_mut().expect("an object").remove("text");
+        self.call("Input.dispatchKeyEvent", ev);
+    }
+
+    /// Gives the page's file input `file`, as a user's pick does.
+    fn pick_file(&mut self, file: &Path) {
+        let root = self.call("DOM.getDocument", serde_json::json!({}))["root"]["nodeId"].clone();
+        let input = self.call("DOM.querySelector", serde_json::json!({ "nodeId": root, "selector": "#scene-file" }));
+        let r = self.call(
+            "DOM.setFileInputFiles",
+            serde_json::json!({ "nodeId": input["nodeId"], "files": [file.display().to_string()] }),
+        );
+        assert!(r.is_object(), "DevTools refused the file: {r}");
+    }
+
+    /// Drags `file` onto the canvas and drops it there, as a user does.
+    fn drop_file(&mut self, file: &Path, at: (f64, f64)) {
+        let data = serde_json::json!({ "items": [], "files": [file.display().to_string()], "dragOperationsMask": 1 });
+        for kind in ["dragEnter", "dragOver", "drop"] {
+            self.call(
+                "Input.dispatchDragEvent",
+                serde_json::json!({ "type": kind, "x": at.0, "y": at.1, "data": data }),
+            );
+        }
+    }
+
     fn screenshot(&mut self) -> image::RgbaImage {
         let r = self.call("Page.captureScreenshot", serde_json::json!({ "format": "png" }));
         use base64::Engine as _;
@@ -209,6 +254,7 @@ impl Page {
 }
 
 const STATE: &str = "JSON.stringify({ frames: window.sphviewFrames || null, \
+    verify: window.sphviewVerify || null, search: location.search, \
     status: document.getElementById('status').textContent, \
     error: document.getElementById('status').hasAttribute('data-error') })";
 
@@ -230,6 +276,7 @@ fn the_page_simulates_and_draws_the_fluid_with_its_panel() {
     if !ready() {
         return;
     }
+    let _one = one_browser();
     let port = serve(page_dir());
     let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=thesis-3d"));
     let mut page = browser.page();
@@ -286,10 +333,192 @@ fn the_page_names_a_scene_it_does_not_have() {
     if !ready() {
         return;
     }
+    let _one = one_browser();
     let port = serve(page_dir());
     let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=nonesuch"));
     let mut page = browser.page();
     let state = wait(&mut page, 60, |s| s["error"] == true);
     let status = state["status"].as_str().unwrap_or("");
     assert!(status.contains("?scene=nonesuch names no built-in scene") && !status.contains('\n'), "{state}");
+}
+
+/// `name` in this folder (tests/view/).
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/view").join(name)
+}
+
+fn frames_at_least(s: &serde_json::Value, n: f64) -> bool {
+    s["frames"]["frames"].as_f64().is_some_and(|f| f >= n)
+}
+
+fn simulated(s: &serde_json::Value) -> f64 {
+    s["frames"]["simulated"].as_f64().unwrap_or(f64::NAN)
+}
+
+/// How round the fluid's silhouette is in the canvas `rect` (right of the panel): the
+/// area its rows span (the gaps between drawn particles filled) over the disc through the
+/// 99th percentile of its pixels' distance from their centroid. A disc gives about 1, a
+/// square seen face on 2/π ≈ 0.64.
+fn roundness(img: &image::RgbaImage, rect: [u32; 4]) -> f64 {
+    let [x0, y0, w, h] = rect;
+    // The speed ramp's blue end, lit or in shade: blue well above red.
+    let fluid = |x: u32, y: u32| {
+        let p = img.get_pixel(x, y).0;
+        p[2] as i32 > p[0] as i32 + 60
+    };
+    let (xs, ys) = (x0 + 340..(x0 + w).min(img.width()), y0..(y0 + h).min(img.height()));
+    let mut pts = Vec::new();
+    let mut area = 0.0;
+    for y in ys {
+        let row: Vec<u32> = xs.clone().filter(|&x| fluid(x, y)).collect();
+        if let (Some(a), Some(b)) = (row.first(), row.last()) {
+            area += f64::from(b - a + 1);
+        }
+        pts.extend(row.into_iter().map(|x| (f64::from(x), f64::from(y))));
+    }
+    assert!(pts.len() > 500, "no fluid drawn: {} water-blue pixels", pts.len());
+    let n = pts.len() as f64;
+    let (cx, cy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let mut d: Vec<f64> = pts.iter().map(|p| (p.0 - cx).hypot(p.1 - cy)).collect();
+    d.sort_by(f64::total_cmp);
+    let r = d[(0.99 * (d.len() - 1) as f64) as usize];
+    area / (std::f64::consts::PI * r * r)
+}
+
+fn save(img: &image::RgbaImage, name: &str) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    img.save(&out).expect("the screenshot saved");
+    println!("screenshot: {}", out.display());
+}
+
+#[test]
+fn a_scene_file_picked_in_the_page_forms_its_ball_within_30_s() {
+    if !ready() {
+        return;
+    }
+    let _one = one_browser();
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?particles=100"));
+    let mut page = browser.page();
+    let up = wait(&mut page, 60, |s| frames_at_least(s, 1.0));
+    assert!(up["error"] == false && frames_at_least(&up, 1.0), "the page did not start: {up}");
+    // The file's 108 particles start as a square slab and are a ball by 0.5 simulated s
+    // (its central force holds them until 2 s).
+    let t0 = Instant::now();
+    page.pick_file(&fixture("ball.toml"));
+    let first = wait(&mut page, 30, |s| s["search"] == "?file" && frames_at_least(s, 1.0));
+    assert!(first["error"] == false && first["search"] == "?file", "the picked file did not start: {first}");
+    let start = page.screenshot();
+    let rect = canvas_rect(&mut page);
+    let left = Duration::from_secs(30).saturating_sub(t0.elapsed()).as_secs().max(1);
+    let formed = wait(&mut page, left, |s| simulated(s) >= 0.75);
+    let took = t0.elapsed().as_secs_f64();
+    let end = page.screenshot();
+    save(&start, "browser-ball-start.png");
+    save(&end, "browser-ball-formed.png");
+    println!("picked at 0 s, first frame {first}, 0.75 simulated s after {took:.1} s: {formed}");
+    assert!(formed["error"] == false, "the page stopped: {}", formed["status"]);
+    assert!(simulated(&formed) >= 0.75, "the ball's 0.75 simulated s took more than 30 s of wall time: {formed}");
+    let (r0, r1) = (roundness(&start, rect), roundness(&end, rect));
+    println!("roundness: slab {r0:.2}, ball {r1:.2}");
+    assert!(r0 < 0.75, "the slab already looks round ({r0:.2}): the measure cannot tell");
+    assert!(r1 > 0.8, "no ball formed: roundness {r1:.2}");
+}
+
+#[test]
+fn the_page_answers_its_keys() {
+    if !ready() {
+        return;
+    }
+    let _one = one_browser();
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=thesis-3d&particles=125"));
+    let mut page = browser.page();
+    let running = wait(&mut page, 60, |s| simulated(s) >= 0.2);
+    assert!(running["error"] == false && simulated(&running) >= 0.2, "the page is not running: {running}");
+    let panel = |page: &mut Page| {
+        let img = page.screenshot();
+        let [x0, y0, ..] = canvas_rect(page);
+        (y0 + 10..y0 + 470)
+            .flat_map(|y| (x0 + 10..x0 + 320).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                (20..=40).contains(&p[0]) && p[0] == p[1] && p[1] == p[2]
+            })
+            .count()
+    };
+    let settle = || std::thread::sleep(Duration::from_millis(1500));
+    let shown = panel(&mut page);
+    page.key("Tab", "Tab", 9, None);
+    settle();
+    let hidden = panel(&mut page);
+    println!("panel-grey pixels: {shown} shown, {hidden} after Tab");
+    assert!(shown > 50_000 && hidden < shown / 10, "Tab did not hide the panel: {shown} → {hidden}");
+    page.key(" ", "Space", 32, Some(" "));
+    settle();
+    let paused = simulated(&wait(&mut page, 0, |_| true));
+    settle();
+    let still = simulated(&wait(&mut page, 0, |_| true));
+    println!("after space: {paused} s, then {still} s");
+    assert!(paused >= 0.2 && still == paused, "space did not pause: {paused} → {still}");
+    page.key("r", "KeyR", 82, Some("r"));
+    settle();
+    let restarted = simulated(&wait(&mut page, 0, |_| true));
+    page.key(" ", "Space", 32, Some(" "));
+    settle();
+    let resumed = wait(&mut page, 10, |s| simulated(s) > restarted + 0.01);
+    println!("after r: {restarted} s; after space: {resumed}");
+    assert!(restarted < paused - 0.1, "r did not restart: {paused} → {restarted}");
+    assert!(simulated(&resumed) > restarted + 0.01 && resumed["error"] == false, "space did not resume: {resumed}");
+}
+
+#[test]
+fn a_bad_scene_file_dropped_on_the_page_is_named_in_one_line() {
+    if !ready() {
+        return;
+    }
+    let _one = one_browser();
+    let dir = tempfile::tempdir().expect("a folder");
+    let bad = dir.path().join("bad.toml");
+    let text = std::fs::read_to_string(fixture("ball.toml")).expect("the fixture");
+    std::fs::write(&bad, text.replace("dimension = 3", "dimension = 4")).expect("the bad file written");
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?particles=100"));
+    let mut page = browser.page();
+    let up = wait(&mut page, 60, |s| frames_at_least(s, 1.0));
+    assert!(up["error"] == false, "the page did not start: {up}");
+    let [x0, y0, w, h] = canvas_rect(&mut page);
+    page.drop_file(&bad, (f64::from(x0 + w / 2), f64::from(y0 + h / 2)));
+    let state = wait(&mut page, 10, |s| s["error"] == true);
+    let status = state["status"].as_str().unwrap_or("");
+    println!("{status}");
+    assert!(
+        status.starts_with("error: bad.toml:") && status.contains("dimension") && !status.contains('\n'),
+        "the drop's error is not the one-line file:line error: {state}"
+    );
+    assert!(state["search"] != "?file", "a bad file replaced the running scene: {state}");
+}
+
+#[test]
+fn the_verify_page_holds_the_gpu_to_the_cpu_reference() {
+    if !ready() {
+        return;
+    }
+    let _one = one_browser();
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?verify&scene=thesis-3d"));
+    let mut page = browser.page();
+    let t0 = Instant::now();
+    let done = wait(&mut page, 180, |s| !s["verify"].is_null());
+    println!("verified in {:.1} s: {done}", t0.elapsed().as_secs_f64());
+    let v = &done["verify"];
+    assert!(!v.is_null(), "the verify page gave no result: {done}");
+    let rows = page.eval("document.querySelectorAll('#verify td').length").as_f64().unwrap_or(0.0);
+    let beyond = page.eval("document.querySelectorAll('#verify tr.beyond').length").as_f64().unwrap_or(-1.0);
+    let (fields, drift) = (7.0 * 5.0, 5.0 * 5.0);
+    assert!(rows >= fields + drift, "the tables show {rows} cells, the rows hold {}", fields + drift);
+    assert_eq!(v["particles"], 500, "{done}");
+    assert!(v["failures"].as_array().is_some_and(|f| f.is_empty()) && beyond == 0.0, "beyond the bounds: {done}");
+    let status = done["status"].as_str().unwrap_or("");
+    assert!(status.contains("all within bounds") && done["error"] == false, "{done}");
 }
