@@ -12,12 +12,19 @@
 //!   streamed — under one rule for "the state at T".
 
 pub mod engine;
+// Runs driven to their output times and stored, and stored runs read back: files on
+// disk, which a browser has not (the viewer there starts its run with `engine`).
+#[cfg(feature = "desktop")]
 pub mod source;
+#[cfg(feature = "desktop")]
 pub mod stepping;
+#[cfg(feature = "desktop")]
 pub mod stored;
 
 pub use engine::{Choice, Engine, Initial, Started, start, start_cpu, start_from, start_gpu};
+#[cfg(feature = "desktop")]
 pub use source::{SimulateWith, Source, is_stored_run};
+#[cfg(feature = "desktop")]
 pub use stepping::{Driven, Outputs, Quiet, Stop, Tick, Watch, advance_to, check_steps, drive};
 
 use crate::gpu::context::GpuError;

@@ -3,13 +3,16 @@
 
 #[cfg(feature = "desktop")]
 pub mod export;
+#[cfg(feature = "desktop")]
 pub mod manifest;
 pub mod output;
 #[cfg(feature = "desktop")]
 pub mod pov;
 #[cfg(feature = "desktop")]
 pub mod render;
+#[cfg(feature = "desktop")]
 pub mod run_file;
+#[cfg(feature = "desktop")]
 pub mod state_file;
 
 use thiserror::Error;

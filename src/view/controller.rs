@@ -4,9 +4,8 @@
 //! (docs/viewer.md).
 
 use super::ViewError;
-use crate::drive::stored::StoredStates;
 use crate::drive::{Started, start_gpu};
-use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
+use crate::gpu::particles::ParticleBinding;
 use crate::gpu::{Context, GpuSolver, solver::BATCH};
 use crate::scene::Scene;
 use crate::sim::params::Params;
@@ -68,16 +67,28 @@ pub struct Status {
 /// What the frames show: a live simulation or stored states.
 enum Feed {
     Live(Box<Started<GpuSolver>>),
-    Replay(Box<Replay>),
+    Replay(Box<dyn Playback>),
 }
 
-struct Replay {
-    states: StoredStates,
-    /// The state shown.
-    index: usize,
-    /// Playback time, s.
-    clock: f64,
-    upload: UploadedState,
+/// Stored states played back on a clock (the desktop's stored runs, src/view/replay.rs;
+/// a browser has none).
+pub trait Playback {
+    /// The next state's time.
+    fn step(&mut self);
+    /// Back to the first state.
+    fn restart(&mut self);
+    /// The clock to `t`, s.
+    fn seek(&mut self, t: f64);
+    /// The clock moved by `dt` (0 when paused, clamped to the run's span), and the state
+    /// it has reached uploaded.
+    fn advance(&mut self, queue: &wgpu::Queue, dt: f64) -> Result<(), ViewError>;
+    fn binding(&self) -> &ParticleBinding;
+    /// The state shown: its time and step.
+    fn shown(&self) -> (f64, u64);
+    /// The run's first and last states' times.
+    fn span(&self) -> [f64; 2];
+    /// The playback clock, s.
+    fn clock(&self) -> f64;
 }
 
 /// The longest frame the automatic pacing allows, s: beyond it steps per frame shrink
@@ -157,15 +168,10 @@ impl Controller {
         Ok(Self::with(ctx, scene, params, feed))
     }
 
-    /// Stored states played back, one read from the file at a time (their run's scene
-    /// gives the box and the timeline's angle).
-    pub fn replay(ctx: Arc<Context>, scene: Scene, mut states: StoredStates) -> Result<Self, ViewError> {
+    /// States played back (their run's scene gives the box and the timeline's angle).
+    pub fn playing(ctx: Arc<Context>, scene: Scene, playback: Box<dyn Playback>) -> Self {
         let params = Params::new(&scene);
-        let first = states.read(0)?;
-        let upload = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &first);
-        let clock = first.time;
-        let feed = Feed::Replay(Box::new(Replay { states, index: 0, clock, upload }));
-        Ok(Self::with(ctx, scene, params, feed))
+        Self::with(ctx, scene, params, Feed::Replay(playback))
     }
 
     fn with(ctx: Arc<Context>, scene: Scene, params: Params, feed: Feed) -> Self {
@@ -224,10 +230,7 @@ impl Controller {
                         submit_steps(&self.ctx, run, enc);
                         self.check()?;
                     }
-                    Feed::Replay(r) => {
-                        let e = r.states.entries();
-                        r.clock = e[(r.index + 1).min(e.len() - 1)].time;
-                    }
+                    Feed::Replay(r) => r.step(),
                 }
             }
             Event::Restart => match &mut self.feed {
@@ -240,7 +243,7 @@ impl Controller {
                     self.waived = None;
                     self.checked = None;
                 }
-                Feed::Replay(r) => r.clock = r.states.entries()[0].time,
+                Feed::Replay(r) => r.restart(),
             },
             Event::Substeps(n) => self.substeps = n.map(|k| k.max(1)),
             Event::Gravity(on) => self.overrides.gravity = on,
@@ -248,7 +251,7 @@ impl Controller {
             Event::Turn(deg) => self.overrides.turn_deg = deg,
             Event::Seek(t) => {
                 if let Feed::Replay(r) = &mut self.feed {
-                    r.clock = t;
+                    r.seek(t);
                 }
             }
             Event::Speed(v) => self.speed = v.clamp(0.01, 100.0),
@@ -323,19 +326,8 @@ impl Controller {
                 self.check()?;
             }
             Feed::Replay(r) => {
-                if !paused {
-                    r.clock += frame_dt * self.speed;
-                }
-                let e = r.states.entries();
-                let last = e.len() - 1;
-                r.clock = r.clock.clamp(e[0].time, e[last].time);
-                let at = e.partition_point(|s| s.time <= r.clock + 1e-9).saturating_sub(1).min(last);
-                if at != r.index {
-                    let state = r.states.read(at)?;
-                    r.index = at;
-                    r.upload.write(&self.ctx.queue, &state);
-                }
-                self.rate.update(r.states.entries()[r.index].step, r.clock);
+                r.advance(&self.ctx.queue, if paused { 0.0 } else { frame_dt * self.speed })?;
+                self.rate.update(r.shown().1, r.clock());
             }
         }
         Ok(())
@@ -352,7 +344,7 @@ impl Controller {
     pub fn particles(&self) -> &ParticleBinding {
         match &self.feed {
             Feed::Live(run) => run.solver.particles(),
-            Feed::Replay(r) => r.upload.binding(),
+            Feed::Replay(r) => r.binding(),
         }
     }
 
@@ -364,7 +356,7 @@ impl Controller {
     pub fn time(&self) -> f64 {
         match &self.feed {
             Feed::Live(run) => run.solver.time(),
-            Feed::Replay(r) => r.states.entries()[r.index].time,
+            Feed::Replay(r) => r.shown().0,
         }
     }
 
@@ -376,10 +368,7 @@ impl Controller {
     pub fn status(&self) -> Status {
         let (steps, replay, span) = match &self.feed {
             Feed::Live(run) => (run.solver.steps(), false, [0.0, self.params.duration]),
-            Feed::Replay(r) => {
-                let e = r.states.entries();
-                (e[r.index].step, true, [e[0].time, e[e.len() - 1].time])
-            }
+            Feed::Replay(r) => (r.shown().1, true, r.span()),
         };
         Status {
             target_ratio: self.target_ratio,

@@ -7,9 +7,15 @@ pub mod calibrate;
 pub mod camera;
 pub mod colour;
 pub mod controller;
+// What runs from the command line on stored runs and files: `sphview view` and its
+// headless fallback, the replay of a stored run.
+#[cfg(feature = "desktop")]
 pub mod headless;
+#[cfg(feature = "desktop")]
 pub mod launch;
 pub mod render;
+#[cfg(feature = "desktop")]
+pub mod replay;
 pub mod sensor;
 pub mod snapshot;
 pub mod surface;

@@ -1,16 +1,16 @@
 //! Offscreen pictures: a frame rendered into a texture, read back and written as PNG
 //! (`sphview snapshot`, the screenshot key, the headless fallback).
 
+#[cfg(feature = "desktop")]
+mod of_source;
+
 use super::ViewError;
 use super::render::{Frame, Renderer};
-use super::surface::{SurfaceView, sensor_params};
-use super::ui::UiState;
-use crate::drive::{Source, Watch, advance_to, start_gpu};
-use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
-use crate::gpu::{Context, GpuSolver};
-use crate::sim::solver::Solver;
+use crate::gpu::Context;
 use std::path::Path;
-use std::sync::Arc;
+
+#[cfg(feature = "desktop")]
+pub use of_source::of_source;
 
 /// The format offscreen pictures are rendered in.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -77,57 +77,4 @@ pub fn parse_size(s: &str) -> Result<[u32; 2], ViewError> {
         return Err(bad());
     }
     Ok([w, h])
-}
-
-/// The picture of `source` at time `at` (the state at `at` by the rule of
-/// [`crate::drive::source`]: a stored run's, or the scene simulated on the GPU with its
-/// health checked, progress and interruption through `watch`), drawn with the view's
-/// defaults changed by `adjust`; and the time of the state drawn.
-pub fn of_source(
-    ctx: &Arc<Context>,
-    source: &Source,
-    at: f64,
-    size: [u32; 2],
-    watch: &mut dyn Watch,
-    adjust: impl FnOnce(&mut UiState),
-) -> Result<(image::RgbaImage, f64), ViewError> {
-    let params = source.params();
-    let mut ui = UiState::new(&params);
-    adjust(&mut ui);
-    let mut renderer = Renderer::new(&ctx.device, FORMAT, &params);
-    let mut producer = SurfaceView::new(&params);
-    let sensor = ui.sensor.on.then(|| sensor_params(&ui.sensor.style, ui.sensor.quantity));
-    let mut draw = |renderer: &mut Renderer,
-                    particles: &ParticleBinding,
-                    time: f64,
-                    live: Option<&GpuSolver>|
-     -> Result<(image::RgbaImage, f64), ViewError> {
-        producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), ui.options.surface, sensor)?;
-        // The slice's range fitted to it, as the window's first frame of it (src/view/sensor.rs).
-        producer.fit_sensor(ctx, &mut ui.sensor)?;
-        let (surfels, droplets) = (producer.surfels(), producer.droplets());
-        let slice = ui.sensor.on.then(|| producer.sensor(ui.sensor.style)).flatten();
-        let frame = Frame {
-            particles,
-            camera: &ui.camera,
-            angle_deg: params.timeline.at(time).angle_deg,
-            options: &ui.options,
-            surfels: surfels.as_ref(),
-            droplets: droplets.as_ref(),
-            sensor: slice.as_ref(),
-        };
-        Ok((capture(ctx, renderer, &frame, size)?, time))
-    };
-    match source {
-        Source::Stored { .. } => {
-            let (_, s) = source.stored_at(at, watch)?;
-            let up = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &s);
-            draw(&mut renderer, up.binding(), s.time, None)
-        }
-        Source::Scene { .. } => {
-            let mut run = start_gpu(source.live_scene(at)?, ctx)?;
-            advance_to(&mut run, at, watch)?;
-            draw(&mut renderer, run.solver.particles(), run.solver.time(), Some(&run.solver))
-        }
-    }
 }
