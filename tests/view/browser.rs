@@ -402,11 +402,12 @@ fn a_scene_file_picked_in_the_page_forms_its_ball_within_30_s() {
     let mut page = browser.page();
     let up = wait(&mut page, 60, |s| frames_at_least(s, 1.0));
     assert!(up["error"] == false && frames_at_least(&up, 1.0), "the page did not start: {up}");
-    // The file's 108 particles start as a square slab and are a ball by 0.5 simulated s
+    // The file's 120 particles start as an oblong slab and are a ball by 0.75 simulated s
     // (its central force holds them until 2 s).
     let t0 = Instant::now();
     page.pick_file(&fixture("ball.toml"));
     let first = wait(&mut page, 30, |s| s["search"] == "?file" && frames_at_least(s, 1.0));
+    println!("first frame of the picked file after {:.1} s", t0.elapsed().as_secs_f64());
     assert!(first["error"] == false && first["search"] == "?file", "the picked file did not start: {first}");
     let start = page.screenshot();
     let rect = canvas_rect(&mut page);
