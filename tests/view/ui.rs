@@ -144,3 +144,13 @@ fn the_water_view_is_one_key_away_and_in_the_view_cycle() {
     press(&mut ui, &p, &st, Key::Character("v".into()));
     assert_eq!(ui.options.show, Show::Particles);
 }
+
+#[test]
+fn a_software_adapter_draws_the_scene_at_half_size_but_not_below_640_by_360() {
+    use sphview::view::window::scale::internal_size;
+    assert_eq!(internal_size([1280, 720], false), [1280, 720]);
+    assert_eq!(internal_size([1920, 1080], true), [960, 540]);
+    assert_eq!(internal_size([1280, 720], true), [640, 360]);
+    assert_eq!(internal_size([800, 600], true), [640, 360]);
+    assert_eq!(internal_size([320, 200], true), [320, 200]);
+}

@@ -5,6 +5,7 @@
 
 mod platform;
 mod redraw;
+pub mod scale;
 
 use super::ViewError;
 use super::controller::Controller;
@@ -69,6 +70,8 @@ struct Gfx {
     ctx: Arc<Context>,
     controller: Controller,
     renderer: Renderer,
+    /// The scene's reduced internal resolution on a software adapter (`scale`).
+    scaled: Option<scale::Scaled>,
     shot: Option<Renderer>,
     producer: SurfaceView,
     egui: egui_winit::State,
@@ -260,6 +263,7 @@ impl App {
         // Validation errors are reported, not turned into panics (wgpu's default).
         ctx.device.on_uncaptured_error(Arc::new(|e| eprintln!("GPU error: {e}")));
         let renderer = Renderer::new(&ctx.device, view_format, controller.params());
+        let scaled = scale::reduces(&ctx.info).then(|| scale::Scaled::new(&ctx.device, view_format));
         let egui_ctx = egui::Context::default();
         let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
         let egui = egui_winit::State::new(
@@ -272,7 +276,10 @@ impl App {
         );
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, view_format, egui_wgpu::RendererOptions::default());
         let ui = UiState::new(controller.params());
-        let adapter = ctx.describe();
+        let adapter = match scaled {
+            Some(_) => format!("{}, the scene at half resolution", ctx.describe()),
+            None => ctx.describe(),
+        };
         // Best effort: a closed stdout does not stop the window.
         let _ = writeln!(std::io::stdout(), "window: {} on {adapter}", self.opts.title);
         self.gfx = Some(Gfx {
@@ -283,6 +290,7 @@ impl App {
             producer: SurfaceView::new(controller.params()),
             controller,
             renderer,
+            scaled,
             shot: None,
             egui,
             egui_renderer,

@@ -88,7 +88,15 @@ impl App {
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let (surfels, droplets, sensor) = sources(&g.producer, &g.ui);
         let scene = frame_of(&g.controller, &g.ui, surfels.as_ref(), droplets.as_ref(), sensor.as_ref());
-        g.renderer.draw(device, queue, &mut enc, &view, size, &scene);
+        match &mut g.scaled {
+            Some(scaled) => {
+                let inner = super::scale::internal_size(size, true);
+                let target = scaled.target(device, inner).clone();
+                g.renderer.draw(device, queue, &mut enc, &target, inner, &scene);
+                scaled.blit(device, &mut enc, &view);
+            }
+            None => g.renderer.draw(device, queue, &mut enc, &view, size, &scene),
+        }
 
         let mut events = Vec::new();
         let input = g.egui.take_egui_input(&g.window);
