@@ -301,12 +301,15 @@ impl Controller {
                 if !paused {
                     if frame_dt > 0.0 {
                         // More steps while the last frame simulated less than the target
-                        // and stayed short; fewer when it overshot or took too long.
+                        // and stayed short, by the square root of the shortfall (at most
+                        // twice as many: a slow adapter's few frames a second reach the
+                        // target in a few frames, not dozens); fewer when it overshot or
+                        // took too long.
                         let ratio = self.auto * run.solver.step_dt() / frame_dt;
                         let grow = if frame_dt > MAX_FRAME || ratio > 1.1 * self.target_ratio {
                             0.9
                         } else if ratio < self.target_ratio {
-                            1.1
+                            (self.target_ratio / ratio).sqrt().clamp(1.0, 2.0)
                         } else {
                             1.0
                         };
