@@ -178,29 +178,13 @@ async fn calibrated(scene: &Scene) -> Result<Calibration, ViewError> {
 
 /// Wall seconds per simulated second of `scene` on `ctx`: the desktop's steps
 /// ([`calibrate::MEASURED`] after [`calibrate::WARM_UP`]), each batch timed to the GPU's
-/// completion.
+/// completion, awaited.
 async fn wall_per_second(ctx: &Arc<Context>, scene: &Scene) -> Result<f64, ViewError> {
     let mut run = crate::drive::start_gpu(scene, ctx)?;
-    let mut batch = |k: u32| -> Result<js_sys::Promise, ViewError> {
-        let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("calibration") });
-        run.solver.encode_steps(&mut enc, k)?;
-        ctx.queue.submit([enc.finish()]);
-        Ok(done(&ctx.queue))
-    };
-    let (warm_up, measured) = (calibrate::WARM_UP as u32, calibrate::MEASURED as u32);
-    let _ = wasm_bindgen_futures::JsFuture::from(batch(warm_up)?).await;
+    run.solver.advance_async(calibrate::WARM_UP).await?;
     let t0 = Instant::now();
-    let _ = wasm_bindgen_futures::JsFuture::from(batch(measured)?).await;
-    Ok(t0.elapsed().as_secs_f64() / (f64::from(measured) * run.params.dt))
-}
-
-/// A promise kept when the queue's submitted work is done.
-fn done(queue: &wgpu::Queue) -> js_sys::Promise {
-    js_sys::Promise::new(&mut |resolve, _| {
-        queue.on_submitted_work_done(move || {
-            let _ = resolve.call0(&wasm_bindgen::JsValue::NULL);
-        });
-    })
+    run.solver.advance_async(calibrate::MEASURED).await?;
+    Ok(t0.elapsed().as_secs_f64() / (calibrate::MEASURED as f64 * run.params.dt))
 }
 
 /// Publishes what has been drawn as `window.sphviewFrames` (frames, wall s, steps,
