@@ -2,8 +2,9 @@
 // (twin: src/sim/cpu/dfsph.rs; docs/model.md, incompressible solver). The velocities
 // being corrected live in vr_s.xyz (density packed them there), the density with the
 // walls' images in vr_s.w. A solve is: `source` (for the warm start's sign), `warm`,
-// `kick`, then max_iterations + 1 rounds of `source` (which also makes the round's
-// stiffness step), `decide`, `kick` (which applies the step and adds it to the total);
+// `kick`, then max_iterations + 1 rounds of `source` (which adds the step the last kick
+// applied to the total, and makes the round's stiffness step), `decide`, `kick` (which
+// applies the step; no pass writes `solve` while a kick reads its neighbours' steps);
 // the rounds' particle passes are dispatched indirectly from `args`, which `decide`
 // empties once the mean source is within the tolerance, so nothing is read back.
 // The neighbours come from the lists density recorded, or from a scan of the cells
@@ -16,25 +17,24 @@
 @group(0) @binding(3) var<storage, read> xq_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read_write> vr_s: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read_write> density: array<f32>;
-// α_i = 1 / (|Σ_j m∇W_ij|² + Σ_j |m∇W_ij|²), images included.
-@group(0) @binding(6) var<storage, read_write> alpha: array<f32>;
-// This round's source term, its stiffness step, and the stiffness applied in all.
-@group(0) @binding(7) var<storage, read_write> source: array<f32>;
-@group(0) @binding(8) var<storage, read_write> kappa: array<f32>;
-@group(0) @binding(9) var<storage, read_write> total: array<f32>;
+// Per sorted particle: α_i = 1 / (|Σ_j m∇W_ij|² + Σ_j |m∇W_ij|²), images included (x);
+// this round's source term (y) and its stiffness step (z); the stiffness applied in all
+// (w). One buffer, so that no entry point binds more than 10 storage buffers (a
+// browser's limit; each binds only what it uses, src/gpu/dfsph.rs).
+@group(0) @binding(6) var<storage, read_write> solve: array<vec4<f32>>;
 // The stiffness each solve applied last step (density, divergence), dt taken out:
 // re-ordered with the particles by scatter (warm_s), written back here (warm).
-@group(0) @binding(10) var<storage, read> warm_s: array<vec2<f32>>;
-@group(0) @binding(11) var<storage, read_write> warm: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read> warm_s: array<vec2<f32>>;
+@group(0) @binding(8) var<storage, read_write> warm: array<vec2<f32>>;
 // One sum per workgroup of `source`.
-@group(0) @binding(12) var<storage, read_write> partial: array<f32>;
-@group(0) @binding(13) var<storage, read_write> control: Control;
-@group(0) @binding(14) var<storage, read_write> pressure: array<f32>;
-@group(0) @binding(15) var<storage, read_write> accel: array<vec4<f32>>;
+@group(0) @binding(9) var<storage, read_write> partial: array<f32>;
+@group(0) @binding(10) var<storage, read_write> control: Control;
+@group(0) @binding(11) var<storage, read_write> pressure: array<f32>;
+@group(0) @binding(12) var<storage, read_write> accel: array<vec4<f32>>;
 // The neighbour lists density recorded (neighbours.wgsl).
-@group(0) @binding(16) var<storage, read> nbr: array<vec2<u32>>;
-@group(0) @binding(17) var<storage, read> nbr_hi: array<vec2<u32>>;
-@group(0) @binding(18) var<storage, read> nbr_count: array<u32>;
+@group(0) @binding(13) var<storage, read> nbr: array<vec2<u32>>;
+@group(0) @binding(14) var<storage, read> nbr_hi: array<vec2<u32>>;
+@group(0) @binding(15) var<storage, read> nbr_count: array<u32>;
 // The rounds' indirect dispatch arguments: control.full, or none once the solve is
 // done. Only `begin` and `decide` bind it (group 1): a dispatch may not read its own
 // arguments from a buffer it binds for writing.
@@ -85,10 +85,11 @@ fn term(o: Own, k: Kernel, what: u32, j: u32, mask: u32, d: vec3<f32>, r2: f32, 
     } else if what == RATE {
         (*s).rate += dot(o.v - reflect_velocity(vr_s[j].xyz, mask), g);
     } else if what == PUSH {
-        (*s).push += g * (o.kappa + kappa[j]);
+        (*s).push += g * (o.kappa + solve[j].z);
     } else if mask != 0u {
         let vj = reflect_velocity(vr_s[j].xyz, mask);
-        (*s).visc += (vj - o.v) * (sim.mu * sim.mass * visc_laplacian(k, r) / density[j]);
+        // vr_s.w is ρ_j as `factor` left it, images included (= density[j]).
+        (*s).visc += (vj - o.v) * (sim.mu * sim.mass * visc_laplacian(k, r) / vr_s[j].w);
     }
 }
 
@@ -121,7 +122,7 @@ fn neighbour(o: Own, k: Kernel, what: u32, w: Walls, j: u32, s: ptr<function, Su
 fn sums(i: u32, what: u32) -> Sums {
     let k = kernel_of(sim);
     let xi = xq_s[i].xyz;
-    let o = Own(xi, vr_s[i].xyz, select(0.0, kappa[i], what == PUSH));
+    let o = Own(xi, vr_s[i].xyz, select(0.0, solve[i].z, what == PUSH));
     var s = Sums(0.0, vec3<f32>(0.0), 0.0, 0u, 0.0, vec3<f32>(0.0), vec3<f32>(0.0));
     var w = Walls(vec3<f32>(0.0), 0u);
     if WALL_DENSITY != 0u {
@@ -171,7 +172,7 @@ fn factor(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     density[i] = rho;
     vr_s[i] = vec4<f32>(vr_s[i].xyz, rho);
     let denom = dot(s.sum, s.sum) + s.sum2;
-    alpha[i] = select(0.0, 1.0 / denom, denom > sim.dfsph_error.w);
+    solve[i].x = select(0.0, 1.0 / denom, denom > sim.dfsph_error.w);
 }
 
 @compute @workgroup_size(WG)
@@ -220,8 +221,10 @@ fn source_terms(wid: vec3<u32>, nwg: vec3<u32>, l: u32, density_solve: bool) {
         } else if s.count >= sim.min_neighbours {
             e = max(s.rate, 0.0);
         }
-        source[i] = e;
-        kappa[i] = e * alpha[i] * sim.dfsph_error.z * solve_of(density_solve).scale;
+        // The step the last kick applied joins the total (the solve's first source,
+        // before the warm start, adds a stale one that the warm start clears).
+        let a = solve[i];
+        solve[i] = vec4<f32>(a.x, e, e * a.x * sim.dfsph_error.z * solve_of(density_solve).scale, a.w + a.z);
     }
     reduce(l, e, false);
     if l == 0u {
@@ -266,8 +269,8 @@ fn warm_start(i: u32, density_solve: bool) {
         return;
     }
     let c = solve_of(density_solve);
-    total[i] = 0.0;
-    kappa[i] = select(0.0, warm_s[i][c.slot] * (0.5 / c.keep), source[i] > 0.0);
+    let a = solve[i];
+    solve[i] = vec4<f32>(a.x, a.y, select(0.0, warm_s[i][c.slot] * (0.5 / c.keep), a.y > 0.0), 0.0);
 }
 
 @compute @workgroup_size(WG)
@@ -334,12 +337,11 @@ fn decide_density(@builtin(local_invocation_index) l: u32) {
 }
 
 // Δv_i = −dt Σ_j (κ_i + κ_j) m∇W_ij over the neighbours and the images, with this
-// round's steps κ; κ_i is added to the stiffness applied in all.
+// round's steps κ (the next round's source adds κ_i to the stiffness applied in all).
 fn kick_velocity(i: u32, density_solve: bool) {
     if i >= sim.n {
         return;
     }
-    total[i] += kappa[i];
     let s = sums(i, PUSH);
     let vr = vr_s[i];
     vr_s[i] = vec4<f32>(vr.xyz - s.push * solve_of(density_solve).dt, vr.w);
@@ -363,7 +365,7 @@ fn finish_divergence(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgro
                      @builtin(local_invocation_index) l: u32) {
     let i = particle(wid, nwg, l);
     if i < sim.n {
-        warm[i].y = total[i] * solve_of(false).keep;
+        warm[i].y = solve[i].w * solve_of(false).keep;
     }
 }
 
@@ -372,8 +374,8 @@ fn finish_density(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
                   @builtin(local_invocation_index) l: u32) {
     let i = particle(wid, nwg, l);
     if i < sim.n {
-        warm[i].x = total[i] * solve_of(true).keep;
+        warm[i].x = solve[i].w * solve_of(true).keep;
         let rho = vr_s[i].w;
-        pressure[i] = total[i] * rho * rho;
+        pressure[i] = solve[i].w * rho * rho;
     }
 }

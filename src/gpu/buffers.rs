@@ -58,13 +58,10 @@ pub struct SolverBuffers {
     /// `slots / 2`: the list overflowed, and `forces` scans the cells for that particle).
     pub nbr_count: wgpu::Buffer,
     /// DFSPH (one element each otherwise, bound but unused): α, this round's source
-    /// and stiffness step, the stiffness applied in all (per sorted particle), the
-    /// warm start as the last step left it and re-ordered by scatter, the workgroups'
-    /// partial sums, and the clock with the running solve's state.
-    pub alpha: wgpu::Buffer,
-    pub source: wgpu::Buffer,
-    pub kappa: wgpu::Buffer,
-    pub total: wgpu::Buffer,
+    /// and stiffness step, the stiffness applied in all (one vec4 per sorted particle),
+    /// the warm start as the last step left it and re-ordered by scatter, the
+    /// workgroups' partial sums, and the clock with the running solve's state.
+    pub solve: wgpu::Buffer,
     pub warm: wgpu::Buffer,
     pub warm_s: wgpu::Buffer,
     pub partial: wgpu::Buffer,
@@ -154,10 +151,7 @@ impl SolverBuffers {
             nbr: storage("neighbour lists, first half", list),
             nbr_hi: storage("neighbour lists, second half", list),
             nbr_count: storage("neighbour counts", word),
-            alpha: storage("dfsph alpha", solver_word),
-            source: storage("dfsph source", solver_word),
-            kappa: storage("dfsph stiffness step", solver_word),
-            total: storage("dfsph stiffness applied", solver_word),
+            solve: storage("dfsph alpha, source, stiffness step and applied", 4 * solver_word),
             warm: storage("dfsph warm start", 2 * solver_word),
             warm_s: storage("dfsph warm start sorted", 2 * solver_word),
             partial: storage("dfsph partial sums", groups),

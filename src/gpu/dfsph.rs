@@ -1,16 +1,18 @@
 //! Stages `factor`, `divergence` and `pressure` of the incompressible solver
 //! (shaders/dfsph.wgsl + ghosts.wgsl; CPU twin src/sim/cpu/dfsph.rs): α and the walls'
 //! images, and the two solves as rounds of indirect dispatches that a converged solve
-//! empties on the GPU, so a step never waits for a readback.
+//! empties on the GPU, so a step never waits for a readback. Each entry point binds
+//! only the part of group 0 it uses ([`uses`]), so that none binds more than 10 storage
+//! buffers, as a browser allows (docs/web.md).
 
 use super::buffers::SolverBuffers;
 use super::context::Context;
-use super::pipeline::{Bind, bind, dispatch, pipeline, pipeline_groups};
+use super::pipeline::{Bind, bind, bind_subset, dispatch, pipeline, pipeline_groups};
 use super::shader::{COMMON, GHOSTS, KERNELS, NEIGHBOURS, REDUCE, ShaderSource, Specialisation, WALK};
 
-/// Storage buffers the most a DFSPH pass binds: the shared layout and the rounds' arguments
-/// (checked in tests/gpu/web_limits.rs).
-pub const STORAGE: u32 = 19;
+/// Storage buffers the most a DFSPH entry point binds: `source`'s (checked in
+/// tests/gpu/web_limits.rs and against naga in tests/gpu/shaders.rs).
+pub const STORAGE: u32 = 10;
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "dfsph.wgsl",
@@ -18,23 +20,88 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/dfsph.wgsl"),
 };
 
+/// Group 0's bindings, binding i the i-th (the shader's order).
+fn group0(b: &SolverBuffers) -> [Bind<'_>; 16] {
+    use Bind::*;
+    [
+        Uniform(&b.sim),
+        Read(&b.count),
+        Read(&b.cell_s),
+        Read(&b.xq_s),
+        ReadWrite(&b.vr_s),
+        ReadWrite(&b.density),
+        ReadWrite(&b.solve),
+        Read(&b.warm_s),
+        ReadWrite(&b.warm),
+        ReadWrite(&b.partial),
+        ReadWrite(&b.control),
+        ReadWrite(&b.pressure),
+        ReadWrite(&b.accel),
+        Read(&b.nbr),
+        Read(&b.nbr_hi),
+        Read(&b.nbr_count),
+    ]
+}
+
+/// The neighbour sum's bindings: sim, start, cell_s, xq_s, vr_s, solve (κ), the lists.
+const SUM: [u32; 9] = [0, 1, 2, 3, 4, 6, 13, 14, 15];
+
+/// The bindings of group 0 that `entry` uses, as naga finds them (tests/gpu/shaders.rs).
+pub fn uses(entry: &str) -> Vec<u32> {
+    let sum_and = |extra: &[u32]| {
+        let mut v = SUM.to_vec();
+        v.extend_from_slice(extra);
+        v.sort_unstable();
+        v
+    };
+    match entry {
+        "factor" => sum_and(&[5]),
+        "wall_viscosity" => sum_and(&[12]),
+        "source_divergence" | "source_density" => sum_and(&[9, 10]),
+        "kick_divergence" | "kick_density" => sum_and(&[10]),
+        "warm_divergence" | "warm_density" => vec![0, 6, 7, 10],
+        "decide_divergence" | "decide_density" => vec![0, 9, 10],
+        "finish_divergence" => vec![0, 6, 8, 10],
+        "finish_density" => vec![0, 4, 6, 8, 10, 11],
+        "begin" | "unfinished" => vec![10],
+        _ => (0..16).collect(),
+    }
+}
+
+/// One entry point's pipeline and its bind group 0.
+struct Entry {
+    pipe: wgpu::ComputePipeline,
+    bg: wgpu::BindGroup,
+}
+
+impl Entry {
+    fn run(&self, pass: &mut wgpu::ComputePass<'_>, n: u32) {
+        dispatch(pass, &self.pipe, &self.bg, &[], n);
+    }
+
+    /// Sets it for an indirect or single-workgroup dispatch.
+    fn set(&self, pass: &mut wgpu::ComputePass<'_>) {
+        pass.set_pipeline(&self.pipe);
+        pass.set_bind_group(0, &self.bg, &[]);
+    }
+}
+
 /// The entry points of one solve.
 struct SolvePipes {
-    source: wgpu::ComputePipeline,
-    warm: wgpu::ComputePipeline,
-    decide: wgpu::ComputePipeline,
-    kick: wgpu::ComputePipeline,
-    finish: wgpu::ComputePipeline,
+    source: Entry,
+    warm: Entry,
+    decide: Entry,
+    kick: Entry,
+    finish: Entry,
 }
 
 pub struct DfsphPass {
-    factor: wgpu::ComputePipeline,
-    wall_viscosity: Option<wgpu::ComputePipeline>,
-    begin: wgpu::ComputePipeline,
-    unfinished: wgpu::ComputePipeline,
+    factor: Entry,
+    wall_viscosity: Option<Entry>,
+    begin: Entry,
+    unfinished: Entry,
     divergence: SolvePipes,
     density: SolvePipes,
-    bg: wgpu::BindGroup,
     /// Group 1 of `begin` and `decide`: the rounds' dispatch arguments.
     rounds_bg: wgpu::BindGroup,
     rounds: wgpu::Buffer,
@@ -59,50 +126,32 @@ impl DfsphPass {
         max_iterations: u32,
         wall_viscosity: bool,
     ) -> Self {
-        use Bind::*;
-        let (bgl, bg) = bind(
-            ctx,
-            "dfsph",
-            &[
-                Uniform(&b.sim),
-                Read(&b.count),
-                Read(&b.cell_s),
-                Read(&b.xq_s),
-                ReadWrite(&b.vr_s),
-                ReadWrite(&b.density),
-                ReadWrite(&b.alpha),
-                ReadWrite(&b.source),
-                ReadWrite(&b.kappa),
-                ReadWrite(&b.total),
-                Read(&b.warm_s),
-                ReadWrite(&b.warm),
-                ReadWrite(&b.partial),
-                ReadWrite(&b.control),
-                ReadWrite(&b.pressure),
-                ReadWrite(&b.accel),
-                Read(&b.nbr),
-                Read(&b.nbr_hi),
-                Read(&b.nbr_count),
-            ],
-        );
-        let (rounds_bgl, rounds_bg) = bind(ctx, "dfsph rounds", &[ReadWrite(&b.rounds)]);
-        let pipe = |entry: &str| pipeline(ctx, &SHADER, entry, spec, &bgl);
-        let control = |entry: &str| pipeline_groups(ctx, &SHADER, entry, spec, &[&bgl, &rounds_bgl]);
+        let all = group0(b);
+        let (rounds_bgl, rounds_bg) = bind(ctx, "dfsph rounds", &[Bind::ReadWrite(&b.rounds)]);
+        // `begin` and `decide` also bind the rounds' arguments as group 1.
+        let entry = |name: &str, rounds: bool| {
+            let (bgl, bg) = bind_subset(ctx, &format!("dfsph:{name}"), &all, &uses(name));
+            let pipe = if rounds {
+                pipeline_groups(ctx, &SHADER, name, spec, &[&bgl, &rounds_bgl])
+            } else {
+                pipeline(ctx, &SHADER, name, spec, &bgl)
+            };
+            Entry { pipe, bg }
+        };
         let solve = |kind: &str| SolvePipes {
-            source: pipe(&format!("source_{kind}")),
-            warm: pipe(&format!("warm_{kind}")),
-            decide: control(&format!("decide_{kind}")),
-            kick: pipe(&format!("kick_{kind}")),
-            finish: pipe(&format!("finish_{kind}")),
+            source: entry(&format!("source_{kind}"), false),
+            warm: entry(&format!("warm_{kind}"), false),
+            decide: entry(&format!("decide_{kind}"), true),
+            kick: entry(&format!("kick_{kind}"), false),
+            finish: entry(&format!("finish_{kind}"), false),
         };
         Self {
-            factor: pipe("factor"),
-            wall_viscosity: wall_viscosity.then(|| pipe("wall_viscosity")),
-            begin: control("begin"),
-            unfinished: pipe("unfinished"),
+            factor: entry("factor", false),
+            wall_viscosity: wall_viscosity.then(|| entry("wall_viscosity", false)),
+            begin: entry("begin", true),
+            unfinished: entry("unfinished", false),
             divergence: solve("divergence"),
             density: solve("density"),
-            bg,
             rounds_bg,
             rounds: b.rounds.clone(),
             n: b.n,
@@ -111,13 +160,13 @@ impl DfsphPass {
     }
 
     pub fn encode_factor(&self, pass: &mut wgpu::ComputePass<'_>) {
-        dispatch(pass, &self.factor, &self.bg, &[], self.n);
+        self.factor.run(pass, self.n);
     }
 
     /// The images' share of the viscosity, added to the accelerations `forces` left.
     pub fn encode_wall_viscosity(&self, pass: &mut wgpu::ComputePass<'_>) {
-        if let Some(p) = &self.wall_viscosity {
-            dispatch(pass, p, &self.bg, &[], self.n);
+        if let Some(e) = &self.wall_viscosity {
+            e.run(pass, self.n);
         }
     }
 
@@ -129,24 +178,27 @@ impl DfsphPass {
             Kind::Divergence => &self.divergence,
             Kind::Density => &self.density,
         };
-        dispatch(pass, &s.source, &self.bg, &[], self.n);
-        dispatch(pass, &s.warm, &self.bg, &[], self.n);
-        dispatch(pass, &s.kick, &self.bg, &[], self.n);
+        s.source.run(pass, self.n);
+        s.warm.run(pass, self.n);
+        s.kick.run(pass, self.n);
+        // Group 1 is set again with each pipeline that binds it: the others' group 0
+        // layouts differ from theirs.
+        self.begin.set(pass);
         pass.set_bind_group(1, &self.rounds_bg, &[]);
-        pass.set_pipeline(&self.begin);
         pass.dispatch_workgroups(1, 1, 1);
         for _ in 0..rounds.min(self.max_rounds) {
-            pass.set_pipeline(&s.source);
+            s.source.set(pass);
             pass.dispatch_workgroups_indirect(&self.rounds, 0);
-            pass.set_pipeline(&s.decide);
+            s.decide.set(pass);
+            pass.set_bind_group(1, &self.rounds_bg, &[]);
             pass.dispatch_workgroups(1, 1, 1);
-            pass.set_pipeline(&s.kick);
+            s.kick.set(pass);
             pass.dispatch_workgroups_indirect(&self.rounds, 0);
         }
         if rounds < self.max_rounds {
-            pass.set_pipeline(&self.unfinished);
+            self.unfinished.set(pass);
             pass.dispatch_workgroups(1, 1, 1);
         }
-        dispatch(pass, &s.finish, &self.bg, &[], self.n);
+        s.finish.run(pass, self.n);
     }
 }

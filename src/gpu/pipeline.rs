@@ -47,11 +47,23 @@ impl Bind<'_> {
 
 /// The bind group layout of `bindings`, binding i the i-th.
 pub fn layout(ctx: &Context, label: &str, bindings: &[Bind]) -> wgpu::BindGroupLayout {
+    layout_of(ctx, label, &numbered(bindings))
+}
+
+/// The bind group of `bindings` on `layout` (made from bindings of the same uses).
+pub fn group(ctx: &Context, label: &str, layout: &wgpu::BindGroupLayout, bindings: &[Bind]) -> wgpu::BindGroup {
+    group_of(ctx, label, layout, &numbered(bindings))
+}
+
+fn numbered<'a, 'b>(bindings: &'b [Bind<'a>]) -> Vec<(u32, &'b Bind<'a>)> {
+    bindings.iter().enumerate().map(|(i, b)| (i as u32, b)).collect()
+}
+
+fn layout_of(ctx: &Context, label: &str, bindings: &[(u32, &Bind)]) -> wgpu::BindGroupLayout {
     let entries: Vec<_> = bindings
         .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
-            binding: i as u32,
+        .map(|&(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: b.ty(),
@@ -64,14 +76,25 @@ pub fn layout(ctx: &Context, label: &str, bindings: &[Bind]) -> wgpu::BindGroupL
     ctx.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
 }
 
-/// The bind group of `bindings` on `layout` (made from bindings of the same uses).
-pub fn group(ctx: &Context, label: &str, layout: &wgpu::BindGroupLayout, bindings: &[Bind]) -> wgpu::BindGroup {
-    let entries: Vec<_> = bindings
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.resource() })
-        .collect();
+fn group_of(ctx: &Context, label: &str, layout: &wgpu::BindGroupLayout, bindings: &[(u32, &Bind)]) -> wgpu::BindGroup {
+    let entries: Vec<_> =
+        bindings.iter().map(|&(i, b)| wgpu::BindGroupEntry { binding: i, resource: b.resource() }).collect();
     ctx.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
+}
+
+/// The layout and the bind group of the bindings numbered `used` out of `bindings`
+/// (binding i the i-th): a stage whose entry points each use part of a long list binds
+/// only that part, which keeps each under a browser's 10 storage buffers a stage.
+pub fn bind_subset(
+    ctx: &Context,
+    label: &str,
+    bindings: &[Bind],
+    used: &[u32],
+) -> (wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let picked: Vec<(u32, &Bind)> = used.iter().map(|&i| (i, &bindings[i as usize])).collect();
+    let bgl = layout_of(ctx, label, &picked);
+    let bg = group_of(ctx, label, &bgl, &picked);
+    (bgl, bg)
 }
 
 /// The layout and the bind group of `bindings`.

@@ -128,8 +128,8 @@ impl GpuSolver {
     }
 
     fn build(ctx: Arc<Context>, params: Params, points: &[[f64; 3]], slots: Option<u32>) -> Result<Self, GpuError> {
-        // DFSPH's passes share one layout of 19 storage buffers: more than a browser
-        // grants (docs/web.md), refused by name before any pass is made.
+        // DFSPH's entry points bind up to 10 storage buffers each, a browser's limit
+        // (docs/web.md): a device with fewer is refused by name before any pass is made.
         let max = ctx.storage_per_stage();
         if params.dfsph.is_some() && max < super::dfsph::STORAGE {
             return Err(GpuError::Bindings {
@@ -418,13 +418,23 @@ impl GpuSolver {
         !self.pending.is_empty()
     }
 
+    /// Steps to the time `t` (the whole steps that fit; DFSPH: until its GPU clock reads
+    /// `t`), each batch awaited.
+    pub async fn advance_to_async(&mut self, t: f64) -> Result<(), GpuError> {
+        if self.dfsph.is_none() {
+            let n = self.params.steps_at(t).saturating_sub(self.step);
+            return self.advance_async(n).await;
+        }
+        self.advance_clock_to(t).await
+    }
+
     /// DFSPH: steps until the GPU clock reads `t`. A step is at most the scene's dt, so
     /// ⌊(t − now)/dt⌋ steps never pass t; each batch's clock is read back before the next.
-    fn advance_clock_to(&mut self, t: f64) -> Result<(), GpuError> {
+    async fn advance_clock_to(&mut self, t: f64) -> Result<(), GpuError> {
         while self.time < t - 1e-9 {
             let before = self.time;
             let k = ((t - self.time) / self.params.dt).floor().clamp(1.0, f64::from(BATCH)) as u32;
-            self.dfsph_batch(k, Some(t))?;
+            self.dfsph_batch(k, Some(t)).await?;
             if self.time.partial_cmp(&before) != Some(std::cmp::Ordering::Greater) {
                 return Err(GpuError::Wgpu(format!("the GPU clock stopped at t = {before} s")));
             }
@@ -453,24 +463,20 @@ impl GpuSolver {
     }
 
     fn advance_steps(&mut self, n: u64) -> Result<(), GpuError> {
-        if self.dfsph.is_some() {
-            let mut left = n;
-            while left > 0 {
-                let k = left.min(u64::from(BATCH)) as u32;
-                self.dfsph_batch(k, None)?;
-                left -= u64::from(k);
-            }
-            return Ok(());
-        }
         blocking(self.advance_async(n))
     }
 
     /// `n` steps, each batch awaited (the browser's `?verify`; natively the same,
-    /// waited for). DFSPH reads its clock between batches, so it waits natively and
-    /// refuses in a browser.
+    /// waited for). DFSPH reads its clock back after each batch.
     pub async fn advance_async(&mut self, n: u64) -> Result<(), GpuError> {
         if self.dfsph.is_some() {
-            return self.advance_steps(n);
+            let mut left = n;
+            while left > 0 {
+                let k = left.min(u64::from(BATCH)) as u32;
+                self.dfsph_batch(k, None).await?;
+                left -= u64::from(k);
+            }
+            return Ok(());
         }
         let mut left = n;
         while left > 0 {
@@ -539,11 +545,7 @@ impl Solver for GpuSolver {
         Ok(self.advance_steps(n)?)
     }
     fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
-        if self.dfsph.is_none() {
-            let n = self.params.steps_at(t).saturating_sub(self.step);
-            return self.advance(n);
-        }
-        Ok(self.advance_clock_to(t)?)
+        Ok(blocking(self.advance_to_async(t))?)
     }
     fn time(&self) -> f64 {
         self.time

@@ -222,7 +222,7 @@ pub async fn verify_async(ctx: Arc<Context>, scene: &Scene, steps: u64) -> Resul
     cpu.advance(steps - 1).map_err(run("cpu f64"))?;
     if params.dfsph.is_some() {
         // Each takes its own time steps: compared at the same time.
-        gpu.advance_to(cpu.time()).map_err(run("gpu"))?;
+        gpu.advance_to_async(cpu.time()).await.map_err(gpu_err)?;
     } else {
         gpu.advance_async(steps - 1).await.map_err(gpu_err)?;
     }

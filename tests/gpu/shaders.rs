@@ -405,3 +405,37 @@ fn the_wall_table_sizes_match_the_rust_tables() {
     assert_eq!(u32_const(&m, "EDGE_N") as usize, EDGE_N);
     assert_eq!(u32_const(&m, "CORNER_N") as usize, CORNER_N);
 }
+
+/// DFSPH's entry points each bind only the part of group 0 they use (a browser grants 10
+/// storage buffers a stage, docs/web.md): what `dfsph::uses` lists is what naga finds.
+#[test]
+fn each_dfsph_entry_point_binds_what_it_uses_and_at_most_its_stated_storage() {
+    use sphview::gpu::dfsph;
+    let text = dfsph::SHADER.text();
+    let m = module(&text, dfsph::SHADER.name);
+    let info = validate(&m, dfsph::SHADER.name);
+    let mut most = 0;
+    for (k, ep) in m.entry_points.iter().enumerate() {
+        let f = info.get_entry_point(k);
+        let used_in = |group: u32| -> Vec<(u32, bool)> {
+            let mut v: Vec<(u32, bool)> = m
+                .global_variables
+                .iter()
+                .filter(|&(h, _)| !f[h].is_empty())
+                .filter_map(|(_, g)| {
+                    let b = g.binding.as_ref().filter(|b| b.group == group)?;
+                    Some((b.binding, matches!(g.space, naga::AddressSpace::Storage { .. })))
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        let (g0, g1) = (used_in(0), used_in(1));
+        let bindings: Vec<u32> = g0.iter().map(|b| b.0).collect();
+        assert_eq!(bindings, dfsph::uses(&ep.name), "{}: the bindings naga finds it uses", ep.name);
+        let storage = g0.iter().chain(&g1).filter(|b| b.1).count();
+        println!("{}: group 0 {bindings:?}, group 1 {g1:?}, {storage} storage buffers", ep.name);
+        most = most.max(storage);
+    }
+    assert_eq!(most, dfsph::STORAGE as usize, "the most storage buffers an entry point binds");
+}

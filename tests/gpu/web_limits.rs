@@ -1,7 +1,7 @@
 //! The passes a browser runs, on a device that grants what Chromium on SwiftShader does:
 //! 10 storage buffers a shader stage (docs/web.md). Density and scatter split there;
-//! the split steps must give the same particles as the one-dispatch passes, and DFSPH,
-//! which cannot split, is refused by name.
+//! the split steps must give the same particles as the one-dispatch passes. DFSPH's
+//! entry points bind at most 10 each: it steps there too, and below is refused by name.
 
 use crate::support::scenes::{dfsph_blob, shipped};
 use sphview::gpu::context::GpuError;
@@ -50,20 +50,31 @@ fn split_passes_step_like_the_fused_ones_within_a_browsers_limits() {
 }
 
 #[test]
-fn dfsph_names_the_storage_buffers_it_needs() {
+fn dfsph_steps_within_a_browsers_limits_and_names_what_it_needs_below_them() {
     let Some(small) = limited(BROWSER_STORAGE) else { return };
+    let full = crate::support::gpu::context().expect("an adapter");
     let scene = dfsph_blob();
     let (p, points) = (Params::new(&scene), init::lattice_points(&scene));
-    match solver(&small, &p, &points) {
-        Err(e @ GpuError::Bindings { needed: dfsph::STORAGE, max: BROWSER_STORAGE, .. }) => {
-            assert!(e.to_string().contains("19 storage buffers"), "{e}")
+    let (mut a, mut b) = (solver(&small, &p, &points).unwrap(), solver(&full, &p, &points).unwrap());
+    a.advance(20).unwrap();
+    b.advance(20).unwrap();
+    let (sa, sb) = (a.state().unwrap(), b.state().unwrap());
+    let worst = sa.pos.iter().zip(&sb.pos).map(|(x, y)| (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f32::max));
+    let worst = worst.fold(0.0, f32::max);
+    println!(
+        "DFSPH within {BROWSER_STORAGE}: {} particles, 20 steps, worst position difference {worst:e} m",
+        points.len()
+    );
+    assert!(
+        (sa.time - sb.time).abs() <= 1e-6 && worst <= 1e-5,
+        "DFSPH within {BROWSER_STORAGE} and on the full device differ: {worst} m"
+    );
+    let fewer = limited(dfsph::STORAGE - 1).expect("an adapter");
+    match solver(&fewer, &p, &points) {
+        Err(e @ GpuError::Bindings { needed: dfsph::STORAGE, .. }) => {
+            assert!(e.to_string().contains(&format!("{} storage buffers", dfsph::STORAGE)), "{e}")
         }
         Err(e) => panic!("another error: {e}"),
-        Ok(_) => panic!("DFSPH built within {BROWSER_STORAGE} storage buffers"),
-    }
-    // And the figure it names is enough.
-    let exact = limited(dfsph::STORAGE).expect("an adapter");
-    if let Err(e) = solver(&exact, &p, &points) {
-        panic!("DFSPH does not fit the {} storage buffers it names: {e}", dfsph::STORAGE);
+        Ok(_) => panic!("DFSPH built within {} storage buffers", dfsph::STORAGE - 1),
     }
 }

@@ -7,7 +7,7 @@
 
 use super::GpuSolver;
 use crate::gpu::buffers::SolverBuffers;
-use crate::gpu::context::{GpuError, blocking};
+use crate::gpu::context::GpuError;
 use crate::gpu::health;
 use crate::gpu::params::HealthRecord;
 
@@ -54,12 +54,13 @@ impl Snapshot {
 }
 
 impl GpuSolver {
-    /// DFSPH: `k` steps (landing on `until`), submitted and read back, with the solves'
-    /// rounds cut to the recent need and taken again in full where that was not enough.
-    pub(super) fn dfsph_batch(&mut self, k: u32, until: Option<f64>) -> Result<(), GpuError> {
+    /// DFSPH: `k` steps (landing on `until`), submitted and read back (awaited), with the
+    /// solves' rounds cut to the recent need and taken again in full where that was not
+    /// enough.
+    pub(super) async fn dfsph_batch(&mut self, k: u32, until: Option<f64>) -> Result<(), GpuError> {
         let full = self.full_rounds();
         if self.log_used + k > health::SLOTS {
-            self.drain_log()?;
+            self.drain_log_async().await?;
         }
         let (step, used) = (self.step, self.log_used);
         loop {
@@ -73,7 +74,7 @@ impl GpuSolver {
             self.ctx.queue.submit([enc.finish()]);
             self.step += u64::from(k);
             self.log_used += k;
-            let records = blocking(self.health.read(&self.ctx, self.log_used))?;
+            let records = self.health.read(&self.ctx, self.log_used).await?;
             let unfinished = records[used as usize..].iter().any(|r| r.capped & UNFINISHED != 0);
             if unfinished && let Some(s) = &self.snapshot {
                 let mut enc = self
