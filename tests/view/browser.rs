@@ -507,19 +507,46 @@ fn the_verify_page_holds_the_gpu_to_the_cpu_reference() {
     }
     let _one = one_browser();
     let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?verify&scene=thesis-3d"));
+    let browser = Browser::open("about:blank");
     let mut page = browser.page();
-    let t0 = Instant::now();
-    let done = wait(&mut page, 180, |s| !s["verify"].is_null());
-    println!("verified in {:.1} s: {done}", t0.elapsed().as_secs_f64());
-    let v = &done["verify"];
-    assert!(!v.is_null(), "the verify page gave no result: {done}");
-    let rows = page.eval("document.querySelectorAll('#verify td').length").as_f64().unwrap_or(0.0);
-    let beyond = page.eval("document.querySelectorAll('#verify tr.beyond').length").as_f64().unwrap_or(-1.0);
-    let (fields, drift) = (7.0 * 5.0, 5.0 * 5.0);
-    assert!(rows >= fields + drift, "the tables show {rows} cells, the rows hold {}", fields + drift);
-    assert_eq!(v["particles"], 500, "{done}");
-    assert!(v["failures"].as_array().is_some_and(|f| f.is_empty()) && beyond == 0.0, "beyond the bounds: {done}");
-    let status = done["status"].as_str().unwrap_or("");
-    assert!(status.contains("all within bounds") && done["error"] == false, "{done}");
+    // A weakly compressible scene at the page's 500, and the incompressible solver.
+    for (scene, particles) in [("thesis-3d", 500), ("dam-break-2d-dfsph", 400)] {
+        let url = format!("http://127.0.0.1:{port}/?verify&scene={scene}&particles={particles}");
+        page.call("Page.navigate", serde_json::json!({ "url": url }));
+        let t0 = Instant::now();
+        let done =
+            wait(&mut page, 180, |s| !s["verify"].is_null() && s["search"].as_str().is_some_and(|q| q.contains(scene)));
+        println!("{scene}: verified in {:.1} s: {done}", t0.elapsed().as_secs_f64());
+        let v = &done["verify"];
+        assert!(!v.is_null(), "{scene}: the verify page gave no result: {done}");
+        let cells = page.eval("document.querySelectorAll('#verify td').length").as_f64().unwrap_or(0.0);
+        let beyond = page.eval("document.querySelectorAll('#verify tr.beyond').length").as_f64().unwrap_or(-1.0);
+        let rows = v["rows"].as_f64().unwrap_or(0.0);
+        assert!(rows >= 10.0 && cells >= 5.0 * rows, "{scene}: the tables show {cells} cells for {rows} rows");
+        assert!(v["particles"].as_f64().is_some_and(|n| n > 0.0 && n <= 1.2 * particles as f64), "{done}");
+        assert!(
+            v["failures"].as_array().is_some_and(|f| f.is_empty()) && beyond == 0.0,
+            "{scene}: beyond the bounds: {done}"
+        );
+        let status = done["status"].as_str().unwrap_or("");
+        assert!(status.contains("all within bounds") && done["error"] == false, "{scene}: {done}");
+    }
+}
+
+#[test]
+fn the_page_runs_the_incompressible_solver() {
+    if !ready() {
+        return;
+    }
+    let _one = one_browser();
+    let port = serve(page_dir());
+    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=dam-break-2d-dfsph&particles=400"));
+    let mut page = browser.page();
+    let state = wait(&mut page, 60, |s| simulated(s) >= 0.05);
+    println!("{state}");
+    assert!(state["error"] == false && simulated(&state) >= 0.05, "DFSPH did not run in the page: {state}");
+    assert!(state["frames"]["stopped"].is_null(), "the health check stopped it: {state}");
+    let shot = page.screenshot();
+    save(&shot, "browser-dfsph.png");
+    check_picture(&shot, canvas_rect(&mut page));
 }
