@@ -26,6 +26,16 @@ fn solver(ctx: &Arc<Context>, p: &Params, points: &[[f64; 3]]) -> Result<GpuSolv
     GpuSolver::new(ctx.clone(), p.clone(), points)
 }
 
+/// Both solvers after 20 steps: the first, and the worst position difference (m) and
+/// the difference in time (s) between them.
+fn twenty_steps(mut a: GpuSolver, mut b: GpuSolver) -> (GpuSolver, f32, f64) {
+    a.advance(20).unwrap();
+    b.advance(20).unwrap();
+    let (sa, sb) = (a.state().unwrap(), b.state().unwrap());
+    let worst = sa.pos.iter().zip(&sb.pos).map(|(x, y)| (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f32::max));
+    (a, worst.fold(0.0, f32::max), (sa.time - sb.time).abs())
+}
+
 #[test]
 fn split_passes_step_like_the_fused_ones_within_a_browsers_limits() {
     let Some(small) = limited(BROWSER_STORAGE) else { return };
@@ -34,12 +44,7 @@ fn split_passes_step_like_the_fused_ones_within_a_browsers_limits() {
     for name in ["dam-break-2d.toml", "thesis-3d.toml", "default.toml"] {
         let scene = shipped(name).with_particles(3000).expect("a scaled scene");
         let (p, points) = (Params::new(&scene), init::lattice_points(&scene));
-        let (mut a, mut b) = (solver(&small, &p, &points).unwrap(), solver(&full, &p, &points).unwrap());
-        a.advance(20).unwrap();
-        b.advance(20).unwrap();
-        let (sa, sb) = (a.state().unwrap(), b.state().unwrap());
-        let worst = sa.pos.iter().zip(&sb.pos).map(|(x, y)| (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f32::max));
-        let worst = worst.fold(0.0, f32::max);
+        let (a, worst, _) = twenty_steps(solver(&small, &p, &points).unwrap(), solver(&full, &p, &points).unwrap());
         println!("{name}: {} particles, 20 steps, worst position difference {worst:e} m", points.len());
         // The same arithmetic in another dispatch: equal, up to the grid's atomics'
         // order within a cell (sums in another order, a few ulps).
@@ -55,20 +60,12 @@ fn dfsph_steps_within_a_browsers_limits_and_names_what_it_needs_below_them() {
     let full = crate::support::gpu::context().expect("an adapter");
     let scene = dfsph_blob();
     let (p, points) = (Params::new(&scene), init::lattice_points(&scene));
-    let (mut a, mut b) = (solver(&small, &p, &points).unwrap(), solver(&full, &p, &points).unwrap());
-    a.advance(20).unwrap();
-    b.advance(20).unwrap();
-    let (sa, sb) = (a.state().unwrap(), b.state().unwrap());
-    let worst = sa.pos.iter().zip(&sb.pos).map(|(x, y)| (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0, f32::max));
-    let worst = worst.fold(0.0, f32::max);
+    let (_, worst, dt) = twenty_steps(solver(&small, &p, &points).unwrap(), solver(&full, &p, &points).unwrap());
     println!(
         "DFSPH within {BROWSER_STORAGE}: {} particles, 20 steps, worst position difference {worst:e} m",
         points.len()
     );
-    assert!(
-        (sa.time - sb.time).abs() <= 1e-6 && worst <= 1e-5,
-        "DFSPH within {BROWSER_STORAGE} and on the full device differ: {worst} m"
-    );
+    assert!(dt <= 1e-6 && worst <= 1e-5, "DFSPH within {BROWSER_STORAGE} and on the full device differ: {worst} m");
     let fewer = limited(dfsph::STORAGE - 1).expect("an adapter");
     match solver(&fewer, &p, &points) {
         Err(e @ GpuError::Bindings { needed: dfsph::STORAGE, .. }) => {

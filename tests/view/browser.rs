@@ -21,6 +21,29 @@ fn one_browser() -> std::sync::MutexGuard<'static, ()> {
     ONE_BROWSER.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// A test's page: the built page served on a port of its own, in a browser of its own
+/// (one at a time), at `query` (`None`: a blank page). Tests bind the turn first and the
+/// page last, so the page's connection goes first, then the browser, then the turn.
+struct Session {
+    page: Page,
+    port: u16,
+    _browser: Browser,
+    _one: std::sync::MutexGuard<'static, ()>,
+}
+
+/// The test's session, or `None` where it cannot run (a failure under CI).
+fn session(query: Option<&str>) -> Option<Session> {
+    if !ready() {
+        return None;
+    }
+    let one = one_browser();
+    let port = serve(page_dir());
+    let url = query.map_or("about:blank".to_string(), |q| format!("http://127.0.0.1:{port}/{q}"));
+    let browser = Browser::open(&url);
+    let page = browser.page();
+    Some(Session { page, port, _browser: browser, _one: one })
+}
+
 fn page_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("target/web")
 }
@@ -273,13 +296,7 @@ fn wait(page: &mut Page, secs: u64, done: impl Fn(&serde_json::Value) -> bool) -
 
 #[test]
 fn the_page_simulates_and_draws_the_fluid_with_its_panel() {
-    if !ready() {
-        return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=thesis-3d"));
-    let mut page = browser.page();
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?scene=thesis-3d")) else { return };
     let t0 = Instant::now();
     let first = wait(&mut page, 60, |s| s["frames"]["frames"].as_f64().is_some_and(|f| f >= 1.0));
     println!("first frame after {:.1} s: {first}", t0.elapsed().as_secs_f64());
@@ -330,13 +347,7 @@ fn check_picture(img: &image::RgbaImage, rect: [u32; 4]) {
 
 #[test]
 fn the_page_names_a_scene_it_does_not_have() {
-    if !ready() {
-        return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=nonesuch"));
-    let mut page = browser.page();
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?scene=nonesuch")) else { return };
     let state = wait(&mut page, 60, |s| s["error"] == true);
     let status = state["status"].as_str().unwrap_or("");
     assert!(status.contains("?scene=nonesuch names no built-in scene") && !status.contains('\n'), "{state}");
@@ -393,13 +404,7 @@ fn save(img: &image::RgbaImage, name: &str) {
 
 #[test]
 fn a_scene_file_picked_in_the_page_forms_its_ball_within_30_s() {
-    if !ready() {
-        return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?particles=100"));
-    let mut page = browser.page();
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?particles=100")) else { return };
     let up = wait(&mut page, 60, |s| frames_at_least(s, 1.0));
     assert!(up["error"] == false && frames_at_least(&up, 1.0), "the page did not start: {up}");
     // The file's 120 particles start as an oblong slab and are a ball by 0.75 simulated s
@@ -428,13 +433,9 @@ fn a_scene_file_picked_in_the_page_forms_its_ball_within_30_s() {
 
 #[test]
 fn the_page_answers_its_keys() {
-    if !ready() {
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?scene=thesis-3d&particles=125")) else {
         return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=thesis-3d&particles=125"));
-    let mut page = browser.page();
+    };
     let running = wait(&mut page, 60, |s| simulated(s) >= 0.2);
     assert!(running["error"] == false && simulated(&running) >= 0.2, "the page is not running: {running}");
     let panel = |page: &mut Page| {
@@ -475,17 +476,11 @@ fn the_page_answers_its_keys() {
 
 #[test]
 fn a_bad_scene_file_dropped_on_the_page_is_named_in_one_line() {
-    if !ready() {
-        return;
-    }
-    let _one = one_browser();
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?particles=100")) else { return };
     let dir = tempfile::tempdir().expect("a folder");
     let bad = dir.path().join("bad.toml");
     let text = std::fs::read_to_string(fixture("ball.toml")).expect("the fixture");
     std::fs::write(&bad, text.replace("dimension = 3", "dimension = 4")).expect("the bad file written");
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?particles=100"));
-    let mut page = browser.page();
     let up = wait(&mut page, 60, |s| frames_at_least(s, 1.0));
     assert!(up["error"] == false, "the page did not start: {up}");
     let [x0, y0, w, h] = canvas_rect(&mut page);
@@ -502,13 +497,7 @@ fn a_bad_scene_file_dropped_on_the_page_is_named_in_one_line() {
 
 #[test]
 fn the_verify_page_holds_the_gpu_to_the_cpu_reference() {
-    if !ready() {
-        return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open("about:blank");
-    let mut page = browser.page();
+    let Some(Session { _one, _browser, mut page, port }) = session(None) else { return };
     // A weakly compressible scene at the page's 500, and the incompressible solver.
     for (scene, particles) in [("thesis-3d", 500), ("dam-break-2d-dfsph", 400)] {
         let url = format!("http://127.0.0.1:{port}/?verify&scene={scene}&particles={particles}");
@@ -535,13 +524,10 @@ fn the_verify_page_holds_the_gpu_to_the_cpu_reference() {
 
 #[test]
 fn the_page_runs_the_incompressible_solver() {
-    if !ready() {
+    let Some(Session { _one, _browser, mut page, .. }) = session(Some("?scene=dam-break-2d-dfsph&particles=400"))
+    else {
         return;
-    }
-    let _one = one_browser();
-    let port = serve(page_dir());
-    let browser = Browser::open(&format!("http://127.0.0.1:{port}/?scene=dam-break-2d-dfsph&particles=400"));
-    let mut page = browser.page();
+    };
     let state = wait(&mut page, 60, |s| simulated(s) >= 0.05);
     println!("{state}");
     assert!(state["error"] == false && simulated(&state) >= 0.05, "DFSPH did not run in the page: {state}");
