@@ -234,17 +234,9 @@ impl Renderer {
 
     fn depth_view(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &wgpu::TextureView {
         if self.depth.as_ref().is_none_or(|d| d.size != size) {
-            let tex = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("view depth"),
-                size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: DEPTH_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
-            self.depth = Some(Depth { size, view: tex.create_view(&wgpu::TextureViewDescriptor::default()) });
+            let view =
+                picture_texture(device, "view depth", size, DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+            self.depth = Some(Depth { size, view });
         }
         &self.depth.as_ref().expect("set above").view
     }
@@ -347,6 +339,28 @@ impl Renderer {
             });
         }
     }
+}
+
+/// A 2D texture of `size` pixels for a picture (a target, a depth buffer), as its view.
+pub fn picture_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: [u32; 2],
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+        .create_view(&wgpu::TextureViewDescriptor::default())
 }
 
 /// One render pipeline's parts.

@@ -4,6 +4,8 @@
 //! full size (docs/viewer.md, "Watchable on every machine"). `SPHVIEW_FULL_RESOLUTION`
 //! turns it off.
 
+use crate::view::render::picture_texture;
+
 /// The smallest internal resolution the scene is drawn at.
 pub const FLOOR: [u32; 2] = [640, 360];
 
@@ -40,17 +42,9 @@ impl Scaled {
     /// The internal target of `size`, made anew when the size changes.
     pub fn target(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &wgpu::TextureView {
         if self.target.as_ref().is_none_or(|(s, _)| *s != size) {
-            let tex = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("scene at the internal resolution"),
-                size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            self.target = Some((size, tex.create_view(&wgpu::TextureViewDescriptor::default())));
+            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+            let view = picture_texture(device, "scene at the internal resolution", size, self.format, usage);
+            self.target = Some((size, view));
         }
         &self.target.as_ref().expect("set above").1
     }

@@ -23,20 +23,8 @@ impl Targets {
         uniform: &wgpu::Buffer,
         sampler: &wgpu::Sampler,
     ) -> Self {
-        let texture = |label, format| {
-            device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                })
-                .create_view(&wgpu::TextureViewDescriptor::default())
-        };
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let texture = |label, format| super::super::picture_texture(device, label, size, format, usage);
         let dist = [texture("water distance", DIST_FORMAT), texture("water distance filtered", DIST_FORMAT)];
         let thick = texture("water thickness", THICK_FORMAT);
         let scene = texture("water scene behind", scene_format);
