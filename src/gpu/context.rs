@@ -107,13 +107,13 @@ pub fn block_on<F: std::future::Future>(f: F) -> F::Output {
 
 /// A GPU future waited for: natively blocked on; in a browser, where nothing may block,
 /// an error that names the blocking call (its `_async` twin awaits instead).
-pub fn blocking<T>(f: impl std::future::Future<Output = Result<T, GpuError>>) -> Result<T, GpuError> {
+pub fn blocking<T, E: From<GpuError>>(f: impl std::future::Future<Output = Result<T, E>>) -> Result<T, E> {
     #[cfg(not(target_arch = "wasm32"))]
     return block_on(f);
     #[cfg(target_arch = "wasm32")]
     {
         drop(f);
-        Err(GpuError::Wgpu("a blocking GPU readback was asked for in a browser (its _async twin awaits)".into()))
+        Err(GpuError::Wgpu("a blocking GPU readback was asked for in a browser (its _async twin awaits)".into()).into())
     }
 }
 

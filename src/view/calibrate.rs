@@ -7,6 +7,7 @@
 use super::ViewError;
 use crate::drive::start_gpu;
 use crate::gpu::Context;
+use crate::gpu::context::blocking;
 use crate::scene::Scene;
 use crate::scene::init;
 use crate::sim::solver::Solver;
@@ -46,10 +47,15 @@ pub const MEASURED: u64 = 8;
 /// [`WARM_UP`]: measured on the time the solver reports, so a solver whose step varies
 /// is measured right.
 pub fn wall_per_second(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
+    blocking(wall_per_second_async(ctx, scene, steps))
+}
+
+/// [`wall_per_second`] with each batch awaited (the page's calibration, docs/web.md).
+pub async fn wall_per_second_async(ctx: &Arc<Context>, scene: &Scene, steps: u64) -> Result<f64, ViewError> {
     let mut s = start_gpu(scene, ctx)?.solver;
-    s.advance(WARM_UP).map_err(ViewError::sim)?;
+    s.advance_async(WARM_UP).await?;
     let (t0, time0) = (Instant::now(), s.time());
-    s.advance(steps.max(1)).map_err(ViewError::sim)?;
+    s.advance_async(steps.max(1)).await?;
     Ok(t0.elapsed().as_secs_f64() / (s.time() - time0))
 }
 

@@ -15,7 +15,6 @@ use crate::gpu::Context;
 use crate::scene::{DEFAULT_SCENE, Scene, init};
 use std::sync::Arc;
 use wasm_bindgen::JsCast as _;
-use web_time::Instant;
 
 /// The scenes the page offers, by the name `?scene=` takes.
 pub const BUILT_IN: [(&str, &str); 6] = [
@@ -165,26 +164,15 @@ async fn open(scene: Scene, name: String, particles: Option<usize>) -> Result<()
 /// its measurements awaited instead of blocked on.
 async fn calibrated(scene: &Scene) -> Result<Calibration, ViewError> {
     let ctx = Arc::new(Context::browser().await?);
-    let w_full = wall_per_second(&ctx, scene).await?;
+    let w_full = calibrate::wall_per_second_async(&ctx, scene, calibrate::MEASURED).await?;
     let w_small = if calibrate::plays_as_is(scene, STORY_BUDGET, w_full) {
         None
     } else {
-        Some(wall_per_second(&ctx, &calibrate::smaller(scene)?).await?)
+        Some(calibrate::wall_per_second_async(&ctx, &calibrate::smaller(scene)?, calibrate::MEASURED).await?)
     };
     calibrate::choose(scene, STORY_BUDGET, w_full, |_| {
         w_small.ok_or_else(|| ViewError::Sim("the smaller copy was not measured".into()))
     })
-}
-
-/// Wall seconds per simulated second of `scene` on `ctx`: the desktop's steps
-/// ([`calibrate::MEASURED`] after [`calibrate::WARM_UP`]), each batch timed to the GPU's
-/// completion, awaited.
-async fn wall_per_second(ctx: &Arc<Context>, scene: &Scene) -> Result<f64, ViewError> {
-    let mut run = crate::drive::start_gpu(scene, ctx)?;
-    run.solver.advance_async(calibrate::WARM_UP).await?;
-    let t0 = Instant::now();
-    run.solver.advance_async(calibrate::MEASURED).await?;
-    Ok(t0.elapsed().as_secs_f64() / (calibrate::MEASURED as f64 * run.params.dt))
 }
 
 /// Publishes what has been drawn as `window.sphviewFrames` (frames, wall s, steps,
