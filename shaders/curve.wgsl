@@ -25,10 +25,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if sdf(sim, q) > 0.0 {
         return;
     }
-    let s = field(q);
-    if !accepts(s) {
+    if !accepts(field_value(q)) {
         return;
     }
+    let s = field(q);
     // Zhu–Bridson's corners are refined onto φ = 0; the thesis's curve is the band.
     var r = Refined(q, s);
     if surf.field == 1u {

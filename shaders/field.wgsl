@@ -1,8 +1,12 @@
 // The surface fields (src/surface/field.rs): the colour field c with ∇c and
 // Zhu–Bridson's φ with ∇φ, summed over the 3 × 3 (× 3) cells in the CPU's order, and
 // the window, refinement and normal rule. The including stage declares `sim`, `surf`,
-// `start`, `pos_s`, `rho_s` (densities at the current positions) and `spray_s` (1 for
-// a spray particle, which every field leaves out: src/surface/spray.rs).
+// `start`, `pos_s`, `rho_s` (densities at the current positions) and `spray_s` (the
+// spray stage's flag per sorted particle: SPRAY for a spray particle, which every field
+// leaves out, src/surface/spray.rs; RIM for a particle on the fluid's rim).
+
+const SPRAY = 1u;
+const RIM = 2u;
 
 struct Surf {
     // x, y: the window [min, max]; z: descent α; w: the iso level.
@@ -24,6 +28,9 @@ struct Surf {
     // Spray: the fewest neighbours a particle needs to carry the surface; a droplet's radius.
     spray: u32,
     droplet_radius: f32,
+    // The rim: fewer neighbours than this; the template radius, squared.
+    rim: u32,
+    reach2: f32,
 }
 
 struct FieldSample {
@@ -31,7 +38,8 @@ struct FieldSample {
     grad: vec3<f32>,
 }
 
-fn colour(q: vec3<f32>) -> FieldSample {
+// c(q), and ∇c(q) when `grad` (the window test needs no gradient).
+fn colour(q: vec3<f32>, grad_too: bool) -> FieldSample {
     let rows = rows_of(sim, q, cell_coords(sim, q));
     var value = 0.0;
     var grad = vec3<f32>(0.0);
@@ -39,7 +47,7 @@ fn colour(q: vec3<f32>) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
-                if spray_s[j] != 0u {
+                if spray_s[j] == SPRAY {
                     continue;
                 }
                 let d = q - pos_s[j].xyz;
@@ -48,7 +56,9 @@ fn colour(q: vec3<f32>) -> FieldSample {
                     let vol = sim.mass / rho_s[j];
                     let w = sim.support2 - r2;
                     value += vol * (sim.poly6_c * w * w * w);
-                    grad += d * (-6.0 * sim.poly6_c * w * w) * vol;
+                    if grad_too {
+                        grad += d * (-6.0 * sim.poly6_c * w * w) * vol;
+                    }
                 }
             }
         }
@@ -62,7 +72,7 @@ fn colour_own_cell(q: vec3<f32>) -> f32 {
     let c = cell_linear(sim, cell_coords(sim, q));
     var value = 0.0;
     for (var j = start[c]; j < start[c + 1u]; j++) {
-        if spray_s[j] != 0u {
+        if spray_s[j] == SPRAY {
             continue;
         }
         let d = q - pos_s[j].xyz;
@@ -75,8 +85,9 @@ fn colour_own_cell(q: vec3<f32>) -> f32 {
     return value;
 }
 
-// Weights k(s) = (1 − s²)³; ∇q̄ from the weights' gradients (docs/surface.md).
-fn zhu_bridson(q: vec3<f32>) -> FieldSample {
+// Weights k(s) = (1 − s²)³; ∇q̄ from the weights' gradients (docs/surface.md), summed
+// only when `grad_too`.
+fn zhu_bridson(q: vec3<f32>, grad_too: bool) -> FieldSample {
     let rows = rows_of(sim, q, cell_coords(sim, q));
     let inv2 = 1.0 / sim.support2;
     var s = 0.0;
@@ -89,7 +100,7 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
-                if spray_s[j] != 0u {
+                if spray_s[j] == SPRAY {
                     continue;
                 }
                 let d = pos_s[j].xyz - q;
@@ -98,11 +109,13 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
                     let kk = t * t * t;
                     s += kk;
                     sd += d * kk;
-                    let gk = d * (6.0 * t * t * inv2);
-                    gs += gk;
-                    m0 += d * gk.x;
-                    m1 += d * gk.y;
-                    m2 += d * gk.z;
+                    if grad_too {
+                        let gk = d * (6.0 * t * t * inv2);
+                        gs += gk;
+                        m0 += d * gk.x;
+                        m1 += d * gk.y;
+                        m2 += d * gk.z;
+                    }
                 }
             }
         }
@@ -115,6 +128,9 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
     if dist <= 0.0 {
         return FieldSample(-surf.zb_radius, vec3<f32>(0.0));
     }
+    if !grad_too {
+        return FieldSample(dist - surf.zb_radius, vec3<f32>(0.0));
+    }
     let u = -off / dist;
     let ou = dot(off, u);
     let g = vec3<f32>(u.x - (dot(m0, u) - gs.x * ou) / s, u.y - (dot(m1, u) - gs.y * ou) / s,
@@ -124,13 +140,21 @@ fn zhu_bridson(q: vec3<f32>) -> FieldSample {
 
 fn field(q: vec3<f32>) -> FieldSample {
     if surf.field == 0u {
-        return colour(q);
+        return colour(q, true);
     }
-    return zhu_bridson(q);
+    return zhu_bridson(q, true);
 }
 
-fn accepts(s: FieldSample) -> bool {
-    return s.value >= surf.window.x && s.value <= surf.window.y;
+// The field's value alone: the same bits as field(q).value.
+fn field_value(q: vec3<f32>) -> f32 {
+    if surf.field == 0u {
+        return colour(q, false).value;
+    }
+    return zhu_bridson(q, false).value;
+}
+
+fn accepts(value: f32) -> bool {
+    return value >= surf.window.x && value <= surf.window.y;
 }
 
 fn newton(target_value: f32, q: vec3<f32>, s: FieldSample) -> vec3<f32> {

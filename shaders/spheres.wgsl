@@ -1,6 +1,6 @@
-// Stage `spheres` (src/surface/spheres.rs): one thread per (particle, template point);
-// a point inside the container whose field value is in the window is refined and
-// appended as a surfel; spray particles have none.
+// Stage `spheres` (src/surface/spheres.rs): one thread per (carrier, template point),
+// dispatched indirectly by the carriers stage; a point inside the container whose field
+// value is in the window is refined and appended as a surfel.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -9,19 +9,21 @@
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> spray_s: array<u32>;
-@group(0) @binding(7) var<storage, read_write> surfels: array<Surfel>;
-@group(0) @binding(8) var<storage, read_write> counter: array<atomic<u32>>;
-@group(0) @binding(9) var<storage, read_write> indirect: array<u32>;
+@group(0) @binding(7) var<storage, read> carriers: array<u32>;
+// [3]: the carriers listed (the carriers stage).
+@group(0) @binding(8) var<storage, read> dispatch: array<u32>;
+@group(0) @binding(9) var<storage, read_write> surfels: array<Surfel>;
+@group(0) @binding(10) var<storage, read_write> counter: array<atomic<u32>>;
+@group(0) @binding(11) var<storage, read_write> indirect: array<u32>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
         @builtin(local_invocation_index) l: u32) {
     let t = flat_group(wid, nwg) * WG + l;
-    // A spray particle is a droplet (spray.wgsl), with no surfels of its own.
-    if t >= sim.n * surf.k || spray_s[t / surf.k] != 0u {
+    if t >= dispatch[3] * surf.k {
         return;
     }
-    let q = pos_s[t / surf.k].xyz + points[t % surf.k].xyz;
+    let q = pos_s[carriers[t / surf.k]].xyz + points[t % surf.k].xyz;
     if sdf(sim, q) > 0.0 {
         return;
     }
@@ -29,11 +31,11 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if surf.field == 0u && colour_own_cell(q) > surf.window.y {
         return;
     }
-    let s = field(q);
-    if !accepts(s) {
+    // Most points fail the window: their gradient is not summed.
+    if !accepts(field_value(q)) {
         return;
     }
-    let r = refine(q, s);
+    let r = refine(q, field(q));
     // Refinement may carry a point through a wall, where the fluid meets the container.
     if sdf(sim, r.q) > 0.0 {
         return;

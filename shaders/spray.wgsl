@@ -1,7 +1,8 @@
 // Stage `spray` (src/surface/spray.rs): one thread per sorted particle. A particle with
-// fewer neighbours within the support (itself excluded) than `surf.spray` is flagged in
-// `spray_s` (the fields leave it out, marching spheres skip it) and appended as a
-// droplet: a surfel at the particle, of its radius, no normal, its neighbour count.
+// fewer neighbours within the support (itself excluded) than `surf.spray` is flagged
+// SPRAY in `spray_s` (the fields leave it out, marching spheres skip it) and appended
+// as a droplet: a surfel at the particle, of its radius, no normal, its neighbour
+// count. Any other with fewer than `surf.rim` is flagged RIM (the carriers stage).
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -35,7 +36,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
     }
     let spray = count < surf.spray;
-    spray_s[i] = u32(spray);
+    spray_s[i] = select(select(0u, RIM, count < surf.rim), SPRAY, spray);
     if spray {
         append(Surfel(p, surf.droplet_radius, vec3<f32>(0.0), f32(count)));
     }

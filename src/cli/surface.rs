@@ -84,6 +84,11 @@ pub struct SurfaceArgs {
     /// particle's is a droplet, not surface (in [0, 1); 0: none).
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.1, value_parser = bounds::half_open(0.0, 1.0))]
     pub spray: f64,
+    /// The rim: a particle with fewer neighbours than this fraction of a resting
+    /// particle's is on it, and only particles within the template radius of the rim
+    /// test their template points (in [0, 4]; 2: every particle, the thesis's rule).
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::surface::RIM, value_parser = bounds::closed(0.0, 4.0))]
+    pub rim: f64,
     /// 2D level curve: cells per side (50 to 500).
     #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = bounds::count::<u32>(50..=500))]
     pub resolution: u32,
@@ -105,6 +110,7 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         template_points: a.points,
         resolution: a.resolution,
         spray: a.spray,
+        rim: a.rim,
         ..Default::default()
     };
     sp.validate()?;

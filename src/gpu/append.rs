@@ -11,7 +11,14 @@ pub struct AppendPass {
     main: wgpu::ComputePipeline,
     finish: wgpu::ComputePipeline,
     bg: wgpu::BindGroup,
-    threads: u32,
+    threads: Threads,
+}
+
+/// How many threads `main` runs.
+pub enum Threads {
+    Direct(u32),
+    /// As many as the dispatch arguments at the buffer's start say (written on the GPU).
+    Indirect(wgpu::Buffer),
 }
 
 impl AppendPass {
@@ -24,7 +31,7 @@ impl AppendPass {
         i: &SurfaceInputs,
         extra: &[Bind<'_>],
         out: &SurfelBuffers,
-        threads: u32,
+        threads: Threads,
     ) -> Self {
         use Bind::*;
         let label = src.name.trim_end_matches(".wgsl");
@@ -45,7 +52,14 @@ impl AppendPass {
     }
 
     pub fn encode(&self, pass: &mut wgpu::ComputePass<'_>) {
-        dispatch(pass, &self.main, &self.bg, &[], self.threads);
+        match &self.threads {
+            Threads::Direct(n) => dispatch(pass, &self.main, &self.bg, &[], *n),
+            Threads::Indirect(args) => {
+                pass.set_pipeline(&self.main);
+                pass.set_bind_group(0, &self.bg, &[]);
+                pass.dispatch_workgroups_indirect(args, 0);
+            }
+        }
         pass.set_pipeline(&self.finish);
         pass.dispatch_workgroups(1, 1, 1);
     }

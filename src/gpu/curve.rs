@@ -1,7 +1,7 @@
 //! Stage `curve` (shaders/curve.wgsl): the 2D level curve, one thread per grid corner,
 //! appending segments as surfels (the CPU twin: src/surface/curve.rs).
 
-use super::append::AppendPass;
+use super::append::{AppendPass, Threads};
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::pipeline::Bind;
@@ -23,5 +23,5 @@ pub fn pass(
     out: &SurfelBuffers,
     res: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(spray)], out, (res + 1) * (res + 1))
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(spray)], out, Threads::Direct((res + 1) * (res + 1)))
 }

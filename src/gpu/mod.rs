@@ -9,6 +9,7 @@
 pub mod advect;
 pub mod append;
 pub mod buffers;
+pub mod carriers;
 pub mod collide;
 pub mod context;
 pub mod curve;
@@ -38,7 +39,7 @@ pub use solver::GpuSolver;
 
 /// Every compute shader (the stages' and the collision test hook's), for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 20] = [
+pub const SHADERS: [ShaderSource; 21] = [
     grid::SHADER,
     prefix_sum::SHADER,
     prefix_sum::SHADER_SUBGROUPS,
@@ -58,5 +59,6 @@ pub const SHADERS: [ShaderSource; 20] = [
     spheres::SHADER,
     curve::SHADER,
     spray::SHADER,
+    carriers::SHADER,
     sensor::SHADER,
 ];

@@ -236,6 +236,8 @@ pub struct Surf {
     pub halvings: u32,
     pub spray: u32,
     pub droplet_radius: f32,
+    pub rim: u32,
+    pub reach2: f32,
 }
 
 /// `struct Sensor` in shaders/sensor.wgsl: the slice's frame and quantity.

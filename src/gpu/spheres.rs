@@ -1,7 +1,7 @@
-//! Stage `spheres` (shaders/spheres.wgsl): marching spheres, one thread per (particle,
+//! Stage `spheres` (shaders/spheres.wgsl): marching spheres, one thread per (carrier,
 //! template point), appending surfels (the CPU twin: src/surface/spheres.rs).
 
-use super::append::AppendPass;
+use super::append::{AppendPass, Threads};
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::pipeline::Bind;
@@ -13,15 +13,15 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/spheres.wgsl"),
 };
 
-/// The pass over `threads` = particles × template points; `points` is the template,
-/// `spray` the spray pass's flags.
+/// The pass over the carriers' template points: `points` is the template, `spray` the
+/// spray stage's flags, `carriers` and `args` the carriers stage's list and dispatch.
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
     i: &SurfaceInputs,
-    [points, spray]: [&wgpu::Buffer; 2],
+    [points, spray, carriers, args]: [&wgpu::Buffer; 4],
     out: &SurfelBuffers,
-    threads: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(points), Bind::Read(spray)], out, threads)
+    let extra = [Bind::Read(points), Bind::Read(spray), Bind::Read(carriers), Bind::Read(args)];
+    AppendPass::new(ctx, &SHADER, spec, i, &extra, out, Threads::Indirect(args.clone()))
 }

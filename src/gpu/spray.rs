@@ -1,8 +1,8 @@
 //! Stage `spray` (shaders/spray.wgsl): one thread per sorted particle, flagging the
 //! particles with too few neighbours to carry the surface and appending them as
-//! droplets (the CPU twin: src/surface/spray.rs).
+//! droplets, and flagging the rim (the CPU twin: src/surface/spray.rs).
 
-use super::append::AppendPass;
+use super::append::{AppendPass, Threads};
 use super::buffers::{SurfaceInputs, SurfelBuffers};
 use super::context::Context;
 use super::pipeline::Bind;
@@ -23,5 +23,5 @@ pub fn pass(
     out: &SurfelBuffers,
     n: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::ReadWrite(flags)], out, n)
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::ReadWrite(flags)], out, Threads::Direct(n))
 }

@@ -7,6 +7,7 @@
 
 use super::append::AppendPass;
 use super::buffers::{SURFEL, SurfaceInputs, SurfelBuffers};
+use super::carriers::CarriersPass;
 use super::context::{Context, GpuError};
 use super::density::DensityPass;
 use super::params::{Sensor, Surf};
@@ -57,13 +58,17 @@ struct SensorState {
 
 pub struct SurfacePasses {
     density: DensityPass,
-    /// Spray (flags and droplets), then marching spheres in 3D or the level curve in 2D.
+    /// Spray (flags and droplets), then in 3D the carriers and marching spheres, in 2D
+    /// the level curve.
     spray: AppendPass,
+    carriers: Option<CarriersPass>,
     extract: AppendPass,
+    /// The carriers' dispatch arguments and count (cleared before each run).
+    args: wgpu::Buffer,
     out: SurfelBuffers,
     droplets: SurfelBuffers,
     sensor: Option<SensorState>,
-    _buffers: [wgpu::Buffer; 5],
+    _buffers: [wgpu::Buffer; 6],
 }
 
 /// The `Surf` uniform of a scene.
@@ -83,6 +88,8 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
         halvings: HALVINGS,
         spray: sp.spray_neighbours(p.dim, p.support, p.spacing),
         droplet_radius: (0.5 * p.spacing) as f32,
+        rim: sp.rim_neighbours(p.dim, p.support, p.spacing),
+        reach2: sp.reach2(p.support) as f32,
     }
 }
 
@@ -129,21 +136,32 @@ impl SurfacePasses {
         // At most one droplet per particle: never full.
         let droplets = SurfelBuffers::new(ctx, b.n.max(1), 0)?;
         let flags = storage("spray flags", word);
+        let list = storage("marching-spheres carriers", word);
+        let args = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("marching-spheres dispatch"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::INDIRECT
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
         let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
         let density = DensityPass::with_outputs(ctx, spec, b, &rho_s, &p_s);
         let inputs =
             SurfaceInputs { sim: &b.sim, surf: &surf, start: &b.count, pos_s: &b.pos_s, rho_s: &rho_s, p_s: &p_s };
         let spray = spray::pass(ctx, spec, &inputs, &flags, &droplets, b.n);
-        let extract = if p.dim == 3 {
-            let threads = b.n.checked_mul(sp.template_points).ok_or(GpuError::Limit {
+        let (carriers, extract) = if p.dim == 3 {
+            b.n.checked_mul(sp.template_points).ok_or(GpuError::Limit {
                 what: "marching spheres".into(),
                 needed: u64::from(b.n) * u64::from(sp.template_points),
                 limit: "u32 thread index (particles × template points)",
                 max: u64::from(u32::MAX),
             })?;
-            spheres::pass(ctx, spec, &inputs, [&points, &flags], &out, threads)
+            let carriers = CarriersPass::new(ctx, spec, &inputs, [&flags, &list, &args], b.n);
+            (Some(carriers), spheres::pass(ctx, spec, &inputs, [&points, &flags, &list, &args], &out))
         } else {
-            curve::pass(ctx, spec, &inputs, &flags, &out, sp.resolution)
+            (None, curve::pass(ctx, spec, &inputs, &flags, &out, sp.resolution))
         };
         let sensor = match opts.sensor {
             None => None,
@@ -166,7 +184,17 @@ impl SurfacePasses {
         if let Some(e) = super::context::scope_error(scope) {
             return Err(e);
         }
-        Ok(Self { density, spray, extract, out, droplets, sensor, _buffers: [rho_s, p_s, surf, points, flags] })
+        Ok(Self {
+            density,
+            spray,
+            carriers,
+            extract,
+            args,
+            out,
+            droplets,
+            sensor,
+            _buffers: [rho_s, p_s, surf, points, flags, list],
+        })
     }
 
     /// Encodes the re-sort, the density, the extraction (when `surfels`) and the sensor
@@ -176,12 +204,16 @@ impl SurfacePasses {
         if surfels {
             enc.clear_buffer(&self.out.counter, 0, None);
             enc.clear_buffer(&self.droplets.counter, 0, None);
+            enc.clear_buffer(&self.args, 0, None);
         }
         let mut pass =
             enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("surface"), timestamp_writes: None });
         self.density.encode(&mut pass);
         if surfels {
             self.spray.encode(&mut pass);
+            if let Some(c) = &self.carriers {
+                c.encode(&mut pass);
+            }
             self.extract.encode(&mut pass);
         }
         if let Some(s) = &self.sensor {
@@ -234,6 +266,11 @@ impl SurfacePasses {
     /// Surfels asked for by the last run (kept or not).
     pub fn wanted(&self, ctx: &Context) -> Result<u32, GpuError> {
         Ok(bytemuck::pod_read_unaligned(&ctx.read(&self.out.counter, 0, 4)?))
+    }
+
+    /// The particles that carried a marching-spheres template in the last run (3D).
+    pub fn carriers(&self, ctx: &Context) -> Result<u32, GpuError> {
+        Ok(bytemuck::pod_read_unaligned(&ctx.read(&self.args, 12, 4)?))
     }
 
     /// Surfels the last run could not store.

@@ -27,7 +27,7 @@ pub struct Kernels<R> {
     /// Support radius: h (Müller) or 2h (B-spline); also the grid cell side.
     pub support: R,
     support2: R,
-    poly6_c: R,
+    pub poly6_c: R,
     spiky_c: R,
     visc_c: R,
     visc_lap_c: R,

@@ -53,10 +53,10 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
             if !cloud.container.contains(q) {
                 return None;
             }
-            let s = cloud.field(rule.kind, q);
-            if !rule.accepts(&s) {
+            if !rule.accepts(cloud.value(rule.kind, q)) {
                 return None;
             }
+            let s = cloud.field(rule.kind, q);
             // Zhu–Bridson's corners are refined onto φ = 0; the thesis's curve is the band.
             let (q, s) = if rule.kind == FieldKind::ZhuBridson { rule.refine(cloud, q, s) } else { (q, s) };
             if !cloud.container.contains(q) {

@@ -3,6 +3,8 @@
 //! field and Zhu–Bridson's (docs/surface.md). The GPU evaluates the same sums in the
 //! same neighbour order (shaders/field.wgsl).
 
+use super::carriers;
+use super::sums::{FieldParticles, ZbSums};
 use super::{FieldKind, Refine, SurfaceParams};
 use crate::sim::container::RoundedBox;
 use crate::sim::cpu::grid::{self, Grid};
@@ -30,8 +32,12 @@ pub struct Cloud<R> {
     /// Spray: sorted particles with too few neighbours to carry the surface
     /// ([`SurfaceParams::spray_neighbours`]); the fields leave them out.
     pub spray: Vec<bool>,
+    /// The sorted particles whose template marching spheres tests (`carriers::flag`).
+    pub carries: Vec<bool>,
     /// A droplet's radius: the particle's, half the spacing.
     pub droplet_radius: f32,
+    /// What the fields sum over.
+    sums: FieldParticles<R>,
 }
 
 /// A field value and its gradient.
@@ -51,9 +57,11 @@ impl<R: Real> Cloud<R> {
         let consts = Consts::<R>::new(params);
         let (mut rho, mut p) = (vec![R::zero(); pos.len()], vec![R::zero(); pos.len()]);
         let neighbours = density::compute(&grid, &particles.pos, &consts, &mut rho, &mut p);
-        let volume = rho.iter().map(|&r| consts.mass / r).collect();
+        let volume: Vec<R> = rho.iter().map(|&r| consts.mass / r).collect();
         let fewest = sp.spray_neighbours(params.dim, params.support, params.spacing) as usize;
-        let spray = (0..pos.len()).map(|i| neighbours.of(i).len() < fewest).collect();
+        let spray: Vec<bool> = (0..pos.len()).map(|i| neighbours.of(i).len() < fewest).collect();
+        let carries = carriers::flag(params, sp, &particles.pos, &neighbours, &spray);
+        let sums = FieldParticles::new(&grid, &particles.pos, &volume, &spray);
         Self {
             grid,
             consts,
@@ -67,7 +75,9 @@ impl<R: Real> Cloud<R> {
             zb_radius: R::c(sp.zb_radius * params.support),
             neighbours,
             spray,
+            carries,
             droplet_radius: (0.5 * params.spacing) as f32,
+            sums,
         }
     }
 
@@ -78,23 +88,15 @@ impl<R: Real> Cloud<R> {
 
     /// c(q) and ∇c(q) (as every field here, over the particles that are not spray).
     pub fn colour(&self, q: Vec3<R>) -> Sample<R> {
+        self.colour_sums::<true>(q)
+    }
+
+    /// c(q), and ∇c(q) when `GRAD` (the window test needs no gradient).
+    #[inline(always)]
+    fn colour_sums<const GRAD: bool>(&self, q: Vec3<R>) -> Sample<R> {
         let k = &self.consts.kernels;
-        let mut value = R::zero();
-        let mut grad = Vec3::zero();
-        self.grid.for_each_neighbour_run(q, |run| {
-            for j in run {
-                if self.spray[j] {
-                    continue;
-                }
-                let d = q - self.pos[j];
-                let r2 = d.norm2();
-                if r2 < self.consts.support2 {
-                    value = value + self.volume[j] * k.poly6(r2);
-                    grad += k.poly6_grad(d, r2) * self.volume[j];
-                }
-            }
-        });
-        Sample { value, grad }
+        let c = self.sums.colour::<GRAD>(q, self.consts.support2, k.poly6_c);
+        Sample { value: c.value, grad: c.grad }
     }
 
     /// The part of c(q) from sorted particle i and its neighbours: a lower bound of c(q)
@@ -110,31 +112,13 @@ impl<R: Real> Cloud<R> {
     /// All radii equal, so ∇r̄ = 0; ∇q̄ comes from the weights' gradients (docs/surface.md).
     /// Where no particle is within the support, φ = support (outside) and ∇φ = 0.
     pub fn zhu_bridson(&self, q: Vec3<R>) -> Sample<R> {
-        let inv2 = R::one() / self.consts.support2;
-        let mut s = R::zero();
-        let mut sd = Vec3::zero();
-        let mut gs = Vec3::zero();
-        // m[a] = Σ ∂K/∂q_a d_j, d_j = q_j − q.
-        let mut m = [Vec3::zero(); 3];
-        self.grid.for_each_neighbour_run(q, |run| {
-            for j in run {
-                if self.spray[j] {
-                    continue;
-                }
-                let d = self.pos[j] - q;
-                let t = R::one() - d.norm2() * inv2;
-                if t > R::zero() {
-                    let kk = t * t * t;
-                    s = s + kk;
-                    sd += d * kk;
-                    let gk = d * (R::c(6.0) * t * t * inv2);
-                    gs += gk;
-                    m[0] += d * gk.x;
-                    m[1] += d * gk.y;
-                    m[2] += d * gk.z;
-                }
-            }
-        });
+        self.zhu_bridson_sums::<true>(q)
+    }
+
+    /// φ(q), and ∇φ when `GRAD`: the value's sums are the same either way, so is its bits.
+    #[inline(always)]
+    fn zhu_bridson_sums<const GRAD: bool>(&self, q: Vec3<R>) -> Sample<R> {
+        let ZbSums { k: s, kd: sd, grad_k: gs, m } = self.sums.zhu_bridson::<GRAD>(q, R::one() / self.consts.support2);
         if s <= R::zero() {
             return Sample { value: self.consts.kernels.support, grad: Vec3::zero() };
         }
@@ -143,6 +127,9 @@ impl<R: Real> Cloud<R> {
         let dist = off.norm();
         if dist <= R::zero() {
             return Sample { value: -self.zb_radius, grad: Vec3::zero() };
+        }
+        if !GRAD {
+            return Sample { value: dist - self.zb_radius, grad: Vec3::zero() };
         }
         let u = -off / dist;
         let ou = off.dot(u);
@@ -159,6 +146,14 @@ impl<R: Real> Cloud<R> {
         match kind {
             FieldKind::Colour => self.colour(q),
             FieldKind::ZhuBridson => self.zhu_bridson(q),
+        }
+    }
+
+    /// The chosen field's value alone (the same bits as [`Self::field`]'s).
+    pub fn value(&self, kind: FieldKind, q: Vec3<R>) -> R {
+        match kind {
+            FieldKind::Colour => self.colour_sums::<false>(q).value,
+            FieldKind::ZhuBridson => self.zhu_bridson_sums::<false>(q).value,
         }
     }
 }
@@ -192,8 +187,9 @@ impl<R: Real> Rule<R> {
         }
     }
 
-    pub fn accepts(&self, s: &Sample<R>) -> bool {
-        s.value >= self.lo && s.value <= self.hi
+    /// Whether a field value is in the window.
+    pub fn accepts(&self, value: R) -> bool {
+        value >= self.lo && value <= self.hi
     }
 
     /// `steps` refinement steps from `q` (sample `s`): the point and its sample.

@@ -4,6 +4,7 @@
 //! reference surface with the quality figures (`reference`). These are the CPU twins of
 //! the GPU passes in src/gpu/ (spheres, curve, sensor), generic over f32 and f64.
 
+pub mod carriers;
 pub mod curve;
 pub mod field;
 #[cfg(feature = "desktop")]
@@ -11,6 +12,7 @@ pub mod reference;
 pub mod sensor;
 pub mod spheres;
 pub mod spray;
+mod sums;
 
 use encase::ShaderType;
 use thiserror::Error;
@@ -117,6 +119,11 @@ pub struct SurfaceParams {
     /// Spray: a particle with fewer neighbours than this fraction of a particle's inside
     /// a fluid at rest is a droplet, not part of the surface (0: none; docs/surface.md).
     pub spray: f64,
+    /// The rim: a particle with fewer neighbours than this fraction of a particle's inside
+    /// a fluid at rest is on the fluid's rim, and only the particles within the template
+    /// radius of the rim test their template points (docs/surface.md, "Which particles";
+    /// 2 or more: every particle, the thesis's rule).
+    pub rim: f64,
 }
 
 /// The product's surface: Zhu–Bridson, where the fluid ends (docs/surface.md).
@@ -144,6 +151,7 @@ impl SurfaceParams {
             splat_scale: 1.5,
             resolution: 200,
             spray: 0.1,
+            rim: RIM,
         }
     }
 }
@@ -153,9 +161,22 @@ impl SurfaceParams {
 /// 2.6 spacings (docs/surface.md, "Which surface").
 pub const ZB_RADIUS: f64 = 0.3;
 
+/// A rim particle has lost a fifth of a resting neighbourhood: the outer two layers of
+/// a lattice ball at support 2.6 spacings, and on it no particle beyond the template
+/// radius of these has a surfel (docs/surface.md, "Which particles").
+pub const RIM: f64 = 0.8;
+
 /// The lowest colour level: the field is summed in f32 (about 7 digits), so a lower
 /// level is the edge of the supports itself, where the reference mesh degenerates.
 pub const MIN_ISO: f64 = 1e-6;
+
+/// The neighbours (itself excluded) of a particle inside a fluid at rest on the lattice:
+/// (4/3)π(s/Δx)³ − 1 in 3D, π(s/Δx)² − 1 in 2D.
+fn resting_neighbours(dim: u32, support: f64, spacing: f64) -> f64 {
+    let r = support / spacing;
+    let full = if dim == 3 { 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) } else { std::f64::consts::PI * r * r };
+    (full - 1.0).max(0.0)
+}
 
 impl SurfaceParams {
     /// Checks the ranges; a bad value is a user error, not a panic.
@@ -193,6 +214,9 @@ impl SurfaceParams {
         }
         if !(0.0..=1.0).contains(&self.spray) {
             return bad("the spray fraction", "in [0, 1]", self.spray.to_string());
+        }
+        if !(0.0..=4.0).contains(&self.rim) {
+            return bad("the rim fraction", "in [0, 4]", self.rim.to_string());
         }
         if !(50..=500).contains(&self.resolution) {
             return bad("the level-curve resolution N_res", "in 50..=500", self.resolution.to_string());
@@ -232,12 +256,22 @@ impl SurfaceParams {
     }
 
     /// The fewest neighbours (within the support, itself excluded) a particle needs to
-    /// carry the surface: `spray` × those of a particle inside a fluid at rest on the
-    /// lattice, (4/3)π(s/Δx)³ − 1 in 3D, π(s/Δx)² − 1 in 2D, rounded up.
+    /// carry the surface: `spray` × those of a particle inside a fluid at rest
+    /// ([`resting_neighbours`]), rounded up.
     pub fn spray_neighbours(&self, dim: u32, support: f64, spacing: f64) -> u32 {
-        let r = support / spacing;
-        let full = if dim == 3 { 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) } else { std::f64::consts::PI * r * r };
-        (self.spray * (full - 1.0).max(0.0)).ceil() as u32
+        (self.spray * resting_neighbours(dim, support, spacing)).ceil() as u32
+    }
+
+    /// The template radius, squared: a particle within it of a rim particle carries a
+    /// template.
+    pub fn reach2(&self, support: f64) -> f64 {
+        (self.template_radius * support).powi(2)
+    }
+
+    /// The neighbour count under which a particle is on the rim: `rim` × a resting
+    /// particle's, rounded up, as [`Self::spray_neighbours`].
+    pub fn rim_neighbours(&self, dim: u32, support: f64, spacing: f64) -> u32 {
+        (self.rim * resting_neighbours(dim, support, spacing)).ceil() as u32
     }
 
     /// The radius of a 3D splat: `splat_scale` × 2R/√k, the spacing of k points spread

@@ -21,7 +21,7 @@ pub struct Mesh {
 
 /// The value whose positive side is the inside: c − iso, or iso − φ.
 fn inside_value(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, q: Vec3<f64>) -> f64 {
-    let v = cloud.field(kind, q).value;
+    let v = cloud.value(kind, q);
     match kind {
         FieldKind::Colour => v - iso,
         FieldKind::ZhuBridson => iso - v,

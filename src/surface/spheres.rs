@@ -18,11 +18,11 @@ pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usiz
     if rule.kind == FieldKind::Colour && cloud.colour_from(i, q) > rule.hi {
         return None;
     }
-    let s = cloud.field(rule.kind, q);
-    if !rule.accepts(&s) {
+    // Most points fail the window: their gradient is not summed.
+    if !rule.accepts(cloud.value(rule.kind, q)) {
         return None;
     }
-    let (q, s) = rule.refine(cloud, q, s);
+    let (q, s) = rule.refine(cloud, q, cloud.field(rule.kind, q));
     // Refinement may carry a point through a wall, where the fluid meets the container.
     if !cloud.container.contains(q) {
         return None;
@@ -33,7 +33,8 @@ pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usiz
 }
 
 /// Every surfel of the cloud, particle by particle in cell order, template point by
-/// template point; spray particles have none (they are droplets, `spray`).
+/// template point, from the particles that carry a template (`Cloud::carries`: none of
+/// the interior's, and spray particles are droplets, `spray`).
 pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surfel>, SurfaceError> {
     sp.validate()?;
     if cloud.dim != 3 {
@@ -45,7 +46,7 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
     let template: Vec<Vec3<R>> = sp.template(support).iter().map(|e| Vec3::from_f64(e.map(f64::from))).collect();
     Ok((0..cloud.pos.len())
         .into_par_iter()
-        .filter(|&i| !cloud.spray[i])
+        .filter(|&i| cloud.carries[i])
         .flat_map_iter(|i| template.iter().filter_map(move |&e| surfel_at(cloud, &rule, radius, i, e)))
         .collect())
 }

@@ -9,7 +9,9 @@ use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::reference::{Quality, marching_cubes};
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{FieldKind, Preset, Refine, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
+use sphview::surface::{
+    FieldKind, Preset, Refine, SurfaceError, SurfaceParams, Surfel, carriers, curve, spheres, spray,
+};
 
 const CENTRE: [f64; 3] = [0.5; 3];
 
@@ -184,6 +186,7 @@ fn bad_parameters_are_errors() {
         SurfaceParams { max_colour: 0.0, ..Default::default() },
         SurfaceParams { template_points: 0, ..Default::default() },
         SurfaceParams { descent_alpha: f64::NAN, ..Default::default() },
+        SurfaceParams { rim: -1.0, ..Default::default() },
     ] {
         assert!(matches!(curve::extract(&cloud, &bad), Err(SurfaceError::Param { .. })), "{bad:?}");
     }
@@ -288,6 +291,31 @@ fn the_default_surface_is_where_the_water_ball_ends() {
     let t = Quality::measure(&s.mesh, &far, p.h);
     println!("thesis surface against splashsurf_lib: {t:?}");
     assert!(t.mean_distance > 1.0, "{t:?}");
+}
+
+#[test]
+fn only_the_particles_near_the_rim_test_their_template_and_no_surfel_is_lost() {
+    // docs/surface.md, "Which particles": the interior carries no template. Every
+    // particle carrying one (rim 4: the thesis's rule) gives the same surfels, in the
+    // same order; a sheet one particle thick is all rim.
+    for (what, (p, pts)) in [("water ball", points(&water_ball())), ("sheet", points(&layer(3, 0.03)))] {
+        let sp = SurfaceParams::default();
+        let every = SurfaceParams { rim: 4.0, ..sp };
+        let (cloud, all) = (Cloud::<f32>::new(&p, &sp, &pts), Cloud::<f32>::new(&p, &every, &pts));
+        let carriers = carriers::extract(&cloud).len();
+        // Spray particles are droplets: they never carry one.
+        let fluid = cloud.spray.iter().filter(|&&s| !s).count();
+        assert_eq!(carriers::extract(&all).len(), fluid, "{what}");
+        let surfels = spheres::extract(&cloud, &sp).unwrap();
+        println!("{what}: {carriers} of {} particles carry a template, {} surfels", pts.len(), surfels.len());
+        assert!(surfels.len() > 1000, "{what}: {} surfels", surfels.len());
+        assert!(surfels == spheres::extract(&all, &every).unwrap(), "{what}: the rim rule lost or moved a surfel");
+        if what == "sheet" {
+            assert_eq!(carriers, fluid, "every particle of the sheet is on the rim");
+        } else {
+            assert!(carriers * 10 < pts.len() * 4, "{carriers} of {} carry a template", pts.len());
+        }
+    }
 }
 
 #[test]

@@ -293,7 +293,22 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
         struct_layout(&spheres, "Surf"),
         rust_layout!(
             uniform_bytes,
-            Surf { window, grid, k, steps, field, refine, radius, zb_radius, res, halvings, spray, droplet_radius }
+            Surf {
+                window,
+                grid,
+                k,
+                steps,
+                field,
+                refine,
+                radius,
+                zb_radius,
+                res,
+                halvings,
+                spray,
+                droplet_radius,
+                rim,
+                reach2
+            }
         ),
         "Surf",
     );

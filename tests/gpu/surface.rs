@@ -10,7 +10,7 @@ use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
 use sphview::surface::field::Cloud;
 use sphview::surface::sensor::{self, Motion, Quantity, SensorParams, SliceFrame};
-use sphview::surface::{Preset, SurfaceParams, Surfel, curve, spheres, spray};
+use sphview::surface::{Preset, SurfaceParams, Surfel, carriers, curve, spheres, spray};
 
 fn solver(ctx: &std::sync::Arc<sphview::gpu::Context>, p: &Params, pts: &[[f32; 3]]) -> GpuSolver {
     let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
@@ -47,8 +47,13 @@ fn marching_spheres_match_the_cpu_twin() {
         let gpu = passes.read_surfels(&ctx).unwrap();
         assert_eq!(passes.overflow(&ctx).unwrap(), 0);
         assert_eq!(passes.read_indirect(&ctx).unwrap(), [4, gpu.len() as u32, 0, 0]);
-        let cpu = spheres::extract(&Cloud::<f32>::new(&p, &sp, &pts), &sp).unwrap();
-        println!("{preset:?}");
+        let cloud = Cloud::<f32>::new(&p, &sp, &pts);
+        let cpu = spheres::extract(&cloud, &sp).unwrap();
+        // The same particles carry a template, and the interior does not.
+        let carriers = carriers::extract(&cloud).len();
+        println!("{preset:?}: {carriers} of {} particles carry a template", pts.len());
+        assert_eq!(passes.carriers(&ctx).unwrap() as usize, carriers);
+        assert!(carriers < pts.len() * 3 / 4, "{carriers} of {} carry a template", pts.len());
         agree(&gpu, &cpu, p.h);
     }
 }
