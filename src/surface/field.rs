@@ -119,17 +119,15 @@ impl<R: Real> Cloud<R> {
     #[inline(always)]
     fn zhu_bridson_sums<const GRAD: bool>(&self, q: Vec3<R>) -> Sample<R> {
         let ZbSums { k: s, kd: sd, grad_k: gs, m } = self.sums.zhu_bridson::<GRAD>(q, R::one() / self.consts.support2);
-        if s <= R::zero() {
-            return Sample { value: self.consts.kernels.support, grad: Vec3::zero() };
+        let value = self.zb_value(s, sd);
+        if !GRAD || s <= R::zero() {
+            return Sample { value, grad: Vec3::zero() };
         }
         // q̄ − q = sd / s; u = (q − q̄)/|q − q̄|.
         let off = sd / s;
         let dist = off.norm();
         if dist <= R::zero() {
-            return Sample { value: -self.zb_radius, grad: Vec3::zero() };
-        }
-        if !GRAD {
-            return Sample { value: dist - self.zb_radius, grad: Vec3::zero() };
+            return Sample { value, grad: Vec3::zero() };
         }
         let u = -off / dist;
         let ou = off.dot(u);
@@ -138,7 +136,37 @@ impl<R: Real> Cloud<R> {
             u.y - (m[1].dot(u) - gs.y * ou) / s,
             u.z - (m[2].dot(u) - gs.z * ou) / s,
         );
-        Sample { value: dist - self.zb_radius, grad }
+        Sample { value, grad }
+    }
+
+    /// φ from Zhu–Bridson's value sums Σ K and Σ K d: |q − q̄| − r̄ with q̄ − q = Σ K d / Σ K;
+    /// `support` (outside) where no particle is near, −r̄ where q = q̄.
+    fn zb_value(&self, s: R, sd: Vec3<R>) -> R {
+        if s <= R::zero() {
+            return self.consts.kernels.support;
+        }
+        let dist = (sd / s).norm();
+        if dist <= R::zero() { -self.zb_radius } else { dist - self.zb_radius }
+    }
+
+    /// The chosen field's values at G points, their candidates gathered once where the
+    /// points lie within two supports of each other (a template's do; the grid's spans
+    /// then fit), else one by one; to rounding, [`Self::value`] at each.
+    pub fn values<const G: usize>(&self, kind: FieldKind, qs: &[Vec3<R>; G]) -> [R; G] {
+        let reach = R::c(2.0) * self.consts.kernels.support;
+        let near = |a: fn(&Vec3<R>) -> R| {
+            let (lo, hi) = qs.iter().fold((a(&qs[0]), a(&qs[0])), |(l, h), q| (l.min(a(q)), h.max(a(q))));
+            hi - lo <= reach
+        };
+        if !(near(|q| q.x) && near(|q| q.y) && near(|q| q.z)) {
+            return qs.map(|q| self.value(kind, q));
+        }
+        match kind {
+            FieldKind::Colour => self.sums.colour_values(qs, self.consts.support2, self.consts.kernels.poly6_c),
+            FieldKind::ZhuBridson => {
+                self.sums.zhu_bridson_values(qs, R::one() / self.consts.support2).map(|(s, sd)| self.zb_value(s, sd))
+            }
+        }
     }
 
     /// The chosen field.

@@ -170,6 +170,25 @@ pub const RIM: f64 = 0.8;
 /// level is the edge of the supports itself, where the reference mesh degenerates.
 pub const MIN_ISO: f64 = 1e-6;
 
+/// Template points in a group of neighbours: the GPU's threads of one particle run in
+/// lanes of 8 consecutive points, which then walk nearly the same cells and mostly pass
+/// or fail the window together; the CPU sums half a group's fields over one gather.
+pub const TEMPLATE_GROUP: usize = 8;
+
+/// An order of `points` in groups of [`TEMPLATE_GROUP`]: the first point left, then the
+/// points left nearest to it.
+fn neighbourly(points: &[[f64; 3]]) -> Vec<usize> {
+    let mut left: Vec<usize> = (0..points.len()).collect();
+    let mut order = Vec::with_capacity(points.len());
+    while let Some(&first) = left.first() {
+        let d2 = |j: &usize| (0..3).map(|a| (points[*j][a] - points[first][a]).powi(2)).sum::<f64>();
+        left.sort_by(|a, b| d2(a).total_cmp(&d2(b)));
+        let take = left.len().min(TEMPLATE_GROUP);
+        order.extend(left.drain(..take));
+    }
+    order
+}
+
 /// The neighbours (itself excluded) of a particle inside a fluid at rest on the lattice:
 /// (4/3)π(s/Δx)³ − 1 in 3D, π(s/Δx)² − 1 in 2D.
 fn resting_neighbours(dim: u32, support: f64, spacing: f64) -> f64 {
@@ -225,19 +244,21 @@ impl SurfaceParams {
     }
 
     /// The template's points, `radius` from the centre: a Fibonacci sphere (golden-angle
-    /// spiral, equal-area bands), as f32 so the CPU and the GPU use the same bits.
+    /// spiral, equal-area bands), as f32 so the CPU and the GPU use the same bits, in
+    /// groups of [`TEMPLATE_GROUP`] neighbouring points ([`neighbourly`]).
     pub fn template(&self, support: f64) -> Vec<[f32; 3]> {
         let k = self.template_points as usize;
         let r = self.template_radius * support;
         let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-        (0..k)
+        let spiral: Vec<[f64; 3]> = (0..k)
             .map(|i| {
                 let z = 1.0 - (2.0 * i as f64 + 1.0) / k as f64;
                 let s = (1.0 - z * z).sqrt();
                 let a = golden * i as f64;
-                [(r * s * a.cos()) as f32, (r * s * a.sin()) as f32, (r * z) as f32]
+                [r * s * a.cos(), r * s * a.sin(), r * z]
             })
-            .collect()
+            .collect();
+        neighbourly(&spiral).into_iter().map(|i| spiral[i].map(|x| x as f32)).collect()
     }
 
     /// The window [lo, hi] a point's field value must fall in: the colour window, or

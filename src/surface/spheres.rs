@@ -8,20 +8,45 @@ use super::{FieldKind, SurfaceError, SurfaceParams, Surfel};
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
 
-/// The surfel of template point `e` around sorted particle `i`, if any.
-pub fn surfel_at<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, i: usize, e: Vec3<R>) -> Option<Surfel> {
-    let q = cloud.pos[i] + e;
-    if !cloud.container.contains(q) {
-        return None;
+/// Template points whose field values are summed together: their candidates are
+/// gathered once (half a template group, `SurfaceParams::template`: the box around four
+/// neighbouring points is little larger than one point).
+const GROUP: usize = 4;
+
+/// The template's indices in consecutive groups of [`GROUP`]; the last repeats its last.
+fn groups(k: usize) -> Vec<[usize; GROUP]> {
+    (0..k).step_by(GROUP).map(|a| std::array::from_fn(|t| (a + t).min(k - 1))).collect()
+}
+
+/// Whether each template point around sorted particle `i` is a surface point: inside
+/// the container, with its field value in the window.
+fn in_window<R: Real>(
+    cloud: &Cloud<R>,
+    rule: &Rule<R>,
+    i: usize,
+    template: &[Vec3<R>],
+    groups: &[[usize; GROUP]],
+) -> Vec<bool> {
+    let mut ok = vec![false; template.len()];
+    for g in groups {
+        let qs = g.map(|e| cloud.pos[i] + template[e]);
+        // Exact early rejection: c(q) is at least the particle's own neighbourhood's share.
+        let maybe = qs.map(|q| {
+            cloud.container.contains(q) && !(rule.kind == FieldKind::Colour && cloud.colour_from(i, q) > rule.hi)
+        });
+        if maybe.contains(&true) {
+            // Most points fail the window: their gradient is not summed.
+            let values = cloud.values(rule.kind, &qs);
+            for ((&e, m), v) in g.iter().zip(maybe).zip(values) {
+                ok[e] = m && rule.accepts(v);
+            }
+        }
     }
-    // Exact early rejection: c(q) is at least the particle's own neighbourhood's share.
-    if rule.kind == FieldKind::Colour && cloud.colour_from(i, q) > rule.hi {
-        return None;
-    }
-    // Most points fail the window: their gradient is not summed.
-    if !rule.accepts(cloud.value(rule.kind, q)) {
-        return None;
-    }
+    ok
+}
+
+/// The surfel of the surface point `q`, if any: refined, and oriented by the gradient.
+fn surfel_from<R: Real>(cloud: &Cloud<R>, rule: &Rule<R>, radius: f32, q: Vec3<R>) -> Option<Surfel> {
     let (q, s) = rule.refine(cloud, q, cloud.field(rule.kind, q));
     // Refinement may carry a point through a wall, where the fluid meets the container.
     if !cloud.container.contains(q) {
@@ -44,9 +69,14 @@ pub fn extract<R: Real>(cloud: &Cloud<R>, sp: &SurfaceParams) -> Result<Vec<Surf
     let rule = Rule::<R>::new(sp, sp.window(support, None));
     let radius = sp.splat_radius(support) as f32;
     let template: Vec<Vec3<R>> = sp.template(support).iter().map(|e| Vec3::from_f64(e.map(f64::from))).collect();
+    let groups = groups(template.len());
     Ok((0..cloud.pos.len())
         .into_par_iter()
         .filter(|&i| cloud.carries[i])
-        .flat_map_iter(|i| template.iter().filter_map(move |&e| surfel_at(cloud, &rule, radius, i, e)))
+        .flat_map_iter(|i| {
+            let ok = in_window(cloud, &rule, i, &template, &groups);
+            let points = template.iter().zip(ok).filter(|(_, ok)| *ok);
+            points.filter_map(|(&e, _)| surfel_from(cloud, &rule, radius, cloud.pos[i] + e)).collect::<Vec<_>>()
+        })
         .collect())
 }

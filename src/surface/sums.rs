@@ -62,6 +62,11 @@ fn total3<R: Real>(l: &[Lanes<R>; 3]) -> Vec3<R> {
     Vec3::new(total(&l[0]), total(&l[1]), total(&l[2]))
 }
 
+/// The bounding box of `qs`.
+fn bounds<R: Real>(qs: &[Vec3<R>]) -> (Vec3<R>, Vec3<R>) {
+    qs.iter().fold((qs[0], qs[0]), |(lo, hi), &q| (lo.zip(q, |a, b| a.min(b)), hi.zip(q, |a, b| a.max(b))))
+}
+
 impl<R: Real> FieldParticles<R> {
     /// The particles of `grid` (sorted into it: `pos`, with volumes `volume`), less
     /// those flagged `spray`; the order stays the grid's, so no sort is needed.
@@ -96,9 +101,16 @@ impl<R: Real> FieldParticles<R> {
     /// Copies the candidates of `q` into `b` in whole groups, calling `flush` whenever
     /// the block could overflow and at the end.
     #[inline(always)]
-    fn gather(&self, q: Vec3<R>, b: &mut Block<R>, mut flush: impl FnMut(&mut Block<R>)) {
-        self.grid.for_each_neighbour_run(
-            q,
+    fn gather(&self, q: Vec3<R>, b: &mut Block<R>, flush: impl FnMut(&mut Block<R>)) {
+        self.gather_near(q, q, b, flush);
+    }
+
+    /// [`Self::gather`] for every point of the box [lo, hi] at once (at most two cells wide).
+    #[inline(always)]
+    fn gather_near(&self, lo: Vec3<R>, hi: Vec3<R>, b: &mut Block<R>, mut flush: impl FnMut(&mut Block<R>)) {
+        self.grid.for_each_run_near(
+            lo,
+            hi,
             #[inline(always)]
             |run| {
                 // Read past the run's end (the axes are padded): the next copy overwrites
@@ -147,6 +159,62 @@ impl<R: Real> FieldParticles<R> {
         )
     }
 
+    /// Zhu–Bridson's value sums (Σ K, Σ K d) at the G points `qs`, which lie within two
+    /// cells of each other (so that the grid's spans fit): their candidates gathered once, each point's terms summed in
+    /// its own lanes (marching spheres tests a template's points this way).
+    pub fn zhu_bridson_values<const G: usize>(&self, qs: &[Vec3<R>; G], inv2: R) -> [(R, Vec3<R>); G] {
+        self.isa.run(
+            #[inline(always)]
+            || {
+                let mut acc: [ZbLanes<R>; G] = std::array::from_fn(|_| ZbLanes::default());
+                let (lo, hi) = bounds(qs);
+                let mut b = Self::block();
+                self.gather_near(
+                    lo,
+                    hi,
+                    &mut b,
+                    #[inline(always)]
+                    |b| {
+                        let used = b.n.div_ceil(LANES) * LANES;
+                        b.x[b.n..used].fill(R::c(FAR));
+                        for (a, &q) in acc.iter_mut().zip(qs) {
+                            a.add_terms::<false>(b, used, q, inv2);
+                        }
+                        b.n = 0;
+                    },
+                );
+                acc.map(|a| (total(&a.k), total3(&a.kd)))
+            },
+        )
+    }
+
+    /// The colour field's value at the G points `qs`, as [`Self::zhu_bridson_values`].
+    pub fn colour_values<const G: usize>(&self, qs: &[Vec3<R>; G], support2: R, poly6_c: R) -> [R; G] {
+        self.isa.run(
+            #[inline(always)]
+            || {
+                let mut acc: [ColourLanes<R>; G] = std::array::from_fn(|_| ColourLanes::default());
+                let (lo, hi) = bounds(qs);
+                let mut b = Self::block();
+                self.gather_near(
+                    lo,
+                    hi,
+                    &mut b,
+                    #[inline(always)]
+                    |b| {
+                        let used = b.n.div_ceil(LANES) * LANES;
+                        b.x[b.n..used].fill(R::c(FAR));
+                        for (a, &q) in acc.iter_mut().zip(qs) {
+                            a.add_terms::<false>(b, used, q, support2, poly6_c);
+                        }
+                        b.n = 0;
+                    },
+                );
+                acc.map(|a| total(&a.value))
+            },
+        )
+    }
+
     /// The colour field's sums at `q` with poly6 `c (s² − r²)³`; the gradient's only when `GRAD`.
     pub fn colour<const GRAD: bool>(&self, q: Vec3<R>, support2: R, poly6_c: R) -> ColourSums<R> {
         self.isa.run(
@@ -188,6 +256,13 @@ impl<R: Real> ZbLanes<R> {
     fn add<const GRAD: bool>(&mut self, b: &mut Block<R>, q: Vec3<R>, inv2: R) {
         let used = b.n.div_ceil(LANES) * LANES;
         b.x[b.n..used].fill(R::c(FAR));
+        self.add_terms::<GRAD>(b, used, q, inv2);
+        b.n = 0;
+    }
+
+    /// The terms of the block's first `used` candidates (whole groups, the rest at FAR).
+    #[inline(always)]
+    fn add_terms<const GRAD: bool>(&mut self, b: &Block<R>, used: usize, q: Vec3<R>, inv2: R) {
         let groups = b.x.chunks_exact(LANES).zip(b.y.chunks_exact(LANES)).zip(b.z.chunks_exact(LANES));
         for ((x, y), z) in groups.take(used / LANES) {
             for t in 0..LANES {
@@ -212,7 +287,6 @@ impl<R: Real> ZbLanes<R> {
                 }
             }
         }
-        b.n = 0;
     }
 
     fn total(&self) -> ZbSums<R> {
@@ -243,6 +317,13 @@ impl<R: Real> ColourLanes<R> {
     fn add<const GRAD: bool>(&mut self, b: &mut Block<R>, q: Vec3<R>, support2: R, poly6_c: R) {
         let used = b.n.div_ceil(LANES) * LANES;
         b.x[b.n..used].fill(R::c(FAR));
+        self.add_terms::<GRAD>(b, used, q, support2, poly6_c);
+        b.n = 0;
+    }
+
+    /// As [`ZbLanes::add_terms`].
+    #[inline(always)]
+    fn add_terms<const GRAD: bool>(&mut self, b: &Block<R>, used: usize, q: Vec3<R>, support2: R, poly6_c: R) {
         let groups = b.x.chunks_exact(LANES).zip(b.y.chunks_exact(LANES)).zip(b.z.chunks_exact(LANES));
         for (((x, y), z), v) in groups.zip(b.v.chunks_exact(LANES)).take(used / LANES) {
             for t in 0..LANES {
@@ -258,6 +339,5 @@ impl<R: Real> ColourLanes<R> {
                 }
             }
         }
-        b.n = 0;
     }
 }
