@@ -156,6 +156,14 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         r.droplets,
         sp.spray_neighbours(params.dim, params.support, params.spacing)
     )?;
+    if params.dim == 3 {
+        outln!(
+            "carriers   {} of {} particles on the rim or within the template radius of it (fewer than {} neighbours) test their template",
+            r.carriers,
+            state.len(),
+            sp.rim_neighbours(params.dim, params.support, params.spacing)
+        )?;
+    }
     outln!(
         "cpu        {what}: {} surfels in {:.2} ms ({} threads)",
         r.surfels.len(),

@@ -9,7 +9,7 @@ use crate::gpu::{Context, GpuSolver};
 use crate::sim::params::Params;
 use crate::surface::field::Cloud;
 use crate::surface::reference::{Mesh, Quality, marching_cubes, reference_grid};
-use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, curve, spheres, spray};
+use crate::surface::{FieldKind, SurfaceError, SurfaceParams, Surfel, carriers, curve, spheres, spray};
 use std::sync::Arc;
 use web_time::Instant;
 
@@ -30,6 +30,8 @@ pub struct Report {
     pub surfels: Vec<Surfel>,
     /// Spray particles drawn as droplets, not surfels (CPU).
     pub droplets: usize,
+    /// 3D: the particles that tested their template (CPU; `surface::carriers`).
+    pub carriers: usize,
     /// Seconds for the CPU extraction (density included), best of `repeats`.
     pub cpu_seconds: f64,
     pub gpu: Option<GpuRun>,
@@ -98,12 +100,17 @@ fn best_of<T>(repeats: u32, mut f: impl FnMut() -> Result<T, StudyError>) -> Res
     Ok((out.expect("at least one repeat"), best))
 }
 
-/// The CPU surfels of `pos` (3D: marching spheres, 2D: the level curve) and the number
-/// of droplets.
-pub fn cpu_surfels(p: &Params, sp: &SurfaceParams, pos: &[[f32; 3]]) -> Result<(Vec<Surfel>, usize), SurfaceError> {
+/// The CPU surfels of `pos` (3D: marching spheres, 2D: the level curve), the number of
+/// droplets and (3D) of the particles that carried a template.
+pub fn cpu_surfels(
+    p: &Params,
+    sp: &SurfaceParams,
+    pos: &[[f32; 3]],
+) -> Result<(Vec<Surfel>, usize, usize), SurfaceError> {
     let cloud = Cloud::<f32>::new(p, sp, pos);
     let surfels = if p.dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) }?;
-    Ok((surfels, spray::extract(&cloud).len()))
+    let carriers = if p.dim == 3 { carriers::extract(&cloud).len() } else { 0 };
+    Ok((surfels, spray::extract(&cloud).len(), carriers))
 }
 
 /// The GPU surfels of `pos`: one run to warm up, then the best of `repeats`.
@@ -157,7 +164,7 @@ pub fn analyse(
         let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
         reference_grid(bounds, p.support, cell, pos.iter().map(|q| q.map(f64::from)))?;
     }
-    let ((surfels, droplets), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
+    let ((surfels, droplets, carriers), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;
     let iso = reference_level(sp);
     let (mesh, quality) = match cell {
@@ -174,5 +181,16 @@ pub fn analyse(
         Some(cell) if with_splashsurf && p.dim == 3 => Some(splashsurf(p, pos, cell, &surfels)?),
         _ => None,
     };
-    Ok(Report { surfels, droplets, cpu_seconds, gpu, mesh, quality, iso, cell: cell.unwrap_or(0.0), splashsurf })
+    Ok(Report {
+        surfels,
+        droplets,
+        carriers,
+        cpu_seconds,
+        gpu,
+        mesh,
+        quality,
+        iso,
+        cell: cell.unwrap_or(0.0),
+        splashsurf,
+    })
 }

@@ -1,7 +1,8 @@
 //! The particles a surface is extracted from, in cell order with the density at their
 //! current positions, and the two surface fields with their gradients: the colour
-//! field and Zhu–Bridson's (docs/surface.md). The GPU evaluates the same sums in the
-//! same neighbour order (shaders/field.wgsl).
+//! field and Zhu–Bridson's (docs/surface.md). The sums run over `sums::FieldParticles`
+//! in fixed lanes; the GPU sums the same terms one after another (shaders/field.wgsl),
+//! so the two agree to rounding.
 
 use super::carriers;
 use super::sums::{FieldParticles, ZbSums};
