@@ -69,8 +69,7 @@ pub struct SnapshotArgs {
     /// Picture size, WxH pixels.
     #[arg(long, default_value = "1280x720")]
     pub size: String,
-    /// What to draw (surfels: marching spheres in 3D, the level curve in 2D; of a live
-    /// scene only, a stored run has no solver to extract them from).
+    /// What to draw (surfels: marching spheres in 3D, the level curve in 2D).
     #[arg(long, value_enum, default_value_t = ViewKind::Particles)]
     pub view: ViewKind,
     /// The surface the surfels show.
@@ -122,9 +121,6 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         Colour::Density => ColourBy::Density,
         Colour::Pressure => ColourBy::Pressure,
     };
-    if (show.surfels() || a.sensor.is_some()) && matches!(source, Source::Stored { .. }) {
-        note!("note: a stored run has no solver to extract surfels or a sensor slice from: they are not drawn");
-    }
     let params = source.params();
     let (img, time) = snapshot::of_source(&ctx, &source, a.at, size, &mut Progress::new(false), |ui| {
         ui.options.show = show;

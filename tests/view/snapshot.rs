@@ -115,12 +115,12 @@ fn container_outline_is_visible() {
 
 #[test]
 fn replayed_state_looks_like_the_live_one() {
+    // Also with surfels and the sensor slice: a stored state is extracted on a solver
+    // that holds it (src/view/snapshot/of_source.rs).
     let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
     let params = Params::new(&scene);
     let at = 0.5;
-    let (live, live_t) = snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, |_| {})
-        .expect("live snapshot");
     let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
     s.advance(params.steps_at(at)).expect("steps");
     let state = s.state().expect("state");
@@ -131,17 +131,37 @@ fn replayed_state_looks_like_the_live_one() {
     w.append(&state).expect("append");
     drop(w);
     let stored = Source::open(Some(dir.path())).expect("the run");
-    let (replay, replay_t) = snapshot::of_source(&ctx, &stored, at, SIZE, &mut Quiet, |_| {}).expect("replay snapshot");
-    assert_eq!(live_t, replay_t, "both draw the state at t = {at}");
-    let differ = live
-        .pixels()
-        .zip(replay.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| (i32::from(*x) - i32::from(y)).abs() > 8))
-        .count();
-    let fluid = live.pixels().filter(|p| p.0[2] > 60).count();
-    println!("{differ} of {} pixels differ; {fluid} lit", live.len() / 4);
-    assert!(fluid > 500, "the fluid is drawn");
-    assert!((differ as f64) < 0.01 * fluid as f64, "{differ} pixels differ");
+    for extracted in [false, true] {
+        let adjust = |ui: &mut UiState| {
+            if extracted {
+                ui.options.show = Show::Surfels;
+                ui.sensor.on = true;
+            }
+        };
+        let (live, live_t) = snapshot::of_source(&ctx, &Source::of_scene(scene.clone()), at, SIZE, &mut Quiet, adjust)
+            .expect("live snapshot");
+        let (replay, replay_t) = snapshot::of_source(&ctx, &stored, at, SIZE, &mut Quiet, adjust).expect("replay");
+        assert_eq!(live_t, replay_t, "both draw the state at t = {at}");
+        let differ = live
+            .pixels()
+            .zip(replay.pixels())
+            .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| (i32::from(*x) - i32::from(y)).abs() > 8))
+            .count();
+        let fluid = live.pixels().filter(|p| p.0[2] > 60).count();
+        println!("surfels and sensor {extracted}: {differ} of {} pixels differ; {fluid} lit", live.len() / 4);
+        assert!(fluid > 500, "the fluid is drawn");
+        assert!((differ as f64) < 0.01 * fluid as f64, "{differ} pixels differ");
+    }
+    // Not the same picture: the surfels and the slice are drawn.
+    let plain = snapshot::of_source(&ctx, &stored, at, SIZE, &mut Quiet, |_| {}).expect("replay").0;
+    let extracted = snapshot::of_source(&ctx, &stored, at, SIZE, &mut Quiet, |ui| {
+        ui.options.show = Show::Surfels;
+        ui.sensor.on = true;
+    })
+    .expect("replay")
+    .0;
+    let changed = plain.pixels().zip(extracted.pixels()).filter(|(a, b)| a.0 != b.0).count();
+    assert!(changed > plain.len() / 4 / 50, "surfels and slice change {changed} pixels");
 }
 
 #[test]

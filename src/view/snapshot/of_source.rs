@@ -30,6 +30,7 @@ pub fn of_source(
     let mut renderer = Renderer::new(&ctx.device, FORMAT, &params);
     let mut producer = SurfaceView::new(&params);
     let sensor = ui.sensor.on.then(|| sensor_params(&ui.sensor.style, ui.sensor.quantity));
+    let extracts = ui.options.show.surfels() || sensor.is_some();
     let mut draw = |renderer: &mut Renderer,
                     particles: &ParticleBinding,
                     time: f64,
@@ -54,6 +55,15 @@ pub fn of_source(
     match source {
         Source::Stored { .. } => {
             let (_, s) = source.stored_at(at, watch)?;
+            if extracts {
+                // The surface and sensor passes run on a solver: one holding the stored
+                // state (its positions and velocities), never stepped.
+                let points: Vec<[f64; 3]> = s.pos.iter().map(|q| q.map(f64::from)).collect();
+                let vel: Vec<[f64; 3]> = s.vel.iter().map(|v| v.map(f64::from)).collect();
+                let mut holder = GpuSolver::new(ctx.clone(), params.clone(), &points)?;
+                holder.set_velocities(&vel).map_err(ViewError::sim)?;
+                return draw(&mut renderer, holder.particles(), s.time, Some(&holder));
+            }
             let up = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &s);
             draw(&mut renderer, up.binding(), s.time, None)
         }
