@@ -442,6 +442,25 @@ impl GpuSolver {
         Ok(())
     }
 
+    /// Takes the positions and velocities of `state` (of as many particles) in place of
+    /// its own, before any step: a solver that holds a stored state for the surface and
+    /// sensor passes (a replay's; it is never stepped).
+    pub fn hold(&mut self, state: &State) -> Result<(), SolverError> {
+        if self.step != 0 || state.len() != self.buffers.n as usize {
+            return Err(SolverError::Invalid(format!(
+                "a solver of {} particles before its first step cannot hold a state of {}",
+                self.buffers.n,
+                state.len()
+            )));
+        }
+        let vec4 = |v: &[[f32; 3]]| v.iter().map(|a| [a[0], a[1], a[2], 0.0]).collect::<Vec<[f32; 4]>>();
+        if !state.pos.is_empty() {
+            self.ctx.queue.write_buffer(&self.buffers.pos, 0, bytemuck::cast_slice(&vec4(&state.pos)));
+            self.ctx.queue.write_buffer(&self.buffers.vel, 0, bytemuck::cast_slice(&vec4(&state.vel)));
+        }
+        Ok(())
+    }
+
     /// The particles' read-only bind group (see [`ParticleLayout`]).
     pub fn particles(&self) -> &ParticleBinding {
         &self.binding

@@ -89,6 +89,8 @@ pub trait Playback {
     fn span(&self) -> [f64; 2];
     /// The playback clock, s.
     fn clock(&self) -> f64;
+    /// A solver holding the state shown, for the surface and sensor passes.
+    fn holder(&mut self) -> Result<&GpuSolver, ViewError>;
 }
 
 /// The longest frame the automatic pacing allows, s: beyond it steps per frame shrink
@@ -341,6 +343,17 @@ impl Controller {
         match &self.feed {
             Feed::Live(run) => Some((&run.solver, self.generation)),
             Feed::Replay(_) => None,
+        }
+    }
+
+    /// What the surface and sensor passes extract from when `wanted`: the live solver,
+    /// or a replay's solver holding the state shown (its generation stays 0: the passes
+    /// are built once and read the state it is given).
+    pub fn extraction(&mut self, wanted: bool) -> Result<Option<(&GpuSolver, u64)>, ViewError> {
+        match &mut self.feed {
+            Feed::Live(run) => Ok(Some((&run.solver, self.generation))),
+            Feed::Replay(r) if wanted => Ok(Some((r.holder()?, 0))),
+            Feed::Replay(_) => Ok(None),
         }
     }
 

@@ -5,18 +5,29 @@
 use super::ViewError;
 use super::controller::{Controller, Playback};
 use crate::drive::stored::StoredStates;
-use crate::gpu::Context;
 use crate::gpu::particles::{ParticleBinding, ParticleLayout, UploadedState};
+use crate::gpu::{Context, GpuSolver};
 use crate::scene::Scene;
+use crate::sim::params::Params;
+use crate::sim::state::State;
 use std::sync::Arc;
 
 struct Replay {
+    ctx: Arc<Context>,
+    params: Params,
     states: StoredStates,
     /// The state shown.
     index: usize,
     /// Playback time, s.
     clock: f64,
     upload: UploadedState,
+    /// The state shown again, kept for the holder.
+    shown: State,
+    /// A solver holding the state shown, for the surface and sensor passes: made the
+    /// first time they are asked for, then given each state as it is shown.
+    holder: Option<GpuSolver>,
+    /// The index of the state the holder holds.
+    held: Option<usize>,
 }
 
 impl Controller {
@@ -26,7 +37,19 @@ impl Controller {
         let first = states.read(0)?;
         let upload = UploadedState::new(&ctx.device, &ParticleLayout::new(&ctx.device), &first);
         let clock = first.time;
-        Ok(Controller::playing(ctx, scene, Box::new(Replay { states, index: 0, clock, upload })))
+        let params = Params::new(&scene);
+        let replay = Replay {
+            ctx: ctx.clone(),
+            params,
+            states,
+            index: 0,
+            clock,
+            upload,
+            shown: first,
+            holder: None,
+            held: None,
+        };
+        Ok(Controller::playing(ctx, scene, Box::new(replay)))
     }
 }
 
@@ -53,8 +76,22 @@ impl Playback for Replay {
             let state = self.states.read(at)?;
             self.index = at;
             self.upload.write(queue, &state);
+            self.shown = state;
         }
         Ok(())
+    }
+
+    fn holder(&mut self) -> Result<&GpuSolver, ViewError> {
+        if self.holder.is_none() {
+            let points: Vec<[f64; 3]> = self.shown.pos.iter().map(|q| q.map(f64::from)).collect();
+            self.holder = Some(GpuSolver::new(self.ctx.clone(), self.params.clone(), &points)?);
+        }
+        let holder = self.holder.as_mut().expect("made above");
+        if self.held != Some(self.index) {
+            holder.hold(&self.shown).map_err(ViewError::sim)?;
+            self.held = Some(self.index);
+        }
+        Ok(holder)
     }
 
     fn binding(&self) -> &ParticleBinding {

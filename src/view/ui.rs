@@ -32,9 +32,6 @@ pub struct Hud<'a> {
     pub fps: f64,
     pub adapter: &'a str,
     pub note: &'a str,
-    /// Whether surfels and the sensor can be drawn (a live simulation; not a replay).
-    pub surfels: bool,
-    pub sensor: bool,
 }
 
 /// Degrees one key press turns the box.
@@ -210,14 +207,14 @@ impl UiState {
                 }
             }
             ui.separator();
-            self.view_controls(ui, hud, p);
+            self.view_controls(ui, p);
             ui.separator();
-            self.sensor_controls(ui, hud, p);
+            self.sensor_controls(ui, p);
             ui.small("drag: orbit · right drag: pan · wheel: zoom · h: home · p: screenshot · tab: panel");
         });
     }
 
-    fn view_controls(&mut self, ui: &mut egui::Ui, hud: &Hud, p: &Params) {
+    fn view_controls(&mut self, ui: &mut egui::Ui, p: &Params) {
         let o = &mut self.options;
         ui.horizontal(|ui| {
             ui.label("view (v)");
@@ -230,9 +227,6 @@ impl UiState {
             let w = &mut o.water;
             ui.add(egui::Slider::new(&mut w.sigma, 0.0..=8.0).text("water blur σ, radii"));
             ui.add(egui::Slider::new(&mut w.rounds, 1..=4).text("blur rounds (x and y)"));
-        }
-        if o.show.surfels() && !hud.surfels {
-            ui.small("a stored run has no solver to extract surfels from: they are not drawn");
         }
         ui.horizontal(|ui| {
             ui.checkbox(&mut o.container, "container (b)");
@@ -262,7 +256,7 @@ impl UiState {
         ui.add(egui::Slider::new(&mut o.radius, 0.1 * p.spacing as f32..=2.0 * p.spacing as f32).text("radius, m"));
     }
 
-    fn sensor_controls(&mut self, ui: &mut egui::Ui, hud: &Hud, p: &Params) {
+    fn sensor_controls(&mut self, ui: &mut egui::Ui, p: &Params) {
         let s = &mut self.sensor;
         ui.horizontal(|ui| {
             ui.checkbox(&mut s.on, "sensor (s)");
@@ -270,9 +264,6 @@ impl UiState {
         });
         if !s.on {
             return;
-        }
-        if !hud.sensor {
-            ui.small("a stored run has no solver to sample: the slice is not drawn");
         }
         ui.horizontal(|ui| {
             ui.label("axis");

@@ -7,18 +7,25 @@ use crate::support;
 use glam::Vec3;
 use sphview::drive::{Quiet, Source};
 use sphview::gpu::particles::{ParticleLayout, UploadedState};
+use sphview::gpu::surface::{Options, SurfacePasses};
 use sphview::gpu::{Context, GpuSolver};
 use sphview::io::run_file::{self, RunWriter};
 use sphview::scene::Scene;
 use sphview::scene::init;
 use sphview::sim::params::Params;
 use sphview::sim::solver::Solver;
+use sphview::sim::state::State;
+use sphview::surface::field::Cloud;
+use sphview::surface::{SurfaceParams, spheres};
 use sphview::view::colour::{Ramp, to_srgb8};
+use sphview::view::controller::Event;
+use sphview::view::launch;
 use sphview::view::render::sensor::{Axis, SensorSource, SensorStyle};
 use sphview::view::render::splats::{Surfel, SurfelSource};
 use sphview::view::render::{ColourBy, Frame, Renderer, Show};
 use sphview::view::snapshot::{self, FORMAT};
 use sphview::view::ui::UiState;
+use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
 const SIZE: [u32; 2] = [320, 180];
@@ -113,23 +120,63 @@ fn container_outline_is_visible() {
     assert!(a[2] >= b[2], "glass tints, it does not darken: {a:?} vs {b:?}");
 }
 
+/// A run of `scene` stored at `times` (simulated on the GPU), and its states.
+fn stored_run(ctx: &Arc<Context>, scene: &Scene, times: &[f64]) -> (tempfile::TempDir, Vec<State>) {
+    let params = Params::new(scene);
+    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(scene)).expect("a solver");
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let path = dir.path().join(run_file::FILE_NAME);
+    let n = init::lattice_points(scene).len();
+    let mut w = RunWriter::create(&path, &scene.to_toml(), scene.dimension, n).expect("writer");
+    let mut states = Vec::new();
+    for &t in times {
+        s.advance(params.steps_at(t) - s.steps()).expect("steps");
+        let state = s.state().expect("state");
+        w.append(&state).expect("append");
+        states.push(state);
+    }
+    drop(w);
+    (dir, states)
+}
+
+#[test]
+fn a_replay_extracts_surfels_from_the_state_it_shows() {
+    // The window's replay gives the surface passes a solver holding the state shown
+    // (src/view/replay.rs): its surfels are the CPU twin's of that state, state after state.
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene = small_default();
+    let params = Params::new(&scene);
+    let (dir, states) = stored_run(&ctx, &scene, &[0.2, 1.0]);
+    let stored = Source::open(Some(dir.path())).expect("the run");
+    let (mut c, _) = launch::controller(ctx.clone(), &stored, None, &mut Quiet).expect("a replay");
+    assert!(c.extraction(false).expect("no holder asked for").is_none());
+    let sp = SurfaceParams::default();
+    let mut counts = Vec::new();
+    for (i, state) in states.iter().enumerate() {
+        if i > 0 {
+            c.handle(Event::Step).expect("the next state");
+            c.advance().expect("shown");
+        }
+        let (holder, _) = c.extraction(true).expect("a holder").expect("a solver");
+        let passes = SurfacePasses::new(holder, &sp, &Options::default()).expect("passes");
+        passes.run(holder).expect("extracted");
+        let gpu = passes.read_surfels(&ctx).expect("surfels").len();
+        let cpu = spheres::extract(&Cloud::<f32>::new(&params, &sp, &state.pos), &sp).expect("cpu").len();
+        println!("state at t = {}: {gpu} surfels, the CPU twin {cpu}", state.time);
+        assert!(cpu > 100 && gpu.abs_diff(cpu) <= cpu / 100, "GPU {gpu}, CPU {cpu}");
+        counts.push(gpu);
+    }
+    assert_ne!(counts[0], counts[1], "the two states have different surfaces");
+}
+
 #[test]
 fn replayed_state_looks_like_the_live_one() {
     // Also with surfels and the sensor slice: a stored state is extracted on a solver
     // that holds it (src/view/snapshot/of_source.rs).
     let Some(ctx) = support::gpu::context() else { return };
     let scene = small_default();
-    let params = Params::new(&scene);
     let at = 0.5;
-    let mut s = GpuSolver::new(ctx.clone(), params.clone(), &init::lattice_points(&scene)).expect("a solver");
-    s.advance(params.steps_at(at)).expect("steps");
-    let state = s.state().expect("state");
-    let dir = tempfile::tempdir().expect("a temp dir");
-    let text = scene.to_toml();
-    let mut w =
-        RunWriter::create(&dir.path().join(run_file::FILE_NAME), &text, scene.dimension, state.len()).expect("writer");
-    w.append(&state).expect("append");
-    drop(w);
+    let (dir, _) = stored_run(&ctx, &scene, &[at]);
     let stored = Source::open(Some(dir.path())).expect("the run");
     for extracted in [false, true] {
         let adjust = |ui: &mut UiState| {

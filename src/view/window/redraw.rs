@@ -78,7 +78,13 @@ impl App {
         };
         g.controller.advance()?;
         let sensor_params = g.ui.sensor.on.then(|| sensor_params(&g.ui.sensor.style, g.ui.sensor.quantity));
-        g.producer.update(g.controller.live(), g.ui.options.show.surfels(), g.ui.options.surface, sensor_params)?;
+        let wanted = g.ui.options.show.surfels() || sensor_params.is_some();
+        g.producer.update(
+            g.controller.extraction(wanted)?,
+            g.ui.options.show.surfels(),
+            g.ui.options.surface,
+            sensor_params,
+        )?;
         g.producer.fit_sensor(&g.ctx, &mut g.ui.sensor)?;
         let status = g.controller.status();
         let format = Some(g.config.format.add_srgb_suffix());
@@ -100,8 +106,7 @@ impl App {
 
         let mut events = Vec::new();
         let input = g.egui.take_egui_input(&g.window);
-        let live = g.controller.live().is_some();
-        let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note, surfels: live, sensor: live };
+        let hud = Hud { fps: g.fps.value, adapter: &g.adapter, note: &g.note };
         let params = g.controller.params().clone();
         let ctx = g.egui.egui_ctx().clone();
         let mut out = ctx.run_pass(input, |c| g.ui.panel(c, &status, &hud, &params, &mut events));
