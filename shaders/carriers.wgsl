@@ -10,9 +10,10 @@
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> spray_s: array<u32>;
-@group(0) @binding(6) var<storage, read_write> carriers: array<u32>;
+@group(0) @binding(6) var<storage, read> field_s: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> carriers: array<u32>;
 // [0..3]: the spheres' workgroups; [3]: the carriers listed.
-@group(0) @binding(7) var<storage, read_write> dispatch: array<atomic<u32>>;
+@group(0) @binding(8) var<storage, read_write> dispatch: array<atomic<u32>>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,

@@ -8,7 +8,7 @@
 @group(0) @binding(2) var<storage, read> start: array<u32>;
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
-@group(0) @binding(5) var<storage, read> spray_s: array<u32>;
+@group(0) @binding(5) var<storage, read> field_s: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> surfels: array<Surfel>;
 @group(0) @binding(7) var<storage, read_write> counter: array<atomic<u32>>;
 @group(0) @binding(8) var<storage, read_write> indirect: array<u32>;

@@ -1,9 +1,10 @@
 // The surface fields (src/surface/field.rs): the colour field c with ∇c and
 // Zhu–Bridson's φ with ∇φ, summed over the 3 × 3 (× 3) cells in the CPU's order, and
 // the window, refinement and normal rule. The including stage declares `sim`, `surf`,
-// `start`, `pos_s`, `rho_s` (densities at the current positions) and `spray_s` (the
-// spray stage's flag per sorted particle: SPRAY for a spray particle, which every field
-// leaves out, src/surface/spray.rs; RIM for a particle on the fluid's rim).
+// `start` and `field_s`, which the spray stage writes per sorted particle: its position
+// and its volume m/ρ at the current positions, 0 for a spray particle, which every
+// field leaves out (src/surface/spray.rs): one load per candidate. The spray stage's
+// flags (`spray_s`) are SPRAY for a spray particle and RIM for one on the fluid's rim.
 
 const SPRAY = 1u;
 const RIM = 2u;
@@ -47,13 +48,12 @@ fn colour(q: vec3<f32>, grad_too: bool) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
-                if spray_s[j] == SPRAY {
-                    continue;
-                }
-                let d = q - pos_s[j].xyz;
+                // A spray particle's volume is 0: its terms are 0.
+                let f = field_s[j];
+                let d = q - f.xyz;
                 let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
                 if r2 < sim.support2 {
-                    let vol = sim.mass / rho_s[j];
+                    let vol = f.w;
                     let w = sim.support2 - r2;
                     value += vol * (sim.poly6_c * w * w * w);
                     if grad_too {
@@ -72,14 +72,12 @@ fn colour_own_cell(q: vec3<f32>) -> f32 {
     let c = cell_linear(sim, cell_coords(sim, q));
     var value = 0.0;
     for (var j = start[c]; j < start[c + 1u]; j++) {
-        if spray_s[j] == SPRAY {
-            continue;
-        }
-        let d = q - pos_s[j].xyz;
+        let f = field_s[j];
+        let d = q - f.xyz;
         let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
         if r2 < sim.support2 {
             let w = sim.support2 - r2;
-            value += (sim.mass / rho_s[j]) * (sim.poly6_c * w * w * w);
+            value += f.w * (sim.poly6_c * w * w * w);
         }
     }
     return value;
@@ -100,10 +98,11 @@ fn zhu_bridson(q: vec3<f32>, grad_too: bool) -> FieldSample {
         for (var y = rows.lo.y; y <= rows.hi.y; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y; j++) {
-                if spray_s[j] == SPRAY {
+                let f = field_s[j];
+                if f.w <= 0.0 {
                     continue;
                 }
-                let d = pos_s[j].xyz - q;
+                let d = f.xyz - q;
                 let t = 1.0 - (d.x * d.x + d.y * d.y + d.z * d.z) * inv2;
                 if t > 0.0 {
                     let kk = t * t * t;

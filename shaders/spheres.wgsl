@@ -8,7 +8,7 @@
 @group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read> spray_s: array<u32>;
+@group(0) @binding(6) var<storage, read> field_s: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> carriers: array<u32>;
 // [3]: the carriers listed (the carriers stage).
 @group(0) @binding(8) var<storage, read> dispatch: array<u32>;

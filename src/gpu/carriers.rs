@@ -21,13 +21,13 @@ pub struct CarriersPass {
 }
 
 impl CarriersPass {
-    /// Over `n` particles with the spray stage's `flags`; writes the list `carriers`
-    /// (one u32 per particle) and `args` (the spheres' workgroups, then the count).
+    /// Over `n` particles with the spray stage's `flags` and `field`; writes the list
+    /// `carriers` (one u32 per particle) and `args` (the spheres' workgroups, then the count).
     pub fn new(
         ctx: &Context,
         spec: Specialisation,
         i: &SurfaceInputs,
-        [flags, carriers, args]: [&wgpu::Buffer; 3],
+        [flags, field, carriers, args]: [&wgpu::Buffer; 4],
         n: u32,
     ) -> Self {
         use Bind::*;
@@ -38,6 +38,7 @@ impl CarriersPass {
             Read(i.pos_s),
             Read(i.rho_s),
             Read(flags),
+            Read(field),
             ReadWrite(carriers),
             ReadWrite(args),
         ];

@@ -19,9 +19,9 @@ pub fn pass(
     ctx: &Context,
     spec: Specialisation,
     i: &SurfaceInputs,
-    spray: &wgpu::Buffer,
+    field: &wgpu::Buffer,
     out: &SurfelBuffers,
     res: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(spray)], out, Threads::Direct((res + 1) * (res + 1)))
+    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::Read(field)], out, Threads::Direct((res + 1) * (res + 1)))
 }

@@ -13,15 +13,16 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/spheres.wgsl"),
 };
 
-/// The pass over the carriers' template points: `points` is the template, `spray` the
-/// spray stage's flags, `carriers` and `args` the carriers stage's list and dispatch.
+/// The pass over the carriers' template points: `points` is the template, `field` what
+/// the spray stage wrote for the fields, `carriers` and `args` the carriers stage's list
+/// and dispatch.
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
     i: &SurfaceInputs,
-    [points, spray, carriers, args]: [&wgpu::Buffer; 4],
+    [points, field, carriers, args]: [&wgpu::Buffer; 4],
     out: &SurfelBuffers,
 ) -> AppendPass {
-    let extra = [Bind::Read(points), Bind::Read(spray), Bind::Read(carriers), Bind::Read(args)];
+    let extra = [Bind::Read(points), Bind::Read(field), Bind::Read(carriers), Bind::Read(args)];
     AppendPass::new(ctx, &SHADER, spec, i, &extra, out, Threads::Indirect(args.clone()))
 }

@@ -14,14 +14,16 @@ pub const SHADER: ShaderSource = ShaderSource {
     body: include_str!("../../shaders/spray.wgsl"),
 };
 
-/// The pass over `n` particles; `flags`: one u32 per sorted particle, written here.
+/// The pass over `n` particles; written here per sorted particle: `flags` (one u32)
+/// and `field` (one vec4: the position and the volume the fields sum, 0 for spray).
 pub fn pass(
     ctx: &Context,
     spec: Specialisation,
     i: &SurfaceInputs,
-    flags: &wgpu::Buffer,
+    [flags, field]: [&wgpu::Buffer; 2],
     out: &SurfelBuffers,
     n: u32,
 ) -> AppendPass {
-    AppendPass::new(ctx, &SHADER, spec, i, &[Bind::ReadWrite(flags)], out, Threads::Direct(n))
+    let extra = [Bind::ReadWrite(flags), Bind::ReadWrite(field)];
+    AppendPass::new(ctx, &SHADER, spec, i, &extra, out, Threads::Direct(n))
 }

@@ -68,7 +68,7 @@ pub struct SurfacePasses {
     out: SurfelBuffers,
     droplets: SurfelBuffers,
     sensor: Option<SensorState>,
-    _buffers: [wgpu::Buffer; 6],
+    _buffers: [wgpu::Buffer; 7],
 }
 
 /// The `Surf` uniform of a scene.
@@ -136,6 +136,7 @@ impl SurfacePasses {
         // At most one droplet per particle: never full.
         let droplets = SurfelBuffers::new(ctx, b.n.max(1), 0)?;
         let flags = storage("spray flags", word);
+        let field = storage("surface field particles", 4 * word);
         let list = storage("marching-spheres carriers", word);
         let args = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("marching-spheres dispatch"),
@@ -150,7 +151,7 @@ impl SurfacePasses {
         let density = DensityPass::with_outputs(ctx, spec, b, &rho_s, &p_s);
         let inputs =
             SurfaceInputs { sim: &b.sim, surf: &surf, start: &b.count, pos_s: &b.pos_s, rho_s: &rho_s, p_s: &p_s };
-        let spray = spray::pass(ctx, spec, &inputs, &flags, &droplets, b.n);
+        let spray = spray::pass(ctx, spec, &inputs, [&flags, &field], &droplets, b.n);
         let (carriers, extract) = if p.dim == 3 {
             b.n.checked_mul(sp.template_points).ok_or(GpuError::Limit {
                 what: "marching spheres".into(),
@@ -158,10 +159,10 @@ impl SurfacePasses {
                 limit: "u32 thread index (particles × template points)",
                 max: u64::from(u32::MAX),
             })?;
-            let carriers = CarriersPass::new(ctx, spec, &inputs, [&flags, &list, &args], b.n);
-            (Some(carriers), spheres::pass(ctx, spec, &inputs, [&points, &flags, &list, &args], &out))
+            let carriers = CarriersPass::new(ctx, spec, &inputs, [&flags, &field, &list, &args], b.n);
+            (Some(carriers), spheres::pass(ctx, spec, &inputs, [&points, &field, &list, &args], &out))
         } else {
-            (None, curve::pass(ctx, spec, &inputs, &flags, &out, sp.resolution))
+            (None, curve::pass(ctx, spec, &inputs, &field, &out, sp.resolution))
         };
         let sensor = match opts.sensor {
             None => None,
@@ -193,7 +194,7 @@ impl SurfacePasses {
             out,
             droplets,
             sensor,
-            _buffers: [rho_s, p_s, surf, points, flags, list],
+            _buffers: [rho_s, p_s, surf, points, flags, field, list],
         })
     }
 

@@ -109,7 +109,7 @@ pub fn cpu_surfels(
 ) -> Result<(Vec<Surfel>, usize, usize), SurfaceError> {
     let cloud = Cloud::<f32>::new(p, sp, pos);
     let surfels = if p.dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) }?;
-    let carriers = if p.dim == 3 { carriers::extract(&cloud).len() } else { 0 };
+    let carriers = if p.dim == 3 { carriers::extract(&cloud.carries).len() } else { 0 };
     Ok((surfels, spray::extract(&cloud).len(), carriers))
 }
 

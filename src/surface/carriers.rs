@@ -6,7 +6,6 @@
 //! surfel. The GPU pass is src/gpu/carriers.rs.
 
 use super::SurfaceParams;
-use super::field::Cloud;
 use crate::sim::cpu::density::Neighbours;
 use crate::sim::params::Params;
 use crate::sim::real::{Real, Vec3};
@@ -28,7 +27,8 @@ pub fn flag<R: Real>(
     (0..pos.len()).into_par_iter().map(|i| !spray[i] && (rim[i] || near_rim(i))).collect()
 }
 
-/// The particles that carry a template, in cell order.
-pub fn extract<R: Real>(cloud: &Cloud<R>) -> Vec<usize> {
-    (0..cloud.pos.len()).filter(|&i| cloud.carries[i]).collect()
+/// The particles that carry a template (`Cloud::carries`, the flags of [`flag`]), in
+/// cell order.
+pub fn extract(carries: &[bool]) -> Vec<usize> {
+    (0..carries.len()).filter(|&i| carries[i]).collect()
 }

@@ -119,9 +119,14 @@ impl<R: Real> Cloud<R> {
     /// φ(q), and ∇φ when `GRAD`: the value's sums are the same either way, so is its bits.
     #[inline(always)]
     fn zhu_bridson_sums<const GRAD: bool>(&self, q: Vec3<R>) -> Sample<R> {
-        let ZbSums { k: s, kd: sd, grad_k: gs, m } = self.sums.zhu_bridson::<GRAD>(q, R::one() / self.consts.support2);
+        self.zb_sample(self.sums.zhu_bridson::<GRAD>(q, R::one() / self.consts.support2), GRAD)
+    }
+
+    /// φ and (when `grad`) ∇φ from Zhu–Bridson's sums.
+    fn zb_sample(&self, sums: ZbSums<R>, grad: bool) -> Sample<R> {
+        let ZbSums { k: s, kd: sd, grad_k: gs, m } = sums;
         let value = self.zb_value(s, sd);
-        if !GRAD || s <= R::zero() {
+        if !grad || s <= R::zero() {
             return Sample { value, grad: Vec3::zero() };
         }
         // q̄ − q = sd / s; u = (q − q̄)/|q − q̄|.
@@ -154,20 +159,25 @@ impl<R: Real> Cloud<R> {
     /// points lie within two supports of each other (a template's do; the grid's spans
     /// then fit), else one by one; to rounding, [`Self::value`] at each.
     pub fn values<const G: usize>(&self, kind: FieldKind, qs: &[Vec3<R>; G]) -> [R; G] {
-        let reach = R::c(2.0) * self.consts.kernels.support;
-        let near = |a: fn(&Vec3<R>) -> R| {
-            let (lo, hi) = qs.iter().fold((a(&qs[0]), a(&qs[0])), |(l, h), q| (l.min(a(q)), h.max(a(q))));
-            hi - lo <= reach
-        };
-        if !(near(|q| q.x) && near(|q| q.y) && near(|q| q.z)) {
+        if !self.near(qs) {
             return qs.map(|q| self.value(kind, q));
         }
         match kind {
             FieldKind::Colour => self.sums.colour_values(qs, self.consts.support2, self.consts.kernels.poly6_c),
             FieldKind::ZhuBridson => {
-                self.sums.zhu_bridson_values(qs, R::one() / self.consts.support2).map(|(s, sd)| self.zb_value(s, sd))
+                self.sums.zhu_bridson_values(qs, R::one() / self.consts.support2).map(|z| self.zb_value(z.k, z.kd))
             }
         }
+    }
+
+    /// Whether the points lie within two supports of each other along every axis.
+    fn near(&self, qs: &[Vec3<R>]) -> bool {
+        let reach = R::c(2.0) * self.consts.kernels.support;
+        let spread = |a: fn(&Vec3<R>) -> R| {
+            let (lo, hi) = qs.iter().fold((a(&qs[0]), a(&qs[0])), |(l, h), q| (l.min(a(q)), h.max(a(q))));
+            hi - lo <= reach
+        };
+        spread(|q| q.x) && spread(|q| q.y) && spread(|q| q.z)
     }
 
     /// The chosen field.
@@ -221,17 +231,28 @@ impl<R: Real> Rule<R> {
         value >= self.lo && value <= self.hi
     }
 
+    /// The level Newton steps refine onto (φ = 0, or the colour's iso level); `None` for
+    /// the thesis's descent.
+    pub fn newton_target(&self) -> Option<R> {
+        match (self.kind, self.refine) {
+            (FieldKind::ZhuBridson, _) => Some(R::zero()),
+            (FieldKind::Colour, Refine::Newton) => Some(self.iso),
+            (FieldKind::Colour, Refine::Descent) => None,
+        }
+    }
+
+    /// One Newton step from `q` (sample `s`) onto the level `target`.
+    pub fn newton(target: R, q: Vec3<R>, s: &Sample<R>) -> Vec3<R> {
+        let g2 = s.grad.norm2();
+        if g2 > R::zero() { q - s.grad * ((s.value - target) / g2) } else { q }
+    }
+
     /// `steps` refinement steps from `q` (sample `s`): the point and its sample.
     pub fn refine(&self, cloud: &Cloud<R>, mut q: Vec3<R>, mut s: Sample<R>) -> (Vec3<R>, Sample<R>) {
-        let newton = |target: R, q: Vec3<R>, s: &Sample<R>| {
-            let g2 = s.grad.norm2();
-            if g2 > R::zero() { q - s.grad * ((s.value - target) / g2) } else { q }
-        };
         for _ in 0..self.steps {
-            match (self.kind, self.refine) {
-                (FieldKind::ZhuBridson, _) => q = newton(R::zero(), q, &s),
-                (FieldKind::Colour, Refine::Newton) => q = newton(self.iso, q, &s),
-                (FieldKind::Colour, Refine::Descent) => {
+            match self.newton_target() {
+                Some(target) => q = Self::newton(target, q, &s),
+                None => {
                     let mut step = s.grad * self.alpha;
                     for _ in 0..=HALVINGS {
                         let t = cloud.field(self.kind, q - step);

@@ -160,9 +160,10 @@ impl<R: Real> FieldParticles<R> {
     }
 
     /// Zhu–Bridson's value sums (Σ K, Σ K d) at the G points `qs`, which lie within two
-    /// cells of each other (so that the grid's spans fit): their candidates gathered once, each point's terms summed in
-    /// its own lanes (marching spheres tests a template's points this way).
-    pub fn zhu_bridson_values<const G: usize>(&self, qs: &[Vec3<R>; G], inv2: R) -> [(R, Vec3<R>); G] {
+    /// cells of each other (so that the grid's spans fit): their candidates gathered
+    /// once, each point's terms summed in its own lanes (marching spheres tests a
+    /// template's neighbouring points this way).
+    pub fn zhu_bridson_values<const G: usize>(&self, qs: &[Vec3<R>; G], inv2: R) -> [ZbSums<R>; G] {
         self.isa.run(
             #[inline(always)]
             || {
@@ -183,12 +184,12 @@ impl<R: Real> FieldParticles<R> {
                         b.n = 0;
                     },
                 );
-                acc.map(|a| (total(&a.k), total3(&a.kd)))
+                acc.map(|a| a.total())
             },
         )
     }
 
-    /// The colour field's value at the G points `qs`, as [`Self::zhu_bridson_values`].
+    /// The colour field's values at the G points `qs`, as [`Self::zhu_bridson_values`].
     pub fn colour_values<const G: usize>(&self, qs: &[Vec3<R>; G], support2: R, poly6_c: R) -> [R; G] {
         self.isa.run(
             #[inline(always)]

@@ -302,10 +302,10 @@ fn only_the_particles_near_the_rim_test_their_template_and_no_surfel_is_lost() {
         let sp = SurfaceParams::default();
         let every = SurfaceParams { rim: 4.0, ..sp };
         let (cloud, all) = (Cloud::<f32>::new(&p, &sp, &pts), Cloud::<f32>::new(&p, &every, &pts));
-        let carriers = carriers::extract(&cloud).len();
+        let carriers = carriers::extract(&cloud.carries).len();
         // Spray particles are droplets: they never carry one.
         let fluid = cloud.spray.iter().filter(|&&s| !s).count();
-        assert_eq!(carriers::extract(&all).len(), fluid, "{what}");
+        assert_eq!(carriers::extract(&all.carries).len(), fluid, "{what}");
         let surfels = spheres::extract(&cloud, &sp).unwrap();
         println!("{what}: {carriers} of {} particles carry a template, {} surfels", pts.len(), surfels.len());
         assert!(surfels.len() > 1000, "{what}: {} surfels", surfels.len());

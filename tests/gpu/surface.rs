@@ -50,7 +50,7 @@ fn marching_spheres_match_the_cpu_twin() {
         let cloud = Cloud::<f32>::new(&p, &sp, &pts);
         let cpu = spheres::extract(&cloud, &sp).unwrap();
         // The same particles carry a template, and the interior does not.
-        let carriers = carriers::extract(&cloud).len();
+        let carriers = carriers::extract(&cloud.carries).len();
         println!("{preset:?}: {carriers} of {} particles carry a template", pts.len());
         assert_eq!(passes.carriers(&ctx).unwrap() as usize, carriers);
         assert!(carriers < pts.len() * 3 / 4, "{carriers} of {} carry a template", pts.len());
