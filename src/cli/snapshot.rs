@@ -14,13 +14,25 @@ use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 pub enum ViewKind {
+    #[default]
     Particles,
     Surfels,
     Both,
     /// The screen-space water look (docs/viewer.md, "Water").
     Water,
+}
+
+impl ViewKind {
+    pub fn show(self) -> Show {
+        match self {
+            ViewKind::Particles => Show::Particles,
+            ViewKind::Surfels => Show::Surfels,
+            ViewKind::Both => Show::Both,
+            ViewKind::Water => Show::Water,
+        }
+    }
 }
 
 /// Which surface the surfels show (docs/surface.md, "Which surface").
@@ -109,12 +121,7 @@ pub fn snapshot(a: &SnapshotArgs) -> anyhow::Result<()> {
         source = source.with_particles(n)?;
     }
     let ctx = Arc::new(Context::new()?);
-    let show = match a.view {
-        ViewKind::Particles => Show::Particles,
-        ViewKind::Surfels => Show::Surfels,
-        ViewKind::Both => Show::Both,
-        ViewKind::Water => Show::Water,
-    };
+    let show = a.view.show();
     let colour = match a.colour {
         Colour::None => ColourBy::None,
         Colour::Speed => ColourBy::Speed,

@@ -3,6 +3,7 @@
 
 use super::bounds;
 use super::progress::Progress;
+use super::snapshot::ViewKind;
 use crate::drive::Source;
 use crate::gpu::Context;
 use crate::scene::MAX_PARTICLES;
@@ -30,6 +31,9 @@ pub struct ViewArgs {
     /// Start paused (space runs it): frames/s of drawing alone, for benchmarks.
     #[arg(long)]
     pub paused: bool,
+    /// What the window shows first (the panel and the keys change it).
+    #[arg(long, value_enum, default_value_t = ViewKind::Particles)]
+    pub view: ViewKind,
     /// Where the headless fallback writes its picture (default sphview-headless.png).
     #[arg(long)]
     pub headless_out: Option<PathBuf>,
@@ -59,7 +63,12 @@ pub fn view(a: &ViewArgs) -> anyhow::Result<()> {
         let _ = outln!("{note}");
         Ok((c, note))
     });
-    let opts = WindowOptions { title, exit_after_frames: a.exit_after_frames, screenshot_dir: PathBuf::from(".") };
+    let opts = WindowOptions {
+        title,
+        exit_after_frames: a.exit_after_frames,
+        screenshot_dir: PathBuf::from("."),
+        show: a.view.show(),
+    };
     let stopped = match window::run(opts, make)? {
         WindowEnd::Closed(s) => {
             outln!(

@@ -91,6 +91,8 @@ pub trait Playback {
     fn clock(&self) -> f64;
     /// A solver holding the state shown, for the surface and sensor passes.
     fn holder(&mut self) -> Result<&GpuSolver, ViewError>;
+    /// Which stored state is shown.
+    fn shown_index(&self) -> u64;
 }
 
 /// The longest frame the automatic pacing allows, s: beyond it steps per frame shrink
@@ -348,11 +350,15 @@ impl Controller {
 
     /// What the surface and sensor passes extract from when `wanted`: the live solver,
     /// or a replay's solver holding the state shown (its generation stays 0: the passes
-    /// are built once and read the state it is given).
-    pub fn extraction(&mut self, wanted: bool) -> Result<Option<(&GpuSolver, u64)>, ViewError> {
+    /// are built once and read the state it is given); with the version of the state
+    /// (the live solver's steps, the replay's index).
+    pub fn extraction(&mut self, wanted: bool) -> Result<Option<(&GpuSolver, u64, u64)>, ViewError> {
         match &mut self.feed {
-            Feed::Live(run) => Ok(Some((&run.solver, self.generation))),
-            Feed::Replay(r) if wanted => Ok(Some((r.holder()?, 0))),
+            Feed::Live(run) => Ok(Some((&run.solver, self.generation, run.solver.steps()))),
+            Feed::Replay(r) if wanted => {
+                let index = r.shown_index();
+                Ok(Some((r.holder()?, 0, index)))
+            }
             Feed::Replay(_) => Ok(None),
         }
     }

@@ -81,6 +81,10 @@ impl Playback for Replay {
         Ok(())
     }
 
+    fn shown_index(&self) -> u64 {
+        self.index as u64
+    }
+
     fn holder(&mut self) -> Result<&GpuSolver, ViewError> {
         if self.holder.is_none() {
             let points: Vec<[f64; 3]> = self.shown.pos.iter().map(|q| q.map(f64::from)).collect();

@@ -20,6 +20,9 @@ pub struct SurfaceView {
     passes: Option<SurfacePasses>,
     /// The solver generation, whether a sensor, and the surface the passes were built for.
     built: Option<(u64, bool, Preset)>,
+    /// What the passes' buffers hold: the state's version, whether surfels, the slice.
+    /// A frame of the same state (paused, or a replay between states) extracts nothing.
+    extracted: Option<(u64, bool, Option<SensorParams>)>,
     sensor: Option<SensorParams>,
     lo: [f32; 3],
     hi: [f32; 3],
@@ -37,6 +40,7 @@ impl SurfaceView {
         Self {
             passes: None,
             built: None,
+            extracted: None,
             sensor: None,
             lo: f((c.centre - c.half).to_f64()),
             hi: f((c.centre + c.half).to_f64()),
@@ -45,16 +49,19 @@ impl SurfaceView {
 
     /// Encodes and submits this frame's passes after the steps: surfels only when
     /// `surfels` (marching spheres are the expensive part), of the surface `preset`; the
-    /// slice when `sensor` is given. `live` is the controller's solver and generation.
+    /// slice when `sensor` is given. `live` is the controller's solver, its generation and
+    /// the version of the state it holds (its steps; a replay's state shown): when that,
+    /// the surfels and the slice are as the last frame's, nothing is extracted again.
     pub fn update(
         &mut self,
-        live: Option<(&GpuSolver, u64)>,
+        live: Option<(&GpuSolver, u64, u64)>,
         surfels: bool,
         preset: Preset,
         sensor: Option<SensorParams>,
     ) -> Result<(), ViewError> {
-        let Some((solver, generation)) = live else {
+        let Some((solver, generation, version)) = live else {
             self.passes = None;
+            self.extracted = None;
             return Ok(());
         };
         if !surfels && sensor.is_none() {
@@ -66,6 +73,11 @@ impl SurfaceView {
             self.passes = Some(SurfacePasses::new(solver, &preset.params(), &opts)?);
             self.built = Some(key);
             self.sensor = sensor;
+            self.extracted = None;
+        }
+        let now = (version, surfels, sensor);
+        if self.extracted == Some(now) {
+            return Ok(());
         }
         let Some(passes) = &self.passes else { return Ok(()) };
         let ctx = solver.context();
@@ -79,6 +91,7 @@ impl SurfaceView {
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
         passes.encode(&mut enc, solver, surfels);
         ctx.queue.submit([enc.finish()]);
+        self.extracted = Some(now);
         Ok(())
     }
 

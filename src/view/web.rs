@@ -10,6 +10,7 @@ mod verify;
 use super::ViewError;
 use super::calibrate::{self, Calibration, STORY_BUDGET};
 use super::controller::Controller;
+use super::render::Show;
 use super::window::{self, WindowOptions};
 use crate::gpu::Context;
 use crate::scene::{DEFAULT_SCENE, Scene, init};
@@ -156,7 +157,8 @@ async fn open(scene: Scene, name: String, particles: Option<usize>) -> Result<()
         show(&note);
         Ok((controller, note))
     });
-    let opts = WindowOptions { title, exit_after_frames: None, screenshot_dir: Default::default() };
+    let opts =
+        WindowOptions { title, exit_after_frames: None, screenshot_dir: Default::default(), show: Show::default() };
     window::spawn(opts, make)
 }
 

@@ -113,7 +113,7 @@ fn spray_is_drawn_as_droplets_of_the_particles_size() {
         ui.options.container = false;
         ui.options.surface = preset;
         let mut producer = SurfaceView::new(&p);
-        producer.update(Some((&solver, 0)), show.surfels(), preset, None).unwrap();
+        producer.update(Some((&solver, 0, 0)), show.surfels(), preset, None).unwrap();
         let (surfels, droplets) = (producer.surfels(), producer.droplets());
         let frame = Frame {
             particles: solver.particles(),
@@ -140,4 +140,48 @@ fn spray_is_drawn_as_droplets_of_the_particles_size() {
         println!("{preset:?}: droplets cover {cd} pixels, the particles {cp}; {diff} differ");
         assert!(cd.abs_diff(cp) * 20 <= cp && diff * 20 <= cp, "{preset:?}: {cd} vs {cp} pixels, {diff} differ");
     }
+}
+
+#[test]
+fn a_state_is_extracted_once_and_again_when_it_changes() {
+    // docs/viewer.md: a frame of the state last extracted (paused, a replay between
+    // states) runs no surface pass; a new version of the state does.
+    use sphview::gpu::GpuSolver;
+    use sphview::sim::state::State;
+    use sphview::surface::Preset;
+    use sphview::view::surface::SurfaceView;
+    let Some(ctx) = support::gpu::context() else { return };
+    let (p, pts) = support::surface::shell_ball(0.3, 0.05);
+    let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
+    let mut solver = GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
+    let mut producer = SurfaceView::new(&p);
+    // The surfels' mean x, read back.
+    let mean_x = |producer: &SurfaceView| {
+        let src = producer.surfels().expect("surfels");
+        let n: [u32; 4] = bytemuck::pod_read_unaligned(&ctx.read(src.indirect, 0, 16).unwrap());
+        let words: Vec<f32> = bytemuck::cast_slice(&ctx.read(src.surfels, 0, 32 * u64::from(n[1])).unwrap()).to_vec();
+        assert!(n[1] > 100, "{} surfels", n[1]);
+        words.chunks(8).map(|s| f64::from(s[0])).sum::<f64>() / f64::from(n[1])
+    };
+    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
+    let before = mean_x(&producer);
+    // The ball moved 0.1 m along x in the solver's buffers.
+    let moved: Vec<[f32; 3]> = pts.iter().map(|q| [q[0] + 0.1, q[1], q[2]]).collect();
+    let state = State {
+        dim: 3,
+        time: 0.0,
+        step: 0,
+        pos: moved,
+        vel: vec![[0.0; 3]; pts.len()],
+        density: vec![],
+        pressure: vec![],
+    };
+    solver.hold(&state).unwrap();
+    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
+    let same = mean_x(&producer);
+    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, None).unwrap();
+    let after = mean_x(&producer);
+    println!("mean x of the surfels: {before:.4} m, {same:.4} m at the same version, {after:.4} m at the next");
+    assert_eq!(before, same, "the same version is not extracted again");
+    assert!((after - before - 0.1).abs() < 1e-3, "the next version is: {before} → {after}");
 }

@@ -157,7 +157,7 @@ fn a_replay_extracts_surfels_from_the_state_it_shows() {
             c.handle(Event::Step).expect("the next state");
             c.advance().expect("shown");
         }
-        let (holder, _) = c.extraction(true).expect("a holder").expect("a solver");
+        let (holder, _, _) = c.extraction(true).expect("a holder").expect("a solver");
         let passes = SurfacePasses::new(holder, &sp, &Options::default()).expect("passes");
         passes.run(holder).expect("extracted");
         let gpu = passes.read_surfels(&ctx).expect("surfels").len();

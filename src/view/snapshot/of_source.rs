@@ -36,7 +36,7 @@ pub fn of_source(
                     time: f64,
                     live: Option<&GpuSolver>|
      -> Result<(image::RgbaImage, f64), ViewError> {
-        producer.update(live.map(|s| (s, 0)), ui.options.show.surfels(), ui.options.surface, sensor)?;
+        producer.update(live.map(|s| (s, 0, s.steps())), ui.options.show.surfels(), ui.options.surface, sensor)?;
         // The slice's range fitted to it, as the window's first frame of it (src/view/sensor.rs).
         producer.fit_sensor(ctx, &mut ui.sensor)?;
         let (surfels, droplets) = (producer.surfels(), producer.droplets());

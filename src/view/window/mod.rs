@@ -9,7 +9,7 @@ pub mod scale;
 
 use super::ViewError;
 use super::controller::Controller;
-use super::render::Renderer;
+use super::render::{Renderer, Show};
 use super::surface::SurfaceView;
 use super::ui::UiState;
 use crate::gpu::Context;
@@ -34,6 +34,8 @@ pub struct WindowOptions {
     pub exit_after_frames: Option<u64>,
     /// Where the screenshot key writes.
     pub screenshot_dir: PathBuf,
+    /// What the first frame shows (the panel and the keys v and l change it after).
+    pub show: Show,
 }
 
 /// Frames drawn and simulation done between the first frame and the close.
@@ -275,7 +277,8 @@ impl App {
             Some(max_side),
         );
         let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, view_format, egui_wgpu::RendererOptions::default());
-        let ui = UiState::new(controller.params());
+        let mut ui = UiState::new(controller.params());
+        ui.options.show = self.opts.show;
         let adapter = match scaled {
             Some(_) => format!("{}, the scene at half resolution", ctx.describe()),
             None => ctx.describe(),
