@@ -159,15 +159,20 @@ impl<R: Real> FieldParticles<R> {
         )
     }
 
-    /// Zhu–Bridson's value sums (Σ K, Σ K d) at the G points `qs`, which lie within two
-    /// cells of each other (so that the grid's spans fit): their candidates gathered
-    /// once, each point's terms summed in its own lanes (marching spheres tests a
-    /// template's neighbouring points this way).
-    pub fn zhu_bridson_values<const G: usize>(&self, qs: &[Vec3<R>; G], inv2: R) -> [ZbSums<R>; G] {
+    /// The sums `acc` at the G points `qs`, which lie within two cells of each other (so
+    /// that the grid's spans fit): their candidates gathered once, each point's terms
+    /// added to its own lanes by `add(acc, block, used, q)` in the build of the CPU's
+    /// instruction set (marching spheres tests a template's neighbouring points this way).
+    #[inline(always)]
+    fn many<A, const G: usize>(
+        &self,
+        qs: &[Vec3<R>; G],
+        mut acc: [A; G],
+        add: impl Fn(&mut A, &Block<R>, usize, Vec3<R>),
+    ) -> [A; G] {
         self.isa.run(
             #[inline(always)]
             || {
-                let mut acc: [ZbLanes<R>; G] = std::array::from_fn(|_| ZbLanes::default());
                 let (lo, hi) = bounds(qs);
                 let mut b = Self::block();
                 self.gather_near(
@@ -179,41 +184,38 @@ impl<R: Real> FieldParticles<R> {
                         let used = b.n.div_ceil(LANES) * LANES;
                         b.x[b.n..used].fill(R::c(FAR));
                         for (a, &q) in acc.iter_mut().zip(qs) {
-                            a.add_terms::<false>(b, used, q, inv2);
+                            add(a, b, used, q);
                         }
                         b.n = 0;
                     },
                 );
-                acc.map(|a| a.total())
+                acc
             },
         )
     }
 
-    /// The colour field's values at the G points `qs`, as [`Self::zhu_bridson_values`].
-    pub fn colour_values<const G: usize>(&self, qs: &[Vec3<R>; G], support2: R, poly6_c: R) -> [R; G] {
-        self.isa.run(
+    /// Zhu–Bridson's value sums (Σ K, Σ K d) at the G points `qs` (see [`Self::many`]).
+    pub fn zhu_bridson_values<const G: usize>(&self, qs: &[Vec3<R>; G], inv2: R) -> [ZbSums<R>; G] {
+        let acc = std::array::from_fn(|_| ZbLanes::default());
+        self.many(
+            qs,
+            acc,
             #[inline(always)]
-            || {
-                let mut acc: [ColourLanes<R>; G] = std::array::from_fn(|_| ColourLanes::default());
-                let (lo, hi) = bounds(qs);
-                let mut b = Self::block();
-                self.gather_near(
-                    lo,
-                    hi,
-                    &mut b,
-                    #[inline(always)]
-                    |b| {
-                        let used = b.n.div_ceil(LANES) * LANES;
-                        b.x[b.n..used].fill(R::c(FAR));
-                        for (a, &q) in acc.iter_mut().zip(qs) {
-                            a.add_terms::<false>(b, used, q, support2, poly6_c);
-                        }
-                        b.n = 0;
-                    },
-                );
-                acc.map(|a| total(&a.value))
-            },
+            |a, b, used, q| a.add_terms::<false>(b, used, q, inv2),
         )
+        .map(|a| a.total())
+    }
+
+    /// The colour field's values at the G points `qs` (see [`Self::many`]).
+    pub fn colour_values<const G: usize>(&self, qs: &[Vec3<R>; G], support2: R, poly6_c: R) -> [R; G] {
+        let acc = std::array::from_fn(|_| ColourLanes::default());
+        self.many(
+            qs,
+            acc,
+            #[inline(always)]
+            |a, b, used, q| a.add_terms::<false>(b, used, q, support2, poly6_c),
+        )
+        .map(|a| total(&a.value))
     }
 
     /// The colour field's sums at `q` with poly6 `c (s² − r²)³`; the gradient's only when `GRAD`.
