@@ -1,7 +1,8 @@
 //! The surface and sensor producers joined to the view: the GPU surface passes
 //! (src/gpu/surface.rs) run after each frame's steps when surfels or the sensor are
 //! shown, and the renderer draws their buffers in place (indirect draw, no readback).
-//! Live simulations only: a replay has no solver to extract from.
+//! A new state is extracted at most as often as its cost allows: the passes take at
+//! most a [`SHARE`] of the wall time, so that the steps keep theirs (docs/viewer.md).
 
 use super::ViewError;
 use super::render::sensor::{SensorSource, SensorStyle};
@@ -12,9 +13,13 @@ use crate::gpu::surface::{Options, SurfacePasses};
 use crate::sim::params::Params;
 use crate::surface::Preset;
 use crate::surface::sensor::{Quantity, SensorParams};
+use web_time::Instant;
 
 /// Sensor corners per side − 1.
 pub const SENSOR_K: u32 = 100;
+
+/// The largest share of the wall time the extraction of new states takes, by default.
+pub const SHARE: f64 = 0.25;
 
 pub struct SurfaceView {
     passes: Option<SurfacePasses>,
@@ -23,6 +28,11 @@ pub struct SurfaceView {
     /// What the passes' buffers hold: the state's version, whether surfels, the slice.
     /// A frame of the same state (paused, or a replay between states) extracts nothing.
     extracted: Option<(u64, bool, Option<SensorParams>)>,
+    /// When the last extraction ended and what it cost, s (measured where the GPU can
+    /// be waited for; in a browser every new state is extracted).
+    last: Option<(Instant, f64)>,
+    /// The largest share of the wall time extraction takes (1: every new state).
+    share: f64,
     sensor: Option<SensorParams>,
     lo: [f32; 3],
     hi: [f32; 3],
@@ -41,10 +51,18 @@ impl SurfaceView {
             passes: None,
             built: None,
             extracted: None,
+            last: None,
+            share: SHARE,
             sensor: None,
             lo: f((c.centre - c.half).to_f64()),
             hi: f((c.centre + c.half).to_f64()),
         }
+    }
+
+    /// The largest share of the wall time the extraction of new states may take, in
+    /// (0, 1]: 1 extracts every new state whatever it costs.
+    pub fn set_share(&mut self, share: f64) {
+        self.share = share.clamp(1e-9, 1.0);
     }
 
     /// Encodes and submits this frame's passes after the steps: surfels only when
@@ -76,7 +94,7 @@ impl SurfaceView {
             self.extracted = None;
         }
         let now = (version, surfels, sensor);
-        if self.extracted == Some(now) {
+        if self.extracted == Some(now) || self.too_soon(now) {
             return Ok(());
         }
         let Some(passes) = &self.passes else { return Ok(()) };
@@ -90,9 +108,28 @@ impl SurfaceView {
         let mut enc =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
         passes.encode(&mut enc, solver, surfels);
+        // The frame's steps first, so that the wait after the passes times them alone.
+        let measured = crate::gpu::context::CAN_BLOCK;
+        if measured {
+            ctx.wait()?;
+        }
+        let t0 = Instant::now();
         ctx.queue.submit([enc.finish()]);
+        if measured {
+            ctx.wait()?;
+            self.last = Some((Instant::now(), t0.elapsed().as_secs_f64()));
+        }
         self.extracted = Some(now);
         Ok(())
+    }
+
+    /// Whether `now` differs from the state extracted only by its version and comes
+    /// before the last extraction's cost allows another: after an extraction of cost
+    /// c the next waits (1/share − 1) c.
+    fn too_soon(&self, now: (u64, bool, Option<SensorParams>)) -> bool {
+        let same_view = self.extracted.is_some_and(|(_, s, sp)| (s, sp) == (now.1, now.2));
+        let Some((at, cost)) = self.last else { return false };
+        same_view && at.elapsed().as_secs_f64() < (1.0 / self.share - 1.0) * cost
     }
 
     pub fn surfels(&self) -> Option<SurfelSource<'_>> {

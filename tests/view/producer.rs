@@ -155,6 +155,8 @@ fn a_state_is_extracted_once_and_again_when_it_changes() {
     let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
     let mut solver = GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
     let mut producer = SurfaceView::new(&p);
+    // Every new state, whatever it costs (the rate is the next test's).
+    producer.set_share(1.0);
     // The surfels' mean x, read back.
     let mean_x = |producer: &SurfaceView| {
         let src = producer.surfels().expect("surfels");
@@ -184,4 +186,49 @@ fn a_state_is_extracted_once_and_again_when_it_changes() {
     println!("mean x of the surfels: {before:.4} m, {same:.4} m at the same version, {after:.4} m at the next");
     assert_eq!(before, same, "the same version is not extracted again");
     assert!((after - before - 0.1).abs() < 1e-3, "the next version is: {before} → {after}");
+}
+
+#[test]
+fn a_new_state_waits_while_extraction_would_take_more_than_its_share() {
+    // docs/viewer.md: after an extraction of cost c the next new state is extracted
+    // only (1/share − 1) c later; a change of view extracts at once.
+    use sphview::gpu::GpuSolver;
+    use sphview::sim::state::State;
+    use sphview::surface::Preset;
+    use sphview::surface::sensor::SensorParams;
+    use sphview::view::surface::{SENSOR_K, SurfaceView};
+    let Some(ctx) = support::gpu::context() else { return };
+    let (p, pts) = support::surface::shell_ball(0.3, 0.05);
+    let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
+    let mut solver = GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
+    let mut producer = SurfaceView::new(&p);
+    // A share so small that no new state is due within the test.
+    producer.set_share(1e-6);
+    let surfels = |producer: &SurfaceView| {
+        let src = producer.surfels().expect("surfels");
+        let words: Vec<f32> = bytemuck::cast_slice(&ctx.read(src.surfels, 0, 32).unwrap()).to_vec();
+        words[0]
+    };
+    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
+    let first = surfels(&producer);
+    let moved: Vec<[f32; 3]> = pts.iter().map(|q| [q[0] + 0.1, q[1], q[2]]).collect();
+    let state = State {
+        dim: 3,
+        time: 0.0,
+        step: 0,
+        pos: moved,
+        vel: vec![[0.0; 3]; pts.len()],
+        density: vec![],
+        pressure: vec![],
+    };
+    solver.hold(&state).unwrap();
+    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, None).unwrap();
+    let held = surfels(&producer);
+    // Showing the sensor is a change of view: extracted at once, the new state with it.
+    let sensor = SensorParams { k: SENSOR_K, offset: Some(0.5), ..Default::default() };
+    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, Some(sensor)).unwrap();
+    let shown = surfels(&producer);
+    println!("first surfel's x: {first:.4}, {held:.4} for a new state too soon, {shown:.4} with the sensor shown");
+    assert_eq!(first, held, "a new state within the wait is not extracted");
+    assert!((shown - first - 0.1).abs() < 1e-3, "a change of view is: {first} → {shown}");
 }
