@@ -267,6 +267,9 @@ impl App {
         let renderer = Renderer::new(&ctx.device, view_format, controller.params());
         let scaled = scale::reduces(&ctx.info).then(|| scale::Scaled::new(&ctx.device, view_format));
         let egui_ctx = egui::Context::default();
+        if scaled.is_some() {
+            scale::plain_panel(&egui_ctx);
+        }
         let max_side = ctx.device.limits().max_texture_dimension_2d as usize;
         let egui = egui_winit::State::new(
             egui_ctx,

@@ -1,8 +1,8 @@
 //! On a software adapter (lavapipe, a browser's SwiftShader) the scene is drawn at a
 //! reduced internal resolution, half the window's on each side but not below 640 × 360,
 //! and scaled up to the window with linear filtering; the panel is drawn over it at
-//! full size (docs/viewer.md, "Watchable on every machine"). `SPHVIEW_FULL_RESOLUTION`
-//! turns it off.
+//! full size, without its shadows (docs/viewer.md, "Watchable on every machine").
+//! `SPHVIEW_FULL_RESOLUTION` turns both off.
 
 use crate::view::render::picture_texture;
 
@@ -22,6 +22,16 @@ pub fn internal_size(size: [u32; 2], software: bool) -> [u32; 2] {
 /// Whether the window draws at a reduced resolution on this adapter.
 pub fn reduces(info: &wgpu::AdapterInfo) -> bool {
     info.device_type == wgpu::DeviceType::Cpu && std::env::var_os("SPHVIEW_FULL_RESOLUTION").is_none()
+}
+
+/// The panel without window and popup shadows: their soft edges, blended over the whole
+/// of each window's margin, cost a software adapter about a fifth of a frame at 1 k
+/// particles (docs/benchmarks.md).
+pub fn plain_panel(ctx: &egui::Context) {
+    ctx.all_styles_mut(|s| {
+        s.visuals.window_shadow = egui::epaint::Shadow::NONE;
+        s.visuals.popup_shadow = egui::epaint::Shadow::NONE;
+    });
 }
 
 /// The internal colour target and the blit that scales it up.
