@@ -142,47 +142,71 @@ fn spray_is_drawn_as_droplets_of_the_particles_size() {
     }
 }
 
+/// A ball of particles on a GPU solver and a producer extracting from it: the two
+/// extraction tests move the ball in the solver's buffers and read the surfels back.
+struct Moving {
+    ctx: std::sync::Arc<sphview::gpu::Context>,
+    pts: Vec<[f32; 3]>,
+    solver: sphview::gpu::GpuSolver,
+    producer: sphview::view::surface::SurfaceView,
+}
+
+impl Moving {
+    /// With the producer's largest `share` of the wall time.
+    fn new(share: f64) -> Option<Self> {
+        let ctx = support::gpu::context()?;
+        let (p, pts) = support::surface::shell_ball(0.3, 0.05);
+        let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
+        let solver = sphview::gpu::GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
+        let mut producer = sphview::view::surface::SurfaceView::new(&p);
+        producer.set_share(share);
+        Some(Self { ctx, pts, solver, producer })
+    }
+
+    /// The solver's buffers hold the ball moved `dx` along x (its version is the caller's).
+    fn move_by(&mut self, dx: f32) {
+        let state = sphview::sim::state::State {
+            dim: 3,
+            time: 0.0,
+            step: 0,
+            pos: self.pts.iter().map(|q| [q[0] + dx, q[1], q[2]]).collect(),
+            vel: vec![[0.0; 3]; self.pts.len()],
+            density: vec![],
+            pressure: vec![],
+        };
+        self.solver.hold(&state).unwrap();
+    }
+
+    /// One frame's update of the state `version`, the slice `sensor` shown or not.
+    fn update(&mut self, version: u64, sensor: Option<sphview::surface::sensor::SensorParams>) {
+        let preset = sphview::surface::Preset::Fluid;
+        self.producer.update(Some((&self.solver, 0, version)), true, preset, sensor).unwrap();
+    }
+
+    /// The surfels' mean x, read back.
+    fn mean_x(&self) -> f64 {
+        let src = self.producer.surfels().expect("surfels");
+        let n: [u32; 4] = bytemuck::pod_read_unaligned(&self.ctx.read(src.indirect, 0, 16).unwrap());
+        let words: Vec<f32> =
+            bytemuck::cast_slice(&self.ctx.read(src.surfels, 0, 32 * u64::from(n[1])).unwrap()).to_vec();
+        assert!(n[1] > 100, "{} surfels", n[1]);
+        words.chunks(8).map(|s| f64::from(s[0])).sum::<f64>() / f64::from(n[1])
+    }
+}
+
 #[test]
 fn a_state_is_extracted_once_and_again_when_it_changes() {
     // docs/viewer.md: a frame of the state last extracted (paused, a replay between
-    // states) runs no surface pass; a new version of the state does.
-    use sphview::gpu::GpuSolver;
-    use sphview::sim::state::State;
-    use sphview::surface::Preset;
-    use sphview::view::surface::SurfaceView;
-    let Some(ctx) = support::gpu::context() else { return };
-    let (p, pts) = support::surface::shell_ball(0.3, 0.05);
-    let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
-    let mut solver = GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
-    let mut producer = SurfaceView::new(&p);
-    // Every new state, whatever it costs (the rate is the next test's).
-    producer.set_share(1.0);
-    // The surfels' mean x, read back.
-    let mean_x = |producer: &SurfaceView| {
-        let src = producer.surfels().expect("surfels");
-        let n: [u32; 4] = bytemuck::pod_read_unaligned(&ctx.read(src.indirect, 0, 16).unwrap());
-        let words: Vec<f32> = bytemuck::cast_slice(&ctx.read(src.surfels, 0, 32 * u64::from(n[1])).unwrap()).to_vec();
-        assert!(n[1] > 100, "{} surfels", n[1]);
-        words.chunks(8).map(|s| f64::from(s[0])).sum::<f64>() / f64::from(n[1])
-    };
-    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
-    let before = mean_x(&producer);
-    // The ball moved 0.1 m along x in the solver's buffers.
-    let moved: Vec<[f32; 3]> = pts.iter().map(|q| [q[0] + 0.1, q[1], q[2]]).collect();
-    let state = State {
-        dim: 3,
-        time: 0.0,
-        step: 0,
-        pos: moved,
-        vel: vec![[0.0; 3]; pts.len()],
-        density: vec![],
-        pressure: vec![],
-    };
-    solver.hold(&state).unwrap();
-    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
-    let same = mean_x(&producer);
-    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, None).unwrap();
-    let after = mean_x(&producer);
+    // states) runs no surface pass; a new version of the state does (every new state,
+    // whatever it costs: the rate is the next test's).
+    let Some(mut m) = Moving::new(1.0) else { return };
+    m.update(0, None);
+    let before = m.mean_x();
+    m.move_by(0.1);
+    m.update(0, None);
+    let same = m.mean_x();
+    m.update(1, None);
+    let after = m.mean_x();
     println!("mean x of the surfels: {before:.4} m, {same:.4} m at the same version, {after:.4} m at the next");
     assert_eq!(before, same, "the same version is not extracted again");
     assert!((after - before - 0.1).abs() < 1e-3, "the next version is: {before} → {after}");
@@ -191,44 +215,22 @@ fn a_state_is_extracted_once_and_again_when_it_changes() {
 #[test]
 fn a_new_state_waits_while_extraction_would_take_more_than_its_share() {
     // docs/viewer.md: after an extraction of cost c the next new state is extracted
-    // only (1/share − 1) c later; a change of view extracts at once.
-    use sphview::gpu::GpuSolver;
-    use sphview::sim::state::State;
-    use sphview::surface::Preset;
+    // only (1/share − 1) c later; a change of view extracts at once. A share so small
+    // that no new state is due within the test.
     use sphview::surface::sensor::SensorParams;
-    use sphview::view::surface::{SENSOR_K, SurfaceView};
-    let Some(ctx) = support::gpu::context() else { return };
-    let (p, pts) = support::surface::shell_ball(0.3, 0.05);
-    let points: Vec<[f64; 3]> = pts.iter().map(|q| q.map(f64::from)).collect();
-    let mut solver = GpuSolver::new(ctx.clone(), p.clone(), &points).unwrap();
-    let mut producer = SurfaceView::new(&p);
-    // A share so small that no new state is due within the test.
-    producer.set_share(1e-6);
-    let surfels = |producer: &SurfaceView| {
-        let src = producer.surfels().expect("surfels");
-        let words: Vec<f32> = bytemuck::cast_slice(&ctx.read(src.surfels, 0, 32).unwrap()).to_vec();
-        words[0]
-    };
-    producer.update(Some((&solver, 0, 0)), true, Preset::Fluid, None).unwrap();
-    let first = surfels(&producer);
-    let moved: Vec<[f32; 3]> = pts.iter().map(|q| [q[0] + 0.1, q[1], q[2]]).collect();
-    let state = State {
-        dim: 3,
-        time: 0.0,
-        step: 0,
-        pos: moved,
-        vel: vec![[0.0; 3]; pts.len()],
-        density: vec![],
-        pressure: vec![],
-    };
-    solver.hold(&state).unwrap();
-    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, None).unwrap();
-    let held = surfels(&producer);
+    use sphview::view::surface::SENSOR_K;
+    let Some(mut m) = Moving::new(1e-6) else { return };
+    m.update(0, None);
+    let first = m.mean_x();
+    m.move_by(0.1);
+    m.update(1, None);
+    let held = m.mean_x();
     // Showing the sensor is a change of view: extracted at once, the new state with it.
-    let sensor = SensorParams { k: SENSOR_K, offset: Some(0.5), ..Default::default() };
-    producer.update(Some((&solver, 0, 1)), true, Preset::Fluid, Some(sensor)).unwrap();
-    let shown = surfels(&producer);
-    println!("first surfel's x: {first:.4}, {held:.4} for a new state too soon, {shown:.4} with the sensor shown");
+    m.update(1, Some(SensorParams { k: SENSOR_K, offset: Some(0.5), ..Default::default() }));
+    let shown = m.mean_x();
+    println!(
+        "mean x of the surfels: {first:.4} m, {held:.4} m for a new state too soon, {shown:.4} m with the sensor shown"
+    );
     assert_eq!(first, held, "a new state within the wait is not extracted");
     assert!((shown - first - 0.1).abs() < 1e-3, "a change of view is: {first} → {shown}");
 }
