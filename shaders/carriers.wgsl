@@ -7,13 +7,12 @@
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
 @group(0) @binding(2) var<storage, read> start: array<u32>;
-@group(0) @binding(3) var<storage, read> pos_s: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read> rho_s: array<f32>;
-@group(0) @binding(5) var<storage, read> spray_s: array<u32>;
-@group(0) @binding(6) var<storage, read> field_s: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read_write> carriers: array<u32>;
+@group(0) @binding(3) var<storage, read> spray_s: array<u32>;
+// The sorted positions (and the fields' volumes, not read here).
+@group(0) @binding(4) var<storage, read> field_s: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> carriers: array<u32>;
 // [0..3]: the spheres' workgroups; [3]: the carriers listed.
-@group(0) @binding(8) var<storage, read_write> dispatch: array<atomic<u32>>;
+@group(0) @binding(6) var<storage, read_write> dispatch: array<atomic<u32>>;
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -23,13 +22,13 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         return;
     }
     var carries = spray_s[i] == RIM;
-    let p = pos_s[i].xyz;
+    let p = field_s[i].xyz;
     let rows = rows_of(sim, p, cell_coords(sim, p));
     for (var z = rows.lo.z; z <= rows.hi.z && !carries; z++) {
         for (var y = rows.lo.y; y <= rows.hi.y && !carries; y++) {
             let run = row_range(sim, rows, y, z);
             for (var j = run.x; j < run.y && !carries; j++) {
-                let d = p - pos_s[j].xyz;
+                let d = p - field_s[j].xyz;
                 carries = spray_s[j] == RIM && d.x * d.x + d.y * d.y + d.z * d.z < surf.reach2;
             }
         }

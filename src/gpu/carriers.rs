@@ -35,8 +35,6 @@ impl CarriersPass {
             Uniform(i.sim),
             Uniform(i.surf),
             Read(i.start),
-            Read(i.pos_s),
-            Read(i.rho_s),
             Read(flags),
             Read(field),
             ReadWrite(carriers),
