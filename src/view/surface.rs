@@ -21,6 +21,10 @@ pub const SENSOR_K: u32 = 100;
 /// The largest share of the wall time the extraction of new states takes, by default.
 pub const SHARE: f64 = 0.25;
 
+/// How often the extraction's cost is timed again, s: timing waits for the GPU, which a
+/// fast adapter extracting every frame should not do every frame.
+const RETIME: f64 = 1.0;
+
 pub struct SurfaceView {
     passes: Option<SurfacePasses>,
     /// The solver generation, whether a sensor, and the surface the passes were built for.
@@ -28,9 +32,11 @@ pub struct SurfaceView {
     /// What the passes' buffers hold: the state's version, whether surfels, the slice.
     /// A frame of the same state (paused, or a replay between states) extracts nothing.
     extracted: Option<(u64, bool, Option<SensorParams>)>,
-    /// When the last extraction ended and what it cost, s (measured where the GPU can
-    /// be waited for; in a browser every new state is extracted).
-    last: Option<(Instant, f64)>,
+    /// When the last extraction was submitted (or ended, when it was timed).
+    last: Option<Instant>,
+    /// When the extraction was last timed and what it cost, s (timed where the GPU can be
+    /// waited for; in a browser every new state is extracted).
+    cost: Option<(Instant, f64)>,
     /// The largest share of the wall time extraction takes (1: every new state).
     share: f64,
     sensor: Option<SensorParams>,
@@ -52,6 +58,7 @@ impl SurfaceView {
             built: None,
             extracted: None,
             last: None,
+            cost: None,
             share: SHARE,
             sensor: None,
             lo: f((c.centre - c.half).to_f64()),
@@ -108,28 +115,30 @@ impl SurfaceView {
         let mut enc =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame surface") });
         passes.encode(&mut enc, solver, surfels);
-        // The frame's steps first, so that the wait after the passes times them alone.
-        let measured = crate::gpu::context::CAN_BLOCK;
-        if measured {
+        // Timed: the frame's steps first, so that the wait after the passes times them alone.
+        let timed =
+            crate::gpu::context::CAN_BLOCK && self.cost.is_none_or(|(at, _)| at.elapsed().as_secs_f64() >= RETIME);
+        if timed {
             ctx.wait()?;
         }
         let t0 = Instant::now();
         ctx.queue.submit([enc.finish()]);
-        if measured {
+        if timed {
             ctx.wait()?;
-            self.last = Some((Instant::now(), t0.elapsed().as_secs_f64()));
+            self.cost = Some((Instant::now(), t0.elapsed().as_secs_f64()));
         }
+        self.last = Some(Instant::now());
         self.extracted = Some(now);
         Ok(())
     }
 
     /// Whether `now` differs from the state extracted only by its version and comes
-    /// before the last extraction's cost allows another: after an extraction of cost
-    /// c the next waits (1/share − 1) c.
+    /// before the extraction's cost allows another: after an extraction of cost c the
+    /// next waits (1/share − 1) c.
     fn too_soon(&self, now: (u64, bool, Option<SensorParams>)) -> bool {
         let same_view = self.extracted.is_some_and(|(_, s, sp)| (s, sp) == (now.1, now.2));
-        let Some((at, cost)) = self.last else { return false };
-        same_view && at.elapsed().as_secs_f64() < (1.0 / self.share - 1.0) * cost
+        let (Some(last), Some((_, cost))) = (self.last, self.cost) else { return false };
+        same_view && last.elapsed().as_secs_f64() < (1.0 / self.share - 1.0) * cost
     }
 
     pub fn surfels(&self) -> Option<SurfelSource<'_>> {
