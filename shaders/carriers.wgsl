@@ -1,8 +1,11 @@
 // Stage `carriers` (src/surface/carriers.rs): one thread per sorted particle. A
-// particle that is not spray carries a template when it is on the rim or within the
-// template radius of a rim particle (the spray stage's flags); the carriers are listed
-// for marching spheres, and `finish` writes its indirect dispatch: one thread per
-// (carrier, template point).
+// particle that is not spray carries a template when it has fewer than `surf.rim`
+// neighbours. It is listed with its lean: its offset from the centre of its neighbours
+// and of the mirror images of itself and its neighbours across the faces of the
+// container's box within its support (a wall is not where the fluid leans out),
+// weighted by (1 − r²/s²)³, where that is longer than `surf.lean2`'s root (else zero:
+// its whole template is tested). `finish` writes the indirect dispatch of marching
+// spheres: one thread per (carrier, template point).
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -10,9 +13,52 @@
 @group(0) @binding(3) var<storage, read> spray_s: array<u32>;
 // The sorted positions (and the fields' volumes, not read here).
 @group(0) @binding(4) var<storage, read> field_s: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> carriers: array<u32>;
+// Per carrier: its lean (xyz) and its sorted index (w, as bits).
+@group(0) @binding(5) var<storage, read_write> carriers: array<vec4<f32>>;
 // [0..3]: the spheres' workgroups; [3]: the carriers listed.
 @group(0) @binding(6) var<storage, read_write> dispatch: array<atomic<u32>>;
+
+// What lies within the support counted (read after the direct neighbours alone), Σ w
+// and Σ w d, in the CPU twin's order.
+struct Lean {
+    count: u32,
+    w: f32,
+    wd: vec3<f32>,
+}
+
+fn add(l: ptr<function, Lean>, d: vec3<f32>) {
+    let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
+    if r2 < sim.support2 {
+        let u = 1.0 - r2 / sim.support2;
+        (*l).count++;
+        (*l).w += u * u * u;
+        (*l).wd += d * (u * u * u);
+    }
+}
+
+// Mirrors x across the face of axis a at coordinate `at`.
+fn mirror(x: vec3<f32>, a: u32, at: f32) -> vec3<f32> {
+    var m = x;
+    m[a] = at + at - x[a];
+    return m;
+}
+
+// Adds the particles of i's rows other than i, mirrored across face (a, at) when
+// `mirrored`, else as they are.
+fn add_rows(l: ptr<function, Lean>, i: u32, p: vec3<f32>, mirrored: bool, a: u32, at: f32) {
+    let rows = rows_of(sim, p, cell_coords(sim, p));
+    for (var z = rows.lo.z; z <= rows.hi.z; z++) {
+        for (var y = rows.lo.y; y <= rows.hi.y; y++) {
+            let run = row_range(sim, rows, y, z);
+            for (var j = run.x; j < run.y; j++) {
+                if j != i {
+                    let xj = field_s[j].xyz;
+                    add(l, p - select(xj, mirror(xj, a, at), mirrored));
+                }
+            }
+        }
+    }
+}
 
 @compute @workgroup_size(WG)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -21,21 +67,29 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if i >= sim.n || spray_s[i] == SPRAY {
         return;
     }
-    var carries = spray_s[i] == RIM;
     let p = field_s[i].xyz;
-    let rows = rows_of(sim, p, cell_coords(sim, p));
-    for (var z = rows.lo.z; z <= rows.hi.z && !carries; z++) {
-        for (var y = rows.lo.y; y <= rows.hi.y && !carries; y++) {
-            let run = row_range(sim, rows, y, z);
-            for (var j = run.x; j < run.y && !carries; j++) {
-                let d = p - field_s[j].xyz;
-                carries = spray_s[j] == RIM && d.x * d.x + d.y * d.y + d.z * d.z < surf.reach2;
+    var lean = Lean(0u, 0.0, vec3<f32>(0.0));
+    add_rows(&lean, i, p, false, 0u, 0.0);
+    if lean.count >= surf.rim {
+        return;
+    }
+    for (var a = 0u; a < DIM; a++) {
+        for (var side = 0u; side < 2u; side++) {
+            let at = select(surf.lo[a], surf.hi[a], side == 1u);
+            if select(p[a] - at, at - p[a], side == 1u) < sim.support {
+                add(&lean, p - mirror(p, a, at));
+                add_rows(&lean, i, p, true, a, at);
             }
         }
     }
-    if carries {
-        carriers[atomicAdd(&dispatch[3], 1u)] = i;
+    var off = vec3<f32>(0.0);
+    if lean.w > 0.0 {
+        off = lean.wd / lean.w;
     }
+    if dot(off, off) <= surf.lean2 {
+        off = vec3<f32>(0.0);
+    }
+    carriers[atomicAdd(&dispatch[3], 1u)] = vec4<f32>(off, bitcast<f32>(i));
 }
 
 // The workgroups of marching spheres over the carriers' template points, split over y

@@ -4,10 +4,9 @@
 // `start` and `field_s`, which the spray stage writes per sorted particle: its position
 // and its volume m/ρ at the current positions, 0 for a spray particle, which every
 // field leaves out (src/surface/spray.rs): one load per candidate. The spray stage's
-// flags (`spray_s`) are SPRAY for a spray particle and RIM for one on the fluid's rim.
+// flags (`spray_s`) are SPRAY for a spray particle, else 0.
 
 const SPRAY = 1u;
-const RIM = 2u;
 
 struct Surf {
     // x, y: the window [min, max]; z: descent α; w: the iso level.
@@ -29,9 +28,13 @@ struct Surf {
     // Spray: the fewest neighbours a particle needs to carry the surface; a droplet's radius.
     spray: u32,
     droplet_radius: f32,
-    // The rim: fewer neighbours than this; the template radius, squared.
+    // The rim: fewer neighbours than this (images included); the cap's cosine; the
+    // least lean, squared; the container box's lower and upper faces (xyz).
     rim: u32,
-    reach2: f32,
+    cap: f32,
+    lean2: f32,
+    lo: vec4<f32>,
+    hi: vec4<f32>,
 }
 
 struct FieldSample {

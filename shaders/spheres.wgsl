@@ -1,6 +1,6 @@
 // Stage `spheres` (src/surface/spheres.rs): one thread per (carrier, template point),
-// dispatched indirectly by the carriers stage; a point inside the container whose field
-// value is in the window is refined and appended as a surfel.
+// dispatched indirectly by the carriers stage; a point within its carrier's cap, inside
+// the container, whose field value is in the window is refined and appended as a surfel.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
 @group(0) @binding(1) var<uniform> surf: Surf;
@@ -9,7 +9,8 @@
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> field_s: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read> carriers: array<u32>;
+// Per carrier: its lean (xyz) and its sorted index (w, as bits).
+@group(0) @binding(7) var<storage, read> carriers: array<vec4<f32>>;
 // [3]: the carriers listed (the carriers stage).
 @group(0) @binding(8) var<storage, read> dispatch: array<u32>;
 @group(0) @binding(9) var<storage, read_write> surfels: array<Surfel>;
@@ -23,7 +24,13 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if t >= dispatch[3] * surf.k {
         return;
     }
-    let q = pos_s[carriers[t / surf.k]].xyz + points[t % surf.k].xyz;
+    let c = carriers[t / surf.k];
+    let e = points[t % surf.k].xyz;
+    let n2 = dot(c.xyz, c.xyz);
+    if n2 > 0.0 && dot(e, c.xyz) < surf.cap * sqrt(n2 * dot(e, e)) {
+        return;
+    }
+    let q = pos_s[bitcast<u32>(c.w)].xyz + e;
     if sdf(sim, q) > 0.0 {
         return;
     }

@@ -85,10 +85,17 @@ pub struct SurfaceArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.1, value_parser = bounds::half_open(0.0, 1.0))]
     pub spray: f64,
     /// The rim: a particle with fewer neighbours than this fraction of a resting
-    /// particle's is on it, and only particles within the template radius of the rim
-    /// test their template points (in [0, 4]; 2: every particle, the thesis's rule).
+    /// particle's is on it, and only the rim's particles test their template points (in
+    /// [0, 4]; 2: every particle, the thesis's rule).
     #[arg(long, allow_negative_numbers = true, default_value_t = crate::surface::RIM, value_parser = bounds::closed(0.0, 4.0))]
     pub rim: f64,
+    /// The cap's cosine: a rim particle that leans out of its neighbourhood tests only
+    /// the template points within it of its lean (in [-1, 1]; -1: every point).
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::surface::CAP, value_parser = bounds::closed(-1.0, 1.0))]
+    pub cap: f64,
+    /// The lean, in spacings, beyond which a particle's cap applies (≥ 0).
+    #[arg(long, allow_negative_numbers = true, default_value_t = crate::surface::LEAN, value_parser = bounds::non_negative)]
+    pub lean: f64,
     /// 2D level curve: cells per side (50 to 500).
     #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = bounds::count::<u32>(50..=500))]
     pub resolution: u32,
@@ -111,6 +118,8 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
         resolution: a.resolution,
         spray: a.spray,
         rim: a.rim,
+        cap: a.cap,
+        lean: a.lean,
         ..Default::default()
     };
     sp.validate()?;
@@ -158,10 +167,12 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     )?;
     if params.dim == 3 {
         outln!(
-            "carriers   {} of {} particles on the rim or within the template radius of it (fewer than {} neighbours) test their template",
+            "carriers   {} of {} particles on the rim (fewer than {} neighbours) test their template ({} within the cap of {:.0}° around their lean)",
             r.carriers,
             state.len(),
-            sp.rim_neighbours(params.dim, params.support, params.spacing)
+            sp.rim_neighbours(params.dim, params.support, params.spacing),
+            r.leaning,
+            sp.cap.acos().to_degrees()
         )?;
     }
     outln!(

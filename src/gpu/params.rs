@@ -237,7 +237,10 @@ pub struct Surf {
     pub spray: u32,
     pub droplet_radius: f32,
     pub rim: u32,
-    pub reach2: f32,
+    pub cap: f32,
+    pub lean2: f32,
+    pub lo: Vec4<f32>,
+    pub hi: Vec4<f32>,
 }
 
 /// `struct Sensor` in shaders/sensor.wgsl: the slice's frame and quantity.

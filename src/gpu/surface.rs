@@ -75,6 +75,11 @@ pub struct SurfacePasses {
 pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
     let g = Corners::new(&p.container, sp.resolution);
     let (lo, hi) = sp.window(p.support, (p.dim == 2).then_some(g.cell));
+    let faces = crate::surface::carriers::faces(p);
+    let face = |side: usize| {
+        let f = faces[side];
+        [f[0] as f32, f[1] as f32, f[2] as f32, 0.0]
+    };
     Surf {
         window: Vec4([lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32]),
         grid: Vec4([g.min[0], g.min[1], g.cell[0], g.cell[1]]),
@@ -89,7 +94,10 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
         spray: sp.spray_neighbours(p.dim, p.support, p.spacing),
         droplet_radius: (0.5 * p.spacing) as f32,
         rim: sp.rim_neighbours(p.dim, p.support, p.spacing),
-        reach2: sp.reach2(p.support) as f32,
+        cap: sp.cap as f32,
+        lean2: sp.lean2(p.spacing) as f32,
+        lo: Vec4(face(0)),
+        hi: Vec4(face(1)),
     }
 }
 
@@ -137,7 +145,7 @@ impl SurfacePasses {
         let droplets = SurfelBuffers::new(ctx, b.n.max(1), 0)?;
         let flags = storage("spray flags", word);
         let field = storage("surface field particles", 4 * word);
-        let list = storage("marching-spheres carriers", word);
+        let list = storage("marching-spheres carriers", 4 * word);
         let args = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("marching-spheres dispatch"),
             size: 16,

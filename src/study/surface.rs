@@ -32,6 +32,8 @@ pub struct Report {
     pub droplets: usize,
     /// 3D: the particles that tested their template (CPU; `surface::carriers`).
     pub carriers: usize,
+    /// 3D: those of them that lean and tested their cap alone.
+    pub leaning: usize,
     /// Seconds for the CPU extraction (density included), best of `repeats`.
     pub cpu_seconds: f64,
     pub gpu: Option<GpuRun>,
@@ -101,15 +103,20 @@ fn best_of<T>(repeats: u32, mut f: impl FnMut() -> Result<T, StudyError>) -> Res
 }
 
 /// The CPU surfels of `pos` (3D: marching spheres, 2D: the level curve), the number of
-/// droplets and (3D) of the particles that carried a template.
+/// droplets and (3D) of the particles that carried a template and of those that leant.
 pub fn cpu_surfels(
     p: &Params,
     sp: &SurfaceParams,
     pos: &[[f32; 3]],
-) -> Result<(Vec<Surfel>, usize, usize), SurfaceError> {
+) -> Result<(Vec<Surfel>, usize, [usize; 2]), SurfaceError> {
     let cloud = Cloud::<f32>::new(p, sp, pos);
     let surfels = if p.dim == 3 { spheres::extract(&cloud, sp) } else { curve::extract(&cloud, sp) }?;
-    let carriers = if p.dim == 3 { carriers::extract(&cloud.carries).len() } else { 0 };
+    let carriers = if p.dim == 3 {
+        let list = carriers::extract(&cloud.carries);
+        [list.len(), list.iter().filter(|&&i| cloud.lean[i].norm2() > 0.0).count()]
+    } else {
+        [0; 2]
+    };
     Ok((surfels, spray::extract(&cloud).len(), carriers))
 }
 
@@ -164,7 +171,7 @@ pub fn analyse(
         let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
         reference_grid(bounds, p.support, cell, pos.iter().map(|q| q.map(f64::from)))?;
     }
-    let ((surfels, droplets, carriers), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
+    let ((surfels, droplets, [carriers, leaning]), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;
     let gpu = ctx.map(|c| gpu_surfels(c, p, sp, pos, repeats)).transpose()?;
     let iso = reference_level(sp);
     let (mesh, quality) = match cell {
@@ -185,6 +192,7 @@ pub fn analyse(
         surfels,
         droplets,
         carriers,
+        leaning,
         cpu_seconds,
         gpu,
         mesh,

@@ -33,8 +33,10 @@ pub struct Cloud<R> {
     /// Spray: sorted particles with too few neighbours to carry the surface
     /// ([`SurfaceParams::spray_neighbours`]); the fields leave them out.
     pub spray: Vec<bool>,
-    /// The sorted particles whose template marching spheres tests (`carriers::flag`).
+    /// The sorted particles whose template marching spheres tests (`carriers::find`).
     pub carries: Vec<bool>,
+    /// Each carrier's lean, zero where it tests its whole template (`carriers::find`).
+    pub lean: Vec<Vec3<R>>,
     /// A droplet's radius: the particle's, half the spacing.
     pub droplet_radius: f32,
     /// What the fields sum over.
@@ -61,7 +63,7 @@ impl<R: Real> Cloud<R> {
         let volume: Vec<R> = rho.iter().map(|&r| consts.mass / r).collect();
         let fewest = sp.spray_neighbours(params.dim, params.support, params.spacing) as usize;
         let spray: Vec<bool> = (0..pos.len()).map(|i| neighbours.of(i).len() < fewest).collect();
-        let carries = carriers::flag(params, sp, &particles.pos, &neighbours, &spray);
+        let carriers::Carriers { carries, lean } = carriers::find(params, sp, &particles.pos, &neighbours, &spray);
         let sums = FieldParticles::new(&grid, &particles.pos, &volume, &spray);
         Self {
             grid,
@@ -77,6 +79,7 @@ impl<R: Real> Cloud<R> {
             neighbours,
             spray,
             carries,
+            lean,
             droplet_radius: (0.5 * params.spacing) as f32,
             sums,
         }

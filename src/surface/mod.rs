@@ -120,10 +120,17 @@ pub struct SurfaceParams {
     /// a fluid at rest is a droplet, not part of the surface (0: none; docs/surface.md).
     pub spray: f64,
     /// The rim: a particle with fewer neighbours than this fraction of a particle's inside
-    /// a fluid at rest is on the fluid's rim, and only the particles within the template
-    /// radius of the rim test their template points (docs/surface.md, "Which particles";
-    /// 2 or more: every particle, the thesis's rule).
+    /// a fluid at rest is on the fluid's rim, and only the rim's particles test their
+    /// template points (docs/surface.md, "Which particles"; 2 or more: every particle,
+    /// the thesis's rule).
     pub rim: f64,
+    /// The cap: a rim particle that leans out of its neighbourhood (`lean`) tests only
+    /// the template points whose direction makes a cosine of at least this with its lean
+    /// (−1: every point, the thesis's rule).
+    pub cap: f64,
+    /// A particle leans when it lies farther than this, in spacings, from the weighted
+    /// centre of its neighbours; one that does not tests its whole template.
+    pub lean: f64,
 }
 
 /// The product's surface: Zhu–Bridson, where the fluid ends (docs/surface.md).
@@ -152,6 +159,8 @@ impl SurfaceParams {
             resolution: 200,
             spray: 0.1,
             rim: RIM,
+            cap: CAP,
+            lean: LEAN,
         }
     }
 }
@@ -161,10 +170,17 @@ impl SurfaceParams {
 /// 2.6 spacings (docs/surface.md, "Which surface").
 pub const ZB_RADIUS: f64 = 0.3;
 
-/// A rim particle has lost a fifth of a resting neighbourhood: the outer two layers of
-/// a lattice ball at support 2.6 spacings, and on it no particle beyond the template
-/// radius of these has a surfel (docs/surface.md, "Which particles").
-pub const RIM: f64 = 0.8;
+/// A rim particle has lost 30 % of a resting neighbourhood: the outer layer of a lattice
+/// ball at support 2.6 spacings (docs/surface.md, "Which particles").
+pub const RIM: f64 = 0.7;
+
+/// The cap's half-angle is 60°: on issue 19's ball the surfels of the points beyond it
+/// lie within a splat of those inside it (docs/surface.md, "Which particles").
+pub const CAP: f64 = 0.5;
+
+/// A particle on a flat face lies about half a spacing out of its neighbourhood's centre;
+/// one in a sheet one particle thick, none.
+pub const LEAN: f64 = 0.2;
 
 /// The lowest colour level: the field is summed in f32 (about 7 digits), so a lower
 /// level is the edge of the supports itself, where the reference mesh degenerates.
@@ -237,6 +253,12 @@ impl SurfaceParams {
         if !(0.0..=4.0).contains(&self.rim) {
             return bad("the rim fraction", "in [0, 4]", self.rim.to_string());
         }
+        if !(-1.0..=1.0).contains(&self.cap) {
+            return bad("the cap's cosine", "in [-1, 1]", self.cap.to_string());
+        }
+        if !(self.lean >= 0.0 && self.lean.is_finite()) {
+            return bad("the lean", "≥ 0 spacings", self.lean.to_string());
+        }
         if !(50..=500).contains(&self.resolution) {
             return bad("the level-curve resolution N_res", "in 50..=500", self.resolution.to_string());
         }
@@ -283,10 +305,9 @@ impl SurfaceParams {
         (self.spray * resting_neighbours(dim, support, spacing)).ceil() as u32
     }
 
-    /// The template radius, squared: a particle within it of a rim particle carries a
-    /// template.
-    pub fn reach2(&self, support: f64) -> f64 {
-        (self.template_radius * support).powi(2)
+    /// The least lean, squared, in m², for the cap to apply.
+    pub fn lean2(&self, spacing: f64) -> f64 {
+        (self.lean * spacing).powi(2)
     }
 
     /// The neighbour count under which a particle is on the rim: `rim` × a resting

@@ -187,6 +187,8 @@ fn bad_parameters_are_errors() {
         SurfaceParams { template_points: 0, ..Default::default() },
         SurfaceParams { descent_alpha: f64::NAN, ..Default::default() },
         SurfaceParams { rim: -1.0, ..Default::default() },
+        SurfaceParams { cap: 1.5, ..Default::default() },
+        SurfaceParams { lean: f64::INFINITY, ..Default::default() },
     ] {
         assert!(matches!(curve::extract(&cloud, &bad), Err(SurfaceError::Param { .. })), "{bad:?}");
     }
@@ -293,29 +295,83 @@ fn the_default_surface_is_where_the_water_ball_ends() {
     assert!(t.mean_distance > 1.0, "{t:?}");
 }
 
+/// The share of `all`'s surfels within a splat radius of one of `some`'s.
+fn covered(all: &[Surfel], some: &[Surfel]) -> f64 {
+    use sphview::surface::reference::Buckets;
+    let r = all.iter().chain(some).map(|s| f64::from(s.radius)).fold(0.0, f64::max);
+    let at = |s: &Surfel| s.pos.map(f64::from);
+    let buckets = Buckets::of_points(r, &some.iter().map(at).collect::<Vec<_>>());
+    let hit = |s: &Surfel| {
+        let mut hit = false;
+        buckets.near(at(s), 1, |j| {
+            let d2: f64 = (0..3).map(|a| f64::from(s.pos[a] - some[j as usize].pos[a]).powi(2)).sum();
+            hit |= d2 <= r * r;
+        });
+        hit
+    };
+    all.iter().filter(|s| hit(s)).count() as f64 / all.len() as f64
+}
+
 #[test]
-fn only_the_particles_near_the_rim_test_their_template_and_no_surfel_is_lost() {
-    // docs/surface.md, "Which particles": the interior carries no template. Every
-    // particle carrying one (rim 4: the thesis's rule) gives the same surfels, in the
-    // same order; a sheet one particle thick is all rim.
+fn only_the_rim_tests_its_template_within_its_cap_and_covers_the_full_test() {
+    // docs/surface.md, "Which particles": the interior carries no template and a
+    // leaning rim particle tests only its cap. The thesis's full test (rim 4, cap −1:
+    // every particle, every point) gives these surfels among its own, bit for bit and
+    // in the same order, and each of its own lies within a splat of one of these; a sheet
+    // one particle thick is all rim.
     for (what, (p, pts)) in [("water ball", points(&water_ball())), ("sheet", points(&layer(3, 0.03)))] {
         let sp = SurfaceParams::default();
-        let every = SurfaceParams { rim: 4.0, ..sp };
+        let every = SurfaceParams { rim: 4.0, cap: -1.0, ..sp };
         let (cloud, all) = (Cloud::<f32>::new(&p, &sp, &pts), Cloud::<f32>::new(&p, &every, &pts));
         let carriers = carriers::extract(&cloud.carries).len();
         // Spray particles are droplets: they never carry one.
         let fluid = cloud.spray.iter().filter(|&&s| !s).count();
         assert_eq!(carriers::extract(&all.carries).len(), fluid, "{what}");
-        let surfels = spheres::extract(&cloud, &sp).unwrap();
-        println!("{what}: {carriers} of {} particles carry a template, {} surfels", pts.len(), surfels.len());
-        assert!(surfels.len() > 1000, "{what}: {} surfels", surfels.len());
-        assert!(surfels == spheres::extract(&all, &every).unwrap(), "{what}: the rim rule lost or moved a surfel");
+        assert!(all.lean.iter().zip(&all.carries).all(|(l, &c)| c || l.norm2() == 0.0), "{what}");
+        let (some, full) = (spheres::extract(&cloud, &sp).unwrap(), spheres::extract(&all, &every).unwrap());
+        let share = covered(&full, &some);
+        println!(
+            "{what}: {carriers} of {} particles carry a template, {} surfels of the full test's {}; {:.4} of those covered",
+            pts.len(),
+            some.len(),
+            full.len(),
+            share
+        );
+        assert!(some.len() > 1000, "{what}: {} surfels", some.len());
+        let mut rest = full.iter();
+        assert!(some.iter().all(|s| rest.any(|f| f == s)), "{what}: a surfel the full test does not make");
+        assert!(share >= 0.999, "{what}: {share:.4} of the full test's surfels covered");
         if what == "sheet" {
             assert_eq!(carriers, fluid, "every particle of the sheet is on the rim");
         } else {
-            assert!(carriers * 10 < pts.len() * 4, "{carriers} of {} carry a template", pts.len());
+            assert!(carriers * 10 < pts.len(), "{carriers} of {} carry a template", pts.len());
+            assert!(some.len() * 3 < full.len(), "{} of the full test's {} surfels", some.len(), full.len());
         }
     }
+}
+
+#[test]
+fn a_wall_is_not_where_the_fluid_leans_out() {
+    // docs/surface.md, "Which particles": a lean counts the container's mirror images,
+    // so a particle on the floor under the fluid does not lean into the floor (without
+    // the images it would, by half a spacing) and one in the top row leans up.
+    let (p, pts) = points(&layer(3, 0.3));
+    let sp = SurfaceParams { rim: 4.0, ..Default::default() };
+    let cloud = Cloud::<f32>::new(&p, &sp, &pts);
+    let top = cloud.pos.iter().map(|x| x.y).fold(f32::MIN, f32::max);
+    let inner =
+        cloud.pos.iter().zip(&cloud.lean).filter(|(x, _)| (0.3..0.7).contains(&x.x) && (0.3..0.7).contains(&x.z));
+    let (mut floor, mut upper) = (0, 0);
+    for (x, l) in inner {
+        if f64::from(x.y) < p.spacing {
+            floor += 1;
+            assert_eq!(l.norm2(), 0.0, "a floor particle at {x:?} leans {l:?}");
+        } else if x.y > top - 0.01 {
+            upper += 1;
+            assert!(l.y > 0.0 && l.x.abs() < 0.1 * l.y && l.z.abs() < 0.1 * l.y, "a top particle at {x:?} leans {l:?}");
+        }
+    }
+    assert!(floor >= 16 && upper >= 16, "{floor} floor and {upper} top particles");
 }
 
 #[test]

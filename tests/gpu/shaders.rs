@@ -307,7 +307,10 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
                 spray,
                 droplet_radius,
                 rim,
-                reach2
+                cap,
+                lean2,
+                lo,
+                hi
             }
         ),
         "Surf",
