@@ -167,7 +167,7 @@ pub fn surface(a: &SurfaceArgs) -> anyhow::Result<()> {
     )?;
     if params.dim == 3 {
         outln!(
-            "carriers   {} of {} particles on the rim (fewer than {} neighbours) test their template ({} within the cap of {:.0}° around their lean)",
+            "carriers   {} of {} particles on the rim (fewer than {} neighbours) test their template; {} of them lean and test only the points within {:.0}° of their lean",
             r.carriers,
             state.len(),
             sp.rim_neighbours(params.dim, params.support, params.spacing),
