@@ -13,8 +13,7 @@
 @group(0) @binding(3) var<storage, read> spray_s: array<u32>;
 // The sorted positions (and the fields' volumes, not read here).
 @group(0) @binding(4) var<storage, read> field_s: array<vec4<f32>>;
-// Per carrier: its lean (xyz) and its sorted index (w, as bits).
-@group(0) @binding(5) var<storage, read_write> carriers: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> carriers: array<Carrier>;
 // [0..3]: the spheres' workgroups; [3]: the carriers listed.
 @group(0) @binding(6) var<storage, read_write> dispatch: array<atomic<u32>>;
 
@@ -89,7 +88,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if dot(off, off) <= surf.lean2 {
         off = vec3<f32>(0.0);
     }
-    carriers[atomicAdd(&dispatch[3], 1u)] = vec4<f32>(off, bitcast<f32>(i));
+    carriers[atomicAdd(&dispatch[3], 1u)] = Carrier(off, i);
 }
 
 // The workgroups of marching spheres over the carriers' template points, split over y

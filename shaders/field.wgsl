@@ -28,13 +28,20 @@ struct Surf {
     // Spray: the fewest neighbours a particle needs to carry the surface; a droplet's radius.
     spray: u32,
     droplet_radius: f32,
-    // The rim: fewer neighbours than this (images included); the cap's cosine; the
-    // least lean, squared; the container box's lower and upper faces (xyz).
+    // The rim: fewer neighbours than this; the cap's cosine; the least lean, squared;
+    // the container box's lower and upper faces (xyz: the lean's mirror images).
     rim: u32,
     cap: f32,
     lean2: f32,
     lo: vec4<f32>,
     hi: vec4<f32>,
+}
+
+// A particle that carries a marching-spheres template (the carriers stage's list): its
+// lean (zero: no cap) and its sorted index.
+struct Carrier {
+    lean: vec3<f32>,
+    index: u32,
 }
 
 struct FieldSample {

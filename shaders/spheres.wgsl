@@ -9,8 +9,7 @@
 @group(0) @binding(4) var<storage, read> rho_s: array<f32>;
 @group(0) @binding(5) var<storage, read> points: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> field_s: array<vec4<f32>>;
-// Per carrier: its lean (xyz) and its sorted index (w, as bits).
-@group(0) @binding(7) var<storage, read> carriers: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read> carriers: array<Carrier>;
 // [3]: the carriers listed (the carriers stage).
 @group(0) @binding(8) var<storage, read> dispatch: array<u32>;
 @group(0) @binding(9) var<storage, read_write> surfels: array<Surfel>;
@@ -26,11 +25,11 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     let c = carriers[t / surf.k];
     let e = points[t % surf.k].xyz;
-    let n2 = dot(c.xyz, c.xyz);
-    if n2 > 0.0 && dot(e, c.xyz) < surf.cap * sqrt(n2 * dot(e, e)) {
+    let n2 = dot(c.lean, c.lean);
+    if n2 > 0.0 && dot(e, c.lean) < surf.cap * sqrt(n2 * dot(e, e)) {
         return;
     }
-    let q = pos_s[bitcast<u32>(c.w)].xyz + e;
+    let q = pos_s[c.index].xyz + e;
     if sdf(sim, q) > 0.0 {
         return;
     }

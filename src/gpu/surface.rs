@@ -145,6 +145,7 @@ impl SurfacePasses {
         let droplets = SurfelBuffers::new(ctx, b.n.max(1), 0)?;
         let flags = storage("spray flags", word);
         let field = storage("surface field particles", 4 * word);
+        // One `Carrier` (shaders/field.wgsl: a lean and an index, 16 bytes) a particle.
         let list = storage("marching-spheres carriers", 4 * word);
         let args = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("marching-spheres dispatch"),
