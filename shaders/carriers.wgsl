@@ -1,6 +1,6 @@
 // Stage `carriers` (src/surface/carriers.rs): one thread per sorted particle. A
-// particle that is not spray carries a template when it has fewer than `surf.rim`
-// neighbours. It is listed with its lean: its offset from the centre of its neighbours
+// particle on the rim (the spray stage's flags: fewer than `surf.rim` neighbours, not
+// spray) carries a template. It is listed with its lean: its offset from the centre of its neighbours
 // and of the mirror images of itself and its neighbours across the faces of the
 // container's box within its support (a wall is not where the fluid leans out),
 // weighted by (1 − r²/s²)³, where that is longer than `surf.lean2`'s root (else zero:
@@ -17,10 +17,8 @@
 // [0..3]: the spheres' workgroups; [3]: the carriers listed.
 @group(0) @binding(6) var<storage, read_write> dispatch: array<atomic<u32>>;
 
-// What lies within the support counted (read after the direct neighbours alone), Σ w
-// and Σ w d, in the CPU twin's order.
+// Σ w and Σ w d, in the CPU twin's order.
 struct Lean {
-    count: u32,
     w: f32,
     wd: vec3<f32>,
 }
@@ -29,7 +27,6 @@ fn add(l: ptr<function, Lean>, d: vec3<f32>) {
     let r2 = d.x * d.x + d.y * d.y + d.z * d.z;
     if r2 < sim.support2 {
         let u = 1.0 - r2 / sim.support2;
-        (*l).count++;
         (*l).w += u * u * u;
         (*l).wd += d * (u * u * u);
     }
@@ -63,15 +60,12 @@ fn add_rows(l: ptr<function, Lean>, i: u32, p: vec3<f32>, mirrored: bool, a: u32
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
         @builtin(local_invocation_index) l: u32) {
     let i = flat_group(wid, nwg) * WG + l;
-    if i >= sim.n || spray_s[i] == SPRAY {
+    if i >= sim.n || spray_s[i] != RIM {
         return;
     }
     let p = field_s[i].xyz;
-    var lean = Lean(0u, 0.0, vec3<f32>(0.0));
+    var lean = Lean(0.0, vec3<f32>(0.0));
     add_rows(&lean, i, p, false, 0u, 0.0);
-    if lean.count >= surf.rim {
-        return;
-    }
     for (var a = 0u; a < DIM; a++) {
         for (var side = 0u; side < 2u; side++) {
             let at = select(surf.lo[a], surf.hi[a], side == 1u);

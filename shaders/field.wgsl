@@ -4,9 +4,10 @@
 // `start` and `field_s`, which the spray stage writes per sorted particle: its position
 // and its volume m/ρ at the current positions, 0 for a spray particle, which every
 // field leaves out (src/surface/spray.rs): one load per candidate. The spray stage's
-// flags (`spray_s`) are SPRAY for a spray particle, else 0.
+// flags (`spray_s`) are SPRAY for a spray particle and RIM for one on the fluid's rim.
 
 const SPRAY = 1u;
+const RIM = 2u;
 
 struct Surf {
     // x, y: the window [min, max]; z: descent α; w: the iso level.

@@ -2,7 +2,8 @@
 // fewer neighbours within the support (itself excluded) than `surf.spray` is flagged
 // SPRAY in `spray_s` (the fields leave it out, marching spheres skip it) and appended
 // as a droplet: a surfel at the particle, of its radius, no normal, its neighbour
-// count.
+// count. Any other with fewer than `surf.rim` is flagged RIM: it carries a
+// marching-spheres template (the carriers stage).
 // Each particle's position and volume (0 for spray) go to `field_s`, what the fields sum.
 
 @group(0) @binding(0) var<uniform> sim: Sim;
@@ -38,7 +39,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
     }
     let spray = count < surf.spray;
-    spray_s[i] = select(0u, SPRAY, spray);
+    spray_s[i] = select(select(0u, RIM, count < surf.rim), SPRAY, spray);
     field_s[i] = vec4<f32>(p, select(sim.mass / rho_s[i], 0.0, spray));
     if spray {
         append(Surfel(p, surf.droplet_radius, vec3<f32>(0.0), f32(count)));
