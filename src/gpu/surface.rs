@@ -75,11 +75,8 @@ pub struct SurfacePasses {
 pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
     let g = Corners::new(&p.container, sp.resolution);
     let (lo, hi) = sp.window(p.support, (p.dim == 2).then_some(g.cell));
-    let faces = crate::surface::carriers::faces(p);
-    let face = |side: usize| {
-        let f = faces[side];
-        [f[0] as f32, f[1] as f32, f[2] as f32, 0.0]
-    };
+    let (box_lo, box_hi) = p.container.bounds();
+    let face = |f: [f64; 3]| Vec4([f[0] as f32, f[1] as f32, f[2] as f32, 0.0]);
     Surf {
         window: Vec4([lo as f32, hi as f32, sp.descent_alpha as f32, sp.iso as f32]),
         grid: Vec4([g.min[0], g.min[1], g.cell[0], g.cell[1]]),
@@ -96,14 +93,9 @@ pub fn surf_uniform(p: &Params, sp: &SurfaceParams) -> Surf {
         rim: sp.rim_neighbours(p.dim, p.support, p.spacing),
         cap: sp.cap as f32,
         lean2: sp.lean2(p.spacing) as f32,
-        lo: Vec4(face(0)),
-        hi: Vec4(face(1)),
+        lo: face(box_lo),
+        hi: face(box_hi),
     }
-}
-
-fn container_bounds(p: &Params) -> ([f64; 3], [f64; 3]) {
-    let c = &p.container;
-    ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64())
 }
 
 fn sensor_uniform(f: &SliceFrame, sp: &SensorParams) -> Sensor {
@@ -176,7 +168,7 @@ impl SurfacePasses {
         let sensor = match opts.sensor {
             None => None,
             Some(ssp) => {
-                let bounds = container_bounds(p);
+                let bounds = p.container.bounds();
                 let frame = SliceFrame::new(&ssp, p.dim, bounds.0, bounds.1)?;
                 let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("sensor constants"),

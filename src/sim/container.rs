@@ -49,9 +49,13 @@ impl<R: Real> RoundedBox<R> {
 
     /// Same box in another precision.
     pub fn cast<S: Real>(&self) -> RoundedBox<S> {
-        let lo = (self.centre - self.half).to_f64();
-        let hi = (self.centre + self.half).to_f64();
+        let (lo, hi) = self.bounds();
         RoundedBox::new(self.dim, lo, hi, self.radius.f64())
+    }
+
+    /// The outer box's lower and upper corners.
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        ((self.centre - self.half).to_f64(), (self.centre + self.half).to_f64())
     }
 
     /// Half extents of the inner (sharp) box, half − r.

@@ -146,8 +146,7 @@ pub fn gpu_surfels(
 /// state can need) is over the limit, before anything is simulated (3D only).
 pub fn check_reference(p: &Params, cell: f64) -> Result<(), StudyError> {
     if p.dim == 3 {
-        let c = &p.container;
-        let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        let bounds = p.container.bounds();
         reference_grid(bounds, p.support, cell, [bounds.0, bounds.1].into_iter())?;
     }
     Ok(())
@@ -167,8 +166,7 @@ pub fn analyse(
     sp.validate()?;
     // The reference's size is checked before any extraction.
     if let Some(cell) = cell.filter(|_| p.dim == 3 && !pos.is_empty()) {
-        let c = &p.container;
-        let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        let bounds = p.container.bounds();
         reference_grid(bounds, p.support, cell, pos.iter().map(|q| q.map(f64::from)))?;
     }
     let ((surfels, droplets, [carriers, leaning]), cpu_seconds) = best_of(repeats, || Ok(cpu_surfels(p, sp, pos)?))?;

@@ -21,16 +21,14 @@ pub struct Carriers<R> {
     pub lean: Vec<Vec3<R>>,
 }
 
-/// The container's box faces, lower and upper, per axis, as the GPU gets them
-/// (`Surf::lo`, `Surf::hi`).
-pub fn faces(params: &Params) -> [[f64; 3]; 2] {
-    let (c, half) = (params.container.centre.to_f64(), params.container.half.to_f64());
-    [std::array::from_fn(|a| c[a] - half[a]), std::array::from_fn(|a| c[a] + half[a])]
-}
-
-/// The faces within the support of `x`, lower then upper, axis by axis: (axis, the
-/// face's coordinate).
-fn near_faces<R: Real>(params: &Params, [lo, hi]: [[f64; 3]; 2], x: Vec3<R>) -> impl Iterator<Item = (usize, R)> {
+/// The faces of the container's box (`(lo, hi)`: `RoundedBox::bounds`, as the GPU gets
+/// them, `Surf::lo`, `Surf::hi`) within the support of `x`, lower then upper, axis by
+/// axis: (axis, the face's coordinate).
+fn near_faces<R: Real>(
+    params: &Params,
+    (lo, hi): ([f64; 3], [f64; 3]),
+    x: Vec3<R>,
+) -> impl Iterator<Item = (usize, R)> {
     let (x, s) = (x.to_f64(), params.support);
     (0..params.dim as usize).flat_map(move |a| {
         [(x[a] - lo[a] < s).then(|| (a, R::c(lo[a]))), (hi[a] - x[a] < s).then(|| (a, R::c(hi[a])))]
@@ -55,7 +53,7 @@ pub fn find<R: Real>(
 ) -> Carriers<R> {
     let below = sp.rim_neighbours(params.dim, params.support, params.spacing) as usize;
     let (s2, least2) = (R::c(params.support * params.support), R::c(sp.lean2(params.spacing)));
-    let box_faces = faces(params);
+    let box_faces = params.container.bounds();
     let (carries, lean) = (0..pos.len())
         .into_par_iter()
         .map(|i| {

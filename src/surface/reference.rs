@@ -36,8 +36,7 @@ pub fn marching_cubes(cloud: &Cloud<f64>, kind: FieldKind, iso: f64, cell: f64) 
     if cloud.pos.is_empty() {
         return Ok(Mesh::default());
     }
-    let c = &cloud.container;
-    let bounds = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+    let bounds = cloud.container.bounds();
     let support = cloud.consts.kernels.support;
     let (lo, cubes) = reference_grid(bounds, support, cell, cloud.pos.iter().map(|p| p.to_f64()))?;
     let reference = |e: String| SurfaceError::Reference(e);

@@ -51,7 +51,7 @@ pub fn sensor_params(style: &SensorStyle, quantity: Quantity) -> SensorParams {
 
 impl SurfaceView {
     pub fn new(p: &Params) -> Self {
-        let c = p.container;
+        let (lo, hi) = p.container.bounds();
         let f = |v: [f64; 3]| v.map(|x| x as f32);
         Self {
             passes: None,
@@ -61,8 +61,8 @@ impl SurfaceView {
             cost: None,
             share: SHARE,
             sensor: None,
-            lo: f((c.centre - c.half).to_f64()),
-            hi: f((c.centre + c.half).to_f64()),
+            lo: f(lo),
+            hi: f(hi),
         }
     }
 

@@ -40,8 +40,7 @@ const TURN_STEP: f64 = 15.0;
 impl UiState {
     pub fn new(p: &Params) -> Self {
         let camera = Camera::for_box(&p.container);
-        let c = p.container;
-        let (lo, hi) = ((c.centre - c.half).to_f64(), (c.centre + c.half).to_f64());
+        let (lo, hi) = p.container.bounds();
         let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
         let (lo, hi) = (f(lo), f(hi));
         Self {
