@@ -430,16 +430,24 @@ impl GpuSolver {
 
     /// DFSPH: steps until the GPU clock reads `t`. A step is at most the scene's dt, so
     /// ⌊(t − now)/dt⌋ steps never pass t; each batch's clock is read back before the next.
+    /// A batch ends on the timeline's next keyframe before t, as the CPU twin's steps do.
     async fn advance_clock_to(&mut self, t: f64) -> Result<(), GpuError> {
         while self.time < t - 1e-9 {
             let before = self.time;
-            let k = ((t - self.time) / self.params.dt).floor().clamp(1.0, f64::from(BATCH)) as u32;
-            self.dfsph_batch(k, Some(t)).await?;
+            let target = self.params.timeline.next_change(self.time).map_or(t, |c| c.min(t));
+            let k = self.steps_before(target, BATCH);
+            self.dfsph_batch(k, Some(target)).await?;
             if self.time.partial_cmp(&before) != Some(std::cmp::Ordering::Greater) {
                 return Err(GpuError::Wgpu(format!("the GPU clock stopped at t = {before} s")));
             }
         }
         Ok(())
+    }
+
+    /// DFSPH: how many steps (1 to `most`) a batch may take and never pass `t`: a step
+    /// is at most the scene's dt, and the last lands on `t` when near.
+    fn steps_before(&self, t: f64, most: u32) -> u32 {
+        ((t - self.time) / self.params.dt).floor().clamp(1.0, f64::from(most)) as u32
     }
 
     /// Takes the positions and velocities of `state` (of as many particles) in place of
@@ -491,8 +499,10 @@ impl GpuSolver {
         if self.dfsph.is_some() {
             let mut left = n;
             while left > 0 {
-                let k = left.min(u64::from(BATCH)) as u32;
-                self.dfsph_batch(k, None).await?;
+                let most = left.min(u64::from(BATCH)) as u32;
+                let change = self.params.timeline.next_change(self.time);
+                let k = change.map_or(most, |c| self.steps_before(c, most));
+                self.dfsph_batch(k, change).await?;
                 left -= u64::from(k);
             }
             return Ok(());

@@ -87,6 +87,18 @@ impl Schedule {
     pub fn central_forces(&self) -> &[CentralPull] {
         &self.central
     }
+
+    /// The first time after `t` at which the timeline turns a corner: a gravity or
+    /// box-angle keyframe, or a central force's start or end. An incompressible step,
+    /// whose length varies, is shortened to land on it (docs/model.md, incompressible
+    /// solver), so that no step straddles one. One within a nanosecond of `t` (a clock
+    /// read back from two f32s after landing on it) is passed.
+    pub fn next_change(&self, t: f64) -> Option<f64> {
+        let after = t + 1e-9 * t.abs().max(1.0);
+        let frames = self.gravity.iter().chain(&self.angle).map(|k| k[0]);
+        let intervals = self.central.iter().flat_map(|c| [c.start, c.end]);
+        frames.chain(intervals).filter(|&c| c > after && c.is_finite()).min_by(f64::total_cmp)
+    }
 }
 
 /// Live changes to the timeline (the viewer's toggles and its turn of the box).

@@ -1,7 +1,7 @@
 //! DFSPH on the CPU (docs/model.md, incompressible solver).
 
 use crate::physics::{in_pool, solver};
-use crate::support::scenes::{SceneToml, laplacian};
+use crate::support::scenes::{KEYFRAMES, SceneToml, dfsph_keyframes, laplacian};
 use sphview::scene::Scene;
 use sphview::sim::real::{Real, Vec3};
 
@@ -184,4 +184,23 @@ fn standing_wave_rings_near_the_linear_period() {
     assert!(error.abs() <= 0.03, "period {:.4} s against {:.4} s ({:+.2} %)", m.period, theory.period, 100.0 * error);
     assert!((0.0..=0.25).contains(&m.loss), "amplitude loss {:.1} % a period", 100.0 * m.loss);
     assert_eq!(m.capped, 0, "a capped solve");
+}
+
+/// The time step varies, so the steps are shortened to land on each of the timeline's
+/// keyframes (gravity, box angle, a central force's start) as on the output times: a
+/// step starts on each, exactly, and so sees its value.
+#[test]
+fn steps_land_on_the_timelines_keyframes() {
+    let s = dfsph_keyframes();
+    let mut sv = solver::<f32>(&s);
+    let mut ends = Vec::new();
+    while sv.time < s.duration - 1e-12 {
+        sv.step();
+        ends.push(sv.time);
+    }
+    for k in KEYFRAMES {
+        assert!(ends.contains(&k), "no step ends on the keyframe at {k} s: {ends:?}");
+    }
+    assert!(ends.windows(2).all(|w| w[1] > w[0]), "time went back: {ends:?}");
+    assert_eq!(sv.environment().angle_deg, 3.0, "the box's angle after its keyframe");
 }

@@ -5,7 +5,7 @@
 //! collapsing column at the scene's tolerances; and the momentum of a free blob.
 
 use crate::support;
-use crate::support::scenes::{SceneToml, laplacian};
+use crate::support::scenes::{KEYFRAMES, SceneToml, dfsph_keyframes, laplacian};
 use sphview::gpu::GpuSolver;
 use sphview::scene::{Scene, init};
 use sphview::sim::cpu::CpuSolver;
@@ -169,4 +169,31 @@ fn a_free_blob_keeps_its_momentum() {
     println!("|Σ m v| / Σ m |v| = {drift:.1e} after 1000 steps");
     assert!(drift <= 1e-4, "|Σ m v| / Σ m |v| = {drift:.1e}");
     assert!(speed > 0.0 && s.vel.iter().flatten().all(|x| x.is_finite()));
+}
+
+/// The GPU's clock lands on each of the timeline's keyframes as the CPU twin's steps
+/// do (tests/cpu/dfsph.rs), whether it runs to a time or a number of steps: a batch
+/// ends on the next keyframe, so no step straddles one.
+#[test]
+fn steps_land_on_the_timelines_keyframes() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let scene = dfsph_keyframes();
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    let mut cpu = CpuSolver::<f32>::new(params.clone(), &points);
+    cpu.advance_to(scene.duration).unwrap();
+    for by_steps in [false, true] {
+        let mut gpu = GpuSolver::new(ctx.clone(), params.clone(), &points).expect("gpu solver");
+        if by_steps {
+            gpu.advance(cpu.steps()).unwrap();
+        } else {
+            gpu.advance_to(scene.duration).unwrap();
+        }
+        let (log, _) = gpu.health_log().unwrap();
+        let ends: Vec<f64> = log.iter().map(|r| r.time).collect();
+        for k in KEYFRAMES {
+            assert!(ends.iter().any(|&t| (t - k).abs() <= 1e-9), "no GPU step ends on the keyframe at {k} s: {ends:?}");
+        }
+        assert!(gpu.steps().abs_diff(cpu.steps()) <= 1, "steps: gpu {}, cpu {}", gpu.steps(), cpu.steps());
+    }
 }

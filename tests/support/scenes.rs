@@ -226,6 +226,38 @@ pub fn dfsph_blob() -> Scene {
         .scene("dfsph blob")
 }
 
+/// The times at which [`dfsph_keyframes`]'s timeline turns corners: gravity
+/// 9.81 → 5 → 9.81 m/s², the box from 0° to 3°, a central force from 0.041 s on.
+pub const KEYFRAMES: [f64; 4] = [0.0137, 0.0229, 0.0311, 0.041];
+
+/// A 2D DFSPH column (0.2 × 0.2 m, 1 cm, 400 particles, dt at most 4 ms) under a timeline
+/// that turns corners between the steps' ends ([`KEYFRAMES`]), for 0.05 s.
+pub fn dfsph_keyframes() -> Scene {
+    let [g, a, b, c] = KEYFRAMES;
+    SceneToml::new(2)
+        .set("duration", 0.05)
+        .set("dt", 0.004)
+        .set("v_max", "off")
+        .set("container.max", [0.4, 0.4])
+        .set("container.corner_radius", 0.0)
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.0, 0.0], &[0.2, 0.2])
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 9.81], [g, 5.0], [b, 9.81]])
+        .set("timeline.box_angle", [[0.0, 0.0], [a, 3.0]])
+        .add("timeline.central_force")
+        .last("start", c)
+        .last("end", 1.0)
+        .last("force", 1e-3)
+        .last("radius", 0.1)
+        .last("centre", [0.1, 0.1].as_slice())
+        .scene("dfsph keyframes")
+}
+
 /// `n` pseudo-random 2D velocities of about 1 cm/s with zero mean.
 pub fn zero_mean_kicks(n: usize) -> Vec<[f64; 2]> {
     let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();

@@ -263,9 +263,14 @@ impl<R: Real> CpuSolver<R> {
         self.step_to(None);
     }
 
-    /// One time step; a DFSPH step is shortened to land on `until` when it is near.
+    /// One time step; a DFSPH step is shortened to land on `until` when it is near, and
+    /// on the timeline's next keyframe (`Schedule::next_change`) before it.
     pub fn step_to(&mut self, until: Option<f64>) {
         let env = self.environment();
+        let until = match (until, self.params.timeline.next_change(self.time)) {
+            (Some(t), Some(c)) => Some(t.min(c)),
+            (t, c) => t.or(c),
+        };
         let mut dt = self.params.dt;
         let (p, w, k, isa) = (&mut self.particles, &mut self.work, &self.consts, self.isa);
         for pass in &self.plan.passes {
