@@ -75,8 +75,9 @@ struct Sim {
     min_neighbours: u32,
 }
 
-// The timeline's values for one step, evaluated on the CPU (one entry per step of a
-// submission, selected by a dynamic offset).
+// The timeline's values for one step, evaluated on the CPU, or for DFSPH on the GPU at
+// its clock's time (timeline.wgsl); one entry per step of a submission, selected by a
+// dynamic offset.
 struct Step {
     // xyz: gravity in the box's frame; w: the velocity kick (dt, or dt/2 on step 0).
     gravity: vec4<f32>,
@@ -94,7 +95,8 @@ struct Step {
 }
 
 // DFSPH: the clock and the running solve's state, on the GPU so that no step waits
-// for a readback (written by dfsph.wgsl and advect.wgsl, read by health.wgsl).
+// for a readback (written by dfsph.wgsl and advect.wgsl, read by health.wgsl and
+// timeline.wgsl).
 struct Control {
     // The rounds' indirect dispatch arguments while a solve runs (dfsph.wgsl `args`).
     full: vec4<u32>,

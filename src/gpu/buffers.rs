@@ -4,9 +4,10 @@
 
 use super::context::{Context, GpuError};
 use super::neighbours;
-use super::params::{Control, Sim, Step};
+use super::params::{Control, Sim, Step, TimelineHead, timeline_frames};
 use super::shareable::{storage_bytes, uniform_bytes};
 use crate::sim::params::Params;
+use crate::sim::timeline::Overrides;
 use crate::sim::wall::WallTable;
 use crate::surface::Surfel;
 use encase::{ShaderSize, ShaderType};
@@ -68,6 +69,10 @@ pub struct SolverBuffers {
     pub control: wgpu::Buffer,
     /// The indirect dispatch arguments of the solves' rounds.
     pub rounds: wgpu::Buffer,
+    /// The timeline the incompressible solver evaluates at its clock's time
+    /// (src/gpu/timeline.rs): the counts with the viewer's overrides, and the frames.
+    pub timeline_head: wgpu::Buffer,
+    pub timeline_frames: wgpu::Buffer,
 }
 
 const STORAGE: wgpu::BufferUsages =
@@ -111,8 +116,12 @@ impl SolverBuffers {
         let ids: Vec<u32> = (0..n.max(1)).collect();
         let solver_word = if p.dfsph.is_some() { word } else { 4 };
         let groups = 4 * u64::from(n.div_ceil(super::pipeline::WORKGROUP).max(1));
-        // encase's dynamic uniform buffer takes no alignment under WebGPU's least, 32.
-        let step_align = u64::from(d.limits().min_uniform_buffer_offset_alignment).max(32);
+        // encase's dynamic uniform buffer takes no alignment under WebGPU's least, 32; the
+        // incompressible solver's timeline pass writes the entries as storage.
+        let limits = d.limits();
+        let step_align =
+            u64::from(limits.min_uniform_buffer_offset_alignment.max(limits.min_storage_buffer_offset_alignment))
+                .max(32);
         let step_size = Step::min_size().get();
         Ok(Self {
             n,
@@ -125,7 +134,7 @@ impl SolverBuffers {
             steps: d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("per-step timeline"),
                 size: step_size.next_multiple_of(step_align) * u64::from(BATCH),
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
             step_align,
@@ -166,6 +175,12 @@ impl SolverBuffers {
                 usage: STORAGE | wgpu::BufferUsages::INDIRECT,
                 mapped_at_creation: false,
             }),
+            timeline_head: d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("timeline counts and overrides"),
+                contents: &uniform_bytes(&TimelineHead::new(&p.timeline, &Overrides::default())),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            }),
+            timeline_frames: init("timeline frames", bytemuck::cast_slice(&timeline_frames(&p.timeline))),
         })
     }
 }

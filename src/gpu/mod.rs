@@ -1,7 +1,7 @@
 //! The GPU compute path (wgpu/WGSL): the same stages as the CPU reference — `grid`
 //! (cell index + count, `prefix_sum`, `scatter`), `density`, `forces`, `integrate`, and
 //! the incompressible solver's `factor`, `divergence`, `time_step`, `predict`,
-//! `pressure`, `advect` —
+//! `pressure`, `advect` and `environment` (the timeline at the GPU's clock) —
 //! one `.rs`/`.wgsl` pair per stage, 2D and 3D from the same sources through override
 //! constants, many steps per submission. The stages import the buffers (`buffers`),
 //! the shader assembly (`shader`) and the pass plumbing (`pipeline`), never this file.
@@ -32,6 +32,7 @@ pub mod solver;
 pub mod spheres;
 pub mod spray;
 pub mod surface;
+pub mod timeline;
 
 pub use context::Context;
 pub use shader::{ShaderSource, Specialisation};
@@ -39,7 +40,7 @@ pub use solver::GpuSolver;
 
 /// Every compute shader (the stages' and the collision test hook's), for the
 /// validation tests.
-pub const SHADERS: [ShaderSource; 21] = [
+pub const SHADERS: [ShaderSource; 22] = [
     grid::SHADER,
     prefix_sum::SHADER,
     prefix_sum::SHADER_SUBGROUPS,
@@ -54,6 +55,7 @@ pub const SHADERS: [ShaderSource; 21] = [
     integrate::SHADER,
     dfsph::SHADER,
     advect::SHADER,
+    timeline::SHADER,
     collide::SHADER,
     health::SHADER,
     spheres::SHADER,

@@ -6,7 +6,7 @@
 use super::shareable::Vec4;
 use crate::scene::{self, Eos};
 use crate::sim::params::Params;
-use crate::sim::timeline::Environment;
+use crate::sim::timeline::{Environment, Overrides, Schedule};
 use encase::ShaderType;
 
 /// `struct Sim` in common.wgsl: the constants of every pass.
@@ -59,6 +59,49 @@ pub struct Step {
     /// DFSPH: the time a step lands on when it is near (hi + lo, f32 each); hi < 0: none.
     pub until_hi: f32,
     pub until_lo: f32,
+}
+
+/// `struct TimelineHead` in shaders/timeline.wgsl: how many keyframes of each kind the
+/// frames hold, and the viewer's overrides (src/gpu/timeline.rs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct TimelineHead {
+    pub gravity_n: u32,
+    pub angle_n: u32,
+    pub central_n: u32,
+    pub gravity_on: u32,
+    pub central_on: u32,
+    pub turn_deg: f32,
+}
+
+impl TimelineHead {
+    pub fn new(schedule: &Schedule, o: &Overrides) -> Self {
+        let (gravity, angle) = schedule.keyframes();
+        Self {
+            gravity_n: gravity.len() as u32,
+            angle_n: angle.len() as u32,
+            central_n: schedule.central_forces().len() as u32,
+            gravity_on: u32::from(o.gravity),
+            central_on: u32::from(o.central),
+            turn_deg: o.turn_deg as f32,
+        }
+    }
+}
+
+/// The frames `TimelineHead` counts, as shaders/timeline.wgsl reads them: gravity's
+/// keyframes (t, g), the box angle's (t, degrees), two per central force (start, end,
+/// F/m, radius) and (centre, friction); one zero frame when there are none.
+pub fn timeline_frames(schedule: &Schedule) -> Vec<[f32; 4]> {
+    let (gravity, angle) = schedule.keyframes();
+    let key = |k: &[f64; 2]| [k[0] as f32, k[1] as f32, 0.0, 0.0];
+    let mut frames: Vec<[f32; 4]> = gravity.iter().chain(angle).map(key).collect();
+    for c in schedule.central_forces() {
+        frames.push([c.start as f32, c.end as f32, c.accel as f32, c.radius as f32]);
+        frames.push([c.centre[0] as f32, c.centre[1] as f32, c.centre[2] as f32, c.friction as f32]);
+    }
+    if frames.is_empty() {
+        frames.push([0.0; 4]);
+    }
+    frames
 }
 
 /// `struct Control` in common.wgsl: the incompressible solver's clock and the state of

@@ -20,26 +20,32 @@ pub enum Bind<'a> {
     ReadWrite(&'a wgpu::Buffer),
     /// Read-write, its first `size` bytes bound (past them: the surfels' guard).
     ReadWriteFirst(&'a wgpu::Buffer, u64),
+    /// A per-step entry written at a dynamic offset, its first `size` bytes bound.
+    StepStorage(&'a wgpu::Buffer, u64),
 }
 
 impl Bind<'_> {
     /// A storage buffer (counted against `max_storage_buffers_per_shader_stage`).
     pub fn is_storage(&self) -> bool {
-        matches!(self, Bind::Read(_) | Bind::ReadWrite(_) | Bind::ReadWriteFirst(..))
+        matches!(self, Bind::Read(_) | Bind::ReadWrite(_) | Bind::ReadWriteFirst(..) | Bind::StepStorage(..))
     }
 
     fn ty(&self) -> wgpu::BufferBindingType {
         match self {
             Bind::Uniform(_) | Bind::StepUniform(..) => wgpu::BufferBindingType::Uniform,
             Bind::Read(_) => wgpu::BufferBindingType::Storage { read_only: true },
-            Bind::ReadWrite(_) | Bind::ReadWriteFirst(..) => wgpu::BufferBindingType::Storage { read_only: false },
+            Bind::ReadWrite(_) | Bind::ReadWriteFirst(..) | Bind::StepStorage(..) => {
+                wgpu::BufferBindingType::Storage { read_only: false }
+            }
         }
     }
 
     fn resource(&self) -> wgpu::BindingResource<'_> {
         let (buffer, size) = match *self {
             Bind::Uniform(b) | Bind::Read(b) | Bind::ReadWrite(b) => (b, None),
-            Bind::StepUniform(b, size) | Bind::ReadWriteFirst(b, size) => (b, std::num::NonZeroU64::new(size)),
+            Bind::StepUniform(b, size) | Bind::ReadWriteFirst(b, size) | Bind::StepStorage(b, size) => {
+                (b, std::num::NonZeroU64::new(size))
+            }
         };
         wgpu::BindingResource::Buffer(wgpu::BufferBinding { buffer, offset: 0, size })
     }
@@ -67,7 +73,7 @@ fn layout_of(ctx: &Context, label: &str, bindings: &[(u32, &Bind)]) -> wgpu::Bin
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
                 ty: b.ty(),
-                has_dynamic_offset: matches!(b, Bind::StepUniform(..)),
+                has_dynamic_offset: matches!(b, Bind::StepUniform(..) | Bind::StepStorage(..)),
                 min_binding_size: None,
             },
             count: None,

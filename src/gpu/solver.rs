@@ -18,6 +18,7 @@ use super::particles::{ParticleBinding, ParticleLayout};
 use super::prefix_sum::PrefixSum;
 use super::scatter::ScatterPass;
 use super::shader::Specialisation;
+use super::timeline::TimelinePass;
 use crate::scene::Viscosity;
 use crate::sim::cpu::Totals;
 use crate::sim::cpu::dfsph::Solve;
@@ -80,7 +81,7 @@ pub struct GpuSolver {
     forces: ForcesPass,
     integrate: IntegratePass,
     /// The incompressible solver's passes (DFSPH scenes).
-    dfsph: Option<(DfsphPass, AdvectPass)>,
+    dfsph: Option<(DfsphPass, AdvectPass, TimelinePass)>,
     health: HealthPass,
     timer: Option<Timer>,
     binding: ParticleBinding,
@@ -154,6 +155,7 @@ impl GpuSolver {
             (
                 DfsphPass::new(&ctx, spec, &buffers, d.max_iterations, viscous_walls),
                 AdvectPass::new(&ctx, spec, &buffers),
+                TimelinePass::new(&ctx, spec, &buffers),
             )
         });
         if let Some(e) = super::context::scope_error(scope) {
@@ -258,14 +260,11 @@ impl GpuSolver {
         &self.passes
     }
 
-    /// The time step `step` starts at: step × dt, or for DFSPH (whose clock is on the
-    /// GPU) estimated from the time and dt read back last.
+    /// The time step `step` starts at: step × dt; for DFSPH, whose clock is on the GPU
+    /// and whose `environment` pass writes the step's timeline values from it, the
+    /// time read back last.
     fn start_of(&self, step: u64) -> f64 {
-        if self.dfsph.is_some() {
-            self.time + (step - self.step) as f64 * self.dt_last
-        } else {
-            step as f64 * self.params.dt
-        }
+        if self.dfsph.is_some() { self.time } else { step as f64 * self.params.dt }
     }
 
     /// Writes the per-step entries of steps `self.step .. self.step + k` (k ≤ BATCH,
@@ -288,6 +287,13 @@ impl GpuSolver {
             .collect();
         self.ctx.queue.write_buffer(&b.steps, 0, &entries.into_inner());
         for offset in offsets {
+            if let Some((.., timeline)) = &self.dfsph {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("timeline"),
+                    timestamp_writes: None,
+                });
+                timeline.encode(&mut pass, offset);
+            }
             for (p, &gpu_pass) in self.passes.iter().enumerate() {
                 let timestamp_writes =
                     self.timer.as_ref().filter(|_| timed).map(|t| wgpu::ComputePassTimestampWrites {
@@ -306,7 +312,7 @@ impl GpuSolver {
                     GpuPass::Density => self.density.encode(&mut pass),
                     GpuPass::Forces => {
                         self.forces.encode(&mut pass, offset);
-                        if let Some((d, _)) = &self.dfsph {
+                        if let Some((d, ..)) = &self.dfsph {
                             d.encode_wall_viscosity(&mut pass);
                         }
                     }
@@ -325,7 +331,7 @@ impl GpuSolver {
 
     /// The incompressible solver's passes (the plan has them only for its scenes).
     fn record_dfsph(&self, pass: &mut wgpu::ComputePass<'_>, gpu_pass: GpuPass, offset: u32, rounds: u32) {
-        let Some((d, a)) = &self.dfsph else { return };
+        let Some((d, a, _)) = &self.dfsph else { return };
         match gpu_pass {
             GpuPass::Factor => d.encode_factor(pass),
             GpuPass::Divergence => d.encode_solve(pass, Kind::Divergence, rounds),
@@ -482,6 +488,9 @@ impl GpuSolver {
     /// from the next encoded step on.
     pub fn set_overrides(&mut self, o: Overrides) {
         self.overrides = o;
+        if let Some((.., timeline)) = &self.dfsph {
+            timeline.set_overrides(&self.ctx, &self.buffers, &self.params.timeline, &o);
+        }
     }
 
     /// The timeline's values, with the overrides, at the current time.

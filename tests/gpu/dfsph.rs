@@ -197,3 +197,41 @@ fn steps_land_on_the_timelines_keyframes() {
         assert!(gpu.steps().abs_diff(cpu.steps()) <= 1, "steps: gpu {}, cpu {}", gpu.steps(), cpu.steps());
     }
 }
+
+/// The GPU reads the timeline at its own clock's time (shaders/timeline.wgsl): a blob
+/// falls free for 0.1 s under a gravity that ramps from 0 to 40 m/s² while the box turns
+/// by 30°, and its mean velocity is then Σ g(t_i) (t_i+1 − t_i) over its steps, the
+/// times the GPU's own, read back (the pressure and the viscosity are pair terms that
+/// sum to zero): to 2e-7 of it, where the values the CPU estimated for each step (at
+/// the time read back plus the steps since at the last dt) missed by 4 %.
+#[test]
+fn the_timeline_is_read_at_the_gpus_own_clock() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let mut scene = crate::support::scenes::dfsph_blob();
+    let until = 0.1;
+    // Steps of up to 10 ms, so that the CFL rule shortens them as the blob speeds up.
+    scene.dt = 0.01;
+    scene.timeline.gravity = vec![vec![0.0, 0.0], vec![until, 40.0]];
+    scene.timeline.box_angle = vec![vec![0.0, 0.0], vec![until, 30.0]];
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    let mut gpu = GpuSolver::new(ctx, params.clone(), &points).expect("gpu solver");
+    gpu.advance_to(until).unwrap();
+    let (log, _) = gpu.health_log().unwrap();
+    let mut expected = [0.0f64; 2];
+    let mut start = 0.0;
+    for r in &log {
+        let g = params.timeline.at(start).gravity;
+        for (e, g) in expected.iter_mut().zip(g) {
+            *e += g * (r.time - start);
+        }
+        start = r.time;
+    }
+    let state = gpu.state().unwrap();
+    let n = state.vel.len() as f64;
+    let mean: Vec<f64> = (0..2).map(|a| state.vel.iter().map(|v| f64::from(v[a])).sum::<f64>() / n).collect();
+    let miss = (mean[0] - expected[0]).hypot(mean[1] - expected[1]) / expected[0].hypot(expected[1]);
+    println!("{} steps: mean velocity {mean:?} m/s, Σ g dt {expected:?} m/s ({miss:.1e} of it)", log.len());
+    assert!((start - until).abs() < 1e-6, "the last step ended at {start} s");
+    assert!(miss <= 1e-4, "the mean velocity misses Σ g dt by {miss:.1e} of it");
+}

@@ -183,7 +183,7 @@ fn text_of(name: &str) -> String {
 #[test]
 fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     use sphview::gpu::collide::{Collision, Segment};
-    use sphview::gpu::params::{Control, HealthRecord, ScanLevel, Sensor, Sim, Step, Surf};
+    use sphview::gpu::params::{Control, HealthRecord, ScanLevel, Sensor, Sim, Step, Surf, TimelineHead};
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
     use sphview::view::render::sensor::SensorUniform;
@@ -258,6 +258,12 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
             }
         ),
         "Control",
+    );
+    let timeline = module(&text_of("timeline.wgsl"), "timeline");
+    check(
+        struct_layout(&timeline, "TimelineHead"),
+        rust_layout!(uniform_bytes, TimelineHead { gravity_n, angle_n, central_n, gravity_on, central_on, turn_deg }),
+        "TimelineHead",
     );
     let health = module(&text_of("health.wgsl"), "health");
     check(
