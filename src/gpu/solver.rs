@@ -347,8 +347,11 @@ impl GpuSolver {
     /// returns how many. The per-step entries go through `queue.write_buffer`, so the
     /// caller submits `enc` before the next call. When the health log is full its slots
     /// are read back first (the steps submitted before are waited for).
+    /// A DFSPH step lands on the timeline's next keyframe after the time read back last
+    /// (a frame late: one the GPU has passed is no target, `clock` in advect.wgsl).
     pub fn encode_steps(&mut self, enc: &mut wgpu::CommandEncoder, k: u32) -> Result<u32, GpuError> {
-        self.encode_until(enc, k, None)
+        let change = self.dfsph.as_ref().and_then(|_| self.params.timeline.next_change(self.time));
+        self.encode_until(enc, k, change)
     }
 
     /// As [`Self::encode_steps`], a DFSPH step landing on `until` when near. A DFSPH

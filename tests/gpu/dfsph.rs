@@ -172,8 +172,9 @@ fn a_free_blob_keeps_its_momentum() {
 }
 
 /// The GPU's clock lands on each of the timeline's keyframes as the CPU twin's steps
-/// do (tests/cpu/dfsph.rs), whether it runs to a time or a number of steps: a batch
-/// ends on the next keyframe, so no step straddles one.
+/// do (tests/cpu/dfsph.rs), whether it runs to a time, a number of steps, or as the
+/// viewer encodes them (4 a submission, the clock read after each): a batch ends on the
+/// next keyframe, so no step straddles one.
 #[test]
 fn steps_land_on_the_timelines_keyframes() {
     let Some(ctx) = support::gpu::context() else { return };
@@ -182,19 +183,32 @@ fn steps_land_on_the_timelines_keyframes() {
     let points = init::lattice_points(&scene);
     let mut cpu = CpuSolver::<f32>::new(params.clone(), &points);
     cpu.advance_to(scene.duration).unwrap();
-    for by_steps in [false, true] {
+    for how in ["to a time", "steps", "encoded"] {
         let mut gpu = GpuSolver::new(ctx.clone(), params.clone(), &points).expect("gpu solver");
-        if by_steps {
-            gpu.advance(cpu.steps()).unwrap();
-        } else {
-            gpu.advance_to(scene.duration).unwrap();
+        let mut log = Vec::new();
+        match how {
+            "to a time" => gpu.advance_to(scene.duration).unwrap(),
+            "steps" => gpu.advance(cpu.steps()).unwrap(),
+            _ => {
+                while gpu.steps() < cpu.steps() {
+                    let mut enc = ctx.device.create_command_encoder(&Default::default());
+                    gpu.encode_steps(&mut enc, 4).unwrap();
+                    ctx.queue.submit([enc.finish()]);
+                    log.extend(gpu.health_log().unwrap().0);
+                }
+            }
         }
-        let (log, _) = gpu.health_log().unwrap();
+        log.extend(gpu.health_log().unwrap().0);
         let ends: Vec<f64> = log.iter().map(|r| r.time).collect();
         for k in KEYFRAMES {
-            assert!(ends.iter().any(|&t| (t - k).abs() <= 1e-9), "no GPU step ends on the keyframe at {k} s: {ends:?}");
+            assert!(
+                ends.iter().any(|&t| (t - k).abs() <= 1e-9),
+                "{how}: no step ends on the keyframe at {k} s: {ends:?}"
+            );
         }
-        assert!(gpu.steps().abs_diff(cpu.steps()) <= 1, "steps: gpu {}, cpu {}", gpu.steps(), cpu.steps());
+        // Encoded 4 at a time, the last submission may pass the CPU's count by 3.
+        let within = if how == "encoded" { 4 } else { 1 };
+        assert!(gpu.steps().abs_diff(cpu.steps()) <= within, "{how}: steps: gpu {}, cpu {}", gpu.steps(), cpu.steps());
     }
 }
 
@@ -234,4 +248,47 @@ fn the_timeline_is_read_at_the_gpus_own_clock() {
     println!("{} steps: mean velocity {mean:?} m/s, Σ g dt {expected:?} m/s ({miss:.1e} of it)", log.len());
     assert!((start - until).abs() < 1e-6, "the last step ended at {start} s");
     assert!(miss <= 1e-4, "the mean velocity misses Σ g dt by {miss:.1e} of it");
+}
+
+/// The central force's interval and its override, read on the GPU: a blob at rest
+/// under gravity until 0.03 s, then pulled sideways by a central force (20 m/s²) with
+/// gravity off; the GPU's mean velocity after 0.06 s is the CPU twin's (f32 both) to
+/// 1e-4, and with the viewer's override off the pull is gone and gravity with it.
+#[test]
+fn the_central_force_is_read_at_the_gpus_own_clock() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let mut scene = crate::support::scenes::dfsph_blob();
+    scene.timeline.gravity = vec![vec![0.0, 9.81]];
+    let pull = sphview::scene::CentralForce {
+        start: 0.03,
+        end: 1.0,
+        force: 2.0,
+        radius: 1.0,
+        centre: vec![0.95, 0.5],
+        friction: 0.0,
+    };
+    scene.timeline.central_force = vec![pull];
+    let params = Params::new(&scene);
+    let points = init::lattice_points(&scene);
+    let mean = |vel: &[[f32; 3]]| -> [f64; 2] {
+        let n = vel.len() as f64;
+        std::array::from_fn(|a| vel.iter().map(|v| f64::from(v[a])).sum::<f64>() / n)
+    };
+    let until = 0.06;
+    let mut cpu = CpuSolver::<f32>::new(params.clone(), &points);
+    cpu.advance_to(until).unwrap();
+    let c = mean(&cpu.state().vel);
+    let mut gpu = GpuSolver::new(ctx.clone(), params.clone(), &points).expect("gpu solver");
+    gpu.advance_to(until).unwrap();
+    let g = mean(&gpu.state().unwrap().vel);
+    let miss = (g[0] - c[0]).hypot(g[1] - c[1]) / c[0].hypot(c[1]);
+    println!("mean velocity gpu {g:?}, cpu {c:?} m/s ({miss:.1e})");
+    assert!(c[0] > 0.5 && c[1] < -0.2, "the CPU's blob did not fall, then move towards the centre: {c:?}");
+    assert!(miss <= 1e-4, "gpu {g:?}, cpu {c:?} m/s");
+    let mut off = GpuSolver::new(ctx, params, &points).expect("gpu solver");
+    off.set_overrides(sphview::sim::timeline::Overrides { central: false, ..Default::default() });
+    off.advance_to(until).unwrap();
+    let o = mean(&off.state().unwrap().vel);
+    let fall = -9.81 * 0.03;
+    assert!(o[0].abs() < 1e-4 && (o[1] / fall - 1.0).abs() < 1e-3, "central force off: {o:?} m/s, the fall {fall} m/s");
 }
