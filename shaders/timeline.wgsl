@@ -66,7 +66,7 @@ fn environment() {
             break;
         }
     }
-    g = select(0.0, abs(g), head.gravity_on != 0u);
+    g = select(0.0, g, head.gravity_on != 0u);
     // World gravity (0, −g) seen from a box turned by θ about Z: rotated by −θ.
     let th = radians(interpolate(head.gravity_n, head.angle_n, t) + head.turn_deg);
     entry.gravity = vec4<f32>(-g * sin(th), -g * cos(th), 0.0, entry.gravity.w);

@@ -120,15 +120,16 @@ impl Default for Overrides {
 
 impl Overrides {
     /// The environment with these changes: the extra turn rotates gravity in the box's
-    /// frame like the timeline's own angle does.
+    /// frame like the timeline's own angle does (by −turn, so an upward gravity, a
+    /// negative keyframe, stays upward; no turn leaves it as it was).
     pub fn apply(&self, mut env: Environment) -> Environment {
         if !self.central {
             env.central = None;
         }
-        let g = if self.gravity { env.gravity[0].hypot(env.gravity[1]) } else { 0.0 };
         env.angle_deg += self.turn_deg;
-        let th = env.angle_deg.to_radians();
-        env.gravity = [-g * th.sin(), -g * th.cos(), 0.0];
+        let (s, c) = self.turn_deg.to_radians().sin_cos();
+        let [x, y, z] = env.gravity;
+        env.gravity = if self.gravity { [x * c + y * s, y * c - x * s, z] } else { [0.0; 3] };
         env
     }
 }

@@ -4,7 +4,7 @@
 
 use sphview::scene::Scene;
 use sphview::sim::params::Params;
-use sphview::sim::timeline::Overrides;
+use sphview::sim::timeline::{Environment, Overrides};
 use sphview::view::camera::{Camera, box_turn};
 use sphview::view::controller::{Event, Status};
 use sphview::view::render::Show;
@@ -66,6 +66,12 @@ fn the_live_turn_rotates_gravity_and_the_picture_alike() {
     assert!(down.x.abs() < 1e-5 && down.y < 0.0, "{down:?}");
     let off = Overrides { gravity: false, ..Overrides::default() }.apply(env);
     assert_eq!(off.gravity, [0.0; 3]);
+    // No change leaves the timeline's gravity as it is; an upward one (a negative
+    // keyframe) stays upward when turned (it used to come out downward).
+    assert_eq!(Overrides::default().apply(env), env);
+    let up = Environment { gravity: [0.0, 5.0, 0.0], ..env };
+    let turned_up = Overrides { turn_deg: 90.0, ..Overrides::default() }.apply(up).gravity;
+    assert!((turned_up[0] - 5.0).abs() < 1e-9 && turned_up[1].abs() < 1e-9, "{turned_up:?}");
     let during = p.timeline.at(5.0);
     assert!(
         during.central.is_some()
