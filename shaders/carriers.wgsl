@@ -1,8 +1,9 @@
 // Stage `carriers` (src/surface/carriers.rs): one thread per sorted particle. A
 // particle on the rim (the spray stage's flags: fewer than `surf.rim` neighbours, not
-// spray) carries a template. It is listed with its lean: its offset from the centre of its neighbours
-// and of the mirror images of itself and its neighbours across the faces of the
-// container's box within its support (a wall is not where the fluid leans out),
+// spray) carries a template. It is listed with its lean: its offset from the centre of
+// its neighbours and of the mirror images of itself and its neighbours across the
+// faces of the container's box within its support (a wall is not where the fluid
+// leans out),
 // weighted by (1 − r²/s²)³, where that is longer than `surf.lean2`'s root (else zero:
 // its whole template is tested). `finish` writes the indirect dispatch of marching
 // spheres: one thread per (carrier, template point).

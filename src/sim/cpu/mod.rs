@@ -267,7 +267,9 @@ impl<R: Real> CpuSolver<R> {
     /// on the timeline's next keyframe (`Schedule::next_change`) before it.
     pub fn step_to(&mut self, until: Option<f64>) {
         let env = self.environment();
-        let until = match (until, self.params.timeline.next_change(self.time)) {
+        // Only an incompressible step's length varies (a WCSPH step is the scene's dt).
+        let change = self.consts.dfsph.as_ref().and_then(|_| self.params.timeline.next_change(self.time));
+        let until = match (until, change) {
             (Some(t), Some(c)) => Some(t.min(c)),
             (t, c) => t.or(c),
         };
