@@ -167,33 +167,33 @@ impl<R: Real> Kernels<R> {
     pub fn bspline(&self, r: R) -> R {
         let q = r / self.h;
         let c = self.bspline_c;
-        if q < R::one() {
-            c * (R::one() - R::c(1.5) * q * q + R::c(0.75) * q * q * q)
-        } else if q < R::c(2.0) {
-            let t = R::c(2.0) - q;
-            c * R::c(0.25) * t * t * t
-        } else {
-            R::zero()
-        }
+        // Both pieces, then selects: branch-free, so the neighbour loops vectorise (with
+        // branches the density scan ran one candidate at a time).
+        let inner = c * (R::one() - R::c(1.5) * q * q + R::c(0.75) * q * q * q);
+        let t = R::c(2.0) - q;
+        let outer = c * R::c(0.25) * t * t * t;
+        let w = if q < R::one() { inner } else { outer };
+        if q < R::c(2.0) { w } else { R::zero() }
     }
 
-    /// ∇ of the cubic B-spline at offset `d`, `r = |d|`.
+    /// ∇ of the cubic B-spline at offset `d`, `r = |d|`; zero at r = 0.
     #[inline]
     pub fn bspline_grad(&self, d: Vec3<R>, r: R) -> Vec3<R> {
-        if r <= R::zero() {
-            return Vec3::zero();
-        }
+        d * self.bspline_grad_factor(r)
+    }
+
+    /// g(r) with ∇W = d g(r) for the cubic B-spline, 0 < r < 2h; zero elsewhere,
+    /// without a branch (as [`Kernels::spiky_grad_factor`]).
+    #[inline(always)]
+    pub fn bspline_grad_factor(&self, r: R) -> R {
         let q = r / self.h;
         let c = self.bspline_c;
-        let dwdq = if q < R::one() {
-            c * (R::c(-3.0) * q + R::c(2.25) * q * q)
-        } else if q < R::c(2.0) {
-            let t = R::c(2.0) - q;
-            c * R::c(-0.75) * t * t
-        } else {
-            return Vec3::zero();
-        };
-        d * (dwdq / (self.h * r))
+        let inner = c * (R::c(-3.0) * q + R::c(2.25) * q * q);
+        let t = R::c(2.0) - q;
+        let outer = c * R::c(-0.75) * t * t;
+        let dwdq = if q < R::one() { inner } else { outer };
+        let g = dwdq / (self.h * r);
+        if q < R::c(2.0) && r > R::zero() { g } else { R::zero() }
     }
 }
 
