@@ -55,7 +55,8 @@ impl<R: Real> Cloud<R> {
     pub fn new(params: &Params, sp: &SurfaceParams, pos: &[[f32; 3]]) -> Self {
         let points: Vec<[f64; 3]> = pos.iter().map(|p| p.map(f64::from)).collect();
         let mut particles = Particles::<R>::new(&points);
-        let mut grid = Grid::new(params);
+        // The CPU solver's finer cells: about half the candidates of the GPU's.
+        let mut grid = Grid::fine(params);
         grid::build(&mut grid, &mut particles);
         let consts = Consts::<R>::new(params);
         let (mut rho, mut p) = (vec![R::zero(); pos.len()], vec![R::zero(); pos.len()]);
@@ -159,8 +160,8 @@ impl<R: Real> Cloud<R> {
     }
 
     /// The chosen field's values at G points, their candidates gathered once where the
-    /// points lie within two supports of each other (a template's do; the grid's spans
-    /// then fit), else one by one; to rounding, [`Self::value`] at each.
+    /// points lie close enough for the grid's spans to fit (a template group's do: about
+    /// half a support apart), else one by one; to rounding, [`Self::value`] at each.
     pub fn values<const G: usize>(&self, kind: FieldKind, qs: &[Vec3<R>; G]) -> [R; G] {
         if !self.near(qs) {
             return qs.map(|q| self.value(kind, q));
@@ -173,9 +174,9 @@ impl<R: Real> Cloud<R> {
         }
     }
 
-    /// Whether the points lie within two supports of each other along every axis.
+    /// Whether the points' box is no wider than the grid takes (`Grid::widest_box`).
     fn near(&self, qs: &[Vec3<R>]) -> bool {
-        let reach = R::c(2.0) * self.consts.kernels.support;
+        let reach = R::c(self.grid.widest_box());
         let spread = |a: fn(&Vec3<R>) -> R| {
             let (lo, hi) = qs.iter().fold((a(&qs[0]), a(&qs[0])), |(l, h), q| (l.min(a(q)), h.max(a(q))));
             hi - lo <= reach

@@ -1,6 +1,6 @@
 //! The particles the surface fields sum over, and the sums (docs/surface.md, "The
 //! fields"). Every particle that is not spray, by axis, in the order of the surface's
-//! grid (cells of side = support, as the GPU's); a point's candidates are copied in whole groups of LANES and summed in fixed lanes,
+//! grid (the CPU solver's, of cells of half the support; the GPU's are of the support); a point's candidates are copied in whole groups of LANES and summed in fixed lanes,
 //! as the CPU density does (src/sim/cpu/density.rs): the sums vectorise, and the
 //! portable and the AVX2 builds add in the same order. The GPU sums the same terms in
 //! its own cell order, so the two agree to rounding.

@@ -54,6 +54,12 @@ impl Grid {
         Self { origin, cell, inv_cell: 1.0 / cell, support: p.support, dims, cell_start: vec![0; cells + 1] }
     }
 
+    /// The widest box [lo, hi] along y and z that [`Grid::for_each_run_near`] takes:
+    /// its span of cells, (width + 2 · support) / cell + 2, fits in [`SPAN`].
+    pub fn widest_box(&self) -> f64 {
+        (SPAN - 2) as f64 * self.cell - 2.0 * self.support
+    }
+
     pub fn cell_count(&self) -> usize {
         self.cell_start.len() - 1
     }
@@ -107,7 +113,7 @@ impl Grid {
     }
 
     /// [`Grid::for_each_neighbour_run`] for every point of the box [lo, hi] at once (at
-    /// most a cell wide in y and z, so that the spans fit in [`SPAN`]): the rows that
+    /// most [`Grid::widest_box`] wide in y and z, so that the spans fit): the rows that
     /// meet the support of any of its points, each cut to the union of their chords.
     #[inline(always)]
     pub fn for_each_run_near<R: Real>(&self, lo: Vec3<R>, hi: Vec3<R>, mut f: impl FnMut(Range<usize>)) {
