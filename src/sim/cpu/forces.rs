@@ -69,36 +69,77 @@ pub fn compute_into<R: Real>(io: Io<R>) {
     let gravity = Vec3::<R>::from_f64(env.gravity);
     let central = env.central.map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
     let cx = Shared { packed, pressure: inp.pressure, k, gravity, central };
-    // Müller's kernels with Laplacian viscosity (the usual scenes) run in lanes; the
-    // rest one neighbour at a time.
-    let lanes = match (k.kernels.set, k.visc) {
-        (KernelSet::Muller, Visc::Laplacian { mu }) => Some(mu),
-        _ => None,
-    };
+    // Every kernel set and viscosity runs in lanes, the set's gradient factor and the
+    // viscosity chosen here, outside the loops.
     accel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-        isa.run(
-            #[inline(always)]
-            || {
-                for (l, a) in out.iter_mut().enumerate() {
-                    let i = c * CHUNK + l;
-                    *a = match lanes {
-                        Some(mu) => accel_of(
-                            &cx,
-                            i,
-                            #[inline(always)]
-                            |pi, pi_rho2| sums_in_lanes(&cx, i, nb.of(i), pi, pi_rho2, mu, isa),
-                        ),
-                        None => accel_of(
-                            &cx,
-                            i,
-                            #[inline(always)]
-                            |pi, pi_rho2| sums(&cx, i, nb.of(i), pi, pi_rho2),
-                        ),
-                    };
+        let kern = k.kernels;
+        let (mass, h, cs) = (k.mass, kern.h, k.speed_of_sound);
+        macro_rules! with_visc {
+            ($g:expr) => {
+                match k.visc {
+                    Visc::Laplacian { mu } => chunk_accel(&cx, nb, c, out, isa, $g, move |p: &Pair<R>| {
+                        // f += m μ (v_j − v_i) ∇²W / ρ_j
+                        ((p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj), Vec3::zero())
+                    }),
+                    Visc::Monaghan { alpha, beta, eta2 } => {
+                        chunk_accel(&cx, nb, c, out, isa, $g, move |p: &Pair<R>| {
+                            // Only approaching pairs: the term selected, zero otherwise.
+                            let vr = (p.vi - p.vj).dot(p.d);
+                            let mu = h * vr / (p.r2 + eta2);
+                            let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
+                            let pi_ij = (-alpha * cs * mu + beta * mu * mu) / rho_bar;
+                            let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
+                            (Vec3::zero(), -(p.grad * (mass * pi_ij)))
+                        })
+                    }
                 }
-            },
-        )
+            };
+        }
+        match kern.set {
+            KernelSet::Muller => with_visc!(move |r| kern.spiky_grad_factor(r)),
+            KernelSet::Bspline => with_visc!(move |r| kern.bspline_grad_factor(r)),
+        }
     });
+}
+
+/// One neighbour pair as the viscosity sees it: offset d = x_i − x_j, r², r, ∇W_ij,
+/// the velocities and densities.
+struct Pair<R> {
+    d: Vec3<R>,
+    r2: R,
+    r: R,
+    grad: Vec3<R>,
+    vi: Vec3<R>,
+    vj: Vec3<R>,
+    rhoi: R,
+    rhoj: R,
+}
+
+/// The accelerations of chunk `c`, with `grad_factor(r)` the kernel set's ∇W = d g(r).
+#[inline(always)]
+fn chunk_accel<R: Real>(
+    cx: &Shared<R>,
+    nb: &Neighbours,
+    c: usize,
+    out: &mut [Vec3<R>],
+    isa: Isa,
+    grad_factor: impl Fn(R) -> R + Copy,
+    visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>) + Copy,
+) {
+    isa.run(
+        #[inline(always)]
+        || {
+            for (l, a) in out.iter_mut().enumerate() {
+                let i = c * CHUNK + l;
+                *a = accel_of(
+                    cx,
+                    i,
+                    #[inline(always)]
+                    |pi, pi_rho2| sums_in_lanes(cx, i, nb.of(i), pi, pi_rho2, isa, grad_factor, visc),
+                );
+            }
+        },
+    )
 }
 
 /// What every particle's acceleration reads.
@@ -115,8 +156,8 @@ struct Shared<'a, R> {
 const LANES: usize = 8;
 
 /// Σ over the neighbours of (f, a): forces per volume (divided by ρ_i later) and
-/// accelerations, for Müller's kernels and Laplacian viscosity `mu`, LANES neighbours
-/// at a time: each lane's arithmetic is the scalar loop's, in a fixed order.
+/// accelerations, LANES neighbours at a time, each lane's terms added in a fixed order;
+/// `visc(pair)` gives the viscosity's share of (f, a).
 #[inline(always)]
 fn sums_in_lanes<R: Real>(
     cx: &Shared<R>,
@@ -124,13 +165,15 @@ fn sums_in_lanes<R: Real>(
     neighbours: &[u32],
     pi: R,
     pi_rho2: R,
-    mu: R,
     isa: Isa,
+    grad_factor: impl Fn(R) -> R,
+    visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>),
 ) -> (Vec3<R>, Vec3<R>) {
     let k = cx.k;
     let me = cx.packed[i];
     let (two, zero) = (R::c(2.0), R::zero());
-    // Lanes past the last neighbour: twice the support away, so every term is zero.
+    // Lanes past the last neighbour: twice the support away at the same velocity, so
+    // every term is zero.
     let far = Packed {
         pos: me.pos + Vec3::new(two * k.kernels.support, zero, zero),
         pterm: zero,
@@ -143,16 +186,19 @@ fn sums_in_lanes<R: Real>(
         let q = gather(std::array::from_fn(|t| group.get(t).map_or(&far, |&j| &cx.packed[j as usize])), isa);
         for t in 0..LANES {
             let d = me.pos - Vec3::new(q[0][t], q[1][t], q[2][t]);
-            let r = d.norm2().sqrt();
-            let grad = d * k.kernels.spiky_grad_factor(r);
+            let r2 = d.norm2();
+            let r = r2.sqrt();
+            let grad = d * grad_factor(r);
             let rhoj = q[7][t];
+            let vj = Vec3::new(q[4][t], q[5][t], q[6][t]);
             let (mut ft, mut at) = (Vec3::new(f[0][t], f[1][t], f[2][t]), Vec3::new(a[0][t], a[1][t], a[2][t]));
             if k.symmetric {
                 at -= grad * (k.mass * (pi_rho2 + q[3][t]));
             } else {
                 ft -= grad * (k.mass * (pi + q[3][t]) / (two * rhoj));
             }
-            ft += (Vec3::new(q[4][t], q[5][t], q[6][t]) - me.vel) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
+            let (fv, av) = visc(&Pair { d, r2, r, grad, vi: me.vel, vj, rhoi: me.rho, rhoj });
+            (ft, at) = (ft + fv, at + av);
             (f[0][t], f[1][t], f[2][t]) = (ft.x, ft.y, ft.z);
             (a[0][t], a[1][t], a[2][t]) = (at.x, at.y, at.z);
         }
@@ -181,43 +227,6 @@ fn gather<R: Real>(rows: [&Packed<R>; LANES], isa: Isa) -> [[R; LANES]; 8] {
         }
     }
     q
-}
-
-/// Σ over the neighbours of (f, a), one at a time, for any kernels and viscosity.
-#[inline(always)]
-fn sums<R: Real>(cx: &Shared<R>, i: usize, neighbours: &[u32], pi: R, pi_rho2: R) -> (Vec3<R>, Vec3<R>) {
-    let (packed, k) = (cx.packed, cx.k);
-    let Packed { pos: xi, vel: vi, rho: rhoi, .. } = packed[i];
-    let mut f = Vec3::zero();
-    let mut a = Vec3::zero();
-    for &j in neighbours {
-        let q = &packed[j as usize];
-        let d = xi - q.pos;
-        let r2 = d.norm2();
-        let r = r2.sqrt();
-        let grad = k.kernels.grad(d, r);
-        let rhoj = q.rho;
-        if k.symmetric {
-            a -= grad * (k.mass * (pi_rho2 + q.pterm));
-        } else {
-            f -= grad * (k.mass * (pi + q.pterm) / (R::c(2.0) * rhoj));
-        }
-        match k.visc {
-            Visc::Laplacian { mu } => {
-                f += (q.vel - vi) * (mu * k.mass * k.kernels.visc_laplacian(r) / rhoj);
-            }
-            Visc::Monaghan { alpha, beta, eta2 } => {
-                let vr = (vi - q.vel).dot(d);
-                if vr < R::zero() {
-                    let mu = k.kernels.h * vr / (r2 + eta2);
-                    let rho_bar = R::c(0.5) * (rhoi + rhoj);
-                    let pi_ij = (-alpha * k.speed_of_sound * mu + beta * mu * mu) / rho_bar;
-                    a -= grad * (k.mass * pi_ij);
-                }
-            }
-        }
-    }
-    (f, a)
 }
 
 /// The acceleration of sorted particle `i`, with `sums(p_i, p_i/ρ_i²)` the neighbours'
