@@ -6,15 +6,35 @@
 //! velocities change by Δv_i = −dt Σ_j (κ_i + κ_j) m∇W_ij over its neighbours and its
 //! neighbours' images (an image has its original's stiffness). The source is the
 //! compression ρ*_i − ρ0 ≥ 0 of the predicted density (density solve) or dρ_i/dt ≥ 0
-//! (divergence solve). Every pass is per particle and every sum runs in the lists'
-//! order, and the errors are summed chunk by chunk in a fixed order, so 1 or N threads
-//! give the same bits.
+//! (divergence solve). Every pass is per particle, every sum over a list runs in the
+//! list's order (the factor's in fixed lanes of [`LANES`] neighbours, so that it
+//! vectorises: the solves' lists of stored gradients ran slower so, see
+//! docs/benchmarks.md) and the errors are summed chunk by chunk in a fixed order, so 1 or
+//! N threads give the same bits.
 
 use super::Consts;
 use super::density::{CHUNK, Neighbours};
 use super::ghosts::{self, Ghosts};
+use super::simd::Isa;
+use crate::scene::KernelSet;
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
+
+/// Neighbours summed side by side, each lane in the list's order (as density.rs).
+const LANES: usize = 8;
+
+type Lanes<R> = [R; LANES];
+
+fn total<R: Real>(l: &Lanes<R>) -> R {
+    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
+}
+
+/// `f(t)` for the lanes of one group, in one array per axis.
+#[inline(always)]
+fn by_axis<R: Real>(f: impl Fn(usize) -> Vec3<R>) -> [Lanes<R>; 3] {
+    let v: [Vec3<R>; LANES] = std::array::from_fn(f);
+    [std::array::from_fn(|t| v[t].x), std::array::from_fn(|t| v[t].y), std::array::from_fn(|t| v[t].z)]
+}
 
 /// DFSPH's constants in precision R (from the scene's `sph.dfsph`).
 #[derive(Clone, Debug)]
@@ -81,12 +101,13 @@ pub struct FactorIo<'a, R> {
     /// In: the fluid's kernel sum; out: with the images' share.
     pub density: &'a mut [R],
     pub work: &'a mut Work<R>,
+    pub isa: Isa,
 }
 
 /// Stage `factor`: the gradients the solves reuse, the images of the walls (their share
 /// of the density) and α.
 pub fn factor<R: Real>(io: FactorIo<R>) {
-    let FactorIo { nb, pos, k, density, work } = io;
+    let FactorIo { nb, pos, k, density, work, isa } = io;
     let n = pos.len();
     let eps = k.dfsph.as_ref().map_or(R::zero(), |d| d.eps);
     work.grads.resize_with(nb.chunks.len(), Vec::new);
@@ -103,28 +124,101 @@ pub fn factor<R: Real>(io: FactorIo<R>) {
             let chunk = &nb.chunks[c];
             grads.resize(chunk.list.len(), Vec3::zero());
             images.clear();
-            for (l, (alpha, rho)) in alpha.iter_mut().zip(density.iter_mut()).enumerate() {
-                let i = c * CHUNK + l;
-                let xi = pos[i];
-                let (mut sum, mut sum2) = (Vec3::zero(), R::zero());
-                let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
-                for (g, &j) in grads[range.clone()].iter_mut().zip(&chunk.list[range.clone()]) {
-                    let d = xi - pos[j as usize];
-                    *g = k.kernels.grad(d, d.norm()) * k.mass;
-                    sum += *g;
-                    sum2 = sum2 + g.norm2();
-                }
-                if k.ghost_walls {
-                    let share = images.gather(k, pos, i, &chunk.list[range]);
-                    *rho = *rho + share.density;
-                    sum += share.sum;
-                    sum2 = sum2 + share.sum2;
-                }
-                images.close();
-                let denom = sum.norm2() + sum2;
-                *alpha = if denom > eps { R::one() / denom } else { R::zero() };
+            let kern = k.kernels;
+            let io = ChunkIo { k, pos, first: c * CHUNK, chunk, grads, images, alpha, density, eps };
+            match kern.set {
+                KernelSet::Muller => isa.run(
+                    #[inline(always)]
+                    || {
+                        factor_chunk(
+                            io,
+                            #[inline(always)]
+                            move |r| kern.spiky_grad_factor(r),
+                        )
+                    },
+                ),
+                KernelSet::Bspline => isa.run(
+                    #[inline(always)]
+                    || {
+                        factor_chunk(
+                            io,
+                            #[inline(always)]
+                            move |r| kern.bspline_grad_factor(r),
+                        )
+                    },
+                ),
             }
         });
+}
+
+/// One chunk's share of the `factor` stage: its particles from sorted index `first`.
+struct ChunkIo<'a, R> {
+    k: &'a Consts<R>,
+    pos: &'a [Vec3<R>],
+    first: usize,
+    chunk: &'a super::density::Chunk,
+    grads: &'a mut [Vec3<R>],
+    images: &'a mut Ghosts<R>,
+    alpha: &'a mut [R],
+    density: &'a mut [R],
+    eps: R,
+}
+
+/// The gradients, images and α of one chunk, with `grad_factor(r)` the kernel set's
+/// ∇W = d g(r).
+#[inline(always)]
+fn factor_chunk<R: Real>(io: ChunkIo<R>, grad_factor: impl Fn(R) -> R + Copy) {
+    let ChunkIo { k, pos, first, chunk, grads, images, alpha, density, eps } = io;
+    for (l, (alpha, rho)) in alpha.iter_mut().zip(density.iter_mut()).enumerate() {
+        let i = first + l;
+        let range = chunk.offsets[l] as usize..chunk.offsets[l + 1] as usize;
+        let list = &chunk.list[range.clone()];
+        let (mut sum, mut sum2) = gradients(k, pos, i, list, &mut grads[range], grad_factor);
+        if k.ghost_walls {
+            let share = images.gather(k, pos, i, list);
+            *rho = *rho + share.density;
+            sum += share.sum;
+            sum2 = sum2 + share.sum2;
+        }
+        images.close();
+        let denom = sum.norm2() + sum2;
+        *alpha = if denom > eps { R::one() / denom } else { R::zero() };
+    }
+}
+
+/// m∇W_ij of sorted particle `i` and each of its neighbours `list` into `out`, with
+/// `grad_factor(r)` the kernel set's ∇W = d g(r); returns Σ m∇W_ij and Σ |m∇W_ij|².
+#[inline(always)]
+fn gradients<R: Real>(
+    k: &Consts<R>,
+    pos: &[Vec3<R>],
+    i: usize,
+    list: &[u32],
+    out: &mut [Vec3<R>],
+    grad_factor: impl Fn(R) -> R,
+) -> (Vec3<R>, R) {
+    let xi = pos[i];
+    // Lanes past the last neighbour: twice the support away, where ∇W = 0.
+    let far = xi + Vec3::new(R::c(2.0) * k.kernels.support, R::zero(), R::zero());
+    let mut sum = [[R::zero(); LANES]; 3];
+    let mut sum2 = [R::zero(); LANES];
+    for (js, out) in list.chunks(LANES).zip(out.chunks_mut(LANES)) {
+        let x = by_axis(|t| js.get(t).map_or(far, |&j| pos[j as usize]));
+        let mut g = [[R::zero(); LANES]; 3];
+        for t in 0..LANES {
+            let d = Vec3::new(xi.x - x[0][t], xi.y - x[1][t], xi.z - x[2][t]);
+            let gt = d * grad_factor(d.norm()) * k.mass;
+            (g[0][t], g[1][t], g[2][t]) = (gt.x, gt.y, gt.z);
+            for a in 0..3 {
+                sum[a][t] = sum[a][t] + g[a][t];
+            }
+            sum2[t] = sum2[t] + gt.norm2();
+        }
+        for (t, o) in out.iter_mut().enumerate() {
+            *o = Vec3::new(g[0][t], g[1][t], g[2][t]);
+        }
+    }
+    (Vec3::new(total(&sum[0]), total(&sum[1]), total(&sum[2])), total(&sum2))
 }
 
 /// Stage `forces`' share of the walls when they are images: the Laplacian viscosity

@@ -68,7 +68,7 @@ pub fn compute_into<R: Real>(io: Io<R>) {
     let packed = &b.packed[..];
     let gravity = Vec3::<R>::from_f64(env.gravity);
     let central = env.central.map(|c| (Vec3::<R>::from_f64(c.centre), R::c(c.accel), R::c(c.radius)));
-    let cx = Shared { packed, pressure: inp.pressure, k, gravity, central };
+    let cx = Shared { packed, pressure: inp.pressure, k, gravity, central, isa };
     // Every kernel set and viscosity runs in lanes, the set's gradient factor and the
     // viscosity chosen here, outside the loops.
     accel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
@@ -77,27 +77,49 @@ pub fn compute_into<R: Real>(io: Io<R>) {
         macro_rules! with_visc {
             ($g:expr) => {
                 match k.visc {
-                    Visc::Laplacian { mu } => chunk_accel(&cx, nb, c, out, isa, $g, move |p: &Pair<R>| {
-                        // f += m μ (v_j − v_i) ∇²W / ρ_j
-                        ((p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj), Vec3::zero())
-                    }),
+                    Visc::Laplacian { mu } => chunk_accel(
+                        &cx,
+                        nb,
+                        c,
+                        out,
+                        $g,
+                        #[inline(always)]
+                        move |p: &Pair<R>| {
+                            // f += m μ (v_j − v_i) ∇²W / ρ_j
+                            ((p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj), Vec3::zero())
+                        },
+                    ),
                     Visc::Monaghan { alpha, beta, eta2 } => {
-                        chunk_accel(&cx, nb, c, out, isa, $g, move |p: &Pair<R>| {
-                            // Only approaching pairs: the term selected, zero otherwise.
-                            let vr = (p.vi - p.vj).dot(p.d);
-                            let mu = h * vr / (p.r2 + eta2);
-                            let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
-                            let pi_ij = (-alpha * cs * mu + beta * mu * mu) / rho_bar;
-                            let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
-                            (Vec3::zero(), -(p.grad * (mass * pi_ij)))
-                        })
+                        chunk_accel(
+                            &cx,
+                            nb,
+                            c,
+                            out,
+                            $g,
+                            #[inline(always)]
+                            move |p: &Pair<R>| {
+                                // Only approaching pairs: the term selected, zero otherwise.
+                                let vr = (p.vi - p.vj).dot(p.d);
+                                let mu = h * vr / (p.r2 + eta2);
+                                let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
+                                let pi_ij = (-alpha * cs * mu + beta * mu * mu) / rho_bar;
+                                let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
+                                (Vec3::zero(), -(p.grad * (mass * pi_ij)))
+                            },
+                        )
                     }
                 }
             };
         }
         match kern.set {
-            KernelSet::Muller => with_visc!(move |r| kern.spiky_grad_factor(r)),
-            KernelSet::Bspline => with_visc!(move |r| kern.bspline_grad_factor(r)),
+            KernelSet::Muller => with_visc!(
+                #[inline(always)]
+                move |r| kern.spiky_grad_factor(r)
+            ),
+            KernelSet::Bspline => with_visc!(
+                #[inline(always)]
+                move |r| kern.bspline_grad_factor(r)
+            ),
         }
     });
 }
@@ -122,11 +144,10 @@ fn chunk_accel<R: Real>(
     nb: &Neighbours,
     c: usize,
     out: &mut [Vec3<R>],
-    isa: Isa,
     grad_factor: impl Fn(R) -> R + Copy,
     visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>) + Copy,
 ) {
-    isa.run(
+    cx.isa.run(
         #[inline(always)]
         || {
             for (l, a) in out.iter_mut().enumerate() {
@@ -135,7 +156,7 @@ fn chunk_accel<R: Real>(
                     cx,
                     i,
                     #[inline(always)]
-                    |pi, pi_rho2| sums_in_lanes(cx, i, nb.of(i), pi, pi_rho2, isa, grad_factor, visc),
+                    |pi, pi_rho2| sums_in_lanes(cx, i, nb.of(i), pi, pi_rho2, grad_factor, visc),
                 );
             }
         },
@@ -150,6 +171,7 @@ struct Shared<'a, R> {
     gravity: Vec3<R>,
     /// Centre, acceleration and radius of the central force, when it acts.
     central: Option<(Vec3<R>, R, R)>,
+    isa: Isa,
 }
 
 /// Partial sums per particle in fixed lanes (see density.rs).
@@ -165,7 +187,6 @@ fn sums_in_lanes<R: Real>(
     neighbours: &[u32],
     pi: R,
     pi_rho2: R,
-    isa: Isa,
     grad_factor: impl Fn(R) -> R,
     visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>),
 ) -> (Vec3<R>, Vec3<R>) {
@@ -183,7 +204,7 @@ fn sums_in_lanes<R: Real>(
     let mut f = [[zero; LANES]; 3];
     let mut a = [[zero; LANES]; 3];
     for group in neighbours.chunks(LANES) {
-        let q = gather(std::array::from_fn(|t| group.get(t).map_or(&far, |&j| &cx.packed[j as usize])), isa);
+        let q = gather(std::array::from_fn(|t| group.get(t).map_or(&far, |&j| &cx.packed[j as usize])), cx.isa);
         for t in 0..LANES {
             let d = me.pos - Vec3::new(q[0][t], q[1][t], q[2][t]);
             let r2 = d.norm2();

@@ -55,6 +55,7 @@ impl<R: Real> Ghosts<R> {
 
     /// Appends the images particle `i` (with fluid `neighbours`) sees and returns
     /// their share; faces farther than the support give none.
+    #[inline(always)]
     pub fn gather(&mut self, k: &Consts<R>, pos: &[Vec3<R>], i: usize, neighbours: &[u32]) -> Share<R> {
         let xi = pos[i];
         let c = &k.container;

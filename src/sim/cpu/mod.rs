@@ -313,6 +313,7 @@ impl<R: Real> CpuSolver<R> {
                     k,
                     density: &mut p.density,
                     work: &mut w.dfsph,
+                    isa,
                 }),
                 Stage::Divergence | Stage::Pressure => {
                     let (kind, slot, step_dt) = match pass.stage {
