@@ -84,9 +84,9 @@ pub fn compute_into<R: Real>(io: Io<R>) {
                         out,
                         $g,
                         #[inline(always)]
-                        move |p: &Pair<R>| {
+                        move |p: Pair<R>| {
                             // f += m μ (v_j − v_i) ∇²W / ρ_j
-                            ((p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj), Vec3::zero())
+                            *p.f += (p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj);
                         },
                     ),
                     Visc::Monaghan { alpha, beta, eta2 } => {
@@ -97,14 +97,14 @@ pub fn compute_into<R: Real>(io: Io<R>) {
                             out,
                             $g,
                             #[inline(always)]
-                            move |p: &Pair<R>| {
+                            move |p: Pair<R>| {
                                 // Only approaching pairs: the term selected, zero otherwise.
                                 let vr = (p.vi - p.vj).dot(p.d);
                                 let mu = h * vr / (p.r2 + eta2);
                                 let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
                                 let pi_ij = (-alpha * cs * mu + beta * mu * mu) / rho_bar;
                                 let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
-                                (Vec3::zero(), -(p.grad * (mass * pi_ij)))
+                                *p.a -= p.grad * (mass * pi_ij);
                             },
                         )
                     }
@@ -125,8 +125,8 @@ pub fn compute_into<R: Real>(io: Io<R>) {
 }
 
 /// One neighbour pair as the viscosity sees it: offset d = x_i − x_j, r², r, ∇W_ij,
-/// the velocities and densities.
-struct Pair<R> {
+/// the velocities and densities, and the lane's (f, a) it adds to.
+struct Pair<'a, R> {
     d: Vec3<R>,
     r2: R,
     r: R,
@@ -135,6 +135,8 @@ struct Pair<R> {
     vj: Vec3<R>,
     rhoi: R,
     rhoj: R,
+    f: &'a mut Vec3<R>,
+    a: &'a mut Vec3<R>,
 }
 
 /// The accelerations of chunk `c`, with `grad_factor(r)` the kernel set's ∇W = d g(r).
@@ -145,7 +147,7 @@ fn chunk_accel<R: Real>(
     c: usize,
     out: &mut [Vec3<R>],
     grad_factor: impl Fn(R) -> R + Copy,
-    visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>) + Copy,
+    visc: impl Fn(Pair<R>) + Copy,
 ) {
     cx.isa.run(
         #[inline(always)]
@@ -179,7 +181,7 @@ const LANES: usize = 8;
 
 /// Σ over the neighbours of (f, a): forces per volume (divided by ρ_i later) and
 /// accelerations, LANES neighbours at a time, each lane's terms added in a fixed order;
-/// `visc(pair)` gives the viscosity's share of (f, a).
+/// `visc(pair)` adds the viscosity's share to the lane's (f, a).
 #[inline(always)]
 fn sums_in_lanes<R: Real>(
     cx: &Shared<R>,
@@ -188,7 +190,7 @@ fn sums_in_lanes<R: Real>(
     pi: R,
     pi_rho2: R,
     grad_factor: impl Fn(R) -> R,
-    visc: impl Fn(&Pair<R>) -> (Vec3<R>, Vec3<R>),
+    visc: impl Fn(Pair<R>),
 ) -> (Vec3<R>, Vec3<R>) {
     let k = cx.k;
     let me = cx.packed[i];
@@ -218,8 +220,7 @@ fn sums_in_lanes<R: Real>(
             } else {
                 ft -= grad * (k.mass * (pi + q[3][t]) / (two * rhoj));
             }
-            let (fv, av) = visc(&Pair { d, r2, r, grad, vi: me.vel, vj, rhoi: me.rho, rhoj });
-            (ft, at) = (ft + fv, at + av);
+            visc(Pair { d, r2, r, grad, vi: me.vel, vj, rhoi: me.rho, rhoj, f: &mut ft, a: &mut at });
             (f[0][t], f[1][t], f[2][t]) = (ft.x, ft.y, ft.z);
             (a[0][t], a[1][t], a[2][t]) = (at.x, at.y, at.z);
         }
