@@ -84,7 +84,10 @@ fn advect(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
         return;
     }
     let x = xq_s[i].xyz;
-    let m = advance(sim, x, limit(sim, step, x, vr_s[i].xyz), control.dt);
+    // The friction is per step of the scene's dt (sim/cpu/integrate.rs `Friction::over`).
+    var this_step = step;
+    this_step.friction_keep = pow(step.friction_keep, control.dt / sim.dt);
+    let m = advance(sim, x, limit(sim, this_step, x, vr_s[i].xyz), control.dt);
     var p = m.pos;
     var u = m.vel;
     if WALL_DENSITY != 0u {

@@ -1,9 +1,10 @@
 //! DFSPH on the CPU (docs/model.md, incompressible solver).
 
 use crate::physics::{in_pool, solver};
-use crate::support::scenes::{KEYFRAMES, SceneToml, dfsph_keyframes, laplacian};
-use sphview::scene::Scene;
+use crate::support::scenes::{FRICTION, KEYFRAMES, SceneToml, dfsph_keyframes, dfsph_sliding_blob, laplacian};
+use sphview::scene::{Scene, init};
 use sphview::sim::real::{Real, Vec3};
+use sphview::sim::solver::Solver;
 
 /// A 0.4 m × 0.3 m column of water at rest in a sharp 2D box, spacing 1 cm.
 fn tank() -> Scene {
@@ -203,4 +204,25 @@ fn steps_land_on_the_timelines_keyframes() {
     }
     assert!(ends.windows(2).all(|w| w[1] > w[0]), "time went back: {ends:?}");
     assert_eq!(sv.environment().angle_deg, 3.0, "the box's angle after its keyframe");
+}
+
+/// The central force's friction is a damping per step of the scene's dt (docs/model.md):
+/// a sliding blob's steps are a fraction of the scene's dt (CFL-bound), and its mean
+/// velocity after 0.1 s is 2 (1 − μ_f)^(0.1 s / dt) m/s all the same.
+#[test]
+fn the_friction_damps_at_its_rate_per_second_whatever_the_step() {
+    let s = dfsph_sliding_blob();
+    let mut sv = solver::<f32>(&s);
+    sv.set_velocities(&init::initial_velocities(&s)).expect("before the first step");
+    let mut steps = 0;
+    while sv.time < s.duration - 1e-12 {
+        sv.step_to(Some(s.duration));
+        steps += 1;
+    }
+    let vel = &sv.particles.vel;
+    let mean = vel.iter().map(|v| v.x.f64()).sum::<f64>() / vel.len() as f64;
+    let expected = 2.0 * (1.0 - FRICTION).powf(sv.time / s.dt);
+    println!("{steps} steps to {} s: mean velocity {mean} m/s, expected {expected}", sv.time);
+    assert!(steps >= 3 * 10, "{steps} steps: no more than the scene's dt would take");
+    assert!((mean / expected - 1.0).abs() < 1e-4, "mean velocity {mean} m/s, expected {expected}");
 }

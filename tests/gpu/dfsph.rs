@@ -5,7 +5,7 @@
 //! collapsing column at the scene's tolerances; and the momentum of a free blob.
 
 use crate::support;
-use crate::support::scenes::{KEYFRAMES, SceneToml, dfsph_keyframes, laplacian};
+use crate::support::scenes::{FRICTION, KEYFRAMES, SceneToml, dfsph_keyframes, dfsph_sliding_blob, laplacian};
 use sphview::gpu::GpuSolver;
 use sphview::scene::{Scene, init};
 use sphview::sim::cpu::CpuSolver;
@@ -291,4 +291,22 @@ fn the_central_force_is_read_at_the_gpus_own_clock() {
     let o = mean(&off.state().unwrap().vel);
     let fall = -9.81 * 0.03;
     assert!(o[0].abs() < 1e-4 && (o[1] / fall - 1.0).abs() < 1e-3, "central force off: {o:?} m/s, the fall {fall} m/s");
+}
+
+/// The central force's friction over the GPU's own steps (shaders/advect.wgsl): a blob
+/// sliding at 2 m/s in steps a fifth of the scene's dt keeps 2 (1 − μ_f)^(t / dt) m/s
+/// after 0.1 s, as on the CPU (tests/cpu/dfsph.rs), to 1e-4.
+#[test]
+fn the_friction_damps_at_its_rate_per_second_on_the_gpu() {
+    let Some(ctx) = support::gpu::context() else { return };
+    let s = dfsph_sliding_blob();
+    let mut gpu = GpuSolver::new(ctx, Params::new(&s), &init::lattice_points(&s)).expect("gpu solver");
+    gpu.set_velocities(&init::initial_velocities(&s)).expect("before the first step");
+    gpu.advance_to(s.duration).unwrap();
+    let state = gpu.state().unwrap();
+    let mean = state.vel.iter().map(|v| f64::from(v[0])).sum::<f64>() / state.vel.len() as f64;
+    let expected = 2.0 * (1.0 - FRICTION).powf(s.duration / s.dt);
+    println!("{} steps: mean velocity {mean} m/s, expected {expected}", gpu.steps());
+    assert!(gpu.steps() >= 30, "{} steps: no more than the scene's dt would take", gpu.steps());
+    assert!((mean / expected - 1.0).abs() < 1e-4, "mean velocity {mean} m/s, expected {expected}");
 }

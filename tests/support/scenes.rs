@@ -258,6 +258,38 @@ pub fn dfsph_keyframes() -> Scene {
         .scene("dfsph keyframes")
 }
 
+/// The central force's friction μ_f of [`dfsph_sliding_blob`], per step of its dt.
+pub const FRICTION: f64 = 0.01;
+
+/// [`dfsph_blob`] sliding at 2 m/s without gravity inside a central force of no pull
+/// whose friction [`FRICTION`] covers the box: the blob's mean velocity after t is
+/// 2 (1 − μ_f)^(t / dt) m/s, the scene's dt being 10 ms, whatever the steps' lengths
+/// (CFL-bound, 2 ms at first).
+pub fn dfsph_sliding_blob() -> Scene {
+    SceneToml::new(2)
+        .set("duration", 0.1)
+        .set("dt", 0.01)
+        .set("v_max", "off")
+        .set("container.max", [1.0, 1.0])
+        .set("fluid.spacing", 0.01)
+        .set("fluid.rest_density", 1000.0)
+        .block(&[0.2, 0.4], &[0.4, 0.6])
+        .last("velocity", [2.0, 0.0].as_slice())
+        .set("sph.h", 0.013)
+        .set("sph.kernel", "bspline")
+        .set("sph.solver", "dfsph")
+        .set("sph.viscosity", laplacian(0.001))
+        .set("timeline.gravity", [[0.0, 0.0]])
+        .add("timeline.central_force")
+        .last("start", 0.0)
+        .last("end", 1.0)
+        .last("force", 0.0)
+        .last("radius", 2.0)
+        .last("centre", [0.5, 0.5].as_slice())
+        .last("friction", FRICTION)
+        .scene("dfsph sliding blob")
+}
+
 /// `n` pseudo-random 2D velocities of about 1 cm/s with zero mean.
 pub fn zero_mean_kicks(n: usize) -> Vec<[f64; 2]> {
     let kick = |i: usize, a: f64| 0.02 * ((i as f64 * a).sin() * 43_758.545).fract();

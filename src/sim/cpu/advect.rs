@@ -49,7 +49,7 @@ pub struct Io<'a, R> {
 /// Stage `advect`: the speed cap, friction, and x += dt v with collision.
 pub fn advect<R: Real>(io: Io<R>) {
     let Io { k, env, pos, vel, dt } = io;
-    let friction = Friction::of(env);
+    let friction = Friction::of(env).map(|f| f.over(dt / k.dt));
     let gap = R::c(k.dfsph.as_ref().map_or(0.0, |d| d.spacing) * GAP);
     let (lo, hi) =
         ((k.container.centre - k.container.half).to_array(), (k.container.centre + k.container.half).to_array());

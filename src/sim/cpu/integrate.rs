@@ -49,6 +49,13 @@ impl<R: Real> Friction<R> {
             })
         })
     }
+
+    /// The friction over a step of `steps` of the scene's dt: μ_f is a damping per step
+    /// of the scene's dt (docs/model.md), so an incompressible step of another length
+    /// keeps (1 − μ_f)^steps.
+    pub fn over(self, steps: R) -> Self {
+        Self { keep: self.keep.powf(steps), ..self }
+    }
 }
 
 /// A new velocity at `x` after the terminal-velocity cap and the friction.
