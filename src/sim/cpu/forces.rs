@@ -7,6 +7,7 @@ use super::simd::Isa;
 use super::{Consts, Visc};
 use crate::scene::KernelSet;
 use crate::sim::cpu::density::{CHUNK, Neighbours};
+use crate::sim::kernels::Kernels;
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use crate::sim::wall::wall_accel;
@@ -72,56 +73,90 @@ pub fn compute_into<R: Real>(io: Io<R>) {
     // Every kernel set and viscosity runs in lanes, the set's gradient factor and the
     // viscosity chosen here, outside the loops.
     accel.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-        let kern = k.kernels;
-        let (mass, h, cs) = (k.mass, kern.h, k.speed_of_sound);
-        macro_rules! with_visc {
-            ($g:expr) => {
-                match k.visc {
-                    Visc::Laplacian { mu } => chunk_accel(
-                        &cx,
-                        nb,
-                        c,
-                        out,
-                        $g,
-                        #[inline(always)]
-                        move |p: Pair<R>| {
-                            // f += m μ (v_j − v_i) ∇²W / ρ_j
-                            *p.f += (p.vj - p.vi) * (mu * mass * kern.visc_laplacian(p.r) / p.rhoj);
-                        },
-                    ),
-                    Visc::Monaghan { alpha, beta, eta2 } => {
-                        chunk_accel(
-                            &cx,
-                            nb,
-                            c,
-                            out,
-                            $g,
-                            #[inline(always)]
-                            move |p: Pair<R>| {
-                                // Only approaching pairs: the term selected, zero otherwise.
-                                let vr = (p.vi - p.vj).dot(p.d);
-                                let mu = h * vr / (p.r2 + eta2);
-                                let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
-                                let pi_ij = (-alpha * cs * mu + beta * mu * mu) / rho_bar;
-                                let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
-                                *p.a -= p.grad * (mass * pi_ij);
-                            },
-                        )
-                    }
-                }
-            };
-        }
-        match kern.set {
-            KernelSet::Muller => with_visc!(
-                #[inline(always)]
-                move |r| kern.spiky_grad_factor(r)
-            ),
-            KernelSet::Bspline => with_visc!(
-                #[inline(always)]
-                move |r| kern.bspline_grad_factor(r)
-            ),
+        let (kern, at) = (k.kernels, (&cx, nb, c));
+        let (spiky, bspline) = (SpikyGrad(kern), BsplineGrad(kern));
+        let lap = |mu| Laplacian { mu, mass: k.mass, kern };
+        let mon = |alpha, beta, eta2| Monaghan { alpha, beta, eta2, mass: k.mass, h: kern.h, cs: k.speed_of_sound };
+        match (kern.set, k.visc) {
+            (KernelSet::Muller, Visc::Laplacian { mu }) => chunk_accel(at, out, spiky, lap(mu)),
+            (KernelSet::Bspline, Visc::Laplacian { mu }) => chunk_accel(at, out, bspline, lap(mu)),
+            (KernelSet::Muller, Visc::Monaghan { alpha, beta, eta2 }) => {
+                chunk_accel(at, out, spiky, mon(alpha, beta, eta2))
+            }
+            (KernelSet::Bspline, Visc::Monaghan { alpha, beta, eta2 }) => {
+                chunk_accel(at, out, bspline, mon(alpha, beta, eta2))
+            }
         }
     });
+}
+
+/// The kernel set's g(r), ∇W = d g(r), chosen outside the neighbour loops.
+trait GradFactor<R>: Copy {
+    fn at(&self, r: R) -> R;
+}
+
+#[derive(Clone, Copy)]
+struct SpikyGrad<R>(Kernels<R>);
+
+impl<R: Real> GradFactor<R> for SpikyGrad<R> {
+    #[inline(always)]
+    fn at(&self, r: R) -> R {
+        self.0.spiky_grad_factor(r)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct BsplineGrad<R>(Kernels<R>);
+
+impl<R: Real> GradFactor<R> for BsplineGrad<R> {
+    #[inline(always)]
+    fn at(&self, r: R) -> R {
+        self.0.bspline_grad_factor(r)
+    }
+}
+
+/// The viscosity's share of one pair's (f, a), chosen outside the neighbour loops.
+trait PairViscosity<R>: Copy {
+    fn add(&self, p: Pair<R>);
+}
+
+/// Laplacian viscosity: f += m μ (v_j − v_i) ∇²W / ρ_j.
+#[derive(Clone, Copy)]
+struct Laplacian<R: Real> {
+    mu: R,
+    mass: R,
+    kern: Kernels<R>,
+}
+
+impl<R: Real> PairViscosity<R> for Laplacian<R> {
+    #[inline(always)]
+    fn add(&self, p: Pair<R>) {
+        *p.f += (p.vj - p.vi) * (self.mu * self.mass * self.kern.visc_laplacian(p.r) / p.rhoj);
+    }
+}
+
+/// Monaghan's artificial viscosity, on approaching pairs only (a select, so that the
+/// lanes vectorise).
+#[derive(Clone, Copy)]
+struct Monaghan<R> {
+    alpha: R,
+    beta: R,
+    eta2: R,
+    mass: R,
+    h: R,
+    cs: R,
+}
+
+impl<R: Real> PairViscosity<R> for Monaghan<R> {
+    #[inline(always)]
+    fn add(&self, p: Pair<R>) {
+        let vr = (p.vi - p.vj).dot(p.d);
+        let mu = self.h * vr / (p.r2 + self.eta2);
+        let rho_bar = R::c(0.5) * (p.rhoi + p.rhoj);
+        let pi_ij = (-self.alpha * self.cs * mu + self.beta * mu * mu) / rho_bar;
+        let pi_ij = if vr < R::zero() { pi_ij } else { R::zero() };
+        *p.a -= p.grad * (self.mass * pi_ij);
+    }
 }
 
 /// One neighbour pair as the viscosity sees it: offset d = x_i − x_j, r², r, ∇W_ij,
@@ -139,15 +174,14 @@ struct Pair<'a, R> {
     a: &'a mut Vec3<R>,
 }
 
-/// The accelerations of chunk `c`, with `grad_factor(r)` the kernel set's ∇W = d g(r).
+/// The accelerations of chunk `c`, with `grad_factor` the kernel set's g(r) and `visc` the
+/// viscosity.
 #[inline(always)]
 fn chunk_accel<R: Real>(
-    cx: &Shared<R>,
-    nb: &Neighbours,
-    c: usize,
+    (cx, nb, c): (&Shared<R>, &Neighbours, usize),
     out: &mut [Vec3<R>],
-    grad_factor: impl Fn(R) -> R + Copy,
-    visc: impl Fn(Pair<R>) + Copy,
+    grad_factor: impl GradFactor<R>,
+    visc: impl PairViscosity<R>,
 ) {
     cx.isa.run(
         #[inline(always)]
@@ -181,7 +215,7 @@ const LANES: usize = 8;
 
 /// Σ over the neighbours of (f, a): forces per volume (divided by ρ_i later) and
 /// accelerations, LANES neighbours at a time, each lane's terms added in a fixed order;
-/// `visc(pair)` adds the viscosity's share to the lane's (f, a).
+/// `visc` adds the viscosity's share to the lane's (f, a).
 #[inline(always)]
 fn sums_in_lanes<R: Real>(
     cx: &Shared<R>,
@@ -189,8 +223,8 @@ fn sums_in_lanes<R: Real>(
     neighbours: &[u32],
     pi: R,
     pi_rho2: R,
-    grad_factor: impl Fn(R) -> R,
-    visc: impl Fn(Pair<R>),
+    grad_factor: impl GradFactor<R>,
+    visc: impl PairViscosity<R>,
 ) -> (Vec3<R>, Vec3<R>) {
     let k = cx.k;
     let me = cx.packed[i];
@@ -211,7 +245,7 @@ fn sums_in_lanes<R: Real>(
             let d = me.pos - Vec3::new(q[0][t], q[1][t], q[2][t]);
             let r2 = d.norm2();
             let r = r2.sqrt();
-            let grad = d * grad_factor(r);
+            let grad = d * grad_factor.at(r);
             let rhoj = q[7][t];
             let vj = Vec3::new(q[4][t], q[5][t], q[6][t]);
             let (mut ft, mut at) = (Vec3::new(f[0][t], f[1][t], f[2][t]), Vec3::new(a[0][t], a[1][t], a[2][t]));
@@ -220,7 +254,7 @@ fn sums_in_lanes<R: Real>(
             } else {
                 ft -= grad * (k.mass * (pi + q[3][t]) / (two * rhoj));
             }
-            visc(Pair { d, r2, r, grad, vi: me.vel, vj, rhoi: me.rho, rhoj, f: &mut ft, a: &mut at });
+            visc.add(Pair { d, r2, r, grad, vi: me.vel, vj, rhoi: me.rho, rhoj, f: &mut ft, a: &mut at });
             (f[0][t], f[1][t], f[2][t]) = (ft.x, ft.y, ft.z);
             (a[0][t], a[1][t], a[2][t]) = (at.x, at.y, at.z);
         }
