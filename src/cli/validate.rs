@@ -15,9 +15,10 @@ pub struct ValidateArgs {
     /// Hydrostatic tank scene (default: the shipped scenes/validation-tank-2d.toml).
     #[arg(long)]
     pub tank: Option<PathBuf>,
-    /// Where to write the PNG plot of the front against the data.
-    #[arg(long, default_value = "dam-break-front.png")]
-    pub plot: PathBuf,
+    /// Write a PNG plot of the front against the data here (none unless asked: a
+    /// default name would replace a file of that name in the working directory).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
     /// Run until this T = t √(2g/a).
     #[arg(long, allow_negative_numbers = true, default_value_t = 3.0, value_parser = super::bounds::positive)]
     pub until: f64,
@@ -31,7 +32,9 @@ fn scene(path: Option<&PathBuf>, builtin: &str, name: &str) -> anyhow::Result<Sc
 }
 
 pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
+    // Both scenes read before either runs: a bad tank file fails at once.
     let dam = scene(a.dam_break.as_ref(), DAM_BREAK_SCENE, "<built-in validation-dam-break-2d.toml>")?;
+    let tank = scene(a.tank.as_ref(), TANK_SCENE, "<built-in validation-tank-2d.toml>")?;
     let r = validate::dam_break(&dam, a.until, 20)?;
     outln!("dam break  {} ({} particles, a = {} m)", dam.title, r.particles, r.a)?;
     outln!("{:>8} {:>8} {:>12}", "T", "Z", "ΔE/E0")?;
@@ -42,12 +45,13 @@ pub fn validate(a: &ValidateArgs) -> anyhow::Result<()> {
     outln!("  Martin & Moyce (1952)    {:.3}", r.rms_martin_moyce)?;
     outln!("  Koshizuka & Oka (1996)   {:.3}", r.rms_koshizuka_oka)?;
     outln!("largest energy gain (KE + PE − E0)/E0  {:.3e}", r.max_energy_gain)?;
-    plot::dam_break_front(&r, &dam.title)?.save(&a.plot)?;
-    outln!(
-        "plot       {} (blue: simulation, red circles: Martin & Moyce, black triangles: Koshizuka & Oka)",
-        a.plot.display()
-    )?;
-    let tank = scene(a.tank.as_ref(), TANK_SCENE, "<built-in validation-tank-2d.toml>")?;
+    if let Some(path) = &a.plot {
+        plot::dam_break_front(&r, &dam.title)?.save(path)?;
+        outln!(
+            "plot       {} (blue: simulation, red circles: Martin & Moyce, black triangles: Koshizuka & Oka)",
+            path.display()
+        )?;
+    }
     let window = 0.2 * tank.duration;
     let t = validate::tank(&tank, tank.duration - window, window)?;
     outln!(

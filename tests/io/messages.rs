@@ -22,6 +22,21 @@ fn a_run_file_cut_inside_its_header_is_called_cut_short() {
 }
 
 #[test]
+fn validate_writes_a_plot_only_when_asked_and_reads_both_scenes_first() {
+    // A default plot name would replace a file of that name in the working directory.
+    let help = stdout(&sphview(&["validate", "--help"]));
+    assert!(help.contains("--plot <PLOT>") && !help.contains("dam-break-front"), "{help}");
+    // A missing tank file fails before the dam break runs (it took seconds), and
+    // nothing is written.
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("no-tank.toml");
+    let o = command().current_dir(tmp.path()).args(["validate", "--tank", path(&missing)]).output().unwrap();
+    assert_clean_failure(&o, "no-tank.toml");
+    assert!(!stdout(&o).contains("dam break"), "the dam break ran first: {}", stdout(&o));
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0, "a file was written in the working directory");
+}
+
+#[test]
 fn validate_refuses_a_run_too_short_to_compare_and_a_3d_scene() {
     let tmp = tempfile::tempdir().unwrap();
     let plot = tmp.path().join("front.png");
