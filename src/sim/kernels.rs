@@ -197,6 +197,32 @@ impl<R: Real> Kernels<R> {
     }
 }
 
+/// A kernel set's g(r), ∇W = d g(r), as a value the neighbour loops are generic over
+/// (the set chosen once, outside them: `forces`, DFSPH's `factor`).
+pub trait GradFactor<R>: Copy {
+    fn at(&self, r: R) -> R;
+}
+
+#[derive(Clone, Copy)]
+pub struct SpikyGrad<R>(pub Kernels<R>);
+
+impl<R: Real> GradFactor<R> for SpikyGrad<R> {
+    #[inline(always)]
+    fn at(&self, r: R) -> R {
+        self.0.spiky_grad_factor(r)
+    }
+}
+
+#[derive(Clone, Copy)]
+pub struct BsplineGrad<R>(pub Kernels<R>);
+
+impl<R: Real> GradFactor<R> for BsplineGrad<R> {
+    #[inline(always)]
+    fn at(&self, r: R) -> R {
+        self.0.bspline_grad_factor(r)
+    }
+}
+
 /// Σ W over an infinite lattice of the given spacing, centred on a lattice point:
 /// the SPH density per unit mass of a particle deep inside the initial fluid.
 pub fn lattice_kernel_sum(kernels: &Kernels<f64>, spacing: f64) -> f64 {

@@ -6,10 +6,9 @@
 //! its own cell order, so the two agree to rounding.
 
 use crate::sim::cpu::grid::Grid;
-use crate::sim::cpu::simd::Isa;
+use crate::sim::cpu::simd::{Isa, LANES, Lanes, total, total3};
 use crate::sim::real::{Real, Vec3};
 
-const LANES: usize = 8;
 /// Where the padding sits: far beyond every support, and finite, so that its offset
 /// times its zero weight is 0, not NaN.
 const FAR: f64 = 1e30;
@@ -50,16 +49,6 @@ struct Block<R> {
     z: [R; BLOCK],
     v: [R; BLOCK],
     n: usize,
-}
-
-type Lanes<R> = [R; LANES];
-
-fn total<R: Real>(l: &Lanes<R>) -> R {
-    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
-}
-
-fn total3<R: Real>(l: &[Lanes<R>; 3]) -> Vec3<R> {
-    Vec3::new(total(&l[0]), total(&l[1]), total(&l[2]))
 }
 
 /// The bounding box of `qs`.

@@ -4,7 +4,7 @@
 //! particle's neighbours (within the support, itself excluded, in cell order) for the
 //! `forces` stage, which then needs no second scan of the cells.
 
-use super::simd::Isa;
+use super::simd::{Isa, LANES, total};
 use super::{Consts, CpuEos};
 use crate::scene::KernelSet;
 use crate::sim::cpu::grid::Grid;
@@ -48,10 +48,6 @@ pub struct Axes<R> {
     z: Vec<R>,
 }
 
-/// Partial sums per particle, in fixed lanes: one running sum would make every
-/// candidate wait for the previous addition, and fixed lanes make the vectorised and
-/// the portable builds add in the same order.
-const LANES: usize = 8;
 /// Candidates gathered before their distances are computed in one go.
 const BLOCK: usize = 64;
 
@@ -215,7 +211,7 @@ fn scan_chunk<R: Real>(
             chunk.offsets.push(len as u32);
         }
         for (t, sum) in sums[..1 + usize::from(pair)].iter().enumerate() {
-            let sum = ((sum[0] + sum[1]) + (sum[2] + sum[3])) + ((sum[4] + sum[5]) + (sum[6] + sum[7]));
+            let sum = total(sum);
             let rho = sum * k.mass + k.wall_density(at(i + t));
             (rho_c[l + t], p_c[l + t]) = (rho, k.pressure(rho));
         }

@@ -15,19 +15,11 @@
 use super::Consts;
 use super::density::{CHUNK, Neighbours};
 use super::ghosts::{self, Ghosts};
-use super::simd::Isa;
+use super::simd::{Isa, LANES, Lanes, total, total3};
 use crate::scene::KernelSet;
+use crate::sim::kernels::{BsplineGrad, GradFactor, SpikyGrad};
 use crate::sim::real::{Real, Vec3};
 use rayon::prelude::*;
-
-/// Neighbours summed side by side, each lane in the list's order (as density.rs).
-const LANES: usize = 8;
-
-type Lanes<R> = [R; LANES];
-
-fn total<R: Real>(l: &Lanes<R>) -> R {
-    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
-}
 
 /// `f(t)` for the lanes of one group, in one array per axis.
 #[inline(always)]
@@ -129,23 +121,11 @@ pub fn factor<R: Real>(io: FactorIo<R>) {
             match kern.set {
                 KernelSet::Muller => isa.run(
                     #[inline(always)]
-                    || {
-                        factor_chunk(
-                            io,
-                            #[inline(always)]
-                            move |r| kern.spiky_grad_factor(r),
-                        )
-                    },
+                    || factor_chunk(io, SpikyGrad(kern)),
                 ),
                 KernelSet::Bspline => isa.run(
                     #[inline(always)]
-                    || {
-                        factor_chunk(
-                            io,
-                            #[inline(always)]
-                            move |r| kern.bspline_grad_factor(r),
-                        )
-                    },
+                    || factor_chunk(io, BsplineGrad(kern)),
                 ),
             }
         });
@@ -164,10 +144,9 @@ struct ChunkIo<'a, R> {
     eps: R,
 }
 
-/// The gradients, images and α of one chunk, with `grad_factor(r)` the kernel set's
-/// ∇W = d g(r).
+/// The gradients, images and α of one chunk, with `grad_factor` the kernel set's g(r).
 #[inline(always)]
-fn factor_chunk<R: Real>(io: ChunkIo<R>, grad_factor: impl Fn(R) -> R + Copy) {
+fn factor_chunk<R: Real>(io: ChunkIo<R>, grad_factor: impl GradFactor<R>) {
     let ChunkIo { k, pos, first, chunk, grads, images, alpha, density, eps } = io;
     for (l, (alpha, rho)) in alpha.iter_mut().zip(density.iter_mut()).enumerate() {
         let i = first + l;
@@ -187,7 +166,7 @@ fn factor_chunk<R: Real>(io: ChunkIo<R>, grad_factor: impl Fn(R) -> R + Copy) {
 }
 
 /// m∇W_ij of sorted particle `i` and each of its neighbours `list` into `out`, with
-/// `grad_factor(r)` the kernel set's ∇W = d g(r); returns Σ m∇W_ij and Σ |m∇W_ij|².
+/// `grad_factor` the kernel set's g(r); returns Σ m∇W_ij and Σ |m∇W_ij|².
 #[inline(always)]
 fn gradients<R: Real>(
     k: &Consts<R>,
@@ -195,7 +174,7 @@ fn gradients<R: Real>(
     i: usize,
     list: &[u32],
     out: &mut [Vec3<R>],
-    grad_factor: impl Fn(R) -> R,
+    grad_factor: impl GradFactor<R>,
 ) -> (Vec3<R>, R) {
     let xi = pos[i];
     // Lanes past the last neighbour: twice the support away, where ∇W = 0.
@@ -207,7 +186,7 @@ fn gradients<R: Real>(
         let mut g = [[R::zero(); LANES]; 3];
         for t in 0..LANES {
             let d = Vec3::new(xi.x - x[0][t], xi.y - x[1][t], xi.z - x[2][t]);
-            let gt = d * grad_factor(d.norm()) * k.mass;
+            let gt = d * grad_factor.at(d.norm()) * k.mass;
             (g[0][t], g[1][t], g[2][t]) = (gt.x, gt.y, gt.z);
             for a in 0..3 {
                 sum[a][t] = sum[a][t] + g[a][t];
@@ -218,7 +197,7 @@ fn gradients<R: Real>(
             *o = Vec3::new(g[0][t], g[1][t], g[2][t]);
         }
     }
-    (Vec3::new(total(&sum[0]), total(&sum[1]), total(&sum[2])), total(&sum2))
+    (total3(&sum), total(&sum2))
 }
 
 /// Stage `forces`' share of the walls when they are images: the Laplacian viscosity

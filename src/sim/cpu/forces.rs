@@ -3,11 +3,11 @@
 //! Monaghan viscosity, gravity, and the central force. It walks the neighbour lists the
 //! `density` stage recorded (same cell order).
 
-use super::simd::Isa;
+use super::simd::{Isa, LANES, total3};
 use super::{Consts, Visc};
 use crate::scene::KernelSet;
 use crate::sim::cpu::density::{CHUNK, Neighbours};
-use crate::sim::kernels::Kernels;
+use crate::sim::kernels::{BsplineGrad, GradFactor, Kernels, SpikyGrad};
 use crate::sim::real::{Real, Vec3};
 use crate::sim::timeline::Environment;
 use crate::sim::wall::wall_accel;
@@ -88,31 +88,6 @@ pub fn compute_into<R: Real>(io: Io<R>) {
             }
         }
     });
-}
-
-/// The kernel set's g(r), ∇W = d g(r), chosen outside the neighbour loops.
-trait GradFactor<R>: Copy {
-    fn at(&self, r: R) -> R;
-}
-
-#[derive(Clone, Copy)]
-struct SpikyGrad<R>(Kernels<R>);
-
-impl<R: Real> GradFactor<R> for SpikyGrad<R> {
-    #[inline(always)]
-    fn at(&self, r: R) -> R {
-        self.0.spiky_grad_factor(r)
-    }
-}
-
-#[derive(Clone, Copy)]
-struct BsplineGrad<R>(Kernels<R>);
-
-impl<R: Real> GradFactor<R> for BsplineGrad<R> {
-    #[inline(always)]
-    fn at(&self, r: R) -> R {
-        self.0.bspline_grad_factor(r)
-    }
 }
 
 /// The viscosity's share of one pair's (f, a), chosen outside the neighbour loops.
@@ -210,9 +185,6 @@ struct Shared<'a, R> {
     isa: Isa,
 }
 
-/// Partial sums per particle in fixed lanes (see density.rs).
-const LANES: usize = 8;
-
 /// Σ over the neighbours of (f, a): forces per volume (divided by ρ_i later) and
 /// accelerations, LANES neighbours at a time, each lane's terms added in a fixed order;
 /// `visc` adds the viscosity's share to the lane's (f, a).
@@ -259,8 +231,7 @@ fn sums_in_lanes<R: Real>(
             (a[0][t], a[1][t], a[2][t]) = (at.x, at.y, at.z);
         }
     }
-    let total = |s: &[R; LANES]| ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
-    (Vec3::new(total(&f[0]), total(&f[1]), total(&f[2])), Vec3::new(total(&a[0]), total(&a[1]), total(&a[2])))
+    (total3(&f), total3(&a))
 }
 
 /// The records transposed into one array per quantity, so that the lane loop reads

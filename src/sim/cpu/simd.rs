@@ -7,6 +7,28 @@
 //! An AVX-512 build of the same code was slower than the AVX2 one on the bench block,
 //! its compress no faster than AVX2's (docs/benchmarks.md, CPU step).
 
+use crate::sim::real::{Real, Vec3};
+
+/// Partial sums per particle, in fixed lanes: one running sum would make every
+/// candidate wait for the previous addition, and fixed lanes make the vectorised and
+/// the portable builds add in the same order (the hot loops of density, forces, the
+/// DFSPH factor and the surface fields).
+pub const LANES: usize = 8;
+
+pub type Lanes<R> = [R; LANES];
+
+/// The lanes' sum, in a fixed tree.
+#[inline(always)]
+pub fn total<R: Real>(l: &Lanes<R>) -> R {
+    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
+}
+
+/// [`total`] of each axis.
+#[inline(always)]
+pub fn total3<R: Real>(l: &[Lanes<R>; 3]) -> Vec3<R> {
+    Vec3::new(total(&l[0]), total(&l[1]), total(&l[2]))
+}
+
 /// The instruction set the hot loops run with; only [`Isa::detect`] and
 /// [`Isa::available`] pick AVX2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
