@@ -4,26 +4,13 @@
 // reflection of a sky gradient, and refraction of the scene behind, absorbed by the
 // thickness (Beer–Lambert), after van der Laan et al. 2009.
 
-struct Water {
-    inv_proj: mat4x4<f32>,
-    inv_view: mat4x4<f32>,
-    // Width and height in pixels; thickness per unit of splat weight, m; the refraction's
-    // offset, a fraction of the picture.
-    screen: vec4<f32>,
-    // The filter's σ in particle radii, its most taps each side, its range and the clamp
-    // of samples behind the range, both in particle radii.
-    blur: vec4<f32>,
-    // Absorption per m (rgb).
-    absorb: vec4<f32>,
-    // The colour of light scattered back from deep water (rgb).
-    deep: vec4<f32>,
-}
-
 @group(1) @binding(0) var<uniform> w: Water;
 @group(1) @binding(1) var dist_tex: texture_2d<f32>;
-@group(1) @binding(2) var thick_tex: texture_2d<f32>;
-@group(1) @binding(3) var scene_tex: texture_2d<f32>;
-@group(1) @binding(4) var scene_smp: sampler;
+@group(1) @binding(2) var scene_tex: texture_2d<f32>;
+@group(1) @binding(3) var scene_smp: sampler;
+// The splats' outputs (water_splats.wgsl).
+@group(1) @binding(4) var<storage, read> dist_bits: array<u32>;
+@group(1) @binding(5) var<storage, read> thick_sum: array<u32>;
 
 // The distance target's clear value: no fluid there (water.rs `EMPTY`).
 const NONE: f32 = 1e19;
@@ -32,6 +19,34 @@ const NONE: f32 = 1e19;
 fn screen_vs(@builtin(vertex_index) v: u32) -> @builtin(position) vec4<f32> {
     let uv = vec2<f32>(f32((v << 1u) & 2u), f32(v & 2u));
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// The splats' nearest distance per pixel, as a texture for the filter.
+@fragment
+fn resolve_fs(@builtin(position) frag: vec4<f32>) -> @location(0) f32 {
+    let p = vec2<i32>(frag.xy);
+    let bits = dist_bits[u32(p.y) * u32(w.screen.x) + u32(p.x)];
+    if bits == 0u {
+        return 2.0 * NONE;
+    }
+    return bitcast<f32>(~bits);
+}
+
+// The splats' weight at the picture's pixel `p`: bilinear between the thickness grid's
+// pixels (each centred on the picture's 2x + 1, 2y + 1).
+fn thickness_at(p: vec2<i32>) -> f32 {
+    let size = vec2<i32>(w.splat.yz);
+    let q = (vec2<f32>(p) + 0.5) * 0.5 - 0.5;
+    let q0 = vec2<i32>(floor(q));
+    let f = q - vec2<f32>(q0);
+    var sum = 0.0;
+    for (var k = 0; k < 4; k++) {
+        let o = vec2<i32>(k & 1, k >> 1u);
+        let c = clamp(q0 + o, vec2<i32>(0), size - 1);
+        let wt = mix(1.0 - f, f, vec2<f32>(o));
+        sum += wt.x * wt.y * f32(thick_sum[u32(c.y * size.x + c.x)]);
+    }
+    return sum / THICK_UNIT;
 }
 
 fn dist_at(p: vec2<i32>) -> f32 {
@@ -160,7 +175,7 @@ fn shade_fs(@builtin(position) frag: vec4<f32>) -> ShadeOut {
     let cos_i = max(dot(n, e), 0.0);
     let fresnel = 0.02 + 0.98 * pow(1.0 - cos_i, 5.0);
     let reflected = sky(normalize((w.inv_view * vec4<f32>(reflect(-e, n), 0.0)).xyz));
-    let t = textureLoad(thick_tex, p, 0).r * w.screen.z;
+    let t = thickness_at(p) * w.screen.z;
     let through = exp(-w.absorb.rgb * t);
     let behind = textureSampleLevel(scene_tex, scene_smp, uv + vec2<f32>(-n.x, n.y) * w.screen.w, 0.0).rgb;
     let l = normalize(g.light.xyz);

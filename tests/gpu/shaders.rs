@@ -351,7 +351,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     let water = module(&text_of("view/water.wgsl"), "view water");
     check(
         struct_layout(&water, "Water"),
-        rust_layout!(uniform_bytes, WaterUniform { inv_proj, inv_view, screen, blur, absorb, deep }),
+        rust_layout!(uniform_bytes, WaterUniform { inv_proj, inv_view, screen, blur, absorb, deep, splat }),
         "Water",
     );
     let view_sensor = module(&text_of("view/sensor.wgsl"), "view sensor");

@@ -200,7 +200,7 @@ impl Renderer {
             label: Some("view globals"),
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
@@ -241,7 +241,8 @@ impl Renderer {
         &self.depth.as_ref().expect("set above").view
     }
 
-    fn globals(&self, f: &Frame, size: [u32; 2]) -> Globals {
+    /// The globals a frame `f` is drawn with at `size` pixels.
+    pub fn globals(&self, f: &Frame, size: [u32; 2]) -> Globals {
         let (view, proj) = f.camera.matrices(size[0] as f32 / size[1].max(1) as f32);
         let model = box_turn(self.centre, f.angle_deg);
         let o = f.options;
@@ -258,6 +259,11 @@ impl Renderer {
             outline: Vec4([0.75, 0.85, 0.95, 1.0]),
             modes: Vec4([o.ramp.id(), u32::from(o.diffuse), 0, 0]),
         }
+    }
+
+    /// The water view's splat buffers after a water frame ([`water::WaterPass::splat_buffers`]).
+    pub fn water_splats(&self) -> Option<[&wgpu::Buffer; 2]> {
+        self.water.splat_buffers()
     }
 
     /// Records the frame into `enc`, drawing over `target` (of `size` pixels, in this

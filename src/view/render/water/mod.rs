@@ -1,31 +1,41 @@
 //! The water look (docs/viewer.md, "Water"): screen-space fluid after van der Laan et
-//! al. 2009. The particles as spheres keep their nearest view distance per pixel
-//! (R32Float) and add Gaussian thickness (R16Float); the narrow-range filter of Truong &
-//! Yuksel 2018 smooths the distance, one axis per pass; the shading pass draws the
+//! al. 2009. The particles as spheres keep their nearest view distance per pixel and add
+//! Gaussian thickness (compute splats, atomics into buffers); the distance is resolved
+//! into an R32Float texture; the narrow-range filter of Truong & Yuksel 2018 smooths
+//! it, one axis per pass; the shading pass draws the
 //! scene behind (drawn first into its own texture) refracted through the water and
 //! absorbed by the thickness, with the sky reflected by Fresnel's rule. It writes the
 //! water's depth so the container's outline in front of it stays in front.
 
+pub mod splats;
 mod targets;
 
 use super::{PipelineContext, VIEW_COMMON};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
-use crate::gpu::shader::ShaderSource;
+use crate::gpu::pipeline::groups;
+use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
 use encase::ShaderType;
 use glam::Mat4;
 use targets::Targets;
 
+/// `struct Water`, which the splats and the screen passes share.
+pub const UNIFORM: Include = Include {
+    name: "view/water_uniform.wgsl",
+    text: include_str!("../../../../shaders/view/water_uniform.wgsl"),
+    needs: &[],
+};
+
 pub const SPLATS: ShaderSource = ShaderSource {
     name: "view/water_splats.wgsl",
-    includes: &[&VIEW_COMMON],
+    includes: &[&VIEW_COMMON, &UNIFORM],
     body: include_str!("../../../../shaders/view/water_splats.wgsl"),
 };
 
 pub const SCREEN: ShaderSource = ShaderSource {
     name: "view/water.wgsl",
-    includes: &[&VIEW_COMMON],
+    includes: &[&VIEW_COMMON, &UNIFORM],
     body: include_str!("../../../../shaders/view/water.wgsl"),
 };
 
@@ -38,6 +48,7 @@ pub struct WaterUniform {
     pub blur: Vec4<f32>,
     pub absorb: Vec4<f32>,
     pub deep: Vec4<f32>,
+    pub splat: Vec4<u32>,
 }
 
 /// The look's parameters (docs/viewer.md, "Water").
@@ -82,7 +93,6 @@ const DEEP: [f32; 3] = [0.015, 0.15, 0.38];
 const FLAT_DEPTH: f32 = 10.0;
 
 pub const DIST_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
-pub const THICK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
 
 /// The distance target's clear value, "no fluid" (`NONE` in water.wgsl is half of it).
 const EMPTY: f64 = 2e19;
@@ -90,10 +100,12 @@ const EMPTY: f64 = 2e19;
 pub struct WaterPass {
     uniform: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
+    splat_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     scene_format: wgpu::TextureFormat,
-    depth: wgpu::RenderPipeline,
-    thickness: wgpu::RenderPipeline,
+    depth: wgpu::ComputePipeline,
+    thickness: wgpu::ComputePipeline,
+    resolve: wgpu::RenderPipeline,
     filter: [wgpu::RenderPipeline; 2],
     shade: wgpu::RenderPipeline,
     targets: Option<Targets>,
@@ -114,6 +126,14 @@ pub struct Shade<'a> {
     pub style: &'a WaterStyle,
 }
 
+fn entry(binding: u32, visibility: wgpu::ShaderStages, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility, ty, count: None }
+}
+
+fn buffer(ty: wgpu::BufferBindingType) -> wgpu::BindingType {
+    wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None }
+}
+
 impl WaterPass {
     pub fn new(ctx: &PipelineContext, particles: &ParticleLayout, params: &Params) -> Self {
         let d = ctx.device;
@@ -123,38 +143,32 @@ impl WaterPass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let tex = |binding, filterable| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
+        let fragment = wgpu::ShaderStages::FRAGMENT;
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let read = buffer(wgpu::BufferBindingType::Storage { read_only: true });
+        let texture = |filterable| wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
         };
         let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water screen"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                tex(1, false),
-                tex(2, false),
-                tex(3, true),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                entry(0, fragment, buffer(wgpu::BufferBindingType::Uniform)),
+                entry(1, fragment, texture(false)),
+                entry(2, fragment, texture(true)),
+                entry(3, fragment, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
+                entry(4, fragment, read),
+                entry(5, fragment, read),
+            ],
+        });
+        let write = buffer(wgpu::BufferBindingType::Storage { read_only: false });
+        let splat_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water splats"),
+            entries: &[
+                entry(0, compute, buffer(wgpu::BufferBindingType::Uniform)),
+                entry(1, compute, write),
+                entry(2, compute, write),
             ],
         });
         let sampler = d.create_sampler(&wgpu::SamplerDescriptor {
@@ -165,69 +179,41 @@ impl WaterPass {
         });
         let splats = ctx.module(&SPLATS);
         let screen = ctx.module(&SCREEN);
-        let splat_layout = ctx.layout("water splats", &[&particles.layout]);
+        let splat_pipeline_layout = ctx.layout("water splats", &[&particles.layout, &splat_layout]);
         let screen_layout = ctx.layout("water screen", &[&layout]);
-        let additive = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let make = |p: Pipe| pipeline(ctx, p);
-        let depth = make(Pipe {
-            label: "water depth splats",
-            module: &splats,
-            layout: &splat_layout,
-            vs: "depth_vs",
-            fs: "depth_fs",
-            format: DIST_FORMAT,
-            blend: None,
-            depth: Some(wgpu::CompareFunction::Less),
-            strip: true,
-        });
-        let thickness = make(Pipe {
-            label: "water thickness splats",
-            module: &splats,
-            layout: &splat_layout,
-            vs: "thickness_vs",
-            fs: "thickness_fs",
-            format: THICK_FORMAT,
-            blend: Some(wgpu::BlendState { color: additive, alpha: additive }),
-            depth: None,
-            strip: true,
-        });
-        let filter = ["filter_x_fs", "filter_y_fs"].map(|fs| {
-            make(Pipe {
-                label: "water filter",
-                module: &screen,
-                layout: &screen_layout,
-                vs: "screen_vs",
-                fs,
-                format: DIST_FORMAT,
-                blend: None,
-                depth: None,
-                strip: false,
+        let splat = |label, entry| {
+            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&splat_pipeline_layout),
+                module: &splats,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
             })
-        });
+        };
+        let depth = splat("water depth splats", "depth_splats");
+        let thickness = splat("water thickness splats", "thickness_splats");
+        let make = |p: Pipe| pipeline(ctx, &screen, &screen_layout, p);
+        let resolve = make(Pipe { label: "water resolve", fs: "resolve_fs", format: DIST_FORMAT, depth: None });
+        let filter = ["filter_x_fs", "filter_y_fs"]
+            .map(|fs| make(Pipe { label: "water filter", fs, format: DIST_FORMAT, depth: None }));
         let shade = make(Pipe {
             label: "water shade",
-            module: &screen,
-            layout: &screen_layout,
-            vs: "screen_vs",
             fs: "shade_fs",
             format: ctx.format,
-            blend: None,
             depth: Some(wgpu::CompareFunction::Always),
-            strip: false,
         });
         let s = params.spacing as f32;
         let volume = if params.dim == 2 { s * s * s * FLAT_DEPTH } else { s * s * s };
         Self {
             uniform,
             layout,
+            splat_layout,
             sampler,
             scene_format: ctx.format,
             depth,
             thickness,
+            resolve,
             filter,
             shade,
             targets: None,
@@ -236,20 +222,34 @@ impl WaterPass {
         }
     }
 
+    /// The splats' outputs of the last frame drawn (distance bits per pixel, thickness
+    /// sums per pixel of the half-resolution grid), for comparison with their CPU twins.
+    pub fn splat_buffers(&self) -> Option<[&wgpu::Buffer; 2]> {
+        self.targets.as_ref().map(|t| [&t.dist_bits, &t.thick_sum])
+    }
+
     /// The texture the scene behind the water is drawn into, at `size`.
     pub fn scene_view(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &wgpu::TextureView {
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            let t = Targets::new(device, size, self.scene_format, &self.layout, &self.uniform, &self.sampler);
+            let t = Targets::new(
+                device,
+                size,
+                self.scene_format,
+                [&self.layout, &self.splat_layout],
+                &self.uniform,
+                &self.sampler,
+            );
             self.targets = Some(t);
         }
         &self.targets.as_ref().expect("set above").scene
     }
 
-    fn uniform(&self, s: &Shade) -> WaterUniform {
+    fn uniform(&self, s: &Shade, count: u32) -> WaterUniform {
         let st = s.style;
         // Splat weights integrate to 2π r² each (a Gaussian of σ = r, water_splats.wgsl).
         let per_weight = self.volume / (std::f32::consts::TAU * s.radius * s.radius);
         let absorb = st.absorb.map(|a| a / self.spacing);
+        let thick = targets::thickness_size(s.size);
         WaterUniform {
             inv_proj: s.proj.inverse().into(),
             inv_view: s.view.inverse().into(),
@@ -257,6 +257,7 @@ impl WaterPass {
             blur: Vec4([st.sigma / (st.rounds.max(1) as f32).sqrt(), st.max_taps as f32, st.range, st.clamp]),
             absorb: Vec4([absorb[0], absorb[1], absorb[2], 0.0]),
             deep: Vec4([DEEP[0], DEEP[1], DEEP[2], 0.0]),
+            splat: Vec4([count, thick[0], thick[1], 0]),
         }
     }
 
@@ -272,33 +273,35 @@ impl WaterPass {
         over: impl FnOnce(&mut wgpu::RenderPass<'_>),
     ) {
         let t = self.targets.as_ref().expect("scene_view called first");
-        queue.write_buffer(&self.uniform, 0, &uniform_bytes(&self.uniform(s)));
+        queue.write_buffer(&self.uniform, 0, &uniform_bytes(&self.uniform(s, particles.count)));
+        enc.clear_buffer(&t.dist_bits, 0, None);
+        enc.clear_buffer(&t.thick_sum, 0, None);
+        if particles.count > 0 {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("water splats"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, globals, &[]);
+            pass.set_bind_group(1, &particles.group, &[]);
+            pass.set_bind_group(2, &t.splats, &[]);
+            let (x, y) = groups(particles.count);
+            for pipe in [&self.depth, &self.thickness] {
+                pass.set_pipeline(pipe);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+        }
         let clear = wgpu::Color { r: EMPTY, g: 0.0, b: 0.0, a: 0.0 };
-        {
-            let mut pass = targets::pass(enc, "water depth splats", &t.dist[0], clear, Some(s.depth));
-            pass.set_bind_group(0, globals, &[]);
-            if particles.count > 0 {
-                pass.set_pipeline(&self.depth);
-                pass.set_bind_group(1, &particles.group, &[]);
-                pass.draw(0..4, 0..particles.count);
-            }
-        }
-        {
-            let mut pass = targets::pass(enc, "water thickness splats", &t.thick, wgpu::Color::TRANSPARENT, None);
-            pass.set_bind_group(0, globals, &[]);
-            if particles.count > 0 {
-                pass.set_pipeline(&self.thickness);
-                pass.set_bind_group(1, &particles.group, &[]);
-                pass.draw(0..4, 0..particles.count);
-            }
-        }
-        // Distance 0 → 1 along x, 1 → 0 along y; the shading reads 0.
+        // Resolved into 0; the filter's distance 0 → 1 along x, 1 → 0 along y; the
+        // shading reads 0.
         let passes = ["water filter x", "water filter y"].into_iter().enumerate().cycle();
-        for (axis, label) in passes.take(2 * s.style.rounds.max(1) as usize) {
-            let mut pass = targets::pass(enc, label, &t.dist[1 - axis], clear, None);
+        let filter = passes
+            .take(2 * s.style.rounds.max(1) as usize)
+            .map(|(axis, label)| (label, axis, 1 - axis, &self.filter[axis]));
+        for (label, read, write, pipe) in [("water resolve", 1, 0, &self.resolve)].into_iter().chain(filter) {
+            let mut pass = targets::pass(enc, label, &t.dist[write], clear, None);
             pass.set_bind_group(0, globals, &[]);
-            pass.set_pipeline(&self.filter[axis]);
-            pass.set_bind_group(1, &t.groups[axis], &[]);
+            pass.set_pipeline(pipe);
+            pass.set_bind_group(1, &t.groups[read], &[]);
             pass.draw(0..3, 0..1);
         }
         let mut pass = targets::pass(enc, "water shade", s.target, wgpu::Color::BLACK, Some(s.depth));
@@ -310,44 +313,42 @@ impl WaterPass {
     }
 }
 
-/// One pipeline of the water passes.
+/// One full-screen pipeline of the water passes.
 struct Pipe<'a> {
     label: &'a str,
-    module: &'a wgpu::ShaderModule,
-    layout: &'a wgpu::PipelineLayout,
-    vs: &'a str,
     fs: &'a str,
     format: wgpu::TextureFormat,
-    blend: Option<wgpu::BlendState>,
     /// Depth tested (and written) with this rule, or no depth attachment.
     depth: Option<wgpu::CompareFunction>,
-    /// Quads as triangle strips, or one full-screen triangle.
-    strip: bool,
 }
 
-fn pipeline(ctx: &PipelineContext, p: Pipe) -> wgpu::RenderPipeline {
-    let topology = if p.strip { wgpu::PrimitiveTopology::TriangleStrip } else { wgpu::PrimitiveTopology::TriangleList };
+fn pipeline(
+    ctx: &PipelineContext,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    p: Pipe,
+) -> wgpu::RenderPipeline {
     let depth_stencil =
         p.depth.map(|compare| wgpu::DepthStencilState { depth_compare: Some(compare), ..PipelineContext::depth(true) });
     ctx.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(p.label),
-        layout: Some(p.layout),
+        layout: Some(layout),
         vertex: wgpu::VertexState {
-            module: p.module,
-            entry_point: Some(p.vs),
+            module,
+            entry_point: Some("screen_vs"),
             compilation_options: Default::default(),
             buffers: &[],
         },
-        primitive: wgpu::PrimitiveState { topology, ..Default::default() },
+        primitive: wgpu::PrimitiveState::default(),
         depth_stencil,
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
-            module: p.module,
+            module,
             entry_point: Some(p.fs),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: p.format,
-                blend: p.blend,
+                blend: None,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
