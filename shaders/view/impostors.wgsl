@@ -1,11 +1,15 @@
-// Particles as sphere impostors (3D) or discs (2D): one camera-facing quad per particle,
-// read in place from the particle buffers (src/gpu/particles.rs); the fragment writes the
-// sphere's own depth and shades it (src/view/render/impostors.rs, view/sphere.wgsl).
+// Particles as spheres (3D) or discs (2D), read in place from the particle buffers
+// (src/gpu/particles.rs): the compute splats (impostor_splats.wgsl) found each pixel's
+// nearest particle; this full-screen pass shades it as that particle's sphere and
+// writes the sphere's own depth (src/view/render/impostors.rs, view/sphere.wgsl).
 
 @group(1) @binding(0) var<storage, read> pos: array<vec4<f32>>;
 @group(1) @binding(1) var<storage, read> vel: array<vec4<f32>>;
 @group(1) @binding(2) var<storage, read> density: array<f32>;
 @group(1) @binding(3) var<storage, read> pressure: array<f32>;
+@group(2) @binding(0) var<uniform> u: Impostor;
+@group(2) @binding(1) var<storage, read> dist_bits: array<u32>;
+@group(2) @binding(2) var<storage, read> owner: array<u32>;
 
 fn quantity(i: u32) -> f32 {
     let q = u32(g.ramp.z);
@@ -19,18 +23,31 @@ fn quantity(i: u32) -> f32 {
 }
 
 @vertex
-fn vs(@builtin(vertex_index) v: u32, @builtin(instance_index) i: u32) -> SphereOut {
+fn vs(@builtin(vertex_index) v: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((v << 1u) & 2u), f32(v & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs(@builtin(position) frag: vec4<f32>) -> SphereFrag {
+    let p = vec2<i32>(frag.xy);
+    let k = u32(p.y) * u.screen.x + u32(p.x);
+    if dist_bits[k] == 0u {
+        discard;
+    }
+    let i = owner[k];
     var colour = g.fluid.rgb;
     if u32(g.ramp.z) != 0u {
         colour = ramp(g.modes.x, unit(quantity(i), g.ramp.x, g.ramp.y));
     }
-    return sphere_vertex(v, pos[i].xyz, g.ramp.w, colour);
-}
-
-@fragment
-fn fs(in: SphereOut) -> SphereFrag {
-    if dot(in.uv, in.uv) > 1.0 {
-        discard;
-    }
-    return sphere_shade(in);
+    let r = g.ramp.w;
+    let c = view_centre(pos[i].xyz);
+    let f = footprint(c, r, r, vec2<f32>(u.screen.xy));
+    var s: SphereOut;
+    s.clip = frag;
+    s.uv = disc_uv(f, p, 1.0);
+    s.centre = c;
+    s.colour = colour;
+    s.radius = r;
+    return sphere_shade(s);
 }

@@ -186,6 +186,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     use sphview::gpu::params::{Control, HealthRecord, ScanLevel, Sensor, Sim, Step, Surf, TimelineHead};
     use sphview::surface::Surfel;
     use sphview::view::render::Globals;
+    use sphview::view::render::impostors::ImpostorUniform;
     use sphview::view::render::sensor::SensorUniform;
     use sphview::view::render::water::WaterUniform;
     let forces = module(&text_of("forces.wgsl"), "forces");
@@ -354,6 +355,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
         rust_layout!(uniform_bytes, WaterUniform { inv_proj, inv_view, screen, blur, absorb, deep, splat }),
         "Water",
     );
+    check(struct_layout(&impostors, "Impostor"), rust_layout!(uniform_bytes, ImpostorUniform { screen }), "Impostor");
     let view_sensor = module(&text_of("view/sensor.wgsl"), "view sensor");
     check(
         struct_layout(&view_sensor, "Sensor"),

@@ -9,6 +9,7 @@ mod support;
 mod browser;
 mod producer;
 mod snapshot;
+mod twins;
 mod ui;
 mod water;
 mod window;

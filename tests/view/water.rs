@@ -15,7 +15,7 @@ use sphview::view::render::{ColourBy, Frame, Renderer, Show};
 use sphview::view::snapshot::{self, FORMAT};
 use sphview::view::ui::UiState;
 
-const SIZE: [u32; 2] = [320, 180];
+pub(crate) const SIZE: [u32; 2] = [320, 180];
 
 fn state(dim: u32, pos: Vec<[f32; 3]>) -> State {
     let n = pos.len();
@@ -23,7 +23,7 @@ fn state(dim: u32, pos: Vec<[f32; 3]>) -> State {
 }
 
 /// A ball of lattice points at the scene's spacing, of radius 0.3 about the box centre.
-fn ball(params: &Params) -> State {
+pub(crate) fn ball(params: &Params) -> State {
     let s = params.spacing as f32;
     let c = params.container.centre.to_f64().map(|v| v as f32);
     let k = (0.3 / s).ceil() as i32;
@@ -46,7 +46,7 @@ fn draw(ctx: &Context, params: &Params, s: &State, show: Show, container: bool, 
 }
 
 /// Draws as [`draw`], then hands the renderer and the frame to `after`.
-fn drawn(
+pub(crate) fn drawn(
     ctx: &Context,
     params: &Params,
     s: &State,
@@ -216,64 +216,4 @@ fn the_snapshot_path_draws_the_water() {
     println!("snapshot: {water} water pixels, {differ} differ from the renderer's");
     assert!(water > 2000, "the snapshot shows water: {water} pixels");
     assert!(differ < water / 50, "the snapshot is the renderer's picture: {differ} pixels differ");
-}
-
-/// The splats' buffers (shaders/view/water_splats.wgsl) against their CPU twins
-/// (src/view/render/water/splats.rs) on a jittered ball, turned: the same pixels covered
-/// (but for ≤ 0.5 % where a pixel's centre lies on a footprint's rim, within rounding),
-/// the nearest distance to 1e-5 relative, and the thickness sums to 1 unit (1/4096 of a
-/// weight) per particle a pixel sums, where both cover it.
-#[test]
-fn the_water_splats_are_their_cpu_twins() {
-    use rand::{Rng, SeedableRng};
-    use sphview::view::render::water::splats::{SplatView, depth_splats, thickness_splats};
-    let Some(ctx) = support::gpu::context() else { return };
-    let params = Params::new(&Scene::builtin_default().with_particles(4000).expect("a valid scaled scene"));
-    let mut s = ball(&params);
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(19);
-    let jitter = 0.4 * params.spacing as f32;
-    for p in &mut s.pos {
-        p.iter_mut().for_each(|x| *x += rng.random_range(-jitter..jitter));
-    }
-    let mut gpu = None;
-    let mut view = None;
-    drawn(&ctx, &params, &s, Show::Water, false, 0.7, |r, f| {
-        let bufs = r.water_splats().expect("a water frame made its splats");
-        gpu = Some(bufs.map(|b| {
-            let bytes = ctx.read(b, 0, b.size()).expect("read back");
-            bytemuck::cast_slice::<u8, u32>(&bytes).to_vec()
-        }));
-        view = Some(SplatView::new(&r.globals(f, SIZE), SIZE));
-    });
-    let ([dist, thick], view) = (gpu.expect("read"), view.expect("a view"));
-    let (cpu_dist, cpu_thick) = (depth_splats(&view, &s.pos), thickness_splats(&view, &s.pos));
-    assert_eq!((dist.len(), thick.len()), (cpu_dist.len(), cpu_thick.len()));
-
-    let covered = cpu_dist.iter().filter(|&&b| b != 0).count();
-    let rim = dist.iter().zip(&cpu_dist).filter(|(g, c)| (**g == 0) != (**c == 0)).count();
-    let worst = dist
-        .iter()
-        .zip(&cpu_dist)
-        .filter(|(g, c)| **g != 0 && **c != 0)
-        .map(|(g, c)| {
-            let (g, c) = (f32::from_bits(!g), f32::from_bits(!c));
-            ((g - c) / c).abs()
-        })
-        .fold(0.0f32, f32::max);
-    println!("depth: {covered} pixels covered, {rim} covered by one side only, worst relative difference {worst:e}");
-    assert!(covered > 2000, "the ball covers the picture: {covered} pixels");
-    assert!(rim * 200 <= covered, "{rim} of {covered} pixels covered by one side only");
-    assert!(worst <= 1e-5, "nearest distance differs by {worst:e}");
-
-    // Particles a grid pixel sums: its weight over the smallest one a disc adds (e^-4.5).
-    let floor = (-4.5f32).exp() * 4096.0;
-    let sums = thick.iter().zip(&cpu_thick).filter(|(g, c)| **g != 0 || **c != 0).count();
-    let off = thick
-        .iter()
-        .zip(&cpu_thick)
-        .filter(|(g, c)| g.abs_diff(**c) as f32 > (**c as f32 / floor).ceil().max(1.0))
-        .count();
-    println!("thickness: {sums} grid pixels summed, {off} beyond a unit per particle");
-    assert!(sums > 1000, "the ball has thickness: {sums} grid pixels");
-    assert!(off * 200 <= sums, "{off} of {sums} thickness sums differ beyond a unit per particle");
 }

@@ -1,43 +1,199 @@
-//! Particles as instanced sphere impostors (shaders/view/impostors.wgsl): four vertices
-//! per particle, no vertex buffers, the particle buffers bound at group 1.
+//! Particles as spheres (3D) or discs (2D), in two steps: compute splats
+//! (shaders/view/impostor_splats.wgsl, one thread per particle) find each pixel's
+//! nearest particle, then a full-screen pass inside the scene's render pass
+//! (shaders/view/impostors.wgsl) shades it and writes its depth. On a software
+//! rasteriser a quad per particle whose fragments write their own depth cost about half
+//! of the particles view's frame (docs/benchmarks.md).
 
-use super::{PipelineContext, PipelineDesc, VIEW_SPHERE};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON, VIEW_FOOTPRINT, VIEW_SPHERE};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
-use crate::gpu::shader::ShaderSource;
+use crate::gpu::pipeline::groups;
+use crate::gpu::shader::{Include, ShaderSource};
+use crate::gpu::shareable::{Vec4, uniform_bytes};
+use encase::ShaderType;
+
+/// `struct Impostor`, which the splats and the resolve share.
+pub const UNIFORM: Include = Include {
+    name: "view/impostor_uniform.wgsl",
+    text: include_str!("../../../shaders/view/impostor_uniform.wgsl"),
+    needs: &[],
+};
 
 pub const SHADER: ShaderSource = ShaderSource {
     name: "view/impostors.wgsl",
-    includes: &[&VIEW_SPHERE],
+    includes: &[&VIEW_SPHERE, &UNIFORM, &VIEW_FOOTPRINT],
     body: include_str!("../../../shaders/view/impostors.wgsl"),
 };
 
+pub const SPLATS: ShaderSource = ShaderSource {
+    name: "view/impostor_splats.wgsl",
+    includes: &[&VIEW_COMMON, &UNIFORM, &VIEW_FOOTPRINT],
+    body: include_str!("../../../shaders/view/impostor_splats.wgsl"),
+};
+
+/// `struct Impostor` in shaders/view/impostor_uniform.wgsl.
+#[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
+pub struct ImpostorUniform {
+    pub screen: Vec4<u32>,
+}
+
+/// The splats' buffers at one picture size and their bindings.
+struct Targets {
+    size: [u32; 2],
+    dist_bits: wgpu::Buffer,
+    owner: wgpu::Buffer,
+    /// The splats' (read-write) and the resolve's (read-only).
+    splats: wgpu::BindGroup,
+    resolve: wgpu::BindGroup,
+}
+
 pub struct Impostors {
+    uniform: wgpu::Buffer,
+    layouts: [wgpu::BindGroupLayout; 2],
+    depth: wgpu::ComputePipeline,
+    owner: wgpu::ComputePipeline,
     pipe: wgpu::RenderPipeline,
+    targets: Option<Targets>,
+}
+
+fn layout(device: &wgpu::Device, label: &str, stage: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayout {
+    let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: stage,
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    };
+    let storage = wgpu::BufferBindingType::Storage { read_only };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[entry(0, wgpu::BufferBindingType::Uniform), entry(1, storage), entry(2, storage)],
+    })
 }
 
 impl Impostors {
     pub fn new(ctx: &PipelineContext, particles: &ParticleLayout) -> Self {
+        let d = ctx.device;
+        let uniform = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("impostors"),
+            size: ImpostorUniform::min_size().get(),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let layouts = [
+            layout(d, "impostor splats", wgpu::ShaderStages::COMPUTE, false),
+            layout(d, "impostor resolve", wgpu::ShaderStages::FRAGMENT, true),
+        ];
+        let splats = ctx.module(&SPLATS);
+        let splat_layout = ctx.layout("impostor splats", &[&particles.layout, &layouts[0]]);
+        let splat = |label, entry| {
+            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&splat_layout),
+                module: &splats,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
         let module = ctx.module(&SHADER);
-        let layout = ctx.layout("impostors", &[&particles.layout]);
+        let resolve_layout = ctx.layout("impostors", &[&particles.layout, &layouts[1]]);
         let pipe = ctx.pipeline(PipelineDesc {
             label: "impostors",
             module: &module,
-            layout: &layout,
+            layout: &resolve_layout,
             vs: "vs",
             fs: "fs",
             buffers: &[],
-            topology: wgpu::PrimitiveTopology::TriangleStrip,
+            topology: wgpu::PrimitiveTopology::TriangleList,
             blend: false,
         });
-        Self { pipe }
+        Self {
+            depth: splat("impostor depth", "impostor_depth"),
+            owner: splat("impostor owner", "impostor_owner"),
+            uniform,
+            layouts,
+            pipe,
+            targets: None,
+        }
     }
 
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, p: &ParticleBinding) {
+    fn targets(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &Targets {
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            let buffer = |label| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: 4 * u64::from(size[0]) * u64::from(size[1]),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                })
+            };
+            let (dist_bits, owner) = (buffer("impostor distance"), buffer("impostor owner"));
+            let group = |layout| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("impostors"),
+                    layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: dist_bits.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 2, resource: owner.as_entire_binding() },
+                    ],
+                })
+            };
+            let (splats, resolve) = (group(&self.layouts[0]), group(&self.layouts[1]));
+            self.targets = Some(Targets { size, dist_bits, owner, splats, resolve });
+        }
+        self.targets.as_ref().expect("set above")
+    }
+
+    /// The splats' outputs of the last frame drawn (distance bits and owner per pixel),
+    /// for comparison with their CPU twins.
+    pub fn splat_buffers(&self) -> Option<[&wgpu::Buffer; 2]> {
+        self.targets.as_ref().map(|t| [&t.dist_bits, &t.owner])
+    }
+
+    /// Records the splats of the particles for a picture of `size`, before the scene's
+    /// render pass ([`Self::draw`] then shades them inside it).
+    pub fn splat(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        enc: &mut wgpu::CommandEncoder,
+        globals: &wgpu::BindGroup,
+        p: &ParticleBinding,
+        size: [u32; 2],
+    ) {
+        queue.write_buffer(
+            &self.uniform,
+            0,
+            &uniform_bytes(&ImpostorUniform { screen: Vec4([size[0], size[1], p.count, 0]) }),
+        );
+        let t = self.targets(device, size);
+        enc.clear_buffer(&t.dist_bits, 0, None);
         if p.count == 0 {
             return;
         }
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("impostor splats"),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &p.group, &[]);
+        pass.set_bind_group(2, &t.splats, &[]);
+        let (x, y) = groups(p.count);
+        for pipe in [&self.depth, &self.owner] {
+            pass.set_pipeline(pipe);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+
+    /// Shades the pixels [`Self::splat`] found (it must have run for this frame).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, p: &ParticleBinding) {
+        let Some(t) = self.targets.as_ref().filter(|_| p.count > 0) else {
+            return;
+        };
         pass.set_pipeline(&self.pipe);
         pass.set_bind_group(1, &p.group, &[]);
-        pass.draw(0..4, 0..p.count);
+        pass.set_bind_group(2, &t.resolve, &[]);
+        pass.draw(0..3, 0..1);
     }
 }

@@ -4,6 +4,7 @@
 //! buffers (docs/viewer.md).
 
 pub mod container;
+pub mod footprint;
 pub mod impostors;
 pub mod sensor;
 pub mod splats;
@@ -32,10 +33,18 @@ pub const VIEW_SPHERE: Include = Include {
     needs: &[&VIEW_COMMON],
 };
 
+/// A particle's footprint on the picture, which the compute splats share.
+pub const VIEW_FOOTPRINT: Include = Include {
+    name: "view/footprint.wgsl",
+    text: include_str!("../../../shaders/view/footprint.wgsl"),
+    needs: &[&VIEW_COMMON],
+};
+
 /// Every viewer shader, assembled as the compute shaders are (src/gpu/shader.rs), for
 /// the validation tests.
-pub const SHADERS: [ShaderSource; 7] = [
+pub const SHADERS: [ShaderSource; 8] = [
     impostors::SHADER,
+    impostors::SPLATS,
     container::SHADER,
     splats::SHADER,
     splats::DROPLETS,
@@ -266,6 +275,12 @@ impl Renderer {
         self.water.splat_buffers()
     }
 
+    /// The particles view's splat buffers after a frame that drew them
+    /// ([`impostors::Impostors::splat_buffers`]).
+    pub fn impostor_splats(&self) -> Option<[&wgpu::Buffer; 2]> {
+        self.impostors.splat_buffers()
+    }
+
     /// Records the frame into `enc`, drawing over `target` (of `size` pixels, in this
     /// renderer's format) after clearing it.
     pub fn draw(
@@ -283,6 +298,9 @@ impl Renderer {
         // The water draws the scene behind it into its own texture first.
         let water = f.options.show == Show::Water;
         let scene = if water { self.water.scene_view(device, size).clone() } else { target.clone() };
+        if f.options.show.particles() {
+            self.impostors.splat(device, queue, enc, &self.globals_group, f.particles, size);
+        }
         let bg = BACKGROUND;
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),

@@ -7,10 +7,9 @@
 //! absorbed by the thickness, with the sky reflected by Fresnel's rule. It writes the
 //! water's depth so the container's outline in front of it stays in front.
 
-pub mod splats;
 mod targets;
 
-use super::{PipelineContext, VIEW_COMMON};
+use super::{PipelineContext, VIEW_COMMON, VIEW_FOOTPRINT};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
 use crate::gpu::pipeline::groups;
 use crate::gpu::shader::{Include, ShaderSource};
@@ -19,6 +18,7 @@ use crate::sim::params::Params;
 use encase::ShaderType;
 use glam::Mat4;
 use targets::Targets;
+pub use targets::thickness_size;
 
 /// `struct Water`, which the splats and the screen passes share.
 pub const UNIFORM: Include = Include {
@@ -29,7 +29,7 @@ pub const UNIFORM: Include = Include {
 
 pub const SPLATS: ShaderSource = ShaderSource {
     name: "view/water_splats.wgsl",
-    includes: &[&VIEW_COMMON, &UNIFORM],
+    includes: &[&VIEW_COMMON, &UNIFORM, &VIEW_FOOTPRINT],
     body: include_str!("../../../../shaders/view/water_splats.wgsl"),
 };
 
@@ -249,7 +249,7 @@ impl WaterPass {
         // Splat weights integrate to 2π r² each (a Gaussian of σ = r, water_splats.wgsl).
         let per_weight = self.volume / (std::f32::consts::TAU * s.radius * s.radius);
         let absorb = st.absorb.map(|a| a / self.spacing);
-        let thick = targets::thickness_size(s.size);
+        let thick = thickness_size(s.size);
         WaterUniform {
             inv_proj: s.proj.inverse().into(),
             inv_view: s.view.inverse().into(),

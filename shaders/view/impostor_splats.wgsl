@@ -1,0 +1,63 @@
+// The particles view's spheres, in compute (src/view/render/impostors.rs; CPU twins in
+// src/view/render/footprint.rs), one thread per particle over the pixels its sphere's
+// camera-facing square covers: `impostor_depth` keeps each pixel's nearest view
+// distance by atomicMax of its inverted bits (0 = no particle), then `impostor_owner`
+// writes the index of the particle whose distance that is (of equal ones, any). The
+// resolve pass (impostors.wgsl) shades each pixel from its owner.
+
+@group(1) @binding(0) var<storage, read> pos: array<vec4<f32>>;
+@group(2) @binding(0) var<uniform> u: Impostor;
+@group(2) @binding(1) var<storage, read_write> dist_bits: array<atomic<u32>>;
+@group(2) @binding(2) var<storage, read_write> owner: array<u32>;
+
+fn particle(wid: vec3<u32>, nwg: vec3<u32>, lid: u32) -> u32 {
+    return (wid.x + wid.y * nwg.x) * 256u + lid;
+}
+
+// Step 0 keeps the nearest distance, step 1 writes the owner where it is this one's.
+fn walk(i: u32, step: u32) {
+    let r = g.ramp.w;
+    let c = view_centre(pos[i].xyz);
+    let size = vec2<i32>(u.screen.xy);
+    let f = footprint(c, r, r, vec2<f32>(size));
+    if !f.seen {
+        return;
+    }
+    let lo = span_lo(f, 1.0);
+    let hi = span_hi(f, 1.0, size);
+    for (var y = lo.y; y <= hi.y; y++) {
+        for (var x = lo.x; x <= hi.x; x++) {
+            let uv = disc_uv(f, vec2<i32>(x, y), 1.0);
+            if dot(uv, uv) <= 1.0 {
+                let d = sphere_distance(c, r, uv);
+                let k = u32(y * size.x + x);
+                if d <= 0.0 {
+                    continue;
+                }
+                if step == 0u {
+                    atomicMax(&dist_bits[k], ~bitcast<u32>(d));
+                } else if atomicLoad(&dist_bits[k]) == ~bitcast<u32>(d) {
+                    owner[k] = i;
+                }
+            }
+        }
+    }
+}
+
+@compute @workgroup_size(256)
+fn impostor_depth(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+                  @builtin(local_invocation_index) lid: u32) {
+    let i = particle(wid, nwg, lid);
+    if i < u.screen.z {
+        walk(i, 0u);
+    }
+}
+
+@compute @workgroup_size(256)
+fn impostor_owner(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+                  @builtin(local_invocation_index) lid: u32) {
+    let i = particle(wid, nwg, lid);
+    if i < u.screen.z {
+        walk(i, 1u);
+    }
+}
