@@ -115,15 +115,15 @@ fn filter_y_fs(@builtin(position) frag: vec4<f32>) -> @location(0) f32 {
     return narrow_range(vec2<i32>(frag.xy), vec2<i32>(0, 1));
 }
 
-// The view-space point of pixel `p` at view distance `d`: on the pixel's ray between
-// the near and far planes.
+// The view-space point of pixel `p` at view distance `d`, solved from the projection's
+// terms (no skew, as the camera's perspective and orthographic matrices and px_per_m).
 fn view_pos(p: vec2<i32>, d: f32) -> vec3<f32> {
     let ndc = vec2<f32>((f32(p.x) + 0.5) / w.screen.x * 2.0 - 1.0, 1.0 - (f32(p.y) + 0.5) / w.screen.y * 2.0);
-    let a = w.inv_proj * vec4<f32>(ndc, 0.0, 1.0);
-    let b = w.inv_proj * vec4<f32>(ndc, 1.0, 1.0);
-    let na = a.xyz / a.w;
-    let nb = b.xyz / b.w;
-    return mix(na, nb, (-d - na.z) / (nb.z - na.z));
+    let z = -d;
+    let cw = g.proj[2][3] * z + g.proj[3][3];
+    let x = (ndc.x * cw - g.proj[2][0] * z - g.proj[3][0]) / g.proj[0][0];
+    let y = (ndc.y * cw - g.proj[2][1] * z - g.proj[3][1]) / g.proj[1][1];
+    return vec3<f32>(x, y, z);
 }
 
 // The surface's tangent along `step` (pixels): the one-sided difference that changes

@@ -1,7 +1,6 @@
 // The water passes' uniform (src/view/render/water/mod.rs `WaterUniform`).
 
 struct Water {
-    inv_proj: mat4x4<f32>,
     inv_view: mat4x4<f32>,
     // Width and height in pixels; thickness per unit of splat weight, m; the refraction's
     // offset, a fraction of the picture.

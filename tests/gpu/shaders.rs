@@ -352,7 +352,7 @@ fn rust_and_wgsl_struct_layouts_agree_member_by_member() {
     let water = module(&text_of("view/water.wgsl"), "view water");
     check(
         struct_layout(&water, "Water"),
-        rust_layout!(uniform_bytes, WaterUniform { inv_proj, inv_view, screen, blur, absorb, deep, splat }),
+        rust_layout!(uniform_bytes, WaterUniform { inv_view, screen, blur, absorb, deep, splat }),
         "Water",
     );
     check(struct_layout(&impostors, "Impostor"), rust_layout!(uniform_bytes, ImpostorUniform { screen }), "Impostor");

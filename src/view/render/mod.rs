@@ -345,16 +345,9 @@ impl Renderer {
         }
         drop(pass);
         if water {
-            let (view, proj) = f.camera.matrices(size[0] as f32 / size[1] as f32);
-            let shade = water::Shade {
-                target,
-                depth: &depth,
-                size,
-                view,
-                proj,
-                radius: f.options.radius,
-                style: &f.options.water,
-            };
+            let (view, _) = f.camera.matrices(size[0] as f32 / size[1] as f32);
+            let shade =
+                water::Shade { target, depth: &depth, size, view, radius: f.options.radius, style: &f.options.water };
             let outline = f.options.container.then_some(&self.container);
             self.water.draw(queue, enc, &self.globals_group, f.particles, &shade, |pass| {
                 if let Some(c) = outline {

@@ -42,7 +42,6 @@ pub const SCREEN: ShaderSource = ShaderSource {
 /// `struct Water` in shaders/view/water.wgsl.
 #[derive(Clone, Copy, Debug, Default, PartialEq, ShaderType)]
 pub struct WaterUniform {
-    pub inv_proj: Mat4x4,
     pub inv_view: Mat4x4,
     pub screen: Vec4<f32>,
     pub blur: Vec4<f32>,
@@ -121,7 +120,6 @@ pub struct Shade<'a> {
     /// Of the target, pixels.
     pub size: [u32; 2],
     pub view: Mat4,
-    pub proj: Mat4,
     pub radius: f32,
     pub style: &'a WaterStyle,
 }
@@ -251,7 +249,6 @@ impl WaterPass {
         let absorb = st.absorb.map(|a| a / self.spacing);
         let thick = thickness_size(s.size);
         WaterUniform {
-            inv_proj: s.proj.inverse().into(),
             inv_view: s.view.inverse().into(),
             screen: Vec4([s.size[0] as f32, s.size[1] as f32, per_weight, st.refraction]),
             blur: Vec4([st.sigma / (st.rounds.max(1) as f32).sqrt(), st.max_taps as f32, st.range, st.clamp]),
