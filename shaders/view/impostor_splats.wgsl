@@ -9,12 +9,17 @@
 @group(2) @binding(0) var<uniform> u: Impostor;
 @group(2) @binding(1) var<storage, read_write> dist_bits: array<atomic<u32>>;
 @group(2) @binding(2) var<storage, read_write> owner: array<u32>;
+// The covered pixels' bounds for the resolve's quad: !min x, !min y, max x, max y (so
+// that zeros mean none), reduced per workgroup first.
+@group(2) @binding(3) var<storage, read_write> bounds: array<atomic<u32>, 4>;
+var<workgroup> group_bounds: array<atomic<u32>, 4>;
 
 fn particle(wid: vec3<u32>, nwg: vec3<u32>, lid: u32) -> u32 {
     return (wid.x + wid.y * nwg.x) * 256u + lid;
 }
 
-// Step 0 keeps the nearest distance, step 1 writes the owner where it is this one's.
+// Step 0 keeps the nearest distance (and the workgroup's bounds), step 1 writes the
+// owner where it is this one's.
 fn walk(i: u32, step: u32) {
     let r = g.ramp.w;
     let c = view_centre(pos[i].xyz);
@@ -25,6 +30,12 @@ fn walk(i: u32, step: u32) {
     }
     let lo = span_lo(f, 1.0);
     let hi = span_hi(f, 1.0, size);
+    if step == 0u && all(lo <= hi) {
+        atomicMax(&group_bounds[0], ~u32(lo.x));
+        atomicMax(&group_bounds[1], ~u32(lo.y));
+        atomicMax(&group_bounds[2], u32(hi.x));
+        atomicMax(&group_bounds[3], u32(hi.y));
+    }
     for (var y = lo.y; y <= hi.y; y++) {
         for (var x = lo.x; x <= hi.x; x++) {
             let uv = disc_uv(f, vec2<i32>(x, y), 1.0);
@@ -50,6 +61,13 @@ fn impostor_depth(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
     let i = particle(wid, nwg, lid);
     if i < u.screen.z {
         walk(i, 0u);
+    }
+    workgroupBarrier();
+    if lid < 4u {
+        let b = atomicLoad(&group_bounds[lid]);
+        if b != 0u {
+            atomicMax(&bounds[lid], b);
+        }
     }
 }
 

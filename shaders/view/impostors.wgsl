@@ -10,6 +10,8 @@
 @group(2) @binding(0) var<uniform> u: Impostor;
 @group(2) @binding(1) var<storage, read> dist_bits: array<u32>;
 @group(2) @binding(2) var<storage, read> owner: array<u32>;
+// !min x, !min y, max x, max y of the covered pixels (impostor_splats.wgsl).
+@group(2) @binding(3) var<storage, read> bounds: array<u32, 4>;
 
 fn quantity(i: u32) -> f32 {
     let q = u32(g.ramp.z);
@@ -22,10 +24,18 @@ fn quantity(i: u32) -> f32 {
     return pressure[i];
 }
 
+// The quad over the covered pixels' bounds (a strip; nothing when none is covered): a
+// full-screen pass would cost a software rasteriser its every pixel.
 @vertex
 fn vs(@builtin(vertex_index) v: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((v << 1u) & 2u), f32(v & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+    let lo = vec2<f32>(f32(~bounds[0]), f32(~bounds[1]));
+    let hi = vec2<f32>(f32(bounds[2]), f32(bounds[3])) + 1.0;
+    if any(hi <= lo) {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    }
+    let px = select(lo, hi, vec2<bool>((v & 1u) != 0u, (v & 2u) != 0u));
+    let size = vec2<f32>(u.screen.xy);
+    return vec4<f32>(px.x / size.x * 2.0 - 1.0, 1.0 - px.y / size.y * 2.0, 0.0, 1.0);
 }
 
 @fragment

@@ -24,14 +24,14 @@ fn jittered_ball() -> (Params, State) {
     (params, s)
 }
 
-/// Draws `s` in `show` and reads back the two buffers `of` names, with the view drawn.
-fn splats(
+/// Draws `s` in `show` and reads back the buffers `of` names, with the view drawn.
+fn splats<const N: usize>(
     ctx: &Context,
     params: &Params,
     s: &State,
     show: Show,
-    of: impl Fn(&Renderer) -> Option<[&wgpu::Buffer; 2]>,
-) -> ([Vec<u32>; 2], SplatView) {
+    of: impl Fn(&Renderer) -> Option<[&wgpu::Buffer; N]>,
+) -> ([Vec<u32>; N], SplatView) {
     let mut out = None;
     drawn(ctx, params, s, show, false, 0.7, |r, f| {
         let bufs = of(r).expect("the frame made its splats");
@@ -64,19 +64,22 @@ fn same_nearest(gpu: &[u32], cpu: &[u32], what: &str) -> Vec<usize> {
     both
 }
 
-/// The particles view's splats: the nearest distance as above, and the same owner on
+/// The particles view's splats: the nearest distance as above, the same owner on
 /// ≥ 99.5 % of the pixels both cover (two spheres' distances within rounding of each
-/// other may be ordered differently).
+/// other may be ordered differently), and the same bounds of the pixels covered.
 #[test]
 fn the_impostor_splats_are_their_cpu_twins() {
     let Some(ctx) = support::gpu::context() else { return };
     let (params, s) = jittered_ball();
-    let ([dist, owner], view) = splats(&ctx, &params, &s, Show::Particles, |r| r.impostor_splats());
-    let (cpu_dist, cpu_owner) = impostor_splats(&view, &s.pos);
-    let both = same_nearest(&dist, &cpu_dist, "impostors");
-    let same = both.iter().filter(|&&k| owner[k] == cpu_owner[k]).count();
+    let ([dist, owner, bounds], view) = splats(&ctx, &params, &s, Show::Particles, |r| r.impostor_splats());
+    let cpu = impostor_splats(&view, &s.pos);
+    let both = same_nearest(&dist, &cpu.bits, "impostors");
+    let same = both.iter().filter(|&&k| owner[k] == cpu.owner[k]).count();
     println!("impostors: {same} of {} pixels with the same owner", both.len());
     assert!(same * 1000 >= 995 * both.len(), "owners agree on {same} of {} pixels", both.len());
+    let unpack = |b: &[u32]| [!b[0], !b[1], b[2], b[3]];
+    println!("impostors: bounds {:?} (CPU {:?})", unpack(&bounds), unpack(&cpu.bounds));
+    assert_eq!(unpack(&bounds), unpack(&cpu.bounds), "the covered pixels' bounds");
 }
 
 /// The water view's splats: the nearest distance as above, and the thickness sums to 1

@@ -71,15 +71,17 @@ fn sphere_distance(c: Vec3, r: f32, uv: Vec2) -> f32 {
 }
 
 /// Calls `pixel(k, distance)` for each pixel of the picture (index `k`) that the sphere
-/// of radius `r` about particle `p` covers with a positive view distance.
-fn sphere_pixels(v: &SplatView, p: [f32; 3], r: f32, mut pixel: impl FnMut(usize, f32)) {
+/// of radius `r` about particle `p` covers with a positive view distance; returns the
+/// pixels its square spans (`[x0, y0, x1, y1]`, inclusive), if any.
+fn sphere_pixels(v: &SplatView, p: [f32; 3], r: f32, mut pixel: impl FnMut(usize, f32)) -> Option<[i32; 4]> {
     let size = v.size.map(|s| s as i32);
     let c = view_centre(v, p);
     let f = footprint(v, c, r, r, Vec2::new(v.size[0] as f32, v.size[1] as f32));
     if !f.seen {
-        return;
+        return None;
     }
     let (xs, ys) = span(&f, 1.0, size);
+    let spanned = [*xs.start(), *ys.start(), *xs.end(), *ys.end()];
     for y in ys {
         for x in xs.clone() {
             let uv = disc_uv(&f, x, y, 1.0);
@@ -91,6 +93,7 @@ fn sphere_pixels(v: &SplatView, p: [f32; 3], r: f32, mut pixel: impl FnMut(usize
             }
         }
     }
+    (spanned[0] <= spanned[2] && spanned[1] <= spanned[3]).then_some(spanned)
 }
 
 /// `depth_splats` (water_splats.wgsl): per pixel of the picture, the largest `!bits` of
@@ -133,13 +136,25 @@ pub fn thickness_splats(v: &SplatView, pos: &[[f32; 3]]) -> Vec<u32> {
     out
 }
 
-/// `impostor_depth` then `impostor_owner` (impostor_splats.wgsl): per pixel, the largest
-/// `!bits` of a particle's sphere's view distance there, and the last particle (in index
-/// order) whose distance that is (`u32::MAX` where none is).
-pub fn impostor_splats(v: &SplatView, pos: &[[f32; 3]]) -> (Vec<u32>, Vec<u32>) {
+/// What the particles view's splats find: per pixel the largest `!bits` of a particle's
+/// sphere's view distance there and the last particle (in index order) whose distance
+/// that is (`u32::MAX` where none is); the bounds of the pixels the spheres' squares span
+/// as `[!x0, !y0, x1, y1]` (all 0 when none).
+pub struct ImpostorSplats {
+    pub bits: Vec<u32>,
+    pub owner: Vec<u32>,
+    pub bounds: [u32; 4],
+}
+
+/// `impostor_depth` then `impostor_owner` (impostor_splats.wgsl).
+pub fn impostor_splats(v: &SplatView, pos: &[[f32; 3]]) -> ImpostorSplats {
     let mut bits = v.pixels();
+    let mut bounds = [0u32; 4];
     for &p in pos {
-        sphere_pixels(v, p, v.radius, |k, d| bits[k] = bits[k].max(!d.to_bits()));
+        if let Some(s) = sphere_pixels(v, p, v.radius, |k, d| bits[k] = bits[k].max(!d.to_bits())) {
+            let b = [!(s[0] as u32), !(s[1] as u32), s[2] as u32, s[3] as u32];
+            bounds.iter_mut().zip(b).for_each(|(m, b)| *m = (*m).max(b));
+        }
     }
     let mut owner = vec![u32::MAX; bits.len()];
     for (i, &p) in pos.iter().enumerate() {
@@ -149,5 +164,5 @@ pub fn impostor_splats(v: &SplatView, pos: &[[f32; 3]]) -> (Vec<u32>, Vec<u32>) 
             }
         });
     }
-    (bits, owner)
+    ImpostorSplats { bits, owner, bounds }
 }

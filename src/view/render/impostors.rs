@@ -1,7 +1,8 @@
 //! Particles as spheres (3D) or discs (2D), in two steps: compute splats
 //! (shaders/view/impostor_splats.wgsl, one thread per particle) find each pixel's
-//! nearest particle, then a full-screen pass inside the scene's render pass
-//! (shaders/view/impostors.wgsl) shades it and writes its depth. On a software
+//! nearest particle and the bounds of the pixels they cover, then one quad over those
+//! bounds inside the scene's render pass (shaders/view/impostors.wgsl) shades each
+//! pixel and writes its depth. On a software
 //! rasteriser a quad per particle whose fragments write their own depth cost about half
 //! of the particles view's frame (docs/benchmarks.md).
 
@@ -42,6 +43,8 @@ struct Targets {
     size: [u32; 2],
     dist_bits: wgpu::Buffer,
     owner: wgpu::Buffer,
+    /// The covered pixels' bounds (impostor_splats.wgsl).
+    bounds: wgpu::Buffer,
     /// The splats' (read-write) and the resolve's (read-only).
     splats: wgpu::BindGroup,
     resolve: wgpu::BindGroup,
@@ -57,16 +60,18 @@ pub struct Impostors {
 }
 
 fn layout(device: &wgpu::Device, label: &str, stage: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayout {
+    // The resolve's vertices read the bounds.
+    let visibility = if read_only { stage | wgpu::ShaderStages::VERTEX } else { stage };
     let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: stage,
+        visibility,
         ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     };
     let storage = wgpu::BufferBindingType::Storage { read_only };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(label),
-        entries: &[entry(0, wgpu::BufferBindingType::Uniform), entry(1, storage), entry(2, storage)],
+        entries: &[entry(0, wgpu::BufferBindingType::Uniform), entry(1, storage), entry(2, storage), entry(3, storage)],
     })
 }
 
@@ -104,7 +109,7 @@ impl Impostors {
             vs: "vs",
             fs: "fs",
             buffers: &[],
-            topology: wgpu::PrimitiveTopology::TriangleList,
+            topology: wgpu::PrimitiveTopology::TriangleStrip,
             blend: false,
         });
         Self {
@@ -119,15 +124,17 @@ impl Impostors {
 
     fn targets(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &Targets {
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            let buffer = |label| {
+            let buffer = |label, size| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
-                    size: 4 * u64::from(size[0]) * u64::from(size[1]),
+                    size,
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 })
             };
-            let (dist_bits, owner) = (buffer("impostor distance"), buffer("impostor owner"));
+            let pixels = 4 * u64::from(size[0]) * u64::from(size[1]);
+            let (dist_bits, owner) = (buffer("impostor distance", pixels), buffer("impostor owner", pixels));
+            let bounds = buffer("impostor bounds", 16);
             let group = |layout| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("impostors"),
@@ -136,19 +143,20 @@ impl Impostors {
                         wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: dist_bits.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: owner.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 3, resource: bounds.as_entire_binding() },
                     ],
                 })
             };
             let (splats, resolve) = (group(&self.layouts[0]), group(&self.layouts[1]));
-            self.targets = Some(Targets { size, dist_bits, owner, splats, resolve });
+            self.targets = Some(Targets { size, dist_bits, owner, bounds, splats, resolve });
         }
         self.targets.as_ref().expect("set above")
     }
 
-    /// The splats' outputs of the last frame drawn (distance bits and owner per pixel),
-    /// for comparison with their CPU twins.
-    pub fn splat_buffers(&self) -> Option<[&wgpu::Buffer; 2]> {
-        self.targets.as_ref().map(|t| [&t.dist_bits, &t.owner])
+    /// The splats' outputs of the last frame drawn (distance bits and owner per pixel,
+    /// the covered pixels' bounds), for comparison with their CPU twins.
+    pub fn splat_buffers(&self) -> Option<[&wgpu::Buffer; 3]> {
+        self.targets.as_ref().map(|t| [&t.dist_bits, &t.owner, &t.bounds])
     }
 
     /// Records the splats of the particles for a picture of `size`, before the scene's
@@ -169,6 +177,7 @@ impl Impostors {
         );
         let t = self.targets(device, size);
         enc.clear_buffer(&t.dist_bits, 0, None);
+        enc.clear_buffer(&t.bounds, 0, None);
         if p.count == 0 {
             return;
         }
@@ -194,6 +203,6 @@ impl Impostors {
         pass.set_pipeline(&self.pipe);
         pass.set_bind_group(1, &p.group, &[]);
         pass.set_bind_group(2, &t.resolve, &[]);
-        pass.draw(0..3, 0..1);
+        pass.draw(0..4, 0..1);
     }
 }

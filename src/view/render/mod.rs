@@ -277,7 +277,7 @@ impl Renderer {
 
     /// The particles view's splat buffers after a frame that drew them
     /// ([`impostors::Impostors::splat_buffers`]).
-    pub fn impostor_splats(&self) -> Option<[&wgpu::Buffer; 2]> {
+    pub fn impostor_splats(&self) -> Option<[&wgpu::Buffer; 3]> {
         self.impostors.splat_buffers()
     }
 
