@@ -1,6 +1,12 @@
 // A particle's footprint on the picture, which the compute splats share (water_splats.wgsl,
 // impostor_splats.wgsl; CPU twins in src/view/render/footprint.rs).
 
+// The particle of a splat thread (256 a workgroup; beyond 65 535 workgroups the
+// dispatch is split over y, src/gpu/pipeline.rs `groups`).
+fn splat_particle(wid: vec3<u32>, nwg: vec3<u32>, lid: u32) -> u32 {
+    return (wid.x + wid.y * nwg.x) * 256u + lid;
+}
+
 // A camera-facing square of half-size `r` about a view-space centre, `front` towards the
 // eye, on a picture of `size` pixels: its centre and half-size in pixels. The square is
 // parallel to the screen, so its projection is a square too (perspective or orthographic).

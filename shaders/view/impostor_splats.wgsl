@@ -14,10 +14,6 @@
 @group(2) @binding(3) var<storage, read_write> bounds: array<atomic<u32>, 4>;
 var<workgroup> group_bounds: array<atomic<u32>, 4>;
 
-fn particle(wid: vec3<u32>, nwg: vec3<u32>, lid: u32) -> u32 {
-    return (wid.x + wid.y * nwg.x) * 256u + lid;
-}
-
 // Step 0 keeps the nearest distance (and the workgroup's bounds), step 1 writes the
 // owner where it is this one's.
 fn walk(i: u32, step: u32) {
@@ -58,7 +54,7 @@ fn walk(i: u32, step: u32) {
 @compute @workgroup_size(256)
 fn impostor_depth(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
-    let i = particle(wid, nwg, lid);
+    let i = splat_particle(wid, nwg, lid);
     if i < u.screen.z {
         walk(i, 0u);
     }
@@ -74,7 +70,7 @@ fn impostor_depth(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
 @compute @workgroup_size(256)
 fn impostor_owner(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
-    let i = particle(wid, nwg, lid);
+    let i = splat_particle(wid, nwg, lid);
     if i < u.screen.z {
         walk(i, 1u);
     }

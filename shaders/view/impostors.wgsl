@@ -1,7 +1,8 @@
 // Particles as spheres (3D) or discs (2D), read in place from the particle buffers
 // (src/gpu/particles.rs): the compute splats (impostor_splats.wgsl) found each pixel's
-// nearest particle; this full-screen pass shades it as that particle's sphere and
-// writes the sphere's own depth (src/view/render/impostors.rs, view/sphere.wgsl).
+// nearest particle and the covered pixels' bounds; this pass, one quad over them, shades
+// each pixel as its particle's sphere and writes the sphere's own depth
+// (src/view/render/impostors.rs, view/sphere.wgsl).
 
 @group(1) @binding(0) var<storage, read> pos: array<vec4<f32>>;
 @group(1) @binding(1) var<storage, read> vel: array<vec4<f32>>;

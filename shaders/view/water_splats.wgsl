@@ -21,7 +21,7 @@ const THICK_RADII: f32 = 3.0;
 @compute @workgroup_size(256)
 fn depth_splats(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                 @builtin(local_invocation_index) lid: u32) {
-    let i = (wid.x + wid.y * nwg.x) * 256u + lid;
+    let i = splat_particle(wid, nwg, lid);
     if i >= w.splat.x {
         return;
     }
@@ -50,7 +50,7 @@ fn depth_splats(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) 
 @compute @workgroup_size(256)
 fn thickness_splats(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                     @builtin(local_invocation_index) lid: u32) {
-    let i = (wid.x + wid.y * nwg.x) * 256u + lid;
+    let i = splat_particle(wid, nwg, lid);
     if i >= w.splat.x {
         return;
     }

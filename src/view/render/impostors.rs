@@ -6,9 +6,8 @@
 //! rasteriser a quad per particle whose fragments write their own depth cost about half
 //! of the particles view's frame (docs/benchmarks.md).
 
-use super::{PipelineContext, PipelineDesc, VIEW_COMMON, VIEW_FOOTPRINT, VIEW_SPHERE};
+use super::{PipelineContext, PipelineDesc, VIEW_COMMON, VIEW_FOOTPRINT, VIEW_SPHERE, splat_pass};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
-use crate::gpu::pipeline::groups;
 use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Vec4, uniform_bytes};
 use encase::ShaderType;
@@ -90,16 +89,7 @@ impl Impostors {
         ];
         let splats = ctx.module(&SPLATS);
         let splat_layout = ctx.layout("impostor splats", &[&particles.layout, &layouts[0]]);
-        let splat = |label, entry| {
-            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&splat_layout),
-                module: &splats,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
+        let splat = |label, entry| ctx.compute(label, &splats, &splat_layout, entry);
         let module = ctx.module(&SHADER);
         let resolve_layout = ctx.layout("impostors", &[&particles.layout, &layouts[1]]);
         let pipe = ctx.pipeline(PipelineDesc {
@@ -122,7 +112,8 @@ impl Impostors {
         }
     }
 
-    fn targets(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &Targets {
+    /// Makes the buffers for `size` when they are not of it.
+    fn fit_targets(&mut self, device: &wgpu::Device, size: [u32; 2]) {
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
             let buffer = |label, size| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -150,7 +141,6 @@ impl Impostors {
             let (splats, resolve) = (group(&self.layouts[0]), group(&self.layouts[1]));
             self.targets = Some(Targets { size, dist_bits, owner, bounds, splats, resolve });
         }
-        self.targets.as_ref().expect("set above")
     }
 
     /// The splats' outputs of the last frame drawn (distance bits and owner per pixel,
@@ -175,24 +165,14 @@ impl Impostors {
             0,
             &uniform_bytes(&ImpostorUniform { screen: Vec4([size[0], size[1], p.count, 0]) }),
         );
-        let t = self.targets(device, size);
+        self.fit_targets(device, size);
+        let t = self.targets.as_ref().expect("made above");
         enc.clear_buffer(&t.dist_bits, 0, None);
         enc.clear_buffer(&t.bounds, 0, None);
         if p.count == 0 {
             return;
         }
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("impostor splats"),
-            timestamp_writes: None,
-        });
-        pass.set_bind_group(0, globals, &[]);
-        pass.set_bind_group(1, &p.group, &[]);
-        pass.set_bind_group(2, &t.splats, &[]);
-        let (x, y) = groups(p.count);
-        for pipe in [&self.depth, &self.owner] {
-            pass.set_pipeline(pipe);
-            pass.dispatch_workgroups(x, y, 1);
-        }
+        splat_pass(enc, "impostor splats", globals, p, &t.splats, &[&self.depth, &self.owner]);
     }
 
     /// Shades the pixels [`Self::splat`] found (it must have run for this frame).

@@ -358,6 +358,27 @@ impl Renderer {
     }
 }
 
+/// Records one compute pass of `pipes` in turn, a thread per particle, with the globals,
+/// the particles and `group` (the splats' own buffers) at groups 0, 1 and 2.
+pub fn splat_pass(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    globals: &wgpu::BindGroup,
+    particles: &ParticleBinding,
+    group: &wgpu::BindGroup,
+    pipes: &[&wgpu::ComputePipeline],
+) {
+    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes: None });
+    pass.set_bind_group(0, globals, &[]);
+    pass.set_bind_group(1, &particles.group, &[]);
+    pass.set_bind_group(2, group, &[]);
+    let (x, y) = crate::gpu::pipeline::groups(particles.count);
+    for pipe in pipes {
+        pass.set_pipeline(pipe);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+}
+
 /// A 2D texture of `size` pixels for a picture (a target, a depth buffer), as its view.
 pub fn picture_texture(
     device: &wgpu::Device,
@@ -417,6 +438,24 @@ impl PipelineContext<'_> {
             label: Some(label),
             bind_group_layouts: &all,
             immediate_size: 0,
+        })
+    }
+
+    /// A compute pipeline of `module`'s `entry` (the compute splats).
+    pub fn compute(
+        &self,
+        label: &str,
+        module: &wgpu::ShaderModule,
+        layout: &wgpu::PipelineLayout,
+        entry: &str,
+    ) -> wgpu::ComputePipeline {
+        self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
         })
     }
 

@@ -9,9 +9,8 @@
 
 mod targets;
 
-use super::{PipelineContext, VIEW_COMMON, VIEW_FOOTPRINT};
+use super::{PipelineContext, VIEW_COMMON, VIEW_FOOTPRINT, splat_pass};
 use crate::gpu::particles::{ParticleBinding, ParticleLayout};
-use crate::gpu::pipeline::groups;
 use crate::gpu::shader::{Include, ShaderSource};
 use crate::gpu::shareable::{Mat4x4, Vec4, uniform_bytes};
 use crate::sim::params::Params;
@@ -179,16 +178,7 @@ impl WaterPass {
         let screen = ctx.module(&SCREEN);
         let splat_pipeline_layout = ctx.layout("water splats", &[&particles.layout, &splat_layout]);
         let screen_layout = ctx.layout("water screen", &[&layout]);
-        let splat = |label, entry| {
-            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&splat_pipeline_layout),
-                module: &splats,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
+        let splat = |label, entry| ctx.compute(label, &splats, &splat_pipeline_layout, entry);
         let depth = splat("water depth splats", "depth_splats");
         let thickness = splat("water thickness splats", "thickness_splats");
         let make = |p: Pipe| pipeline(ctx, &screen, &screen_layout, p);
@@ -274,18 +264,7 @@ impl WaterPass {
         enc.clear_buffer(&t.dist_bits, 0, None);
         enc.clear_buffer(&t.thick_sum, 0, None);
         if particles.count > 0 {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("water splats"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, globals, &[]);
-            pass.set_bind_group(1, &particles.group, &[]);
-            pass.set_bind_group(2, &t.splats, &[]);
-            let (x, y) = groups(particles.count);
-            for pipe in [&self.depth, &self.thickness] {
-                pass.set_pipeline(pipe);
-                pass.dispatch_workgroups(x, y, 1);
-            }
+            splat_pass(enc, "water splats", globals, particles, &t.splats, &[&self.depth, &self.thickness]);
         }
         let clear = wgpu::Color { r: EMPTY, g: 0.0, b: 0.0, a: 0.0 };
         // Resolved into 0; the filter's distance 0 → 1 along x, 1 → 0 along y; the
